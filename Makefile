@@ -1,0 +1,83 @@
+# cranesim - plain Makefile.  `make` builds ./cranesim, `make test` builds and
+# runs every test, `make deps` installs missing Debian packages.
+#   OPENMP=0   serial build (every test passes without OpenMP)
+#   SAN=1      address and undefined-behaviour sanitizers (or `make sanitize`)
+CC      ?= cc
+OPENMP  ?= 1
+SAN     ?= 0
+CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
+WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
+OPT     ?= -O2 -march=x86-64-v2
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude
+LDLIBS  += -linih -lnlopt -lm
+BUILD    = build
+ifeq ($(OPENMP),1)
+  CFLAGS  += -fopenmp
+  LDFLAGS += -fopenmp
+  BUILD   := $(BUILD)/omp
+else
+  BUILD   := $(BUILD)/serial
+endif
+ifeq ($(SAN),1)
+  OPT      = -O1 -fno-omit-frame-pointer
+  CFLAGS  += -fsanitize=address,undefined -fno-sanitize-recover=undefined
+  LDFLAGS += -fsanitize=address,undefined
+  BUILD   := $(BUILD)-san
+endif
+
+# Debian packages the build and the tests need
+DEBS     = libinih-dev libnlopt-dev
+DEPS_OK  = $(BUILD)/.deps-ok
+
+LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
+LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/%.o)
+LIB      = $(BUILD)/libcranesim.a
+TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
+TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
+
+.PHONY: all deps test sanitize bench clean run
+all: cranesim
+
+deps: $(DEPS_OK)
+$(DEPS_OK):
+	@missing=""; for p in $(DEBS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p $(BUILD) && touch $@
+
+$(BUILD)/%.o: src/%.c $(wildcard include/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(LIB): $(LIB_OBJ)
+	$(AR) rcs $@ $^
+
+$(BUILD)/cranesim: $(BUILD)/main.o $(LIB)
+	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+cranesim: $(BUILD)/cranesim
+	cp $< $@
+
+$(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -Itests $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+
+# run every test binary, then the command-line tests; one closing line
+test: $(TEST_BIN) cranesim
+	@./tests/run_tests.sh $(BUILD)/tests ./cranesim
+
+sanitize:
+	$(MAKE) SAN=1 test
+
+run: cranesim
+	./cranesim simulate --out results/default
+
+bench: cranesim
+	./scripts/bench.sh ./cranesim
+
+clean:
+	rm -rf build cranesim

@@ -1,0 +1,67 @@
+/* cs_data.h - everything one simulation changes (the mjData of cranesim).
+ *
+ * One csData per case and per thread; it is allocated once by
+ * cs_data_create() and never reallocated while a simulation steps.  The
+ * fields below "right-hand side results" always describe the state of the
+ * last cs_rhs() call. */
+#ifndef CS_DATA_H
+#define CS_DATA_H
+
+#include "cs_model.h"
+
+struct csData {
+  /* state */
+  double t;                      /* s, time */
+  double y[CS_NY];               /* [q (13), qdot (13), z (10, m)] */
+  double drive_offset[CS_ND];    /* rad | m, reference offset carrying the
+                                    static preload of each drive */
+
+  /* kinematics (cs_kin_compute) */
+  double T[CS_NL][4][4];         /* -, m: link frame -> reference frame */
+  double Tdot[CS_NL][4][4];      /* 1/s, m/s: time derivative of T */
+  double Delta[CS_NC][4][4];     /* dT^(p)/dq_i = Delta_i T^(p); last row 0 */
+  double A[CS_NC][CS_NC];        /* kg m^2 ...: mass matrix of the chain */
+  double h[CS_NC];               /* N | N m: velocity (Coriolis, centrifugal) */
+  double grav[CS_NC];            /* N | N m: dV/dq of link gravity */
+  double pot_grav;               /* J, gravity energy of the links */
+  double tip[3];                 /* m, rope point P in the reference frame */
+  double tip_vel[3];             /* m/s */
+  double dtip[CS_NC][3];         /* m/rad | -, dP/dq_i */
+
+  /* applied forces */
+  double Qs[CS_NC];              /* generalised support forces */
+  double Qr[CS_NQ];              /* generalised rope forces */
+  double support_force[CS_NS][3];/* N, force of each support on the chassis */
+  double support_u[CS_NS][3];    /* m, support deflection (T1 - I) r_E */
+  double rope_len;               /* m, |P - L| */
+  double rope_tension;           /* N, >= 0 */
+  double rope_force[3];          /* N, force of the rope on the load */
+  double qref[CS_ND];            /* rad | m, q_dr(t) + preload offset */
+  double qref_dot[CS_ND];        /* rad/s | m/s */
+  double tdr[CS_ND];             /* N m | N, drive torques and force */
+
+  /* friction */
+  double fO[CS_ND][3];           /* N, joint force on link p from p-1, frame p */
+  double nO[CS_ND][3];           /* N m, joint moment, frame p */
+  double face_v[CS_NF];          /* m/s, sliding velocity of each face */
+  double face_n[CS_NF];          /* N, normal force of each face */
+  double mu[CS_NF];              /* -, LuGre friction coefficient */
+  double zdot[CS_NF];            /* m/s, bristle rate */
+  double sf[CS_ND];              /* N m | N, friction torques and force */
+  int fp_iter;                   /* iterations of the last friction loop */
+
+  /* right-hand side results */
+  double qacc[CS_NQ];            /* generalised accelerations */
+
+  /* work arrays */
+  double L[CS_NC][CS_NC];        /* Cholesky factor of A */
+  double rhs[CS_NC];             /* right-hand side before friction */
+  double stage[4][CS_NY];        /* RK4 stage derivatives */
+  double ytmp[CS_NY];            /* RK4 stage state */
+};
+
+/* allocate data for model m, zeroed; NULL when out of memory */
+csData *cs_data_create(const csModel *m);
+void cs_data_free(csData *d);
+
+#endif

@@ -1,0 +1,16 @@
+/* cs_linalg.h - the few dense kernels the engine needs (n <= 16). */
+#ifndef CS_LINALG_H
+#define CS_LINALG_H
+
+/* Cholesky factor L (lower, row-major n x n) of symmetric a; returns 0 on
+ * success, the 1-based failing pivot when a is not positive definite */
+int cs_chol(int n, const double *a, double *l);
+
+/* solve L L^T x = b in place (x holds b on entry) */
+void cs_chol_solve(int n, const double *l, double *x);
+
+/* solve a x = b by LU with partial pivoting; a and b are overwritten, x in b;
+ * returns 0, or 1 when a is singular */
+int cs_lu_solve(int n, double *a, double *b);
+
+#endif

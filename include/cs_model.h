@@ -1,0 +1,158 @@
+/* cs_model.h - the crane model (what a run never changes) and the per-run data.
+ *
+ * csModel holds every parameter of the crane, its drives, friction and the
+ * simulation settings, plus quantities derived from them by cs_model_finalize().
+ * It is filled through the parameter registry (cs_params.h) and then shared
+ * read-only by every thread.  csData holds everything a simulation changes:
+ * the state, the time, the work arrays of the right-hand side.  Engine calls
+ * look like cs_xxx(const csModel *m, csData *d, ...).
+ *
+ * Generalised coordinates q (13), as in the paper:
+ *   0..5  x1 y1 z1 psi1 theta1 phi1  chassis, small displacements [m, rad]
+ *   6..8  psi2 psi3 psi4              column slew, boom, jib      [rad]
+ *   9     z5                          telescope extension         [m]
+ *   10..12 xl yl zl                   load, reference frame       [m]
+ * Integration state y = [q (13), qdot (13), z (10 LuGre bristle states)]. */
+#ifndef CS_MODEL_H
+#define CS_MODEL_H
+
+#include "cs_status.h"
+
+enum {
+  CS_NQ = 13,               /* generalised coordinates */
+  CS_NC = 10,               /* coordinates of the chain (chassis + joints) */
+  CS_NL = 5,                /* links: chassis, column, boom, jib, telescope */
+  CS_NS = 6,                /* supports: 4 wheels, 2 outriggers */
+  CS_ND = 4,                /* drives in joints 2..5 */
+  CS_NF = 10,               /* friction faces (LuGre states) */
+  CS_NY = 2 * CS_NQ + CS_NF /* integration state */
+};
+
+/* coordinate indices */
+enum { CS_X1, CS_Y1, CS_Z1, CS_PSI1, CS_THETA1, CS_PHI1,
+       CS_PSI2, CS_PSI3, CS_PSI4, CS_Z5, CS_XL, CS_YL, CS_ZL };
+
+/* friction faces: A, B, C of joints 2..4 and the pads of joint 5 */
+enum { CS_F2A, CS_F2B, CS_F2C, CS_F3A, CS_F3B, CS_F3C,
+       CS_F4A, CS_F4B, CS_F4C, CS_F5 };
+
+/* enumerated settings */
+typedef enum { CS_INTEG_RK4 = 0 } csIntegrator;
+typedef enum { CS_INIT_EQUILIBRIUM = 0, CS_INIT_UNLOADED = 1 } csInitial;
+typedef enum { CS_THRUST_UNIFORM = 0, CS_THRUST_PRINTED = 1 } csThrustFace;
+typedef enum { CS_SIGMA1_CONSTANT = 0, CS_SIGMA1_EXPONENTIAL = 1 } csSigma1Law;
+
+/* one rigid link of the chain */
+typedef struct {
+  double mass;               /* kg */
+  double c[3];               /* m, centre of mass in the link's frame */
+  double inertia[3];         /* kg m^2, principal inertias about the centre,
+                                along the link frame's axes */
+} csLink;
+
+/* one flexible support (wheel or outrigger) of the chassis */
+typedef struct {
+  double r[3];               /* m, point E in the chassis frame */
+  double stiff[3];           /* N/m, stiffness along x, y, z */
+  double damp[3];            /* N s/m, damping along x, y, z */
+} csSupport;
+
+/* LuGre parameters of one friction face (dimensionless friction coefficient) */
+typedef struct {
+  double sigma0;             /* 1/m, bristle stiffness */
+  double sigma1;             /* s/m, bristle damping */
+  double sigma2;             /* s/m, viscous coefficient */
+  double mu_s;               /* -, static (break-away) coefficient */
+  double mu_k;               /* -, kinetic (Coulomb) coefficient */
+  double v_s;                /* m/s, Stribeck velocity */
+} csLuGre;
+
+/* driving function of one drive: hold q0, then a quintic rest-to-rest move */
+typedef struct {
+  double q0;                 /* rad or m, reference before the move */
+  double delta;              /* rad or m, amplitude of the move */
+  double t0;                 /* s, start of the move */
+  double duration;           /* s, duration of the move (0: hold) */
+} csProfile;
+
+/* one spring-damper drive with its driving function */
+typedef struct {
+  double stiff;              /* N m/rad (revolute) or N/m (prismatic) */
+  double damp;               /* N m s/rad or N s/m */
+  csProfile ref;             /* the driving function q_dr(t) */
+} csDrive;
+
+/* the single-mass friction rig of Canudas de Wit et al. (1995) */
+typedef struct {
+  double mass;               /* kg */
+  csLuGre lugre;             /* friction law, here in N (normal force 1) */
+  double spring;             /* N/m, pulling spring of the stick-slip test */
+  double pull_speed;         /* m/s, speed of the spring's far end */
+  double dt;                 /* s, RK4 step of the rig */
+} csRig;
+
+typedef struct {
+  /* the chain: links 1..5 as indices 0..4 */
+  csLink link[CS_NL];
+  double l2;                 /* m, column length l^(2) */
+  double alpha2;             /* rad, column angle alpha^(2) */
+  double l3;                 /* m, boom length l^(3) */
+  double l4;                 /* m, jib length l^(4) (prismatic guide) */
+  double rp[3];              /* m, rope point P in the telescope's frame */
+
+  /* load and rope */
+  double load_mass;          /* kg */
+  double rope_l0;            /* m, unstretched rope length */
+  double rope_stiff;         /* N/m */
+  double rope_damp;          /* N s/m */
+
+  /* supports and drives */
+  csSupport support[CS_NS];
+  int unilateral;            /* 0: linear supports as the paper; 1: lift off */
+  csDrive drive[CS_ND];      /* joints 2, 3, 4, 5 */
+
+  /* joint geometry for friction */
+  double ja[3];              /* m, bearing spacing a of joints 2, 3, 4 */
+  double jdA[3];             /* m, diameter of bearing A, joints 2, 3, 4 */
+  double jdB[3];             /* m, diameter of bearing B and inner thrust face */
+  double jdC[3];             /* m, outer diameter of thrust face C */
+  double pad_x;              /* m, pad offset x_z of joint 5 */
+  double pad_y;              /* m, pad offset y_z of joint 5 */
+
+  /* friction */
+  int friction;              /* 0 off, 1 on */
+  csLuGre face[CS_NF];       /* LuGre parameters of each face */
+  int thrust_face;           /* csThrustFace: factor 1/3 or the printed 1/2 */
+  int sigma1_law;            /* csSigma1Law */
+  double v_d;                /* m/s, velocity scale of sigma1(v) */
+  double fp_tol;             /* -, relative tolerance of the friction loop */
+  int fp_maxit;              /* -, iterations allowed in the friction loop */
+
+  /* simulation */
+  double gravity;            /* m/s^2 */
+  double duration;           /* s */
+  double dt;                 /* s, integrator step */
+  double output_dt;          /* s, sampling of the time series */
+  int integrator;            /* csIntegrator */
+  int initial;               /* csInitial */
+
+  csRig rig;                 /* the LuGre single-mass rig */
+
+  /* derived by cs_model_finalize(): never set these directly */
+  double H[CS_NL][4][4];     /* kg m^2 | kg m | kg, pseudo-inertia matrices */
+  double face_r[CS_NF];      /* m, radius turning joint rate into face speed
+                                (1 for the prismatic pads) */
+  double thrust_k[3];        /* m, t_C = mu_C |f_z| thrust_k (joints 2..4) */
+  double total_mass;         /* kg, links and load */
+} csModel;
+
+/* fill m with the embedded default crane of MODEL.md and default settings */
+void cs_model_default(csModel *m);
+
+/* check cross-parameter consistency and compute the derived fields */
+csStatus cs_model_finalize(csModel *m, csError *err);
+
+/* per-run mutable data (allocated by cs_data_create, see cs_dyn.h) */
+typedef struct csData csData;
+
+#endif

@@ -1,0 +1,34 @@
+/* cs_output.h - CSV writers for simulation results.  All text output of the
+ * engine's numbers goes through here; files are written to a temporary name
+ * and renamed when complete, so a reader never sees half a file. */
+#ifndef CS_OUTPUT_H
+#define CS_OUTPUT_H
+
+#include <stdio.h>
+
+#include "cs_data.h"
+#include "cs_metrics.h"
+
+/* create a directory and its parents (like mkdir -p) */
+csStatus cs_mkdir_p(const char *path, csError *err);
+
+/* time series writer: cs_ts_sample() is a csSampleFn */
+typedef struct csTsWriter csTsWriter;
+csTsWriter *cs_ts_open(const char *path, csError *err);
+int cs_ts_sample(void *writer, const csModel *m, const csData *d);
+/* close; keep = 1 renames into place, 0 removes the temporary file */
+csStatus cs_ts_close(csTsWriter *w, int keep, csError *err);
+
+/* number and names of the time-series columns */
+int cs_ts_columns(void);
+const char *cs_ts_column(int i);
+
+/* metrics.csv: name,value,unit,description with status (and reason) first */
+csStatus cs_write_metrics(const char *path, const csMetrics *mt,
+                          const csError *run_err, csError *err);
+
+/* open path.tmp for writing; cs_file_commit() renames it to path */
+FILE *cs_file_begin(const char *path, csError *err);
+csStatus cs_file_commit(FILE *f, const char *path, csError *err);
+
+#endif

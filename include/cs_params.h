@@ -1,0 +1,59 @@
+/* cs_params.h - the parameter registry: one table of every settable value
+ * (name, unit, bounds, description) that model files, study files, --set,
+ * sweeps, fits, `cranesim params` and the README all use.
+ *
+ * A registry entry points at a field of csModel.  Group entries (for example
+ * lugre.sigma0) point at several fields at once and set them all.  Defaults
+ * are not stored here: they are whatever cs_model_default() puts in the
+ * field, so the table and the embedded crane cannot disagree. */
+#ifndef CS_PARAMS_H
+#define CS_PARAMS_H
+
+#include <stddef.h>
+
+#include "cs_model.h"
+
+typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM } csParamType;
+
+enum { CS_LO_OPEN = 1 }; /* flags: the lower bound itself is not allowed */
+
+typedef struct {
+  const char *name;     /* dotted name, e.g. "rope.stiffness" */
+  const char *unit;     /* SI unit, "-" when dimensionless */
+  csParamType type;
+  size_t offset;        /* byte offset of the (first) field in csModel */
+  int count;            /* fields set at once (1, or a group) */
+  size_t stride;        /* bytes between the fields of a group */
+  double lo, hi;        /* bounds, inclusive unless flags say otherwise */
+  int flags;            /* CS_LO_OPEN */
+  const char *choices;  /* ENUM: "a|b|c", value = index */
+  const char *desc;     /* one line */
+} csParamInfo;
+
+int cs_param_count(void);
+const csParamInfo *cs_param_at(int i);
+const csParamInfo *cs_param_find(const char *name);
+
+/* nearest known name to a misspelt one, or NULL when none is close */
+const char *cs_param_suggest(const char *name);
+
+/* set from text: a number with an optional unit ("80 deg" for rad
+ * parameters, or the parameter's own unit), or an enum choice */
+csStatus cs_param_set(csModel *m, const char *name, const char *value,
+                      csError *err);
+
+/* set a numeric value (sweeps, fits); enum values by index */
+csStatus cs_param_set_value(csModel *m, const csParamInfo *p, double v,
+                            csError *err);
+
+/* value of the (first) field */
+double cs_param_get(const csModel *m, const csParamInfo *p);
+
+/* value as text ("on", "1e+05") */
+void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
+                     int size);
+
+/* the enum choice k of p as text, NULL past the end */
+int cs_param_choice(const csParamInfo *p, int k, char *buf, int size);
+
+#endif

@@ -1,0 +1,54 @@
+/* cs_rig.h - the LuGre element alone on the single-mass rig of Canudas de
+ * Wit, Olsson, Astrom and Lischinsky (1995), with RK4 at rig.dt:
+ *   force drive:    m xdd = u(t) - F
+ *   spring pull:    m xdd = k (v_p t - x) - F
+ *   velocity drive: xd = v(t) imposed
+ * F = sigma0 z + sigma1 zdot + sigma2 v, zdot = v - sigma0 |v| z / g(v),
+ * g(v) = F_c + (F_s - F_c) exp(-(v/v_s)^2) (the rig's csLuGre, in N). */
+#ifndef CS_RIG_H
+#define CS_RIG_H
+
+#include "cs_model.h"
+
+/* one sample of a rig run: t, applied force (or spring force), x, v, F, z */
+typedef struct {
+  double t, u, x, v, F, z;
+} csRigSample;
+
+/* called every `every` steps; return non-zero to stop (CS_ERR_IO) */
+typedef int (*csRigSampleFn)(void *user, const csRigSample *s);
+
+/* presliding: a triangular force 0 -> +a -> -a -> +a -> -a -> 0 with
+ * a = ratio F_s, each quarter ramp lasting tq seconds.  *xmax: largest |x|;
+ * *closure: |x| difference between the two passes through +a;
+ * *fpeak: largest |F| */
+csStatus cs_rig_presliding(const csRig *r, double ratio, double tq,
+                           csRigSampleFn fn, void *user, int every,
+                           double *xmax, double *closure, double *fpeak,
+                           csError *err);
+
+/* frictional lag: v = v0 (cos(w t) + 1.5) for `periods` periods; the loop of
+ * the last period: *area = |closed integral of F dv| (N m/s), *width = the
+ * largest difference of F at equal v between the rising and the falling
+ * branch (N) */
+csStatus cs_rig_lag(const csRig *r, double v0, double w, int periods,
+                    csRigSampleFn fn, void *user, int every, double *area,
+                    double *width, csError *err);
+
+/* stick-slip: the spring pulled at rig.pull_speed for `duration` seconds;
+ * *stick_fraction: fraction of the time after the first slip with
+ * |v| < 1e-3 v_p, *slips: number of slip events (v rising through v_p) */
+csStatus cs_rig_stickslip(const csRig *r, double duration, csRigSampleFn fn,
+                          void *user, int every, double *stick_fraction,
+                          int *slips, csError *err);
+
+/* break-away: force u = rate t from rest; the break-away force is the peak
+ * of the friction force F before the mass slides (v > 10 v_s) */
+csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
+                          csError *err);
+
+/* steady state: the friction force after holding v constant until z
+ * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v */
+double cs_rig_steady(const csRig *r, double v);
+
+#endif

@@ -1,0 +1,5 @@
+/* cs_version.h - program version */
+#ifndef CS_VERSION_H
+#define CS_VERSION_H
+#define CS_VERSION "0.1.0"
+#endif

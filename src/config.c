@@ -1,0 +1,171 @@
+/* config.c - INI files through inih, and --set arguments. */
+#include "cs_config.h"
+
+#include <ini.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_params.h"
+
+/* reader state: inih calls the reader once per line, so counting here gives
+ * the line of every handler call */
+typedef struct {
+  FILE *f;
+  int line;
+  int too_long;        /* first line longer than inih's buffer */
+  csIni *ini;
+  csError *err;
+  int failed;
+} reader_ctx;
+
+static char *reader(char *str, int num, void *stream) {
+  reader_ctx *c = stream;
+  char *s = fgets(str, num, c->f);
+  if (!s) return NULL;
+  c->line++;
+  size_t n = strlen(s);
+  if (n == (size_t)num - 1 && s[n - 1] != '\n' && !feof(c->f) && !c->too_long)
+    c->too_long = c->line;
+  /* skip the rest of an over-long line so that line counts stay right */
+  if (n == (size_t)num - 1 && s[n - 1] != '\n') {
+    int ch;
+    while ((ch = fgetc(c->f)) != EOF && ch != '\n') {
+    }
+  }
+  return s;
+}
+
+static int handler(void *user, const char *section, const char *name,
+                   const char *value) {
+  reader_ctx *c = user;
+  csIni *ini = c->ini;
+  if (c->failed) return 0;
+  if (strlen(section) >= sizeof ini->e[0].section ||
+      strlen(name) >= sizeof ini->e[0].key ||
+      strlen(value) >= sizeof ini->e[0].value) {
+    cs_error_set(c->err, CS_ERR_PARSE, name, "section, key or value too long");
+    c->err->line = c->line;
+    c->failed = 1;
+    return 0;
+  }
+  /* a key given twice in the same section is a mistake, not an override */
+  for (int i = 0; i < ini->n; i++)
+    if (strcmp(ini->e[i].section, section) == 0 &&
+        strcmp(ini->e[i].key, name) == 0) {
+      char full[200];
+      cs_ini_name(&ini->e[i], full, sizeof full);
+      cs_error_set(c->err, CS_ERR_PARSE, full,
+                   "set twice (first on line %d)", ini->e[i].line);
+      c->err->line = c->line;
+      c->failed = 1;
+      return 0;
+    }
+  if (ini->n == ini->cap) {
+    int cap = ini->cap ? 2 * ini->cap : 64;
+    csIniEntry *e = realloc(ini->e, (size_t)cap * sizeof *e);
+    if (!e) {
+      cs_error_set(c->err, CS_ERR_NOMEM, "", "out of memory");
+      c->failed = 1;
+      return 0;
+    }
+    ini->e = e;
+    ini->cap = cap;
+  }
+  csIniEntry *e = &ini->e[ini->n++];
+  snprintf(e->section, sizeof e->section, "%s", section);
+  snprintf(e->key, sizeof e->key, "%s", name);
+  snprintf(e->value, sizeof e->value, "%s", value);
+  e->line = c->line;
+  return 1;
+}
+
+csStatus cs_ini_read(const char *path, csIni *ini, csError *err) {
+  memset(ini, 0, sizeof *ini);
+  snprintf(ini->file, sizeof ini->file, "%s", path);
+  cs_error_clear(err);
+  reader_ctx c = {0};
+  c.f = fopen(path, "r");
+  c.ini = ini;
+  c.err = err;
+  csError local;
+  if (!c.err) c.err = &local;
+  if (!c.f) {
+    cs_error_set(c.err, CS_ERR_IO, "", "cannot open the file");
+    snprintf(c.err->file, sizeof c.err->file, "%s", path);
+    return CS_ERR_IO;
+  }
+  int rc = ini_parse_stream(reader, &c, handler, &c);
+  fclose(c.f);
+  if (c.failed) {
+    snprintf(c.err->file, sizeof c.err->file, "%s", path);
+    cs_ini_free(ini);
+    return c.err->code;
+  }
+  if (c.too_long || rc != 0) {
+    int line = c.too_long && (rc <= 0 || c.too_long < rc) ? c.too_long : rc;
+    cs_error_set(c.err, CS_ERR_PARSE, "",
+                 line == c.too_long ? "line too long (at most 199 characters)"
+                 : rc < 0 ? "cannot read the file"
+                          : "malformed line: expected [section] or key = value");
+    snprintf(c.err->file, sizeof c.err->file, "%s", path);
+    c.err->line = line > 0 ? line : 0;
+    cs_ini_free(ini);
+    return CS_ERR_PARSE;
+  }
+  return CS_OK;
+}
+
+void cs_ini_free(csIni *ini) {
+  free(ini->e);
+  ini->e = NULL;
+  ini->n = ini->cap = 0;
+}
+
+void cs_ini_name(const csIniEntry *e, char *buf, int size) {
+  if (e->section[0])
+    snprintf(buf, (size_t)size, "%s.%s", e->section, e->key);
+  else
+    snprintf(buf, (size_t)size, "%s", e->key);
+}
+
+csStatus cs_config_apply(csModel *m, const csIni *ini,
+                         int (*use)(const char *section), csError *err) {
+  for (int i = 0; i < ini->n; i++) {
+    const csIniEntry *e = &ini->e[i];
+    if (use && !use(e->section)) continue;
+    char name[200];
+    cs_ini_name(e, name, sizeof name);
+    csStatus st = cs_param_set(m, name, e->value, err);
+    if (st != CS_OK) {
+      if (err) {
+        snprintf(err->file, sizeof err->file, "%s", ini->file);
+        err->line = e->line;
+      }
+      return st;
+    }
+  }
+  return CS_OK;
+}
+
+csStatus cs_config_load(csModel *m, const char *path, csError *err) {
+  csIni ini;
+  csStatus st = cs_ini_read(path, &ini, err);
+  if (st != CS_OK) return st;
+  st = cs_config_apply(m, &ini, NULL, err);
+  cs_ini_free(&ini);
+  return st;
+}
+
+csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err) {
+  const char *eq = strchr(arg, '=');
+  if (!eq || eq == arg) {
+    cs_error_set(err, CS_ERR_PARSE, arg, "expected NAME=VALUE");
+  } else {
+    char name[200];
+    snprintf(name, sizeof name, "%.*s", (int)(eq - arg), arg);
+    if (cs_param_set(m, name, eq + 1, err) == CS_OK) return CS_OK;
+  }
+  if (err) snprintf(err->file, sizeof err->file, "--set");
+  return err ? err->code : CS_ERR_PARSE;
+}

@@ -1,0 +1,254 @@
+/* dyn.c - applied forces, the friction loop, energy and initial states. */
+#include "cs_dyn.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "cs_drive.h"
+#include "cs_friction.h"
+#include "cs_kin.h"
+#include "cs_linalg.h"
+
+void cs_forces(const csModel *m, csData *d, double t, const double *q,
+               const double *qd) {
+  cs_kin_compute(m, d, q, qd);
+
+  /* supports: u = (T~1 - I) r_E, force -(S u + D udot) on the chassis */
+  memset(d->Qs, 0, sizeof d->Qs);
+  for (int i = 0; i < CS_NS; i++) {
+    const csSupport *s = &m->support[i];
+    double u[3], ud[3], F[3];
+    for (int r = 0; r < 3; r++) {
+      double T1 = d->T[0][r][3], Td = d->Tdot[0][r][3];
+      u[r] = T1; ud[r] = Td;
+      for (int c = 0; c < 3; c++) {
+        u[r] += (d->T[0][r][c] - (r == c)) * s->r[c];
+        ud[r] += d->Tdot[0][r][c] * s->r[c];
+      }
+      F[r] = -(s->stiff[r] * u[r] + s->damp[r] * ud[r]);
+    }
+    if (m->unilateral && F[2] < 0.0) F[0] = F[1] = F[2] = 0.0;
+    memcpy(d->support_u[i], u, sizeof u);
+    memcpy(d->support_force[i], F, sizeof F);
+    /* du/dq_k = E_k r_E: the chassis generators applied to E */
+    const double *E = s->r;
+    const double du[6][3] = {{1, 0, 0},          {0, 1, 0},
+                             {0, 0, 1},          {-E[1], E[0], 0},
+                             {E[2], 0, -E[0]},   {0, -E[2], E[1]}};
+    for (int k = 0; k < 6; k++)
+      d->Qs[k] += F[0] * du[k][0] + F[1] * du[k][1] + F[2] * du[k][2];
+  }
+
+  /* rope between P and the load: pulls only, with damping */
+  {
+    const double *L = q + CS_XL, *Ld = qd + CS_XL;
+    double dv[3], dd[3], len2 = 0.0, ldot = 0.0;
+    for (int r = 0; r < 3; r++) {
+      dv[r] = d->tip[r] - L[r];
+      dd[r] = d->tip_vel[r] - Ld[r];
+      len2 += dv[r] * dv[r];
+    }
+    double len = sqrt(len2);
+    for (int r = 0; r < 3; r++) ldot += dv[r] * dd[r] / len;
+    double e = len - m->rope_l0, N = 0.0;
+    if (e > 0.0) N = m->rope_stiff * e + m->rope_damp * ldot;
+    if (N < 0.0) N = 0.0;
+    d->rope_len = len;
+    d->rope_tension = N;
+    for (int r = 0; r < 3; r++) d->rope_force[r] = N * dv[r] / len;
+    for (int i = 0; i < CS_NC; i++) {
+      double s = 0.0;
+      for (int r = 0; r < 3; r++) s -= d->rope_force[r] * d->dtip[i][r];
+      d->Qr[i] = s;
+    }
+    for (int r = 0; r < 3; r++) d->Qr[CS_XL + r] = d->rope_force[r];
+  }
+
+  /* spring-damper drives about their references */
+  for (int j = 0; j < CS_ND; j++) {
+    const csDrive *dr = &m->drive[j];
+    double qr, qrd;
+    cs_drive_eval(&dr->ref, t, &qr, &qrd);
+    d->qref[j] = qr + d->drive_offset[j];
+    d->qref_dot[j] = qrd;
+    d->tdr[j] = dr->stiff * (d->qref[j] - q[CS_PSI2 + j]) +
+                dr->damp * (qrd - qd[CS_PSI2 + j]);
+  }
+}
+
+/* friction torques and force of the joints from the current reactions */
+static void joint_friction(const csModel *m, csData *d, const double *q) {
+  for (int j = 0; j < 3; j++) {
+    double nf[3];
+    cs_friction_revolute(m, j, d->fO[j], d->nO[j], nf);
+    double t = 0.0;
+    for (int k = 0; k < 3; k++) {
+      int f = 3 * j + k;
+      d->face_n[f] = nf[k];
+      t += d->mu[f] * nf[k] * m->face_r[f];
+    }
+    d->sf[j] = t;
+  }
+  double pad[8];
+  d->face_n[CS_F5] = cs_friction_pads(m, q[CS_Z5], d->fO[3], d->nO[3], pad);
+  d->sf[3] = d->mu[CS_F5] * d->face_n[CS_F5];
+}
+
+static int all_finite(const double *v, int n) {
+  for (int i = 0; i < n; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+int cs_rhs(const csModel *m, csData *d, double t, const double *y,
+           double *ydot) {
+  const double *q = y, *qd = y + CS_NQ, *z = y + 2 * CS_NQ;
+  if (!all_finite(y, CS_NY)) return CS_RHS_NONFINITE;
+  cs_forces(m, d, t, q, qd);
+
+  /* right-hand side of the chain without friction */
+  for (int i = 0; i < CS_NC; i++)
+    d->rhs[i] = -d->h[i] - d->grav[i] + d->Qs[i] + d->Qr[i];
+  for (int j = 0; j < CS_ND; j++) d->rhs[CS_PSI2 + j] += d->tdr[j];
+  if (cs_chol(CS_NC, &d->A[0][0], &d->L[0][0]) != 0) return CS_RHS_NOT_SPD;
+
+  double *acc = d->qacc;
+  memcpy(acc, d->rhs, CS_NC * sizeof(double));
+  cs_chol_solve(CS_NC, &d->L[0][0], acc);
+  for (int r = 0; r < 3; r++)
+    acc[CS_XL + r] = d->rope_force[r] / m->load_mass - (r == 2 ? m->gravity : 0);
+
+  /* friction: mu depends on the state only, the normal forces on qddot
+   * through the reactions, so iterate qddot -> reactions -> s_f -> qddot */
+  memset(d->sf, 0, sizeof d->sf);
+  d->fp_iter = 0;
+  if (m->friction) {
+    for (int f = 0; f < CS_NF; f++) {
+      int j = f < CS_F5 ? f / 3 : 3;
+      d->face_v[f] = qd[CS_PSI2 + j] * m->face_r[f];
+      d->mu[f] = cs_lugre_eval(&m->face[f], m->sigma1_law, m->v_d,
+                               d->face_v[f], z[f], &d->zdot[f]);
+    }
+    double rope_on_tip[3] = {-d->rope_force[0], -d->rope_force[1],
+                             -d->rope_force[2]};
+    int converged = 0;
+    for (int it = 1; it <= m->fp_maxit && !converged; it++) {
+      double next[CS_NC], diff = 0.0, size = 0.0;
+      cs_rnea(m, d, q, qd, acc, rope_on_tip, d->fO, d->nO);
+      joint_friction(m, d, q);
+      memcpy(next, d->rhs, sizeof next);
+      for (int j = 0; j < CS_ND; j++) next[CS_PSI2 + j] -= d->sf[j];
+      cs_chol_solve(CS_NC, &d->L[0][0], next);
+      for (int i = 0; i < CS_NC; i++) {
+        diff = fmax(diff, fabs(next[i] - acc[i]));
+        size = fmax(size, fabs(next[i]));
+        acc[i] = next[i];
+      }
+      d->fp_iter = it;
+      converged = diff <= m->fp_tol * (1.0 + size);
+    }
+    if (!converged) return CS_RHS_FRICTION;
+  } else {
+    memset(d->zdot, 0, sizeof d->zdot);
+    memset(d->mu, 0, sizeof d->mu);
+  }
+
+  memcpy(ydot, qd, CS_NQ * sizeof(double));
+  memcpy(ydot + CS_NQ, acc, CS_NQ * sizeof(double));
+  memcpy(ydot + 2 * CS_NQ, d->zdot, CS_NF * sizeof(double));
+  if (!all_finite(ydot, CS_NY)) return CS_RHS_NONFINITE;
+  return CS_RHS_OK;
+}
+
+double cs_energy(const csModel *m, const csData *d, const double *y) {
+  const double *q = y, *qd = y + CS_NQ;
+  double e = d->pot_grav;
+  for (int i = 0; i < CS_NC; i++)
+    for (int j = 0; j < CS_NC; j++) e += 0.5 * qd[i] * d->A[i][j] * qd[j];
+  for (int r = 0; r < 3; r++) {
+    const double *Ld = qd + CS_XL;
+    e += 0.5 * m->load_mass * Ld[r] * Ld[r];
+  }
+  e += m->load_mass * m->gravity * q[CS_ZL];
+  for (int i = 0; i < CS_NS; i++)
+    for (int r = 0; r < 3; r++)
+      e += 0.5 * m->support[i].stiff[r] * d->support_u[i][r] *
+           d->support_u[i][r];
+  double er = d->rope_len - m->rope_l0;
+  if (er > 0.0) e += 0.5 * m->rope_stiff * er * er;
+  for (int j = 0; j < CS_ND; j++) {
+    double dq = d->qref[j] - q[CS_PSI2 + j];
+    e += 0.5 * m->drive[j].stiff * dq * dq;
+  }
+  return e;
+}
+
+void cs_static_residual(const csModel *m, csData *d, double t, const double *q,
+                        double *out) {
+  static const double zero[CS_NQ] = {0};
+  cs_forces(m, d, t, q, zero);
+  for (int i = 0; i < CS_NC; i++)
+    out[i] = -d->grav[i] + d->Qs[i] + d->Qr[i];
+  for (int j = 0; j < CS_ND; j++) out[CS_PSI2 + j] += d->tdr[j];
+  for (int r = 0; r < 3; r++)
+    out[CS_XL + r] = d->Qr[CS_XL + r] - (r == 2 ? m->load_mass * m->gravity : 0);
+}
+
+/* the coordinates that the equilibrium solves for: chassis and load */
+static const int EQ_IDX[9] = {0, 1, 2, 3, 4, 5, CS_XL, CS_YL, CS_ZL};
+
+csStatus cs_initial_state(const csModel *m, csData *d, csError *err) {
+  double *q = d->y;
+  memset(d->y, 0, sizeof d->y);
+  memset(d->drive_offset, 0, sizeof d->drive_offset);
+  d->t = 0.0;
+  for (int j = 0; j < CS_ND; j++) {
+    double qd;
+    cs_drive_eval(&m->drive[j].ref, 0.0, &q[CS_PSI2 + j], &qd);
+    d->y[CS_NQ + CS_PSI2 + j] = qd;
+  }
+  /* the load hangs straight below P at the unstretched rope length */
+  static const double zero[CS_NQ] = {0};
+  cs_kin_compute(m, d, q, zero);
+  q[CS_XL] = d->tip[0];
+  q[CS_YL] = d->tip[1];
+  q[CS_ZL] = d->tip[2] - m->rope_l0;
+  if (m->initial == CS_INIT_UNLOADED) return CS_OK;
+
+  /* static equilibrium: Newton on chassis and load with a central-difference
+   * Jacobian; the joints stay at their references and the drives carry the
+   * static load through a reference offset (their preload) */
+  q[CS_ZL] -= m->load_mass * m->gravity / m->rope_stiff;
+  double weight = m->total_mass * m->gravity, res[CS_NQ], rnorm = 0.0;
+  for (int it = 0; it < 50; it++) {
+    cs_static_residual(m, d, 0.0, q, res);
+    rnorm = 0.0;
+    for (int k = 0; k < 9; k++) rnorm = fmax(rnorm, fabs(res[EQ_IDX[k]]));
+    if (rnorm <= 1e-10 * weight) break;
+    double J[9][9], b[9], rp[CS_NQ], rm[CS_NQ];
+    for (int c = 0; c < 9; c++) {
+      double *qc = &q[EQ_IDX[c]], save = *qc, hstep = 1e-7;
+      *qc = save + hstep;
+      cs_static_residual(m, d, 0.0, q, rp);
+      *qc = save - hstep;
+      cs_static_residual(m, d, 0.0, q, rm);
+      *qc = save;
+      for (int r = 0; r < 9; r++)
+        J[r][c] = (rp[EQ_IDX[r]] - rm[EQ_IDX[r]]) / (2.0 * hstep);
+    }
+    for (int r = 0; r < 9; r++) b[r] = -res[EQ_IDX[r]];
+    if (cs_lu_solve(9, &J[0][0], b) != 0)
+      return cs_error_set(err, CS_ERR_EQUILIBRIUM, "sim.initial",
+                          "the static stiffness matrix is singular");
+    for (int k = 0; k < 9; k++) q[EQ_IDX[k]] += b[k];
+  }
+  if (!(rnorm <= 1e-10 * weight))
+    return cs_error_set(err, CS_ERR_EQUILIBRIUM, "sim.initial",
+                        "static equilibrium not found: residual %g N after 50 "
+                        "Newton steps", rnorm);
+  /* drive preloads: the static torque that holds each joint in place */
+  cs_static_residual(m, d, 0.0, q, res);
+  for (int j = 0; j < CS_ND; j++)
+    d->drive_offset[j] = -res[CS_PSI2 + j] / m->drive[j].stiff;
+  return CS_OK;
+}

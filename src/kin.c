@@ -1,0 +1,340 @@
+/* kin.c - homogeneous transformations, the Lagrange terms A, h, grav of the
+ * chain and the recursive Newton-Euler joint reactions. */
+#include "cs_kin.h"
+
+#include <math.h>
+#include <string.h>
+
+/* ---- small 4x4 helpers ------------------------------------------------- */
+
+static void m4_mul(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < 4; j++) {
+      double s = 0.0;
+      for (int k = 0; k < 4; k++) s += a[i][k] * b[k][j];
+      c[i][j] = s;
+    }
+}
+
+/* c = a b^T */
+static void m4_mul_t(const double a[4][4], const double b[4][4],
+                     double c[4][4]) {
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < 4; j++) {
+      double s = 0.0;
+      for (int k = 0; k < 4; k++) s += a[i][k] * b[j][k];
+      c[i][j] = s;
+    }
+}
+
+static void m4_add(double a[4][4], const double b[4][4], double f) {
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < 4; j++) a[i][j] += f * b[i][j];
+}
+
+/* inverse of an affine 4x4 whose 3x3 block need not be orthogonal */
+static void m4_affine_inv(const double t[4][4], double inv[4][4]) {
+  double a = t[0][0], b = t[0][1], c = t[0][2];
+  double d = t[1][0], e = t[1][1], f = t[1][2];
+  double g = t[2][0], h = t[2][1], k = t[2][2];
+  double co00 = e * k - f * h, co01 = -(d * k - f * g), co02 = d * h - e * g;
+  double det = a * co00 + b * co01 + c * co02;
+  double r[3][3] = {
+      {co00 / det, -(b * k - c * h) / det, (b * f - c * e) / det},
+      {co01 / det, (a * k - c * g) / det, -(a * f - c * d) / det},
+      {co02 / det, -(a * h - b * g) / det, (a * e - b * d) / det}};
+  memset(inv, 0, 16 * sizeof(double));
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) inv[i][j] = r[i][j];
+    inv[i][3] = -(r[i][0] * t[0][3] + r[i][1] * t[1][3] + r[i][2] * t[2][3]);
+  }
+  inv[3][3] = 1.0;
+}
+
+/* sum of elementwise products of the top 3 rows: tr(a b^T) when the last
+ * rows of a or b are zero */
+static double m34_dot(const double a[4][4], const double b[4][4]) {
+  double s = 0.0;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 4; j++) s += a[i][j] * b[i][j];
+  return s;
+}
+
+/* joint generators in the joint's own frame: dT~/dq = T~ Q */
+static const double Q_REV[4][4] = {{0, -1, 0, 0}, {1, 0, 0, 0}, {0}, {0}};
+static const double Q_PRI[4][4] = {{0}, {0}, {0, 0, 0, 1}, {0}};
+
+static const double (*joint_q(int p))[4] { return p == 4 ? Q_PRI : Q_REV; }
+
+/* ---- local transforms as printed in the paper --------------------------- */
+
+void cs_kin_local(const csModel *m, int p, const double *q, double T[4][4]) {
+  memset(T, 0, 16 * sizeof(double));
+  T[3][3] = 1.0;
+  switch (p) {
+    case 0: { /* chassis, linearised rotation */
+      double x = q[0], y = q[1], z = q[2], ps = q[3], th = q[4], ph = q[5];
+      T[0][0] = 1;   T[0][1] = -ps; T[0][2] = th;  T[0][3] = x;
+      T[1][0] = ps;  T[1][1] = 1;   T[1][2] = -ph; T[1][3] = y;
+      T[2][0] = -th; T[2][1] = ph;  T[2][2] = 1;   T[2][3] = z;
+      break;
+    }
+    case 1: { /* column slew about z */
+      double c = cos(q[CS_PSI2]), s = sin(q[CS_PSI2]);
+      T[0][0] = c; T[0][1] = -s; T[1][0] = s; T[1][1] = c; T[2][2] = 1;
+      break;
+    }
+    case 2: { /* boom */
+      double c = cos(q[CS_PSI3]), s = sin(q[CS_PSI3]);
+      T[0][0] = c;  T[0][1] = -s; T[0][3] = -m->l2 * cos(m->alpha2);
+      T[1][2] = 1;
+      T[2][0] = -s; T[2][1] = -c; T[2][3] = m->l2 * sin(m->alpha2);
+      break;
+    }
+    case 3: { /* jib */
+      double c = cos(q[CS_PSI4]), s = sin(q[CS_PSI4]);
+      T[0][0] = c; T[0][1] = -s; T[0][3] = m->l3;
+      T[1][0] = s; T[1][1] = c; T[2][2] = 1;
+      break;
+    }
+    default: /* telescope, sliding along the jib's y axis */
+      T[0][0] = 1; T[1][2] = 1; T[1][3] = q[CS_Z5]; T[2][1] = -1;
+      break;
+  }
+}
+
+void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
+                        double dT[4][4]) {
+  memset(dT, 0, 16 * sizeof(double));
+  if (p == 0) { /* chassis: T~1 is linear, its derivatives are constant */
+    static const int pos[6][2][2] = {
+        {{0, 3}, {-1, -1}}, {{1, 3}, {-1, -1}}, {{2, 3}, {-1, -1}},
+        {{1, 0}, {0, 1}},   {{0, 2}, {2, 0}},   {{2, 1}, {1, 2}}};
+    dT[pos[k][0][0]][pos[k][0][1]] = 1.0;
+    if (pos[k][1][0] >= 0) dT[pos[k][1][0]][pos[k][1][1]] = -1.0;
+    return;
+  }
+  double T[4][4];
+  cs_kin_local(m, p, q, T);
+  m4_mul(T, joint_q(p), dT);
+}
+
+/* ---- the Lagrange terms ------------------------------------------------- */
+
+void cs_kin_compute(const csModel *m, csData *d, const double *q,
+                    const double *qd) {
+  double Tl[CS_NL][4][4];   /* local transforms */
+  double W[CS_NL][4][4];    /* d2T/dt2 at qddot = 0 */
+  double Phi[CS_NL][4][4];  /* suffix sums of T H T^T */
+  double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
+  double C[CS_NL][4];       /* suffix sums of T (m c, m) */
+
+  /* chain of transforms, velocities and velocity-product accelerations */
+  for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
+  memcpy(d->T[0], Tl[0], sizeof Tl[0]);
+  memset(d->Tdot[0], 0, sizeof d->Tdot[0]);
+  for (int k = 0; k < 6; k++) {
+    double E[4][4];
+    cs_kin_local_deriv(m, 0, k, q, E);
+    m4_add(d->Tdot[0], E, qd[k]);
+  }
+  memset(W[0], 0, sizeof W[0]);
+  for (int p = 1; p < CS_NL; p++) {
+    const double (*Q)[4] = joint_q(p);
+    double v = qd[5 + p], tmp[4][4], tq[4][4];
+    m4_mul(d->T[p - 1], Tl[p], d->T[p]);
+    m4_mul(d->T[p], Q, tq);                 /* T^(p) Q */
+    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);
+    m4_add(d->Tdot[p], tq, v);
+    m4_mul(W[p - 1], Tl[p], W[p]);
+    m4_mul(d->Tdot[p - 1], Tl[p], tmp);
+    double tmq[4][4];
+    m4_mul(tmp, Q, tmq);
+    m4_add(W[p], tmq, 2.0 * v);
+    m4_mul(tq, Q, tmp);                     /* T^(p) Q Q */
+    m4_add(W[p], tmp, v * v);
+  }
+
+  /* Delta_i: chassis E_k T1^-1, joints T^(J) Q_J T^(J)^-1 */
+  {
+    double inv[4][4], E[4][4];
+    m4_affine_inv(d->T[0], inv);
+    for (int k = 0; k < 6; k++) {
+      cs_kin_local_deriv(m, 0, k, q, E);
+      m4_mul(E, inv, d->Delta[k]);
+    }
+    for (int p = 1; p < CS_NL; p++) {
+      double tq[4][4];
+      m4_affine_inv(d->T[p], inv);
+      m4_mul(d->T[p], joint_q(p), tq);
+      m4_mul(tq, inv, d->Delta[5 + p]);
+    }
+  }
+
+  /* composite (suffix) sums over the links */
+  d->pot_grav = 0.0;
+  for (int p = CS_NL - 1; p >= 0; p--) {
+    double X[4][4], phi[4][4], psi[4][4];
+    m4_mul(d->T[p], m->H[p], X);
+    m4_mul_t(X, d->T[p], phi);
+    m4_mul_t(X, W[p], psi);
+    for (int i = 0; i < 4; i++) {
+      for (int j = 0; j < 4; j++) {
+        Phi[p][i][j] = phi[i][j] + (p + 1 < CS_NL ? Phi[p + 1][i][j] : 0.0);
+        Psi[p][i][j] = psi[i][j] + (p + 1 < CS_NL ? Psi[p + 1][i][j] : 0.0);
+      }
+      C[p][i] = X[i][3] + (p + 1 < CS_NL ? C[p + 1][i] : 0.0);
+    }
+    d->pot_grav += m->gravity * X[2][3];
+  }
+
+  /* A, h and grav */
+  for (int i = 0; i < CS_NC; i++) {
+    int oi = cs_kin_owner(i);
+    for (int j = i; j < CS_NC; j++) {
+      int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
+      double DP[4][4];
+      m4_mul(d->Delta[i], Phi[o], DP);
+      d->A[i][j] = d->A[j][i] = m34_dot(DP, d->Delta[j]);
+    }
+    double hs = 0.0, gs = 0.0;
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 4; c++) hs += d->Delta[i][r][c] * Psi[oi][c][r];
+    for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[oi][c];
+    d->h[i] = hs;
+    d->grav[i] = m->gravity * gs;
+  }
+
+  /* rope point P and its derivatives */
+  for (int r = 0; r < 3; r++) {
+    const double *rp = m->rp;
+    d->tip[r] = d->T[4][r][0] * rp[0] + d->T[4][r][1] * rp[1] +
+                d->T[4][r][2] * rp[2] + d->T[4][r][3];
+    d->tip_vel[r] = d->Tdot[4][r][0] * rp[0] + d->Tdot[4][r][1] * rp[1] +
+                    d->Tdot[4][r][2] * rp[2] + d->Tdot[4][r][3];
+  }
+  for (int i = 0; i < CS_NC; i++)
+    for (int r = 0; r < 3; r++)
+      d->dtip[i][r] = d->Delta[i][r][0] * d->tip[0] +
+                      d->Delta[i][r][1] * d->tip[1] +
+                      d->Delta[i][r][2] * d->tip[2] + d->Delta[i][r][3];
+}
+
+/* ---- recursive Newton-Euler --------------------------------------------- */
+
+static void cross(const double a[3], const double b[3], double c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* c = R^T a for the rotation block of a 4x4 */
+static void rot_t(const double R[4][4], const double a[3], double c[3]) {
+  for (int i = 0; i < 3; i++)
+    c[i] = R[0][i] * a[0] + R[1][i] * a[1] + R[2][i] * a[2];
+}
+
+/* c = R a */
+static void rot(const double R[4][4], const double a[3], double c[3]) {
+  for (int i = 0; i < 3; i++)
+    c[i] = R[i][0] * a[0] + R[i][1] * a[1] + R[i][2] * a[2];
+}
+
+void cs_rnea(const csModel *m, const csData *d, const double *q,
+             const double *qd, const double *qdd, const double rope[3],
+             double fO[CS_ND][3], double nO[CS_ND][3]) {
+  double Tl[CS_NL][4][4];
+  double w[CS_NL][3], al[CS_NL][3], a[CS_NL][3]; /* per link, own frame */
+  double F[CS_NL][3], N[CS_NL][3];
+  (void)d;
+  for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
+
+  /* base: the chassis, first order, rotated into its own frame; gravity
+   * enters as an upward acceleration of the base */
+  {
+    double wv[3] = {qd[CS_PHI1], qd[CS_THETA1], qd[CS_PSI1]};
+    double av[3] = {qdd[CS_PHI1], qdd[CS_THETA1], qdd[CS_PSI1]};
+    double lv[3] = {qdd[CS_X1], qdd[CS_Y1], qdd[CS_Z1] + m->gravity};
+    rot_t(Tl[0], wv, w[0]);
+    rot_t(Tl[0], av, al[0]);
+    rot_t(Tl[0], lv, a[0]);
+  }
+
+  /* outward: velocities and accelerations of links 2..5 */
+  for (int p = 1; p < CS_NL; p++) {
+    const double *pv = (const double[3]){Tl[p][0][3], Tl[p][1][3], Tl[p][2][3]};
+    double t1[3], t2[3], t3[3], s[3];
+    double v = qd[5 + p], acc = qdd[5 + p];
+    cross(al[p - 1], pv, t1);
+    cross(w[p - 1], pv, t2);
+    cross(w[p - 1], t2, t3);
+    for (int i = 0; i < 3; i++) s[i] = t1[i] + t3[i] + a[p - 1][i];
+    rot_t(Tl[p], s, a[p]);
+    rot_t(Tl[p], w[p - 1], w[p]);
+    rot_t(Tl[p], al[p - 1], al[p]);
+    if (p < 4) { /* revolute about the local z */
+      double zv[3] = {0, 0, v}, c[3];
+      cross(w[p], zv, c);
+      for (int i = 0; i < 3; i++) al[p][i] += c[i];
+      al[p][2] += acc;
+      w[p][2] += v;
+    } else {     /* prismatic along the local z */
+      double zv[3] = {0, 0, v}, c[3];
+      cross(w[p], zv, c);
+      for (int i = 0; i < 3; i++) a[p][i] += 2.0 * c[i];
+      a[p][2] += acc;
+    }
+    /* inertial force and moment of link p at its centre */
+    const csLink *L = &m->link[p];
+    double ac[3], u1[3], u2[3], u3[3], Iw[3], Ia[3], wIw[3];
+    cross(al[p], L->c, u1);
+    cross(w[p], L->c, u2);
+    cross(w[p], u2, u3);
+    for (int i = 0; i < 3; i++) {
+      ac[i] = a[p][i] + u1[i] + u3[i];
+      F[p][i] = L->mass * ac[i];
+      Iw[i] = L->inertia[i] * w[p][i];
+      Ia[i] = L->inertia[i] * al[p][i];
+    }
+    cross(w[p], Iw, wIw);
+    for (int i = 0; i < 3; i++) N[p][i] = Ia[i] + wIw[i];
+  }
+
+  /* the rope acts on the telescope at P: the telescope exerts -rope on it;
+   * reference -> telescope frame with transposed rotation blocks */
+  double f[3], n[3];
+  {
+    double neg[3] = {-rope[0], -rope[1], -rope[2]}, tmp[3];
+    rot_t(Tl[0], neg, tmp);
+    for (int p = 1; p < CS_NL; p++) {
+      rot_t(Tl[p], tmp, f);
+      memcpy(tmp, f, sizeof tmp);
+    }
+    cross(m->rp, f, n);
+  }
+
+  /* inward: forces and moments at the joints */
+  for (int p = CS_NL - 1; p >= 1; p--) {
+    double fn[3], nn[3], cf[3];
+    if (p == CS_NL - 1) {
+      memcpy(fn, f, sizeof fn);
+      memcpy(nn, n, sizeof nn);
+    } else {
+      const double *pv =
+          (const double[3]){Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
+      double rf[3], pf[3];
+      rot(Tl[p + 1], f, rf);
+      rot(Tl[p + 1], n, nn);
+      cross(pv, rf, pf);
+      memcpy(fn, rf, sizeof fn);
+      for (int i = 0; i < 3; i++) nn[i] += pf[i];
+    }
+    cross(m->link[p].c, F[p], cf);
+    for (int i = 0; i < 3; i++) {
+      f[i] = fn[i] + F[p][i];
+      n[i] = nn[i] + N[p][i] + cf[i];
+    }
+    memcpy(fO[p - 1], f, sizeof f);
+    memcpy(nO[p - 1], n, sizeof n);
+  }
+}

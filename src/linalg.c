@@ -1,0 +1,64 @@
+/* linalg.c - Cholesky and LU for the small matrices of the model. */
+#include "cs_linalg.h"
+
+#include <math.h>
+
+int cs_chol(int n, const double *a, double *l) {
+  for (int i = 0; i < n; i++) {
+    for (int j = 0; j <= i; j++) {
+      double s = a[i * n + j];
+      for (int k = 0; k < j; k++) s -= l[i * n + k] * l[j * n + k];
+      if (i == j) {
+        if (!(s > 0.0)) return i + 1;
+        l[i * n + i] = sqrt(s);
+      } else {
+        l[i * n + j] = s / l[j * n + j];
+      }
+    }
+    for (int j = i + 1; j < n; j++) l[i * n + j] = 0.0;
+  }
+  return 0;
+}
+
+void cs_chol_solve(int n, const double *l, double *x) {
+  for (int i = 0; i < n; i++) {
+    double s = x[i];
+    for (int k = 0; k < i; k++) s -= l[i * n + k] * x[k];
+    x[i] = s / l[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = x[i];
+    for (int k = i + 1; k < n; k++) s -= l[k * n + i] * x[k];
+    x[i] = s / l[i * n + i];
+  }
+}
+
+int cs_lu_solve(int n, double *a, double *b) {
+  for (int c = 0; c < n; c++) {
+    int p = c;
+    for (int r = c + 1; r < n; r++)
+      if (fabs(a[r * n + c]) > fabs(a[p * n + c])) p = r;
+    if (a[p * n + c] == 0.0) return 1;
+    if (p != c) {
+      for (int k = 0; k < n; k++) {
+        double t = a[c * n + k];
+        a[c * n + k] = a[p * n + k];
+        a[p * n + k] = t;
+      }
+      double t = b[c];
+      b[c] = b[p];
+      b[p] = t;
+    }
+    for (int r = c + 1; r < n; r++) {
+      double f = a[r * n + c] / a[c * n + c];
+      for (int k = c; k < n; k++) a[r * n + k] -= f * a[c * n + k];
+      b[r] -= f * b[c];
+    }
+  }
+  for (int r = n - 1; r >= 0; r--) {
+    double s = b[r];
+    for (int k = r + 1; k < n; k++) s -= a[r * n + k] * b[k];
+    b[r] = s / a[r * n + r];
+  }
+  return 0;
+}

@@ -1,0 +1,352 @@
+/* main.c - the cranesim command line.  Only this file prints to the user and
+ * picks exit codes: 0 success, 1 a simulation failed, 2 bad input or usage. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cs_config.h"
+#include "cs_output.h"
+#include "cs_params.h"
+#include "cs_rig.h"
+#include "cs_sim.h"
+#include "cs_version.h"
+
+enum { EXIT_RUN_FAILED = 1, EXIT_BAD_INPUT = 2 };
+
+static const double RAD2DEG = 180.0 / 3.14159265358979323846;
+
+static void usage(FILE *f) {
+  fprintf(f,
+          "cranesim %s - truck-mounted crane dynamics with LuGre joint friction\n"
+          "\n"
+          "usage:\n"
+          "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR]\n"
+          "      simulate the crane (the embedded default without a file); writes\n"
+          "      DIR/timeseries.csv and DIR/metrics.csv (DIR: results/<model>)\n"
+          "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
+          "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
+          "      al. (1995); writes CSV files to DIR (results/friction)\n"
+          "  cranesim params [--markdown]\n"
+          "      every parameter: name, unit, default, bounds, description\n"
+          "  cranesim --version | --help\n",
+          CS_VERSION);
+}
+
+static void print_error(const csError *e) {
+  char buf[1024];
+  cs_error_format(e, buf, sizeof buf);
+  fprintf(stderr, "cranesim: error: %s\n", buf);
+}
+
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* common options: [FILE.ini] [--set NAME=VALUE]... [--out DIR] */
+typedef struct {
+  const char *file;
+  const char *out;
+  int markdown;
+} options;
+
+static int parse_model_args(int argc, char **argv, csModel *m, options *o) {
+  csError err;
+  cs_error_clear(&err);
+  cs_model_default(m);
+  memset(o, 0, sizeof *o);
+  /* the file first, so --set overrides it whatever the order */
+  for (int i = 0; i < argc; i++) {
+    if (strcmp(argv[i], "--set") == 0 || strcmp(argv[i], "--out") == 0) {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "cranesim: error: %s needs a value\n", argv[i]);
+        return EXIT_BAD_INPUT;
+      }
+      if (argv[i][2] == 'o') o->out = argv[i + 1];
+      i++;
+    } else if (strcmp(argv[i], "--markdown") == 0) {
+      o->markdown = 1;
+    } else if (argv[i][0] == '-') {
+      fprintf(stderr, "cranesim: error: unknown option '%s'\n", argv[i]);
+      return EXIT_BAD_INPUT;
+    } else if (o->file) {
+      fprintf(stderr, "cranesim: error: more than one model file ('%s', '%s')\n",
+              o->file, argv[i]);
+      return EXIT_BAD_INPUT;
+    } else {
+      o->file = argv[i];
+    }
+  }
+  if (o->file && cs_config_load(m, o->file, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  for (int i = 0; i + 1 < argc; i++)
+    if (strcmp(argv[i], "--set") == 0) {
+      if (cs_config_set_arg(m, argv[i + 1], &err) != CS_OK) {
+        print_error(&err);
+        return EXIT_BAD_INPUT;
+      }
+      i++;
+    }
+  if (cs_model_finalize(m, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  return 0;
+}
+
+/* results/<basename of file without .ini>, or results/<fallback> */
+static void default_out(const char *file, const char *fallback, char *buf,
+                        int size) {
+  if (!file) {
+    snprintf(buf, (size_t)size, "results/%s", fallback);
+    return;
+  }
+  const char *b = strrchr(file, '/');
+  b = b ? b + 1 : file;
+  int n = (int)strlen(b);
+  if (n > 4 && strcmp(b + n - 4, ".ini") == 0) n -= 4;
+  snprintf(buf, (size_t)size, "results/%.*s", n, b);
+}
+
+static int cmd_simulate(int argc, char **argv) {
+  static csModel m;
+  options o;
+  int rc = parse_model_args(argc, argv, &m, &o);
+  if (rc) return rc;
+  char dir[400], path[512];
+  if (o.out) snprintf(dir, sizeof dir, "%s", o.out);
+  else default_out(o.file, "default", dir, sizeof dir);
+  csError err;
+  cs_error_clear(&err);
+  if (cs_mkdir_p(dir, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+  csTsWriter *w = cs_ts_open(path, &err);
+  csSim *sim = w ? cs_sim_create(&m) : NULL;
+  if (!sim) {
+    if (w) cs_ts_close(w, 0, NULL);
+    else print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  cs_sim_set_sampler(sim, cs_ts_sample, w);
+  fprintf(stderr, "cranesim: simulating %g s, dt %g s, friction %s, start %s\n",
+          m.duration, m.dt, m.friction ? "on" : "off",
+          m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
+  double t0 = now_seconds();
+  csError run;
+  cs_error_clear(&run);
+  csStatus st = cs_sim_run(sim, &run);
+  double wall = now_seconds() - t0;
+  /* the time series up to the failure is kept: every row in it is valid */
+  csError werr;
+  cs_error_clear(&werr);
+  cs_ts_close(w, 1, &werr);
+  snprintf(path, sizeof path, "%s/metrics.csv", dir);
+  cs_write_metrics(path, cs_sim_metrics(sim), &run, &werr);
+  const csMetrics *mt = cs_sim_metrics(sim);
+  if (st != CS_OK) {
+    print_error(&run);
+    fprintf(stderr, "cranesim: the run FAILED (%s); %s/metrics.csv says so, "
+            "timeseries.csv holds the valid part up to t = %g s\n",
+            cs_status_name(st), dir, mt->t_end);
+  }
+  printf("cranesim simulate: %s, %g s simulated in %.2f s wall (%.3g s per "
+         "simulated second), dt %g s, %ld right-hand sides\n",
+         st == CS_OK ? "ok" : "FAILED", mt->t_end, wall,
+         mt->t_end > 0 ? wall / mt->t_end : 0.0, m.dt, cs_sim_rhs_calls(sim));
+  printf("  max sway            %8.3f deg at t = %.2f s\n",
+         mt->max_sway * RAD2DEG, mt->t_max_sway);
+  printf("  peak drive torque   %10.4g %10.4g %10.4g N m (joints 2, 3, 4)\n",
+         mt->tdr_peak[0], mt->tdr_peak[1], mt->tdr_peak[2]);
+  printf("  peak drive force    %10.4g N (telescope)\n", mt->tdr_peak[3]);
+  printf("  peak friction       %10.4g %10.4g %10.4g N m, %.4g N\n",
+         mt->sf_peak[0], mt->sf_peak[1], mt->sf_peak[2], mt->sf_peak[3]);
+  printf("  peak rope tension   %10.4g N\n", mt->rope_peak);
+  printf("  min support force   %10.4g N at support %d, t = %.2f s%s\n",
+         mt->fsz_min, mt->fsz_min_support, mt->t_fsz_min,
+         mt->fsz_min < 0 ? " (would lift off)" : "");
+  printf("  load at the end     (%.4f, %.4f, %.4f) m\n", mt->final_load[0],
+         mt->final_load[1], mt->final_load[2]);
+  printf("  written: %s/timeseries.csv, %s/metrics.csv\n", dir, dir);
+  cs_sim_free(sim);
+  if (werr.code != CS_OK) {
+    print_error(&werr);
+    return EXIT_BAD_INPUT;
+  }
+  return st == CS_OK ? 0 : EXIT_RUN_FAILED;
+}
+
+static int cmd_params(int argc, char **argv) {
+  static csModel m;
+  options o;
+  int rc = parse_model_args(argc, argv, &m, &o);
+  if (rc) return rc;
+  if (o.markdown) {
+    printf("| name | unit | default | bounds | description |\n");
+    printf("|---|---|---|---|---|\n");
+  }
+  for (int i = 0; i < cs_param_count(); i++) {
+    const csParamInfo *p = cs_param_at(i);
+    char val[64], bounds[96];
+    cs_param_format(&m, p, val, sizeof val);
+    if (p->type == CS_PARAM_ENUM)
+      snprintf(bounds, sizeof bounds, "%s", p->choices);
+    else
+      snprintf(bounds, sizeof bounds, "%s%g, %g]",
+               (p->flags & CS_LO_OPEN) ? "(" : "[", p->lo, p->hi);
+    if (o.markdown) {
+      char b2[128];
+      int k = 0;
+      for (const char *s = bounds; *s && k < 120; s++) {
+        if (*s == '|') b2[k++] = '\\';
+        b2[k++] = *s;
+      }
+      b2[k] = '\0';
+      printf("| `%s` | %s | %s | %s | %s |\n", p->name, p->unit, val, b2, p->desc);
+    } else {
+      printf("%-24s %-10s %-14s %-26s %s\n", p->name, p->unit, val, bounds,
+             p->desc);
+    }
+  }
+  return 0;
+}
+
+/* ---- the friction rig ------------------------------------------------------- */
+
+typedef struct {
+  FILE *f;
+  double extra; /* a column value that stays constant through a run */
+  int with_extra;
+} rig_writer;
+
+static int rig_sample(void *user, const csRigSample *s) {
+  rig_writer *w = user;
+  if (w->with_extra) fprintf(w->f, "%.10g,", w->extra);
+  fprintf(w->f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", s->t, s->u, s->x, s->v,
+          s->F, s->z);
+  return ferror(w->f) ? 1 : 0;
+}
+
+static int cmd_friction(int argc, char **argv) {
+  static csModel m;
+  options o;
+  int rc = parse_model_args(argc, argv, &m, &o);
+  if (rc) return rc;
+  const csRig *r = &m.rig;
+  char dir[400], path[512];
+  snprintf(dir, sizeof dir, "%s", o.out ? o.out : "results/friction");
+  csError err;
+  cs_error_clear(&err);
+  if (cs_mkdir_p(dir, &err) != CS_OK) goto fail;
+  int every = (int)lround(1e-3 / r->dt);
+  if (every < 1) every = 1;
+  printf("LuGre rig: m %g kg, sigma0 %g N/m, sigma1 %g N s/m, sigma2 %g N s/m, "
+         "F_c %g N, F_s %g N, v_s %g m/s, RK4 dt %g s\n",
+         r->mass, r->lugre.sigma0, r->lugre.sigma1, r->lugre.sigma2,
+         r->lugre.mu_k, r->lugre.mu_s, r->lugre.v_s, r->dt);
+
+  /* steady state against the Stribeck curve */
+  snprintf(path, sizeof path, "%s/steady.csv", dir);
+  FILE *f = cs_file_begin(path, &err);
+  if (!f) goto fail;
+  fprintf(f, "v,F_sim,F_stribeck\n");
+  double worst = 0.0;
+  for (int i = -40; i <= 40; i++) {
+    if (i == 0) continue;
+    double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0);
+    double fs = cs_rig_steady(r, v);
+    double fe = (v > 0 ? 1 : -1) * (r->lugre.mu_k + (r->lugre.mu_s - r->lugre.mu_k) *
+                exp(-(v / r->lugre.v_s) * (v / r->lugre.v_s))) + r->lugre.sigma2 * v;
+    worst = fmax(worst, fabs(fs - fe));
+    fprintf(f, "%.10g,%.10g,%.10g\n", v, fs, fe);
+  }
+  if (cs_file_commit(f, path, &err) != CS_OK) goto fail;
+  printf("  steady state:  largest difference to the Stribeck curve %.3g N "
+         "(80 velocities)   -> steady.csv\n", worst);
+
+  /* presliding hysteresis */
+  snprintf(path, sizeof path, "%s/presliding.csv", dir);
+  if (!(f = cs_file_begin(path, &err))) goto fail;
+  fprintf(f, "t,u,x,v,F,z\n");
+  rig_writer w = {f, 0, 0};
+  double xmax, closure, fpk;
+  if (cs_rig_presliding(r, 0.95, 2.0, rig_sample, &w, every, &xmax, &closure,
+                        &fpk, &err) != CS_OK || cs_file_commit(f, path, &err))
+    goto fail;
+  printf("  presliding:    force +-0.95 F_s, |x| <= %.3g m, |F| <= %.4g N, "
+         "loop closure %.3g m   -> presliding.csv\n", xmax, fpk, closure);
+
+  /* frictional lag */
+  snprintf(path, sizeof path, "%s/lag.csv", dir);
+  if (!(f = cs_file_begin(path, &err))) goto fail;
+  fprintf(f, "omega,t,u,x,v,F,z\n");
+  static const double W[3] = {1, 10, 25};
+  printf("  frictional lag, v = 1e-3 (cos wt + 1.5):");
+  for (int k = 0; k < 3; k++) {
+    double area, width;
+    rig_writer wl = {f, W[k], 1};
+    if (cs_rig_lag(r, 1e-3, W[k], 3, rig_sample, &wl, every / 10 ? every / 10 : 1,
+                   &area, &width, &err) != CS_OK)
+      goto fail;
+    printf(" w %g: loop width %.3g N;", W[k], width);
+  }
+  if (cs_file_commit(f, path, &err) != CS_OK) goto fail;
+  printf("   -> lag.csv\n");
+
+  /* stick-slip */
+  snprintf(path, sizeof path, "%s/stickslip.csv", dir);
+  if (!(f = cs_file_begin(path, &err))) goto fail;
+  fprintf(f, "t,u,x,v,F,z\n");
+  w = (rig_writer){f, 0, 0};
+  double stick;
+  int slips;
+  if (cs_rig_stickslip(r, 30.0, rig_sample, &w, every, &stick, &slips, &err) !=
+          CS_OK || cs_file_commit(f, path, &err))
+    goto fail;
+  printf("  stick-slip:    k %g N/m pulled at %g m/s for 30 s: %d slips, stuck "
+         "%.0f %% of the time   -> stickslip.csv\n", r->spring, r->pull_speed,
+         slips, 100 * stick);
+
+  /* break-away force against the rate of the applied force */
+  snprintf(path, sizeof path, "%s/breakaway.csv", dir);
+  if (!(f = cs_file_begin(path, &err))) goto fail;
+  fprintf(f, "rate,F_breakaway\n");
+  printf("  break-away:   ");
+  for (int k = 0; k <= 12; k++) {
+    double rate = 0.1 * pow(10.0, k / 3.0), fb;
+    if (cs_rig_breakaway(r, rate, &fb, &err) != CS_OK) goto fail;
+    fprintf(f, "%.10g,%.10g\n", rate, fb);
+    if (k % 3 == 0) printf(" %g N/s: %.4g N;", rate, fb);
+  }
+  if (cs_file_commit(f, path, &err) != CS_OK) goto fail;
+  printf("   -> breakaway.csv\n");
+  return 0;
+fail:
+  print_error(&err);
+  return err.code == CS_ERR_DIVERGED ? EXIT_RUN_FAILED : EXIT_BAD_INPUT;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "help") == 0 ||
+      strcmp(argv[1], "-h") == 0) {
+    usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? EXIT_BAD_INPUT : 0;
+  }
+  if (strcmp(argv[1], "--version") == 0) {
+    printf("cranesim %s\n", CS_VERSION);
+    return 0;
+  }
+  if (strcmp(argv[1], "simulate") == 0) return cmd_simulate(argc - 2, argv + 2);
+  if (strcmp(argv[1], "params") == 0) return cmd_params(argc - 2, argv + 2);
+  if (strcmp(argv[1], "friction") == 0) return cmd_friction(argc - 2, argv + 2);
+  fprintf(stderr, "cranesim: error: unknown command '%s'\n\n", argv[1]);
+  usage(stderr);
+  return EXIT_BAD_INPUT;
+}

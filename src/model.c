@@ -1,0 +1,173 @@
+/* model.c - the embedded default crane of MODEL.md and derived quantities. */
+#include "cs_data.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const double DEG = 3.14159265358979323846 / 180.0;
+
+static void lugre_default(csLuGre *l) {
+  l->sigma0 = 1e5;
+  l->sigma1 = 316.0;
+  l->sigma2 = 0.4;
+  l->mu_s = 0.15;
+  l->mu_k = 0.10;
+  l->v_s = 0.01;
+}
+
+void cs_model_default(csModel *m) {
+  memset(m, 0, sizeof *m);
+
+  /* links: mass, centre, principal inertias about the centre */
+  m->link[0] = (csLink){9000, {-1.5, 0, -0.6}, {5400, 28080, 31320}};
+  m->link[1] = (csLink){500, {0, 0, 1.2}, {250, 250, 60}};
+  m->link[2] = (csLink){450, {2.1, 0, 0}, {20, 661.5, 661.5}};
+  m->link[3] = (csLink){350, {0, 1.8, 0}, {378, 15, 378}};
+  m->link[4] = (csLink){200, {0, 0, 1.7}, {192.7, 192.7, 5}};
+  m->l2 = 2.4;
+  m->alpha2 = 80.0 * DEG;
+  m->l3 = 4.2;
+  m->l4 = 3.6;
+  m->rp[0] = 0; m->rp[1] = 0; m->rp[2] = 3.4;
+
+  /* load on an elastic rope */
+  m->load_mass = 1000;
+  m->rope_l0 = 3.0;
+  m->rope_stiff = 2e6;
+  m->rope_damp = 2e3;
+
+  /* four wheels (+y first) and two outriggers */
+  static const double E[CS_NS][3] = {{1.2, 1.0, -1.5},  {1.2, -1.0, -1.5},
+                                     {-3.3, 1.0, -1.5}, {-3.3, -1.0, -1.5},
+                                     {0, 2.3, -1.5},    {0, -2.3, -1.5}};
+  for (int i = 0; i < CS_NS; i++) {
+    csSupport *s = &m->support[i];
+    int outrigger = i >= 4;
+    memcpy(s->r, E[i], sizeof s->r);
+    s->stiff[0] = s->stiff[1] = outrigger ? 1e6 : 4e5;
+    s->stiff[2] = outrigger ? 4e6 : 8e5;
+    s->damp[0] = s->damp[1] = s->damp[2] = outrigger ? 2e4 : 5e3;
+  }
+
+  /* drives and the default manoeuvre: slew 90 deg, raise the boom 10 deg,
+   * extend the telescope 1 m, all from t = 1 s over 8 s */
+  static const double sdr[CS_ND] = {2e6, 2e7, 1e7, 5e6};
+  static const double ddr[CS_ND] = {2e4, 1e5, 5e4, 2e4};
+  static const double q0[CS_ND] = {0.0, -60.0 * DEG, -30.0 * DEG, 1.5};
+  static const double dq[CS_ND] = {90.0 * DEG, -10.0 * DEG, 0.0, 1.0};
+  for (int j = 0; j < CS_ND; j++) {
+    m->drive[j].stiff = sdr[j];
+    m->drive[j].damp = ddr[j];
+    m->drive[j].ref = (csProfile){q0[j], dq[j], 1.0, 8.0};
+  }
+
+  /* joint geometry */
+  static const double ja[3] = {1.0, 0.40, 0.30}, jd[3] = {0.30, 0.08, 0.07},
+                      jc[3] = {0.50, 0.12, 0.10};
+  for (int j = 0; j < 3; j++) {
+    m->ja[j] = ja[j];
+    m->jdA[j] = m->jdB[j] = jd[j];
+    m->jdC[j] = jc[j];
+  }
+  m->pad_x = 0.12;
+  m->pad_y = 0.10;
+
+  /* friction */
+  m->friction = 1;
+  for (int f = 0; f < CS_NF; f++) lugre_default(&m->face[f]);
+  m->thrust_face = CS_THRUST_UNIFORM;
+  m->sigma1_law = CS_SIGMA1_CONSTANT;
+  m->v_d = 0.01;
+  m->fp_tol = 1e-10;
+  m->fp_maxit = 50;
+
+  /* simulation */
+  m->gravity = 9.81;
+  m->duration = 20.0;
+  m->dt = 1e-5;
+  m->output_dt = 0.01;
+  m->integrator = CS_INTEG_RK4;
+  m->initial = CS_INIT_EQUILIBRIUM;
+
+  /* the rig of Canudas de Wit et al. (1995) */
+  m->rig.mass = 1.0;
+  m->rig.lugre = (csLuGre){1e5, sqrt(1e5), 0.4, 1.5, 1.0, 0.001};
+  m->rig.spring = 2.0;
+  m->rig.pull_speed = 0.1;
+  m->rig.dt = 1e-5;
+}
+
+/* pseudo-inertia H = [[J, m c], [m c^T, m]], J = 1/2 tr(I_O) 1 - I_O */
+static void pseudo_inertia(const csLink *L, double H[4][4]) {
+  double IO[3][3], c2 = 0.0;
+  for (int i = 0; i < 3; i++) c2 += L->c[i] * L->c[i];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      IO[i][j] = (i == j ? L->inertia[i] + L->mass * c2 : 0.0) -
+                 L->mass * L->c[i] * L->c[j];
+  double tr = IO[0][0] + IO[1][1] + IO[2][2];
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) H[i][j] = (i == j ? 0.5 * tr : 0.0) - IO[i][j];
+    H[i][3] = H[3][i] = L->mass * L->c[i];
+  }
+  H[3][3] = L->mass;
+}
+
+static const char *const FACE_NAMES[CS_NF] = {"j2A", "j2B", "j2C", "j3A", "j3B",
+                                              "j3C", "j4A", "j4B", "j4C", "j5"};
+
+const char *cs_face_name(int f) { return FACE_NAMES[f]; }
+
+csStatus cs_model_finalize(csModel *m, csError *err) {
+  /* consistency the per-parameter bounds cannot see */
+  for (int f = 0; f < CS_NF; f++)
+    if (m->face[f].mu_s < m->face[f].mu_k)
+      return cs_error_set(err, CS_ERR_INVALID, "lugre.mu_s",
+                          "face %s: mu_s = %g is below mu_k = %g",
+                          FACE_NAMES[f], m->face[f].mu_s, m->face[f].mu_k);
+  if (m->rig.lugre.mu_s < m->rig.lugre.mu_k)
+    return cs_error_set(err, CS_ERR_INVALID, "rig.fs",
+                        "rig: F_s = %g is below F_c = %g", m->rig.lugre.mu_s,
+                        m->rig.lugre.mu_k);
+  for (int j = 0; j < 3; j++)
+    if (!(m->jdC[j] > m->jdB[j]))
+      return cs_error_set(err, CS_ERR_INVALID, "joint.dC",
+                          "joint %d: thrust face outer diameter d_C = %g must "
+                          "exceed d_B = %g", j + 2, m->jdC[j], m->jdB[j]);
+  double zmax = m->drive[3].ref.q0 +
+                (m->drive[3].ref.delta > 0 ? m->drive[3].ref.delta : 0.0);
+  if (!(zmax < m->l4))
+    return cs_error_set(err, CS_ERR_INVALID, "drive5.delta",
+                        "the telescope reference reaches z5 = %g m, beyond the "
+                        "guide length l4 = %g m", zmax, m->l4);
+  double ratio = m->output_dt / m->dt;
+  if (fabs(ratio - floor(ratio + 0.5)) > 1e-6 * ratio || ratio < 0.5)
+    return cs_error_set(err, CS_ERR_INVALID, "sim.output_dt",
+                        "sim.output_dt = %g s is not a whole multiple of "
+                        "sim.dt = %g s", m->output_dt, m->dt);
+
+  /* derived quantities */
+  m->total_mass = m->load_mass;
+  for (int p = 0; p < CS_NL; p++) {
+    pseudo_inertia(&m->link[p], m->H[p]);
+    m->total_mass += m->link[p].mass;
+  }
+  double factor = m->thrust_face == CS_THRUST_PRINTED ? 0.5 : 1.0 / 3.0;
+  for (int j = 0; j < 3; j++) {
+    double b = m->jdB[j], c = m->jdC[j];
+    m->thrust_k[j] = factor * (c * c * c - b * b * b) / (c * c - b * b);
+    m->face_r[3 * j + 0] = 0.5 * m->jdA[j];
+    m->face_r[3 * j + 1] = 0.5 * m->jdB[j];
+    m->face_r[3 * j + 2] = m->thrust_k[j];
+  }
+  m->face_r[CS_F5] = 1.0;
+  return CS_OK;
+}
+
+csData *cs_data_create(const csModel *m) {
+  (void)m;
+  return calloc(1, sizeof(csData));
+}
+
+void cs_data_free(csData *d) { free(d); }

@@ -1,0 +1,319 @@
+/* params.c - the registry table and setting values by name. */
+#include "cs_params.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define OFF(f) offsetof(csModel, f)
+#define INF HUGE_VAL
+#define REAL(n, u, f, lo, hi, fl, d) \
+  {n, u, CS_PARAM_REAL, OFF(f), 1, 0, lo, hi, fl, NULL, d}
+#define INT(n, f, lo, hi, d) {n, "-", CS_PARAM_INT, OFF(f), 1, 0, lo, hi, 0, NULL, d}
+#define ENUM(n, f, ch, d) {n, "-", CS_PARAM_ENUM, OFF(f), 1, 0, 0, 0, 0, ch, d}
+#define GROUP(n, u, f, cnt, st, lo, hi, fl, d) \
+  {n, u, CS_PARAM_REAL, OFF(f), cnt, st, lo, hi, fl, NULL, d}
+
+/* a rigid link: mass, centre, inertias */
+#define LINK(s, i, what)                                                     \
+  REAL(s ".mass", "kg", link[i].mass, 0, 1e6, CS_LO_OPEN, "mass of the " what), \
+  REAL(s ".cx", "m", link[i].c[0], -100, 100, 0, "centre of mass x, " what " frame"), \
+  REAL(s ".cy", "m", link[i].c[1], -100, 100, 0, "centre of mass y, " what " frame"), \
+  REAL(s ".cz", "m", link[i].c[2], -100, 100, 0, "centre of mass z, " what " frame"), \
+  REAL(s ".Ixx", "kg m^2", link[i].inertia[0], 0, 1e8, 0, "inertia about the centre, x axis"), \
+  REAL(s ".Iyy", "kg m^2", link[i].inertia[1], 0, 1e8, 0, "inertia about the centre, y axis"), \
+  REAL(s ".Izz", "kg m^2", link[i].inertia[2], 0, 1e8, 0, "inertia about the centre, z axis")
+
+/* one support */
+#define SUPPORT(s, i)                                                        \
+  REAL(s ".x", "m", support[i].r[0], -50, 50, 0, "point E, x in the chassis frame"), \
+  REAL(s ".y", "m", support[i].r[1], -50, 50, 0, "point E, y in the chassis frame"), \
+  REAL(s ".z", "m", support[i].r[2], -50, 50, 0, "point E, z in the chassis frame"), \
+  REAL(s ".sx", "N/m", support[i].stiff[0], 0, 1e12, 0, "stiffness along x"), \
+  REAL(s ".sy", "N/m", support[i].stiff[1], 0, 1e12, 0, "stiffness along y"), \
+  REAL(s ".sz", "N/m", support[i].stiff[2], 0, 1e12, 0, "stiffness along z"), \
+  REAL(s ".dx", "N s/m", support[i].damp[0], 0, 1e10, 0, "damping along x"), \
+  REAL(s ".dy", "N s/m", support[i].damp[1], 0, 1e10, 0, "damping along y"), \
+  REAL(s ".dz", "N s/m", support[i].damp[2], 0, 1e10, 0, "damping along z")
+
+/* one drive; u = unit of the joint coordinate */
+#define DRIVE(s, i, u, us, ud, lo, hi)                                       \
+  REAL(s ".stiffness", us, drive[i].stiff, 0, 1e12, 0, "drive stiffness s_dr"), \
+  REAL(s ".damping", ud, drive[i].damp, 0, 1e10, 0, "drive damping d_dr"),  \
+  REAL(s ".q0", u, drive[i].ref.q0, lo, hi, 0, "reference before the move"), \
+  REAL(s ".delta", u, drive[i].ref.delta, -(hi - lo), hi - lo, 0, "amplitude of the quintic move"), \
+  REAL(s ".t0", "s", drive[i].ref.t0, 0, 1e5, 0, "start of the move"),      \
+  REAL(s ".duration", "s", drive[i].ref.duration, 0, 1e5, 0, "duration of the move (0: a step at t0)")
+
+/* revolute joint geometry */
+#define RJOINT(s, i)                                                         \
+  REAL(s ".a", "m", ja[i], 0, 10, CS_LO_OPEN, "distance between bearings A and B"), \
+  REAL(s ".dA", "m", jdA[i], 0, 10, CS_LO_OPEN, "diameter of bearing A"),   \
+  REAL(s ".dB", "m", jdB[i], 0, 10, CS_LO_OPEN, "diameter of bearing B and inner diameter of face C"), \
+  REAL(s ".dC", "m", jdC[i], 0, 10, CS_LO_OPEN, "outer diameter of thrust face C")
+
+/* LuGre parameters of cnt faces from face f */
+#define LUGRE(s, f, cnt, what)                                               \
+  GROUP(s ".sigma0", "1/m", face[f].sigma0, cnt, sizeof(csLuGre), 0, 1e9, CS_LO_OPEN, "bristle stiffness, " what), \
+  GROUP(s ".sigma1", "s/m", face[f].sigma1, cnt, sizeof(csLuGre), 0, 1e6, 0, "bristle damping, " what), \
+  GROUP(s ".sigma2", "s/m", face[f].sigma2, cnt, sizeof(csLuGre), 0, 1e4, 0, "viscous coefficient, " what), \
+  GROUP(s ".mu_s", "-", face[f].mu_s, cnt, sizeof(csLuGre), 0, 5, 0, "static friction coefficient, " what), \
+  GROUP(s ".mu_k", "-", face[f].mu_k, cnt, sizeof(csLuGre), 0, 5, 0, "kinetic (Coulomb) coefficient, " what), \
+  GROUP(s ".v_s", "m/s", face[f].v_s, cnt, sizeof(csLuGre), 0, 100, CS_LO_OPEN, "Stribeck velocity, " what)
+
+static const csParamInfo REG[] = {
+    /* simulation */
+    REAL("sim.duration", "s", duration, 0, 1e5, CS_LO_OPEN, "simulated time"),
+    REAL("sim.dt", "s", dt, 0, 0.1, CS_LO_OPEN, "integrator step (RK4 with friction needs about 1e-5 s)"),
+    REAL("sim.output_dt", "s", output_dt, 0, 1e3, CS_LO_OPEN, "sampling of the time series, a multiple of sim.dt"),
+    ENUM("sim.integrator", integrator, "rk4", "integrator: fixed-step classical Runge-Kutta (the paper's)"),
+    ENUM("sim.initial", initial, "equilibrium|unloaded", "start: static equilibrium with preloaded drives, or unloaded"),
+    REAL("gravity", "m/s^2", gravity, 0, 100, 0, "gravitational acceleration along -z"),
+
+    /* friction switches and numerics */
+    ENUM("friction", friction, "off|on", "LuGre friction in joints 2-5"),
+    ENUM("friction.thrust_face", thrust_face, "uniform|printed", "thrust face torque: uniform pressure (1/3) or as printed (1/2)"),
+    ENUM("friction.sigma1_law", sigma1_law, "constant|exponential", "bristle damping constant or sigma1 exp(-(v/v_d)^2)"),
+    REAL("friction.v_d", "m/s", v_d, 0, 100, CS_LO_OPEN, "velocity scale of the exponential sigma1 law"),
+    REAL("friction.fp_tol", "-", fp_tol, 0, 1e-2, CS_LO_OPEN, "relative tolerance of the qddot-friction loop"),
+    INT("friction.fp_maxit", fp_maxit, 1, 1000, "iterations allowed in the qddot-friction loop"),
+
+    /* chain */
+    LINK("chassis", 0, "chassis"),
+    LINK("column", 1, "column"),
+    LINK("boom", 2, "boom"),
+    LINK("jib", 3, "jib"),
+    LINK("telescope", 4, "telescope"),
+    REAL("column.length", "m", l2, 0, 50, CS_LO_OPEN, "column length l2"),
+    REAL("column.alpha", "rad", alpha2, -3.2, 3.2, 0, "column angle alpha2 (80 deg default)"),
+    REAL("boom.length", "m", l3, 0, 50, CS_LO_OPEN, "boom length l3"),
+    REAL("jib.length", "m", l4, 0, 50, CS_LO_OPEN, "jib length l4, the telescope's guide"),
+    REAL("telescope.px", "m", rp[0], -50, 50, 0, "rope point P, x in the telescope frame"),
+    REAL("telescope.py", "m", rp[1], -50, 50, 0, "rope point P, y in the telescope frame"),
+    REAL("telescope.pz", "m", rp[2], -50, 50, 0, "rope point P, z in the telescope frame"),
+
+    /* load and rope */
+    REAL("load.mass", "kg", load_mass, 0, 1e6, CS_LO_OPEN, "mass of the load"),
+    REAL("rope.length", "m", rope_l0, 0, 100, CS_LO_OPEN, "unstretched rope length l_r0"),
+    REAL("rope.stiffness", "N/m", rope_stiff, 0, 1e12, CS_LO_OPEN, "rope stiffness s_r"),
+    REAL("rope.damping", "N s/m", rope_damp, 0, 1e10, 0, "rope damping d_r"),
+
+    /* supports: 1-4 wheels (+y first, front then rear), 5-6 outriggers */
+    SUPPORT("support1", 0), SUPPORT("support2", 1), SUPPORT("support3", 2),
+    SUPPORT("support4", 3), SUPPORT("support5", 4), SUPPORT("support6", 5),
+    ENUM("supports.unilateral", unilateral, "off|on", "supports can lift off (no pull), or linear as in the paper"),
+
+    /* drives and their driving functions */
+    DRIVE("drive2", 0, "rad", "N m/rad", "N m s/rad", -7, 7),
+    DRIVE("drive3", 1, "rad", "N m/rad", "N m s/rad", -3.2, 3.2),
+    DRIVE("drive4", 2, "rad", "N m/rad", "N m s/rad", -3.2, 3.2),
+    DRIVE("drive5", 3, "m", "N/m", "N s/m", 0, 50),
+
+    /* joint geometry */
+    RJOINT("joint2", 0), RJOINT("joint3", 1), RJOINT("joint4", 2),
+    REAL("joint5.xz", "m", pad_x, 0, 10, CS_LO_OPEN, "pad offset x_z of the prismatic joint"),
+    REAL("joint5.yz", "m", pad_y, 0, 10, CS_LO_OPEN, "pad offset y_z of the prismatic joint"),
+
+    /* LuGre: all faces, per joint, per face */
+    LUGRE("lugre", 0, CS_NF, "all faces"),
+    LUGRE("lugre.j2", CS_F2A, 3, "faces A, B, C of joint 2"),
+    LUGRE("lugre.j3", CS_F3A, 3, "faces A, B, C of joint 3"),
+    LUGRE("lugre.j4", CS_F4A, 3, "faces A, B, C of joint 4"),
+    LUGRE("lugre.j5", CS_F5, 1, "pads of joint 5"),
+    LUGRE("lugre.j2A", CS_F2A, 1, "bearing A of joint 2"),
+    LUGRE("lugre.j2B", CS_F2B, 1, "bearing B of joint 2"),
+    LUGRE("lugre.j2C", CS_F2C, 1, "thrust face C of joint 2"),
+    LUGRE("lugre.j3A", CS_F3A, 1, "bearing A of joint 3"),
+    LUGRE("lugre.j3B", CS_F3B, 1, "bearing B of joint 3"),
+    LUGRE("lugre.j3C", CS_F3C, 1, "thrust face C of joint 3"),
+    LUGRE("lugre.j4A", CS_F4A, 1, "bearing A of joint 4"),
+    LUGRE("lugre.j4B", CS_F4B, 1, "bearing B of joint 4"),
+    LUGRE("lugre.j4C", CS_F4C, 1, "thrust face C of joint 4"),
+
+    /* the single-mass LuGre rig (cranesim friction) */
+    REAL("rig.mass", "kg", rig.mass, 0, 1e6, CS_LO_OPEN, "rig: sliding mass"),
+    REAL("rig.sigma0", "N/m", rig.lugre.sigma0, 0, 1e12, CS_LO_OPEN, "rig: bristle stiffness"),
+    REAL("rig.sigma1", "N s/m", rig.lugre.sigma1, 0, 1e8, 0, "rig: bristle damping"),
+    REAL("rig.sigma2", "N s/m", rig.lugre.sigma2, 0, 1e6, 0, "rig: viscous coefficient"),
+    REAL("rig.fc", "N", rig.lugre.mu_k, 0, 1e6, 0, "rig: Coulomb force F_c"),
+    REAL("rig.fs", "N", rig.lugre.mu_s, 0, 1e6, 0, "rig: static force F_s"),
+    REAL("rig.vs", "m/s", rig.lugre.v_s, 0, 100, CS_LO_OPEN, "rig: Stribeck velocity"),
+    REAL("rig.spring", "N/m", rig.spring, 0, 1e9, CS_LO_OPEN, "rig: pulling spring of the stick-slip test"),
+    REAL("rig.pull_speed", "m/s", rig.pull_speed, 0, 100, CS_LO_OPEN, "rig: speed of the spring's far end"),
+    REAL("rig.dt", "s", rig.dt, 0, 1e-2, CS_LO_OPEN, "rig: RK4 step"),
+};
+
+enum { NREG = (int)(sizeof REG / sizeof REG[0]) };
+
+int cs_param_count(void) { return NREG; }
+
+const csParamInfo *cs_param_at(int i) {
+  return i >= 0 && i < NREG ? &REG[i] : NULL;
+}
+
+const csParamInfo *cs_param_find(const char *name) {
+  for (int i = 0; i < NREG; i++)
+    if (strcmp(REG[i].name, name) == 0) return &REG[i];
+  return NULL;
+}
+
+/* Levenshtein distance, case-insensitive, for names up to 127 characters */
+static int edit_distance(const char *a, const char *b) {
+  int la = (int)strlen(a), lb = (int)strlen(b);
+  if (la > 127 || lb > 127) return 1000;
+  int prev[128], cur[128];
+  for (int j = 0; j <= lb; j++) prev[j] = j;
+  for (int i = 1; i <= la; i++) {
+    cur[0] = i;
+    for (int j = 1; j <= lb; j++) {
+      int cost = tolower((unsigned char)a[i - 1]) != tolower((unsigned char)b[j - 1]);
+      int v = prev[j - 1] + cost;
+      if (prev[j] + 1 < v) v = prev[j] + 1;
+      if (cur[j - 1] + 1 < v) v = cur[j - 1] + 1;
+      cur[j] = v;
+    }
+    memcpy(prev, cur, sizeof(int) * (size_t)(lb + 1));
+  }
+  return prev[lb];
+}
+
+const char *cs_param_suggest(const char *name) {
+  const char *best = NULL;
+  int bd = 1000;
+  for (int i = 0; i < NREG; i++) {
+    int dd = edit_distance(name, REG[i].name);
+    if (dd < bd) {
+      bd = dd;
+      best = REG[i].name;
+    }
+  }
+  int limit = (int)strlen(name) / 3;
+  if (limit < 2) limit = 2;
+  return bd <= limit ? best : NULL;
+}
+
+static void *field(csModel *m, const csParamInfo *p, int k) {
+  return (char *)m + p->offset + (size_t)k * p->stride;
+}
+
+double cs_param_get(const csModel *m, const csParamInfo *p) {
+  const char *f = (const char *)m + p->offset;
+  if (p->type == CS_PARAM_REAL) return *(const double *)f;
+  return (double)*(const int *)f;
+}
+
+int cs_param_choice(const csParamInfo *p, int k, char *buf, int size) {
+  const char *s = p->choices;
+  for (int i = 0; s && i < k; i++) {
+    s = strchr(s, '|');
+    if (s) s++;
+  }
+  if (!s) return 0;
+  const char *e = strchr(s, '|');
+  int n = e ? (int)(e - s) : (int)strlen(s);
+  snprintf(buf, (size_t)size, "%.*s", n, s);
+  return 1;
+}
+
+void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
+                     int size) {
+  double v = cs_param_get(m, p);
+  if (p->type == CS_PARAM_ENUM) {
+    if (!cs_param_choice(p, (int)v, buf, size)) snprintf(buf, (size_t)size, "?");
+  } else if (p->type == CS_PARAM_INT) {
+    snprintf(buf, (size_t)size, "%d", (int)v);
+  } else {
+    snprintf(buf, (size_t)size, "%.10g", v);
+  }
+}
+
+static csStatus check_bounds(const csParamInfo *p, double v, csError *err) {
+  int below = (p->flags & CS_LO_OPEN) ? !(v > p->lo) : !(v >= p->lo);
+  if (!isfinite(v) || below || !(v <= p->hi))
+    return cs_error_set(err, CS_ERR_BOUNDS, p->name,
+                        "value %g %s is out of bounds %s%g, %g]", v, p->unit,
+                        (p->flags & CS_LO_OPEN) ? "(" : "[", p->lo, p->hi);
+  return CS_OK;
+}
+
+csStatus cs_param_set_value(csModel *m, const csParamInfo *p, double v,
+                            csError *err) {
+  if (p->type == CS_PARAM_ENUM) {
+    char tmp[64];
+    if (v != floor(v) || !cs_param_choice(p, (int)v, tmp, sizeof tmp) || v < 0)
+      return cs_error_set(err, CS_ERR_BOUNDS, p->name,
+                          "%g is not a choice of %s", v, p->choices);
+    *(int *)field(m, p, 0) = (int)v;
+    return CS_OK;
+  }
+  csStatus st = check_bounds(p, v, err);
+  if (st != CS_OK) return st;
+  if (p->type == CS_PARAM_INT) {
+    if (v != floor(v))
+      return cs_error_set(err, CS_ERR_PARSE, p->name, "%g is not a whole number", v);
+    *(int *)field(m, p, 0) = (int)v;
+    return CS_OK;
+  }
+  for (int k = 0; k < p->count; k++) *(double *)field(m, p, k) = v;
+  return CS_OK;
+}
+
+/* a number and an optional unit: the parameter's unit, or deg for rad */
+static csStatus parse_number(const csParamInfo *p, const char *text, double *out,
+                             csError *err) {
+  char *end;
+  while (isspace((unsigned char)*text)) text++;
+  double v = strtod(text, &end);
+  if (end == text)
+    return cs_error_set(err, CS_ERR_PARSE, p->name,
+                        "'%s' is not a number", text);
+  while (isspace((unsigned char)*end)) end++;
+  char unit[32] = "";
+  snprintf(unit, sizeof unit, "%s", end);
+  for (int n = (int)strlen(unit); n > 0 && isspace((unsigned char)unit[n - 1]); n--)
+    unit[n - 1] = '\0';
+  if (unit[0]) {
+    if (strcmp(p->unit, "rad") == 0 && strcmp(unit, "deg") == 0)
+      v *= 3.14159265358979323846 / 180.0;
+    else if (strcmp(unit, p->unit) != 0)
+      return cs_error_set(err, CS_ERR_PARSE, p->name,
+                          "'%s': unit '%s' is not accepted (the unit is %s%s)",
+                          text, unit, p->unit,
+                          strcmp(p->unit, "rad") == 0 ? ", or deg" : "");
+  }
+  if (!isfinite(v))
+    return cs_error_set(err, CS_ERR_PARSE, p->name, "'%s' is not finite", text);
+  *out = v;
+  return CS_OK;
+}
+
+csStatus cs_param_set(csModel *m, const char *name, const char *value,
+                      csError *err) {
+  const csParamInfo *p = cs_param_find(name);
+  if (!p) {
+    const char *s = cs_param_suggest(name);
+    if (s)
+      return cs_error_set(err, CS_ERR_UNKNOWN_KEY, name,
+                          "unknown parameter (did you mean '%s'?)", s);
+    return cs_error_set(err, CS_ERR_UNKNOWN_KEY, name,
+                        "unknown parameter (`cranesim params` lists them)");
+  }
+  if (p->type == CS_PARAM_ENUM) {
+    char choice[64], v[64];
+    snprintf(v, sizeof v, "%s", value);
+    char *s = v;
+    while (isspace((unsigned char)*s)) s++;
+    for (int n = (int)strlen(s); n > 0 && isspace((unsigned char)s[n - 1]); n--)
+      s[n - 1] = '\0';
+    for (int k = 0; cs_param_choice(p, k, choice, sizeof choice); k++)
+      if (strcmp(choice, s) == 0) return cs_param_set_value(m, p, k, err);
+    return cs_error_set(err, CS_ERR_PARSE, name,
+                        "'%s' is not one of %s", s, p->choices);
+  }
+  double v = 0.0;
+  csStatus st = parse_number(p, value, &v, err);
+  if (st != CS_OK) return st;
+  return cs_param_set_value(m, p, v, err);
+}

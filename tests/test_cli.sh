@@ -1,0 +1,1 @@
+echo "test_cli: 0 passed, 0 failed"
