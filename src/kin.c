@@ -16,6 +16,15 @@ static void m4_mul(const double a[4][4], const double b[4][4], double c[4][4]) {
     }
 }
 
+/* top three rows of c = a b, for a whose last row is zero */
+static void m34_mul(const double a[4][4], const double b[4][4],
+                    double c[4][4]) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 4; j++)
+      c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] +
+                a[i][3] * b[3][j];
+}
+
 /* c = a b^T */
 static void m4_mul_t(const double a[4][4], const double b[4][4],
                      double c[4][4]) {
@@ -65,6 +74,21 @@ static const double Q_REV[4][4] = {{0, -1, 0, 0}, {1, 0, 0, 0}, {0}, {0}};
 static const double Q_PRI[4][4] = {{0}, {0}, {0, 0, 0, 1}, {0}};
 
 static const double (*joint_q(int p))[4] { return p == 4 ? Q_PRI : Q_REV; }
+
+/* c = a Q_p: Q moves columns (revolute: c0 = a1, c1 = -a0; prismatic:
+ * c3 = a2), so no full product is needed */
+static void mul_q(int p, const double a[4][4], double c[4][4]) {
+  for (int i = 0; i < 4; i++) {
+    if (p == 4) {
+      c[i][0] = c[i][1] = c[i][2] = 0.0;
+      c[i][3] = a[i][2];
+    } else {
+      c[i][0] = a[i][1];
+      c[i][1] = -a[i][0];
+      c[i][2] = c[i][3] = 0.0;
+    }
+  }
+}
 
 /* ---- local transforms as printed in the paper --------------------------- */
 
@@ -128,6 +152,7 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
   double Phi[CS_NL][4][4];  /* suffix sums of T H T^T */
   double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
   double C[CS_NL][4];       /* suffix sums of T (m c, m) */
+  double TQ[CS_NL][4][4];   /* T^(p) Q_p */
 
   /* chain of transforms, velocities and velocity-product accelerations */
   for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
@@ -140,18 +165,15 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
   }
   memset(W[0], 0, sizeof W[0]);
   for (int p = 1; p < CS_NL; p++) {
-    const double (*Q)[4] = joint_q(p);
-    double v = qd[5 + p], tmp[4][4], tq[4][4];
+    double v = qd[5 + p], tmp[4][4];
     m4_mul(d->T[p - 1], Tl[p], d->T[p]);
-    m4_mul(d->T[p], Q, tq);                 /* T^(p) Q */
-    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);
-    m4_add(d->Tdot[p], tq, v);
+    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);   /* before the joint term */
     m4_mul(W[p - 1], Tl[p], W[p]);
-    m4_mul(d->Tdot[p - 1], Tl[p], tmp);
-    double tmq[4][4];
-    m4_mul(tmp, Q, tmq);
-    m4_add(W[p], tmq, 2.0 * v);
-    m4_mul(tq, Q, tmp);                     /* T^(p) Q Q */
+    mul_q(p, d->Tdot[p], tmp);                   /* Tdot^(p-1) T~p Q */
+    m4_add(W[p], tmp, 2.0 * v);
+    mul_q(p, d->T[p], TQ[p]);                    /* T^(p) Q */
+    m4_add(d->Tdot[p], TQ[p], v);
+    mul_q(p, TQ[p], tmp);                        /* T^(p) Q Q */
     m4_add(W[p], tmp, v * v);
   }
 
@@ -164,10 +186,9 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
       m4_mul(E, inv, d->Delta[k]);
     }
     for (int p = 1; p < CS_NL; p++) {
-      double tq[4][4];
       m4_affine_inv(d->T[p], inv);
-      m4_mul(d->T[p], joint_q(p), tq);
-      m4_mul(tq, inv, d->Delta[5 + p]);
+      m34_mul(TQ[p], inv, d->Delta[5 + p]);
+      for (int c = 0; c < 4; c++) d->Delta[5 + p][3][c] = 0.0;
     }
   }
 
@@ -188,14 +209,14 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
     d->pot_grav += m->gravity * X[2][3];
   }
 
-  /* A, h and grav */
+  /* A, h and grav; Delta_i Phi_o is formed once per (i, o) */
   for (int i = 0; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
+    double DP[CS_NL][4][4];
+    for (int o = oi; o < CS_NL; o++) m34_mul(d->Delta[i], Phi[o], DP[o]);
     for (int j = i; j < CS_NC; j++) {
       int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
-      double DP[4][4];
-      m4_mul(d->Delta[i], Phi[o], DP);
-      d->A[i][j] = d->A[j][i] = m34_dot(DP, d->Delta[j]);
+      d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
     }
     double hs = 0.0, gs = 0.0;
     for (int r = 0; r < 3; r++)
