@@ -319,7 +319,9 @@ static int cmd_friction(int argc, char **argv) {
   if (!(f = cs_file_begin(path, &err))) goto fail;
   fprintf(f, "rate,F_breakaway\n");
   printf("  break-away:   ");
-  for (int k = 0; k <= 12; k++) {
+  /* up to ~50 N/s: beyond that the sigma1 zdot spike of the fast ramp, not
+   * the bristle lag, sets the peak friction force */
+  for (int k = 0; k <= 8; k++) {
     double rate = 0.1 * pow(10.0, k / 3.0), fb;
     if (cs_rig_breakaway(r, rate, &fb, &err) != CS_OK) goto fail;
     fprintf(f, "%.10g,%.10g\n", rate, fb);
