@@ -86,10 +86,20 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
   return CS_OK;
 }
 
-static csStatus rhs_error(int rc, double t, csError *err) {
-  if (rc == CS_RHS_FRICTION)
-    return cs_error_set(err, CS_ERR_FRICTION, "friction.fp_maxit",
-                        "the friction loop did not converge at t = %.6g s", t);
+static csStatus rhs_error(const csModel *m, const csData *d, int rc, double t,
+                          csError *err) {
+  if (rc == CS_RHS_FRICTION) {
+    int fm = 0;
+    for (int f = 1; f < CS_NF; f++)
+      if (fabs(d->mu[f]) > fabs(d->mu[fm])) fm = f;
+    return cs_error_set(err, CS_ERR_FRICTION, "sim.dt",
+                        "the friction loop did not converge at t = %.6g s "
+                        "(LuGre state of face %s gives mu = %.3g): the step "
+                        "sim.dt = %g s is most likely too large for the "
+                        "bristle dynamics (RK4 with friction needs about "
+                        "1e-5 s), or friction.fp_maxit = %d too small", t,
+                        FACE[fm], d->mu[fm], m->dt, m->fp_maxit);
+  }
   if (rc == CS_RHS_NOT_SPD)
     return cs_error_set(err, CS_ERR_NOT_SPD, "",
                         "the mass matrix is not positive definite at t = %.6g s",
@@ -113,7 +123,7 @@ csStatus cs_sim_run(csSim *s, csError *err) {
   for (long n = 0;; n++) {
     int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
     s->rhs_calls++;
-    if (rc != 0) return rhs_error(rc, d->t, err);
+    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
     cs_metrics_update(&s->metrics, m, d);
     if (s->sampler && (n % every == 0 || n == nsteps))
       if (s->sampler(s->user, m, d) != 0)
@@ -122,7 +132,7 @@ csStatus cs_sim_run(csSim *s, csError *err) {
     rc = cs_rk4_advance(m, d, m->dt);
     s->rhs_calls += 3;
     d->t = (double)(n + 1) * m->dt; /* no drift of the clock */
-    if (rc != 0) return rhs_error(rc, d->t, err);
+    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
     if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
   }
   return CS_OK;

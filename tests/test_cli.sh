@@ -1,1 +1,65 @@
-echo "test_cli: 0 passed, 0 failed"
+#!/usr/bin/env bash
+# test_cli.sh - the command line as a user meets it: exit codes, messages
+# naming file, line and key, the files simulate and friction write.
+set -u
+exe=${1:-./cranesim}
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()   { pass=$((pass + 1)); }
+bad()  { fail=$((fail + 1)); echo "FAIL test_cli: $*" >&2; }
+# expect CODE PATTERN -- command...: exit code and a pattern in stderr+stdout
+expect() {
+  local code=$1 pat=$2; shift 3
+  local out; out=$("$@" 2>&1); local rc=$?
+  if [ "$rc" -ne "$code" ]; then bad "'$*' exited $rc, expected $code: $out"; return; fi
+  if ! grep -qE -- "$pat" <<<"$out"; then bad "'$*': no /$pat/ in: $out"; return; fi
+  ok
+}
+
+expect 0 "cranesim [0-9]" -- "$exe" --version
+expect 2 "unknown command 'simulat'" -- "$exe" simulat
+expect 2 "usage" -- "$exe"
+expect 2 "--set: rope.lenght: unknown parameter \(did you mean 'rope.length'\?\)" -- "$exe" simulate --set rope.lenght=3
+expect 2 "--set: load.mass: value -1 kg is out of bounds" -- "$exe" simulate --set load.mass=-1
+expect 2 "--set: friction: 'maybe' is not one of off\|on" -- "$exe" simulate --set friction=maybe
+expect 2 "--set: sim.dt: expected NAME=VALUE" -- "$exe" simulate --set sim.dt
+expect 2 "--set: sim.duration: 'soon' is not a number" -- "$exe" simulate --set sim.duration=soon
+expect 2 "needs a value" -- "$exe" simulate --set
+expect 2 "unknown option '--sett'" -- "$exe" simulate --sett a=1
+expect 2 "tests/data/bad_unknown.ini:5: rope.lenght: unknown parameter" -- "$exe" simulate tests/data/bad_unknown.ini
+expect 2 "tests/data/bad_syntax.ini:3: malformed line" -- "$exe" simulate tests/data/bad_syntax.ini
+expect 2 "tests/data/bad_bounds.ini:3: load.mass: value -3" -- "$exe" simulate tests/data/bad_bounds.ini
+expect 2 "tests/data/bad_duplicate.ini:4: rope.length: set twice" -- "$exe" simulate tests/data/bad_duplicate.ini
+expect 2 "tests/data/missing.ini: cannot open the file" -- "$exe" simulate tests/data/missing.ini
+expect 2 "sim.output_dt: sim.output_dt = 0.015 s is not a whole multiple" -- "$exe" simulate --set sim.dt=1e-2 --set sim.output_dt=0.015
+
+# a short run writes both files, with the named columns and no NaN
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate tests/data/good.ini --set sim.duration=0.05 --out "$tmp/run"
+if [ -f "$tmp/run/timeseries.csv" ] && [ -f "$tmp/run/metrics.csv" ]; then ok; else bad "simulate did not write its files"; fi
+head -n1 "$tmp/run/timeseries.csv" | grep -q "^t,x1,y1,z1,psi1,theta1,phi1,psi2,psi3,psi4,z5,xl,yl,zl,sway,tdr2,tdr3,tdr4,tdr5,tf2,tf3,tf4,ff5,rope_tension,fs1z,fs2z,fs3z,fs4z,fs5z,fs6z,energy" && ok || bad "timeseries header"
+[ "$(wc -l < "$tmp/run/timeseries.csv")" -eq 7 ] && ok || bad "timeseries rows: $(wc -l < "$tmp/run/timeseries.csv")"
+grep -qiE "nan|inf" "$tmp/run/timeseries.csv" "$tmp/run/metrics.csv" && bad "NaN or Inf in output" || ok
+grep -q "^status,ok" "$tmp/run/metrics.csv" && grep -q "^max_sway," "$tmp/run/metrics.csv" && grep -q "^fsz_min," "$tmp/run/metrics.csv" && ok || bad "metrics.csv content"
+ls "$tmp/run" | grep -q "\.tmp$" && bad "temporary files left" || ok
+
+# a step too large: exit 1, reason in metrics.csv, valid rows kept
+expect 1 "FAILED" -- "$exe" simulate --set sim.dt=1e-4 --set sim.duration=0.5 --out "$tmp/fail"
+grep -q "^status,failed" "$tmp/fail/metrics.csv" && grep -q "^reason,.*sim.dt" "$tmp/fail/metrics.csv" && ok || bad "failure not recorded"
+grep -qiE "nan|inf" "$tmp/fail/timeseries.csv" && bad "NaN in a failed run's series" || ok
+
+# params lists the registry
+n=$("$exe" params | wc -l)
+[ "$n" -gt 200 ] && ok || bad "params printed $n lines"
+"$exe" params | grep -qE "^lugre.sigma0 +1/m +100000 " && ok || bad "params: lugre.sigma0"
+"$exe" params --markdown | head -n1 | grep -q "^| name | unit | default | bounds | description |" && ok || bad "params --markdown"
+"$exe" params --set load.mass=1500 | grep -qE "^load.mass +kg +1500 " && ok || bad "params shows set values"
+
+# friction rig writes its CSV files
+expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
+for f in steady presliding lag stickslip breakaway; do
+  [ -s "$tmp/fr/$f.csv" ] && ok || bad "friction: $f.csv missing"
+done
+expect 2 "rig.fs" -- "$exe" friction --set rig.fs=0.5
+
+echo "test_cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

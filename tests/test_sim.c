@@ -1,0 +1,97 @@
+/* test_sim.c - the simulation handle: sampling, divergence detection with
+ * its reason, the state checks. */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "cs_sim.h"
+
+typedef struct { long n; int finite; double tlast; int stop_at; } counter;
+
+static int count(void *user, const csModel *m, const csData *d) {
+  counter *c = user;
+  (void)m;
+  c->n++;
+  for (int i = 0; i < CS_NY; i++) c->finite &= isfinite(d->y[i]) != 0;
+  c->tlast = d->t;
+  return c->stop_at && c->n >= c->stop_at;
+}
+
+int main(void) {
+  static csModel m;
+  csError err;
+
+  /* samples at every output_dt, the last one at the end */
+  {
+    cs_model_default(&m);
+    m.friction = 0;
+    m.duration = 0.5;
+    m.dt = 1e-3;
+    m.output_dt = 0.01;
+    cs_model_finalize(&m, NULL);
+    csSim *s = cs_sim_create(&m);
+    counter c = {0, 1, 0, 0};
+    cs_sim_set_sampler(s, count, &c);
+    CHECK(cs_sim_run(s, &err) == CS_OK, "run");
+    CHECK(c.n == 51 && fabs(c.tlast - 0.5) < 1e-12, "%ld samples, last at %g", c.n, c.tlast);
+    CHECK(cs_sim_rhs_calls(s) == 4 * 500 + 1, "rhs calls %ld", cs_sim_rhs_calls(s));
+    CHECK(cs_sim_metrics(s)->samples == 501, "metrics every step");
+    cs_sim_free(s);
+
+    /* a sampler that fails stops the run with CS_ERR_IO */
+    s = cs_sim_create(&m);
+    counter c2 = {0, 1, 0, 3};
+    cs_sim_set_sampler(s, count, &c2);
+    CHECK(cs_sim_run(s, &err) == CS_ERR_IO && c2.n == 3, "writer failure stops the run");
+    cs_sim_free(s);
+  }
+
+  /* RK4 with friction at dt = 1e-4 is unstable for the bristles: detected,
+   * reported with the time and the state, and no sample after it */
+  {
+    cs_model_default(&m);
+    m.dt = 1e-4;
+    m.duration = 3;
+    cs_model_finalize(&m, NULL);
+    csSim *s = cs_sim_create(&m);
+    counter c = {0, 1, 0, 0};
+    cs_sim_set_sampler(s, count, &c);
+    csStatus st = cs_sim_run(s, &err);
+    NOTE("dt 1e-4 with friction: %s: %s", cs_status_name(st), err.msg);
+    CHECK(st == CS_ERR_DIVERGED || st == CS_ERR_FRICTION, "too large a step must be detected (%s)",
+          cs_status_name(st));
+    CHECK(strstr(err.msg, "LuGre state of face") != NULL && strstr(err.msg, "t = ") != NULL &&
+          strstr(err.msg, "sim.dt") != NULL, "reason names state, time and step");
+    CHECK(c.finite, "no non-finite sample was given to the writer");
+    CHECK(cs_sim_metrics(s)->t_end < 3, "the run stopped early");
+    cs_sim_free(s);
+  }
+
+  /* the same at dt = 1e-5 runs (short) */
+  {
+    cs_model_default(&m);
+    m.duration = 0.2;
+    cs_model_finalize(&m, NULL);
+    csSim *s = cs_sim_create(&m);
+    CHECK(cs_sim_run(s, &err) == CS_OK, "dt 1e-5 with friction: %s", err.msg);
+    cs_sim_free(s);
+  }
+
+  /* state checks */
+  {
+    cs_model_default(&m);
+    cs_model_finalize(&m, NULL);
+    double y[CS_NY] = {0};
+    y[CS_Z5] = 1.5;
+    CHECK(cs_sim_check_state(&m, y, 0, &err) == CS_OK, "a valid state");
+    y[CS_THETA1] = 0.3;
+    CHECK(cs_sim_check_state(&m, y, 1, &err) == CS_ERR_DIVERGED && strstr(err.msg, "theta1"), "%s", err.msg);
+    y[CS_THETA1] = 0;
+    y[CS_Z5] = 3.7;
+    CHECK(cs_sim_check_state(&m, y, 1, &err) == CS_ERR_DIVERGED && strstr(err.msg, "z5"), "%s", err.msg);
+    y[CS_Z5] = 1.5;
+    y[CS_NQ + CS_PSI3] = NAN;
+    CHECK(cs_sim_check_state(&m, y, 1, &err) == CS_ERR_DIVERGED && strstr(err.msg, "psi3"), "%s", err.msg);
+  }
+  return check_done("test_sim");
+}
