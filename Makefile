@@ -59,16 +59,21 @@ $(LIB): $(LIB_OBJ)
 $(BUILD)/cranesim: $(BUILD)/main.o $(LIB)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
+# ./cranesim is the program of the last plain build (sanitizer builds keep
+# theirs in $(BUILD) only)
 cranesim: $(BUILD)/cranesim
-	cp $< $@
+ifeq ($(SAN),0)
+	@cmp -s $< $@ || cp $< $@
+endif
+.PHONY: cranesim
 
 $(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -Itests $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 # run every test binary, then the command-line tests; one closing line
-test: $(TEST_BIN) cranesim
-	@./tests/run_tests.sh $(BUILD)/tests ./cranesim
+test: $(TEST_BIN) $(BUILD)/cranesim
+	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim
 
 sanitize:
 	$(MAKE) SAN=1 test

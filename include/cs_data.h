@@ -17,6 +17,7 @@ struct csData {
                                     static preload of each drive */
 
   /* kinematics (cs_kin_compute) */
+  double Tloc[CS_NL][4][4];      /* -, m: local transforms T~^(p) */
   double T[CS_NL][4][4];         /* -, m: link frame -> reference frame */
   double Tdot[CS_NL][4][4];      /* 1/s, m/s: time derivative of T */
   double Delta[CS_NC][4][4];     /* dT^(p)/dq_i = Delta_i T^(p); last row 0 */
@@ -56,6 +57,7 @@ struct csData {
   /* work arrays */
   double L[CS_NC][CS_NC];        /* Cholesky factor of A */
   double rhs[CS_NC];             /* right-hand side before friction */
+  double AinvE[CS_ND][CS_NC];    /* A^-1 times the unit vector of joint j */
   double stage[4][CS_NY];        /* RK4 stage derivatives */
   double ytmp[CS_NY];            /* RK4 stage state */
 };

@@ -29,7 +29,7 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
 
 /* Newton-Euler (Craig) reactions of joints 2..5: fO[j], nO[j] are the force
  * and moment on link j+2 from link j+1 at the origin of frame j+2, in that
- * frame.  Needs cs_kin_compute() at the same q first.  rope[3] is the force
+ * frame.  Uses the local transforms of cs_kin_compute() at the same q.  rope[3] is the force
  * of the rope on the telescope at P, in the reference frame. */
 void cs_rnea(const csModel *m, const csData *d, const double *q,
              const double *qd, const double *qdd, const double rope[3],

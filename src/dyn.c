@@ -131,14 +131,22 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
     }
     double rope_on_tip[3] = {-d->rope_force[0], -d->rope_force[1],
                              -d->rope_force[2]};
+    /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
+    double acc0[CS_NC];
+    memcpy(acc0, acc, sizeof acc0);
+    for (int j = 0; j < CS_ND; j++) {
+      memset(d->AinvE[j], 0, sizeof d->AinvE[j]);
+      d->AinvE[j][CS_PSI2 + j] = 1.0;
+      cs_chol_solve(CS_NC, &d->L[0][0], d->AinvE[j]);
+    }
     int converged = 0;
     for (int it = 1; it <= m->fp_maxit && !converged; it++) {
       double next[CS_NC], diff = 0.0, size = 0.0;
       cs_rnea(m, d, q, qd, acc, rope_on_tip, d->fO, d->nO);
       joint_friction(m, d, q);
-      memcpy(next, d->rhs, sizeof next);
-      for (int j = 0; j < CS_ND; j++) next[CS_PSI2 + j] -= d->sf[j];
-      cs_chol_solve(CS_NC, &d->L[0][0], next);
+      for (int i = 0; i < CS_NC; i++)
+        next[i] = acc0[i] - d->AinvE[0][i] * d->sf[0] - d->AinvE[1][i] * d->sf[1] -
+                  d->AinvE[2][i] * d->sf[2] - d->AinvE[3][i] * d->sf[3];
       for (int i = 0; i < CS_NC; i++) {
         diff = fmax(diff, fabs(next[i] - acc[i]));
         size = fmax(size, fabs(next[i]));

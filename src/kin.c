@@ -147,7 +147,7 @@ void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
 
 void cs_kin_compute(const csModel *m, csData *d, const double *q,
                     const double *qd) {
-  double Tl[CS_NL][4][4];   /* local transforms */
+  double (*Tl)[4][4] = d->Tloc; /* local transforms */
   double W[CS_NL][4][4];    /* d2T/dt2 at qddot = 0 */
   double Phi[CS_NL][4][4];  /* suffix sums of T H T^T */
   double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
@@ -264,11 +264,10 @@ static void rot(const double R[4][4], const double a[3], double c[3]) {
 void cs_rnea(const csModel *m, const csData *d, const double *q,
              const double *qd, const double *qdd, const double rope[3],
              double fO[CS_ND][3], double nO[CS_ND][3]) {
-  double Tl[CS_NL][4][4];
+  const double (*Tl)[4][4] = d->Tloc; /* from cs_kin_compute() at q */
   double w[CS_NL][3], al[CS_NL][3], a[CS_NL][3]; /* per link, own frame */
   double F[CS_NL][3], N[CS_NL][3];
-  (void)d;
-  for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
+  (void)q;
 
   /* base: the chassis, first order, rotated into its own frame; gravity
    * enters as an upward acceleration of the base */

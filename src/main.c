@@ -28,8 +28,9 @@ static void usage(FILE *f) {
           "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
-          "  cranesim params [--markdown]\n"
-          "      every parameter: name, unit, default, bounds, description\n"
+          "  cranesim params [MODEL.ini] [--set NAME=VALUE]... [--markdown | --ini]\n"
+          "      every parameter: name, unit, value, bounds, description; --ini\n"
+          "      writes a complete model file to edit\n"
           "  cranesim --version | --help\n",
           CS_VERSION);
 }
@@ -51,6 +52,7 @@ typedef struct {
   const char *file;
   const char *out;
   int markdown;
+  int ini;
 } options;
 
 static int parse_model_args(int argc, char **argv, csModel *m, options *o) {
@@ -69,6 +71,8 @@ static int parse_model_args(int argc, char **argv, csModel *m, options *o) {
       i++;
     } else if (strcmp(argv[i], "--markdown") == 0) {
       o->markdown = 1;
+    } else if (strcmp(argv[i], "--ini") == 0) {
+      o->ini = 1;
     } else if (argv[i][0] == '-') {
       fprintf(stderr, "cranesim: error: unknown option '%s'\n", argv[i]);
       return EXIT_BAD_INPUT;
@@ -188,6 +192,30 @@ static int cmd_params(int argc, char **argv) {
   options o;
   int rc = parse_model_args(argc, argv, &m, &o);
   if (rc) return rc;
+  if (o.ini) { /* a complete model file: every parameter at its value */
+    char section[64] = "";
+    printf("; cranesim model file: every parameter of the registry with its\n"
+           "; current value.  [section] key = value sets section.key.\n");
+    /* keys without a section must come before the first [section] */
+    for (int pass = 0; pass < 2; pass++)
+    for (int i = 0; i < cs_param_count(); i++) {
+      const csParamInfo *p = cs_param_at(i);
+      char val[64], sec[64];
+      const char *dot = strrchr(p->name, '.');
+      int ns = dot ? (int)(dot - p->name) : 0;
+      if ((pass == 0) != (dot == NULL)) continue;
+      if (p->count > 1 && strncmp(p->name, "lugre.", 6) == 0) continue; /* groups */
+      if (strncmp(p->name, "lugre.j", 7) == 0 && ns == 8) continue;  /* per joint */
+      snprintf(sec, sizeof sec, "%.*s", ns, p->name);
+      if (strcmp(sec, section) != 0) {
+        printf("\n[%s]\n", sec);
+        snprintf(section, sizeof section, "%s", sec);
+      }
+      cs_param_format(&m, p, val, sizeof val);
+      printf("%-12s = %-14s ; %s [%s]\n", dot ? dot + 1 : p->name, val, p->desc, p->unit);
+    }
+    return 0;
+  }
   if (o.markdown) {
     printf("| name | unit | default | bounds | description |\n");
     printf("|---|---|---|---|---|\n");

@@ -54,6 +54,14 @@ n=$("$exe" params | wc -l)
 "$exe" params --markdown | head -n1 | grep -q "^| name | unit | default | bounds | description |" && ok || bad "params --markdown"
 "$exe" params --set load.mass=1500 | grep -qE "^load.mass +kg +1500 " && ok || bad "params shows set values"
 
+# params --ini writes a model file that reads back to the same values, and
+# the shipped template is that file
+"$exe" params --ini --set rope.length=4.25 > "$tmp/full.ini"
+"$exe" params "$tmp/full.ini" > "$tmp/p1.txt" && "$exe" params --set rope.length=4.25 > "$tmp/p2.txt" \
+  && cmp -s "$tmp/p1.txt" "$tmp/p2.txt" && ok || bad "params --ini does not round-trip"
+"$exe" params --ini | cmp -s - studies/models/default_crane.ini && ok \
+  || bad "studies/models/default_crane.ini is out of date: regenerate with cranesim params --ini"
+
 # friction rig writes its CSV files
 expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
 for f in steady presliding lag stickslip breakaway; do
