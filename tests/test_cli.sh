@@ -62,6 +62,12 @@ n=$("$exe" params | wc -l)
 "$exe" params --ini | cmp -s - studies/models/default_crane.ini && ok \
   || bad "studies/models/default_crane.ini is out of date: regenerate with cranesim params --ini"
 
+# the README's parameter table is the registry's
+"$exe" params --markdown > "$tmp/params.md"
+if [ -f README.md ] && grep -qxF -f "$tmp/params.md" README.md && \
+   [ "$(grep -cxF -f "$tmp/params.md" README.md)" -eq "$(wc -l < "$tmp/params.md")" ]; then ok
+else bad "README.md parameter table out of date: regenerate with cranesim params --markdown"; fi
+
 # friction rig writes its CSV files
 expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
 for f in steady presliding lag stickslip breakaway; do
