@@ -63,7 +63,7 @@ $(BUILD)/cranesim: $(BUILD)/main.o $(LIB)
 # theirs in $(BUILD) only)
 cranesim: $(BUILD)/cranesim
 ifeq ($(SAN),0)
-	@cmp -s $< $@ || cp $< $@
+	@cmp -s $< $@ || { cp $< $@.new && mv -f $@.new $@; }
 endif
 .PHONY: cranesim
 

@@ -146,6 +146,10 @@ typedef struct {
   double total_mass;         /* kg, links and load */
 } csModel;
 
+/* names: coordinate i ("x1" .. "zl") and friction face f ("j2A" .. "j5") */
+const char *cs_coord_name(int i);
+const char *cs_face_name(int f);
+
 /* fill m with the embedded default crane of MODEL.md and default settings */
 void cs_model_default(csModel *m);
 

@@ -117,7 +117,17 @@ static void pseudo_inertia(const csLink *L, double H[4][4]) {
 static const char *const FACE_NAMES[CS_NF] = {"j2A", "j2B", "j2C", "j3A", "j3B",
                                               "j3C", "j4A", "j4B", "j4C", "j5"};
 
-const char *cs_face_name(int f) { return FACE_NAMES[f]; }
+static const char *const COORD_NAMES[CS_NQ] = {
+    "x1", "y1", "z1", "psi1", "theta1", "phi1", "psi2",
+    "psi3", "psi4", "z5", "xl", "yl", "zl"};
+
+const char *cs_face_name(int f) {
+  return f >= 0 && f < CS_NF ? FACE_NAMES[f] : "?";
+}
+
+const char *cs_coord_name(int i) {
+  return i >= 0 && i < CS_NQ ? COORD_NAMES[i] : "?";
+}
 
 csStatus cs_model_finalize(csModel *m, csError *err) {
   /* consistency the per-parameter bounds cannot see */

@@ -44,18 +44,13 @@ void cs_sim_free(csSim *s) {
   free(s);
 }
 
-static const char *const COORD[CS_NQ] = {"x1",   "y1",   "z1", "psi1", "theta1",
-                                         "phi1", "psi2", "psi3", "psi4", "z5",
-                                         "xl",   "yl",   "zl"};
-static const char *const FACE[CS_NF] = {"j2A", "j2B", "j2C", "j3A", "j3B",
-                                        "j3C", "j4A", "j4B", "j4C", "j5"};
-
 csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
                             csError *err) {
   for (int i = 0; i < CS_NY; i++)
     if (!isfinite(y[i])) {
-      const char *what = i < CS_NQ ? COORD[i]
-                         : i < 2 * CS_NQ ? COORD[i - CS_NQ] : FACE[i - 2 * CS_NQ];
+      const char *what = i < CS_NQ       ? cs_coord_name(i)
+                         : i < 2 * CS_NQ ? cs_coord_name(i - CS_NQ)
+                                         : cs_face_name(i - 2 * CS_NQ);
       return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
                           "diverged at t = %.6g s: %s%s is not finite", t,
                           i >= CS_NQ && i < 2 * CS_NQ ? "rate of " : "", what);
@@ -65,7 +60,7 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
       return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
                           "diverged at t = %.6g s: chassis coordinate %s = %g "
                           "left the small-displacement range", t,
-                          COORD[fabs(y[i]) > 0.5 ? i : 3 + i],
+                          cs_coord_name(fabs(y[i]) > 0.5 ? i : 3 + i),
                           fabs(y[i]) > 0.5 ? y[i] : y[3 + i]);
   if (!(y[CS_Z5] > 0.0 && y[CS_Z5] < m->l4))
     return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
@@ -80,7 +75,7 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
                             "diverged at t = %.6g s: LuGre state of face %s, "
                             "z = %.3g m, is beyond twice its bound mu_s/sigma0 "
                             "= %.3g m: the step sim.dt = %g s is too large for "
-                            "the bristle dynamics", t, FACE[f], z, bound / 2.0,
+                            "the bristle dynamics", t, cs_face_name(f), z, bound / 2.0,
                             m->dt);
     }
   return CS_OK;
@@ -98,7 +93,7 @@ static csStatus rhs_error(const csModel *m, const csData *d, int rc, double t,
                         "sim.dt = %g s is most likely too large for the "
                         "bristle dynamics (RK4 with friction needs about "
                         "1e-5 s), or friction.fp_maxit = %d too small", t,
-                        FACE[fm], d->mu[fm], m->dt, m->fp_maxit);
+                        cs_face_name(fm), d->mu[fm], m->dt, m->fp_maxit);
   }
   if (rc == CS_RHS_NOT_SPD)
     return cs_error_set(err, CS_ERR_NOT_SPD, "",
