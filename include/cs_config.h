@@ -37,6 +37,12 @@ csStatus cs_config_apply(csModel *m, const csIni *ini,
 /* read a model file and apply it to m */
 csStatus cs_config_load(csModel *m, const char *path, csError *err);
 
+/* read a drive table: CSV lines "t, q" (an optional header line, '#'
+ * comments), q in unit (rad, deg, or m for the prismatic drive); errors name
+ * the table file and line */
+csStatus cs_config_load_table(csProfile *p, const char *path, const char *unit,
+                              int prismatic, csError *err);
+
 /* apply one "NAME=VALUE" from the command line */
 csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err);
 

@@ -4,12 +4,17 @@
 
 #include "cs_model.h"
 
-/* reference and its rate at time t: hold q0 until t0, then the quintic
- * rest-to-rest move q0 + delta (10 s^3 - 15 s^4 + 6 s^5), s = (t - t0)/T
- * clamped to [0, 1] */
+/* reference and its rate at time t.  Moves: quintic rest-to-rest
+ * delta (10 s^3 - 15 s^4 + 6 s^5), s = (t - t0)/duration clamped to [0, 1];
+ * trapezoidal velocity: constant acceleration over ramp*duration, cruise,
+ * constant deceleration.  Tables: monotone cubic (Fritsch-Carlson)
+ * interpolation, held constant outside the table. */
 void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot);
 
-/* time at which the last move of the profile has ended */
+/* time at which the last move (or the table) has ended */
 double cs_drive_end(const csProfile *p);
+
+/* compute the table slopes after table_t, table_q, ntable are set */
+void cs_drive_table_prepare(csProfile *p);
 
 #endif

@@ -67,12 +67,27 @@ typedef struct {
   double v_s;                /* m/s, Stribeck velocity */
 } csLuGre;
 
-/* driving function of one drive: hold q0, then a quintic rest-to-rest move */
+/* driving functions: q_dr(t) = q0 + the sum of up to CS_MAX_MOVES moves
+ * (a sequence when they do not overlap), or a table of (t, q) points */
+enum { CS_MAX_MOVES = 4, CS_TABLE_MAX = 2048 };
+typedef enum { CS_MOVE_NONE = 0, CS_MOVE_QUINTIC = 1, CS_MOVE_TRAPEZOID = 2 } csMoveKind;
+
 typedef struct {
-  double q0;                 /* rad or m, reference before the move */
-  double delta;              /* rad or m, amplitude of the move */
-  double t0;                 /* s, start of the move */
-  double duration;           /* s, duration of the move (0: hold) */
+  int kind;                  /* csMoveKind */
+  double t0;                 /* s, start */
+  double duration;           /* s (0: a step at t0) */
+  double delta;              /* rad or m, amplitude */
+  double ramp;               /* -, trapezoid: fraction of the duration spent
+                                accelerating (and again decelerating) */
+} csMove;
+
+typedef struct {
+  double q0;                 /* rad or m, reference before the moves */
+  csMove move[CS_MAX_MOVES];
+  int ntable;                /* > 0: q_dr from the table, q0 and moves unused */
+  double table_t[CS_TABLE_MAX]; /* s, strictly increasing */
+  double table_q[CS_TABLE_MAX]; /* rad or m */
+  double table_m[CS_TABLE_MAX]; /* rad/s or m/s, slopes (monotone cubic) */
 } csProfile;
 
 /* one spring-damper drive with its driving function */
@@ -135,6 +150,12 @@ typedef struct {
   double output_dt;          /* s, sampling of the time series */
   int integrator;            /* csIntegrator */
   int initial;               /* csInitial */
+
+  /* metrics settings */
+  double residual_window;    /* s, residual sway window after the drives stop */
+  double settle_threshold;   /* rad, sway below which the load has settled */
+  int use_target;            /* 1: report the distance to target[] at the end */
+  double target[3];          /* m, target load position */
 
   csRig rig;                 /* the LuGre single-mass rig */
 

@@ -24,8 +24,9 @@ int cs_ts_columns(void);
 const char *cs_ts_column(int i);
 
 /* metrics.csv: name,value,unit,description with status (and reason) first */
-csStatus cs_write_metrics(const char *path, const csMetrics *mt,
-                          const csError *run_err, csError *err);
+csStatus cs_write_metrics(const char *path, const csModel *m,
+                          const csMetrics *mt, const csError *run_err,
+                          csError *err);
 
 /* open path.tmp for writing; cs_file_commit() renames it to path */
 FILE *cs_file_begin(const char *path, csError *err);

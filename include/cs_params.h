@@ -13,7 +13,9 @@
 
 #include "cs_model.h"
 
-typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM } csParamType;
+/* FILE: a drive table, read by the config layer (cs_config.h); the
+ * registry lists it, cs_param_set() refuses it */
+typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM, CS_PARAM_FILE } csParamType;
 
 enum { CS_LO_OPEN = 1 }; /* flags: the lower bound itself is not allowed */
 

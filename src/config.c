@@ -1,11 +1,16 @@
 /* config.c - INI files through inih, and --set arguments. */
 #include "cs_config.h"
 
+#include <stddef.h>
+
+#include <ctype.h>
 #include <ini.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_drive.h"
 #include "cs_params.h"
 
 /* reader state: inih calls the reader once per line, so counting here gives
@@ -129,6 +134,110 @@ void cs_ini_name(const csIniEntry *e, char *buf, int size) {
     snprintf(buf, (size_t)size, "%s", e->key);
 }
 
+/* a path relative to the directory of the INI file `base` */
+static void relative_path(const char *base, const char *path, char *out, int size) {
+  const char *slash = strrchr(base, '/');
+  if (path[0] == '/' || !slash)
+    snprintf(out, (size_t)size, "%s", path);
+  else
+    snprintf(out, (size_t)size, "%.*s/%s", (int)(slash - base), base, path);
+}
+
+csStatus cs_config_load_table(csProfile *p, const char *path, const char *unit,
+                              int prismatic, csError *err) {
+  double scale = 1.0;
+  if (strcmp(unit, "deg") == 0 && !prismatic) scale = 3.14159265358979323846 / 180.0;
+  else if (!(strcmp(unit, "rad") == 0 && !prismatic) && !(strcmp(unit, "m") == 0 && prismatic))
+    return cs_error_set(err, CS_ERR_PARSE, "", "table unit '%s' does not fit a %s "
+                        "drive (use %s)", unit, prismatic ? "prismatic" : "revolute",
+                        prismatic ? "m" : "rad or deg");
+  FILE *f = fopen(path, "r");
+  if (!f) {
+    cs_error_set(err, CS_ERR_IO, "", "cannot open the table %s", path);
+    return CS_ERR_IO;
+  }
+  char line[512];
+  int n = 0, lineno = 0;
+  csStatus st = CS_OK;
+  while (fgets(line, sizeof line, f)) {
+    lineno++;
+    char *s = line;
+    while (isspace((unsigned char)*s)) s++;
+    if (*s == '\0' || *s == '#') continue;
+    char *end;
+    double t = strtod(s, &end);
+    if (end == s) {
+      if (n == 0 && lineno == 1) continue; /* a header */
+      st = cs_error_set(err, CS_ERR_PARSE, "", "expected 't, q' numbers");
+      break;
+    }
+    while (isspace((unsigned char)*end)) end++;
+    if (*end == ',' || *end == ';') end++;
+    char *e2;
+    double q = strtod(end, &e2);
+    while (e2 && isspace((unsigned char)*e2)) e2++;
+    if (e2 == end || (*e2 != '\0' && *e2 != ',')) {
+      st = cs_error_set(err, CS_ERR_PARSE, "", "expected 't, q' numbers");
+      break;
+    }
+    if (!isfinite(t) || !isfinite(q)) {
+      st = cs_error_set(err, CS_ERR_PARSE, "", "a value is not finite");
+      break;
+    }
+    if (n >= CS_TABLE_MAX) {
+      st = cs_error_set(err, CS_ERR_PARSE, "", "more than %d points", CS_TABLE_MAX);
+      break;
+    }
+    if (n > 0 && !(t > p->table_t[n - 1])) {
+      st = cs_error_set(err, CS_ERR_PARSE, "", "times must increase (%g after %g)",
+                        t, p->table_t[n - 1]);
+      break;
+    }
+    p->table_t[n] = t;
+    p->table_q[n] = q * scale;
+    n++;
+  }
+  fclose(f);
+  if (st == CS_OK && n < 2) {
+    st = cs_error_set(err, CS_ERR_PARSE, "", "a table needs at least 2 points");
+    lineno = 0;
+  }
+  if (st != CS_OK) {
+    if (err) {
+      snprintf(err->file, sizeof err->file, "%s", path);
+      err->line = lineno;
+    }
+    p->ntable = 0;
+    return st;
+  }
+  p->ntable = n;
+  cs_drive_table_prepare(p);
+  return CS_OK;
+}
+
+/* "FILE.csv [unit]" of a drive table entry */
+static csStatus apply_table(csModel *m, const csParamInfo *p, const csIni *ini,
+                            const csIniEntry *e, csError *err) {
+  char val[256], *unit = NULL;
+  snprintf(val, sizeof val, "%s", e->value);
+  char *sp = strrchr(val, ' ');
+  int j = (int)((p->offset - offsetof(csModel, drive)) / sizeof(csDrive));
+  if (sp) {
+    *sp = '\0';
+    unit = sp + 1;
+  }
+  char path[600];
+  relative_path(ini->file, val, path, sizeof path);
+  csStatus st = cs_config_load_table(&m->drive[j].ref, path,
+                                     unit ? unit : (j == 3 ? "m" : "rad"), j == 3, err);
+  if (st != CS_OK && err && err->file[0] == '\0') {
+    snprintf(err->file, sizeof err->file, "%s", ini->file);
+    err->line = e->line;
+    snprintf(err->key, sizeof err->key, "%s", p->name);
+  }
+  return st;
+}
+
 csStatus cs_config_apply(csModel *m, const csIni *ini,
                          int (*use)(const char *section), csError *err) {
   for (int i = 0; i < ini->n; i++) {
@@ -136,6 +245,12 @@ csStatus cs_config_apply(csModel *m, const csIni *ini,
     if (use && !use(e->section)) continue;
     char name[200];
     cs_ini_name(e, name, sizeof name);
+    const csParamInfo *p = cs_param_find(name);
+    if (p && p->type == CS_PARAM_FILE) {
+      csStatus st = apply_table(m, p, ini, e, err);
+      if (st != CS_OK) return st;
+      continue;
+    }
     csStatus st = cs_param_set(m, name, e->value, err);
     if (st != CS_OK) {
       if (err) {

@@ -1,26 +1,116 @@
 /* drive.c - driving functions of the drives. */
 #include "cs_drive.h"
 
-void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
-  if (p->duration <= 0.0 || p->delta == 0.0) {
-    *q = p->q0 + (p->duration <= 0.0 && t >= p->t0 ? p->delta : 0.0);
-    *qdot = 0.0;
+#include <math.h>
+
+/* one move: displacement and rate at t */
+static void move_eval(const csMove *mv, double t, double *q, double *qd) {
+  *q = *qd = 0.0;
+  if (mv->kind == CS_MOVE_NONE || t <= mv->t0) return;
+  if (mv->duration <= 0.0) { /* a step */
+    *q = mv->delta;
     return;
   }
-  double s = (t - p->t0) / p->duration;
-  if (s <= 0.0) {
-    *q = p->q0;
-    *qdot = 0.0;
-  } else if (s >= 1.0) {
-    *q = p->q0 + p->delta;
-    *qdot = 0.0;
+  double T = mv->duration, s = (t - mv->t0) / T;
+  if (s >= 1.0) {
+    *q = mv->delta;
+    return;
+  }
+  if (mv->kind == CS_MOVE_QUINTIC) {
+    double s2 = s * s;
+    *q = mv->delta * s2 * s * (10.0 - 15.0 * s + 6.0 * s2);
+    *qd = mv->delta / T * 30.0 * s2 * (1.0 - 2.0 * s + s2);
+    return;
+  }
+  /* trapezoid: accelerate over r T, cruise, decelerate over r T */
+  double r = mv->ramp, vmax = mv->delta / (T * (1.0 - r)), a = vmax / (r * T);
+  double tau = t - mv->t0, ta = r * T;
+  if (tau < ta) {
+    *q = 0.5 * a * tau * tau;
+    *qd = a * tau;
+  } else if (tau <= T - ta) {
+    *q = 0.5 * a * ta * ta + vmax * (tau - ta);
+    *qd = vmax;
   } else {
-    double s2 = s * s, s3 = s2 * s;
-    *q = p->q0 + p->delta * s3 * (10.0 - 15.0 * s + 6.0 * s2);
-    *qdot = p->delta / p->duration * 30.0 * s2 * (1.0 - 2.0 * s + s2);
+    double rest = T - tau;
+    *q = mv->delta - 0.5 * a * rest * rest;
+    *qd = a * rest;
   }
 }
 
+/* index k with t_k <= t < t_k+1 by bisection */
+static int table_find(const csProfile *p, double t) {
+  int lo = 0, hi = p->ntable - 1;
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (p->table_t[mid] <= t) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
+void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
+  if (p->ntable > 0) {
+    int n = p->ntable;
+    if (t <= p->table_t[0] || n == 1) {
+      *q = p->table_q[0];
+      *qdot = 0.0;
+      return;
+    }
+    if (t >= p->table_t[n - 1]) {
+      *q = p->table_q[n - 1];
+      *qdot = 0.0;
+      return;
+    }
+    int k = table_find(p, t);
+    double h = p->table_t[k + 1] - p->table_t[k], s = (t - p->table_t[k]) / h;
+    double y0 = p->table_q[k], y1 = p->table_q[k + 1];
+    double m0 = p->table_m[k] * h, m1 = p->table_m[k + 1] * h;
+    double s2 = s * s, s3 = s2 * s;
+    *q = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 +
+         (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1;
+    *qdot = ((6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 +
+             (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1) / h;
+    return;
+  }
+  double sq = p->q0, sqd = 0.0;
+  for (int k = 0; k < CS_MAX_MOVES; k++) {
+    double a, b;
+    move_eval(&p->move[k], t, &a, &b);
+    sq += a;
+    sqd += b;
+  }
+  *q = sq;
+  *qdot = sqd;
+}
+
 double cs_drive_end(const csProfile *p) {
-  return p->t0 + (p->duration > 0.0 ? p->duration : 0.0);
+  if (p->ntable > 0) return p->table_t[p->ntable - 1];
+  double e = 0.0;
+  for (int k = 0; k < CS_MAX_MOVES; k++) {
+    const csMove *mv = &p->move[k];
+    if (mv->kind != CS_MOVE_NONE && mv->delta != 0.0)
+      e = fmax(e, mv->t0 + fmax(mv->duration, 0.0));
+  }
+  return e;
+}
+
+void cs_drive_table_prepare(csProfile *p) {
+  int n = p->ntable;
+  double d[CS_TABLE_MAX];
+  for (int k = 0; k + 1 < n; k++)
+    d[k] = (p->table_q[k + 1] - p->table_q[k]) / (p->table_t[k + 1] - p->table_t[k]);
+  /* Fritsch-Carlson: harmonic-mean slopes, zero at extrema, zero at the
+   * ends (the table starts and ends at rest) */
+  for (int k = 0; k < n; k++) {
+    if (k == 0 || k == n - 1) {
+      p->table_m[k] = 0.0;
+    } else if (d[k - 1] * d[k] <= 0.0) {
+      p->table_m[k] = 0.0;
+    } else {
+      double h0 = p->table_t[k] - p->table_t[k - 1], h1 = p->table_t[k + 1] - p->table_t[k];
+      double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+      p->table_m[k] = (w1 + w2) / (w1 / d[k - 1] + w2 / d[k]);
+    }
+  }
 }

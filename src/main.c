@@ -153,7 +153,7 @@ static int cmd_simulate(int argc, char **argv) {
   cs_error_clear(&werr);
   cs_ts_close(w, 1, &werr);
   snprintf(path, sizeof path, "%s/metrics.csv", dir);
-  cs_write_metrics(path, cs_sim_metrics(sim), &run, &werr);
+  cs_write_metrics(path, &m, cs_sim_metrics(sim), &run, &werr);
   const csMetrics *mt = cs_sim_metrics(sim);
   if (st != CS_OK) {
     print_error(&run);
@@ -206,6 +206,7 @@ static int cmd_params(int argc, char **argv) {
       if ((pass == 0) != (dot == NULL)) continue;
       if (p->count > 1 && strncmp(p->name, "lugre.", 6) == 0) continue; /* groups */
       if (strncmp(p->name, "lugre.j", 7) == 0 && ns == 8) continue;  /* per joint */
+      if (p->type == CS_PARAM_FILE) continue;                        /* tables */
       snprintf(sec, sizeof sec, "%.*s", ns, p->name);
       if (strcmp(sec, section) != 0) {
         printf("\n[%s]\n", sec);
@@ -226,6 +227,8 @@ static int cmd_params(int argc, char **argv) {
     cs_param_format(&m, p, val, sizeof val);
     if (p->type == CS_PARAM_ENUM)
       snprintf(bounds, sizeof bounds, "%s", p->choices);
+    else if (p->type == CS_PARAM_FILE)
+      snprintf(bounds, sizeof bounds, "FILE.csv [unit]");
     else
       snprintf(bounds, sizeof bounds, "%s%g, %g]",
                (p->flags & CS_LO_OPEN) ? "(" : "[", p->lo, p->hi);

@@ -59,7 +59,11 @@ void cs_model_default(csModel *m) {
   for (int j = 0; j < CS_ND; j++) {
     m->drive[j].stiff = sdr[j];
     m->drive[j].damp = ddr[j];
-    m->drive[j].ref = (csProfile){q0[j], dq[j], 1.0, 8.0};
+    csProfile *r = &m->drive[j].ref;
+    r->q0 = q0[j];
+    r->move[0] = (csMove){CS_MOVE_QUINTIC, 1.0, 8.0, dq[j], 0.25};
+    for (int k = 1; k < CS_MAX_MOVES; k++)
+      r->move[k] = (csMove){CS_MOVE_NONE, 0.0, 0.0, 0.0, 0.25};
   }
 
   /* joint geometry */
@@ -89,6 +93,11 @@ void cs_model_default(csModel *m) {
   m->output_dt = 0.01;
   m->integrator = CS_INTEG_RK4;
   m->initial = CS_INIT_EQUILIBRIUM;
+
+  /* metrics */
+  m->residual_window = 5.0;
+  m->settle_threshold = 0.5 * DEG;
+  m->use_target = 0;
 
   /* the rig of Canudas de Wit et al. (1995) */
   m->rig.mass = 1.0;
@@ -145,12 +154,35 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
       return cs_error_set(err, CS_ERR_INVALID, "joint.dC",
                           "joint %d: thrust face outer diameter d_C = %g must "
                           "exceed d_B = %g", j + 2, m->jdC[j], m->jdB[j]);
-  double zmax = m->drive[3].ref.q0 +
-                (m->drive[3].ref.delta > 0 ? m->drive[3].ref.delta : 0.0);
-  if (!(zmax < m->l4))
+  /* the telescope reference must stay inside its guide (0, l4) */
+  const csProfile *tz = &m->drive[3].ref;
+  double zmax = tz->q0, zmin = tz->q0;
+  if (tz->ntable > 0) {
+    zmax = zmin = tz->table_q[0];
+    for (int k = 0; k < tz->ntable; k++) {
+      zmax = fmax(zmax, tz->table_q[k]);
+      zmin = fmin(zmin, tz->table_q[k]);
+    }
+  } else {
+    for (int k = 0; k < CS_MAX_MOVES; k++)
+      if (tz->move[k].kind != CS_MOVE_NONE) {
+        if (tz->move[k].delta > 0) zmax += tz->move[k].delta;
+        else zmin += tz->move[k].delta;
+      }
+  }
+  if (!(zmax < m->l4) || !(zmin > 0.0))
     return cs_error_set(err, CS_ERR_INVALID, "drive5.delta",
-                        "the telescope reference reaches z5 = %g m, beyond the "
-                        "guide length l4 = %g m", zmax, m->l4);
+                        "the telescope reference reaches z5 = %g m, outside "
+                        "its guide (0, l4 = %g m)", zmax >= m->l4 ? zmax : zmin,
+                        m->l4);
+  for (int j = 0; j < CS_ND; j++)
+    for (int k = 0; k < CS_MAX_MOVES; k++) {
+      const csMove *mv = &m->drive[j].ref.move[k];
+      if (mv->kind == CS_MOVE_TRAPEZOID && !(mv->ramp > 0.0 && mv->ramp <= 0.5))
+        return cs_error_set(err, CS_ERR_INVALID, "drive.ramp",
+                            "drive %d move %d: a trapezoid needs 0 < ramp <= 0.5"
+                            " (it is %g)", j + 2, k + 1, mv->ramp);
+    }
   double ratio = m->output_dt / m->dt;
   if (fabs(ratio - floor(ratio + 0.5)) > 1e-6 * ratio || ratio < 0.5)
     return cs_error_set(err, CS_ERR_INVALID, "sim.output_dt",

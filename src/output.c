@@ -126,8 +126,9 @@ csStatus cs_ts_close(csTsWriter *w, int keep, csError *err) {
 
 /* ---- metrics ------------------------------------------------------------------ */
 
-csStatus cs_write_metrics(const char *path, const csMetrics *mt,
-                          const csError *run_err, csError *err) {
+csStatus cs_write_metrics(const char *path, const csModel *m,
+                          const csMetrics *mt, const csError *run_err,
+                          csError *err) {
   FILE *f = cs_file_begin(path, err);
   if (!f) return CS_ERR_IO;
   int failed = run_err && run_err->code != CS_OK;
@@ -142,11 +143,11 @@ csStatus cs_write_metrics(const char *path, const csMetrics *mt,
   }
   for (int i = 0; i < CS_METRIC_COUNT; i++) {
     const csMetricInfo *in = cs_metric_info(i);
-    double v = cs_metric_value(mt, i);
+    double v = cs_metric_value(mt, m, i);
     if (isfinite(v))
       fprintf(f, "%s,%.10g,%s,%s\n", in->name, v, in->unit, in->desc);
     else
-      fprintf(f, "%s,,%s,%s (not reached)\n", in->name, in->unit, in->desc);
+      fprintf(f, "%s,,%s,%s (does not apply)\n", in->name, in->unit, in->desc);
   }
   return cs_file_commit(f, path, err);
 }

@@ -38,14 +38,24 @@
   REAL(s ".dy", "N s/m", support[i].damp[1], 0, 1e10, 0, "damping along y"), \
   REAL(s ".dz", "N s/m", support[i].damp[2], 0, 1e10, 0, "damping along z")
 
+/* move k (0-based, named num) of drive s; move 1 has the short names
+ * driveN.t0, driveN.delta, ... */
+#define MOVE(s, pre, i, k, num, u, span)                                      \
+  ENUM(s pre "kind", drive[i].ref.move[k].kind, "none|quintic|trapezoid", "move " num ": shape"), \
+  REAL(s pre "t0", "s", drive[i].ref.move[k].t0, 0, 1e5, 0, "move " num ": start"), \
+  REAL(s pre "duration", "s", drive[i].ref.move[k].duration, 0, 1e5, 0, "move " num ": duration (0: a step at t0)"), \
+  REAL(s pre "delta", u, drive[i].ref.move[k].delta, -(span), span, 0, "move " num ": amplitude"), \
+  REAL(s pre "ramp", "-", drive[i].ref.move[k].ramp, 0, 0.5, CS_LO_OPEN, "move " num ": trapezoid acceleration fraction")
+
 /* one drive; u = unit of the joint coordinate */
 #define DRIVE(s, i, u, us, ud, lo, hi)                                       \
   REAL(s ".stiffness", us, drive[i].stiff, 0, 1e12, 0, "drive stiffness s_dr"), \
   REAL(s ".damping", ud, drive[i].damp, 0, 1e10, 0, "drive damping d_dr"),  \
-  REAL(s ".q0", u, drive[i].ref.q0, lo, hi, 0, "reference before the move"), \
-  REAL(s ".delta", u, drive[i].ref.delta, -(hi - lo), hi - lo, 0, "amplitude of the quintic move"), \
-  REAL(s ".t0", "s", drive[i].ref.t0, 0, 1e5, 0, "start of the move"),      \
-  REAL(s ".duration", "s", drive[i].ref.duration, 0, 1e5, 0, "duration of the move (0: a step at t0)")
+  REAL(s ".q0", u, drive[i].ref.q0, lo, hi, 0, "reference before the moves"), \
+  MOVE(s, ".", i, 0, "1", u, hi - lo), MOVE(s, ".move2.", i, 1, "2", u, hi - lo), \
+  MOVE(s, ".move3.", i, 2, "3", u, hi - lo), MOVE(s, ".move4.", i, 3, "4", u, hi - lo), \
+  {s ".table", "file", CS_PARAM_FILE, OFF(drive[i].ref), 1, 0, 0, 0, 0, NULL, \
+   "'FILE.csv [rad|deg|m]': (t, q) points replacing q0 and the moves"}
 
 /* revolute joint geometry */
 #define RJOINT(s, i)                                                         \
@@ -132,6 +142,14 @@ static const csParamInfo REG[] = {
     LUGRE("lugre.j4B", CS_F4B, 1, "bearing B of joint 4"),
     LUGRE("lugre.j4C", CS_F4C, 1, "thrust face C of joint 4"),
 
+    /* metrics */
+    REAL("metrics.residual_window", "s", residual_window, 0, 1e5, CS_LO_OPEN, "residual sway: window after the last drive stops"),
+    REAL("metrics.settle_threshold", "rad", settle_threshold, 0, 1.6, CS_LO_OPEN, "settling: sway below this stays settled"),
+    ENUM("metrics.target", use_target, "off|on", "report the load's distance to metrics.target_x/y/z at the end"),
+    REAL("metrics.target_x", "m", target[0], -100, 100, 0, "target load position x"),
+    REAL("metrics.target_y", "m", target[1], -100, 100, 0, "target load position y"),
+    REAL("metrics.target_z", "m", target[2], -100, 100, 0, "target load position z"),
+
     /* the single-mass LuGre rig (cranesim friction) */
     REAL("rig.mass", "kg", rig.mass, 0, 1e6, CS_LO_OPEN, "rig: sliding mass"),
     REAL("rig.sigma0", "N/m", rig.lugre.sigma0, 0, 1e12, CS_LO_OPEN, "rig: bristle stiffness"),
@@ -200,6 +218,7 @@ static void *field(csModel *m, const csParamInfo *p, int k) {
 
 double cs_param_get(const csModel *m, const csParamInfo *p) {
   const char *f = (const char *)m + p->offset;
+  if (p->type == CS_PARAM_FILE) return ((const csProfile *)f)->ntable;
   if (p->type == CS_PARAM_REAL) return *(const double *)f;
   return (double)*(const int *)f;
 }
@@ -220,7 +239,10 @@ int cs_param_choice(const csParamInfo *p, int k, char *buf, int size) {
 void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
                      int size) {
   double v = cs_param_get(m, p);
-  if (p->type == CS_PARAM_ENUM) {
+  if (p->type == CS_PARAM_FILE) {
+    if (v > 0) snprintf(buf, (size_t)size, "(%d points)", (int)v);
+    else snprintf(buf, (size_t)size, "(none)");
+  } else if (p->type == CS_PARAM_ENUM) {
     if (!cs_param_choice(p, (int)v, buf, size)) snprintf(buf, (size_t)size, "?");
   } else if (p->type == CS_PARAM_INT) {
     snprintf(buf, (size_t)size, "%d", (int)v);
@@ -240,6 +262,10 @@ static csStatus check_bounds(const csParamInfo *p, double v, csError *err) {
 
 csStatus cs_param_set_value(csModel *m, const csParamInfo *p, double v,
                             csError *err) {
+  if (p->type == CS_PARAM_FILE)
+    return cs_error_set(err, CS_ERR_INVALID, p->name,
+                        "a table is read from a file: set it in a model or "
+                        "study file");
   if (p->type == CS_PARAM_ENUM) {
     char tmp[64];
     if (v != floor(v) || !cs_param_choice(p, (int)v, tmp, sizeof tmp) || v < 0)
@@ -300,6 +326,7 @@ csStatus cs_param_set(csModel *m, const char *name, const char *value,
     return cs_error_set(err, CS_ERR_UNKNOWN_KEY, name,
                         "unknown parameter (`cranesim params` lists them)");
   }
+  if (p->type == CS_PARAM_FILE) return cs_param_set_value(m, p, 0, err);
   if (p->type == CS_PARAM_ENUM) {
     char choice[64], v[64];
     snprintf(v, sizeof v, "%s", value);

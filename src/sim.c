@@ -25,7 +25,7 @@ csSim *cs_sim_create(const csModel *m) {
     free(s);
     return NULL;
   }
-  cs_metrics_init(&s->metrics);
+  cs_metrics_init(&s->metrics, m);
   return s;
 }
 
@@ -108,7 +108,7 @@ csStatus cs_sim_run(csSim *s, csError *err) {
   csData *d = s->d;
   csStatus st = cs_initial_state(m, d, err);
   if (st != CS_OK) return st;
-  cs_metrics_init(&s->metrics);
+  cs_metrics_init(&s->metrics, m);
   long nsteps = lround(m->duration / m->dt);
   long every = lround(m->output_dt / m->dt);
   if (every < 1) every = 1;
@@ -119,7 +119,7 @@ csStatus cs_sim_run(csSim *s, csError *err) {
     int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
     s->rhs_calls++;
     if (rc != 0) return rhs_error(m, d, rc, d->t, err);
-    cs_metrics_update(&s->metrics, m, d);
+    cs_metrics_update(&s->metrics, m, d, n < nsteps ? m->dt : 0.0);
     if (s->sampler && (n % every == 0 || n == nsteps))
       if (s->sampler(s->user, m, d) != 0)
         return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");

@@ -17,7 +17,7 @@ static void conservative(csModel *m) {
     for (int r = 0; r < 3; r++) m->support[i].damp[r] = 0;
   for (int j = 0; j < CS_ND; j++) {
     m->drive[j].damp = 0;
-    m->drive[j].ref.delta = 0;
+    m->drive[j].ref.move[0].delta = 0;
   }
   m->initial = CS_INIT_UNLOADED;
 }
@@ -138,8 +138,8 @@ int main(void) {
   /* the friction loop converges, and its answer is self-consistent */
   {
     cs_model_default(&m);
-    m.drive[0].ref.t0 = 0.0;
-    m.drive[0].ref.duration = 1.0;
+    m.drive[0].ref.move[0].t0 = 0.0;
+    m.drive[0].ref.move[0].duration = 1.0;
     m.duration = 0.3;
     cs_model_finalize(&m, NULL);
     csData *d = cs_data_create(&m);
@@ -182,11 +182,11 @@ int main(void) {
     for (int k = 0; k < 3; k++) {
       cs_model_default(&m);
       for (int j = 0; j < CS_ND; j++) {
-        m.drive[j].ref.t0 = 0.1;
-        m.drive[j].ref.duration = 1.0;
+        m.drive[j].ref.move[0].t0 = 0.1;
+        m.drive[j].ref.move[0].duration = 1.0;
       }
-      m.drive[0].ref.delta = 0.3;
-      m.drive[3].ref.delta = 0.1;
+      m.drive[0].ref.move[0].delta = 0.3;
+      m.drive[3].ref.move[0].delta = 0.1;
       m.duration = 1.5;
       m.friction = k != 1;
       if (k == 2)

@@ -39,12 +39,12 @@ int main(void) {
   cs_model_default(&m);
   m.friction = 0;
   for (int j = 0; j < CS_ND; j++) {
-    m.drive[j].ref.t0 = 0.0;
-    m.drive[j].ref.duration = 2.0;
+    m.drive[j].ref.move[0].t0 = 0.0;
+    m.drive[j].ref.move[0].duration = 2.0;
   }
-  m.drive[0].ref.delta = 0.1;
-  m.drive[1].ref.delta = -0.02;
-  m.drive[3].ref.delta = 0.1;
+  m.drive[0].ref.move[0].delta = 0.1;
+  m.drive[1].ref.move[0].delta = -0.02;
+  m.drive[3].ref.move[0].delta = 0.1;
   min_tension = INFINITY;
   double y1[CS_NY], y2[CS_NY], y3[CS_NY], y4[CS_NY];
   run(&m, 2e-3, 2.0, y1);

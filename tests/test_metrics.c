@@ -10,7 +10,14 @@ int main(void) {
   cs_model_default(&m);
   static csData d;
   csMetrics mt;
-  cs_metrics_init(&mt);
+  m.drive[0].ref.move[0].t0 = 0.2;
+  m.drive[0].ref.move[0].duration = 0.3; /* the drives end at 0.5 s */
+  for (int j = 1; j < CS_ND; j++) m.drive[j].ref.move[0].kind = CS_MOVE_NONE;
+  m.residual_window = 0.3;
+  m.settle_threshold = 0.01;
+  m.use_target = 1;
+  m.target[0] = 1; m.target[1] = 2; m.target[2] = 4;
+  cs_metrics_init(&mt, &m);
 
   /* sway: P above L, then 3-4-5 triangle (horizontal 3, vertical 4) */
   d.tip[0] = 1; d.tip[1] = 2; d.tip[2] = 10;
@@ -19,16 +26,18 @@ int main(void) {
   d.y[CS_XL] = 1 + 1.8; d.y[CS_YL] = 2 - 2.4; d.y[CS_ZL] = 6;
   CHECK(fabs(cs_metrics_sway(&d) - atan2(3, 4)) < 1e-15, "sway %g", cs_metrics_sway(&d));
 
-  /* a synthetic history: sway, torques, supports */
+  /* a synthetic history: sway, torques, supports, 11 states 0.1 s apart */
   for (int k = 0; k <= 10; k++) {
     d.t = 0.1 * k;
+    d.y[CS_NQ + CS_PSI2] = 2.0;  /* joint rates for the friction energy */
+    d.y[CS_NQ + CS_Z5] = -0.5;
     double a = 0.05 * sin(k);       /* horizontal offset */
     d.y[CS_XL] = d.tip[0] + a; d.y[CS_YL] = d.tip[1]; d.y[CS_ZL] = d.tip[2] - 3;
     for (int j = 0; j < CS_ND; j++) { d.tdr[j] = (j + 1) * 100 * cos(k); d.sf[j] = -(j + 1) * k; }
-    d.rope_tension = 1000 + 10 * k;
+    d.rope_tension = k == 3 || k == 4 ? 0 : 1000 + 10 * k;
     for (int i = 0; i < CS_NS; i++) d.support_force[i][2] = 5000 - 700 * (i == 4) * k;
     d.y[CS_THETA1] = 0.003; d.y[CS_PHI1] = -0.004 * (k == 7);
-    cs_metrics_update(&mt, &m, &d);
+    cs_metrics_update(&mt, &m, &d, k < 10 ? 0.1 : 0.0);
   }
   double sw = 0, tsw = 0;
   for (int k = 0; k <= 10; k++)
@@ -36,6 +45,28 @@ int main(void) {
   CHECK(fabs(mt.max_sway - sw) < 1e-15 && fabs(mt.t_max_sway - tsw) < 1e-15, "max sway %g at %g", mt.max_sway, mt.t_max_sway);
   CHECK(mt.tdr_peak[2] == 300 && mt.sf_peak[3] == 40, "peaks %g %g", mt.tdr_peak[2], mt.sf_peak[3]);
   CHECK(mt.rope_peak == 1100, "rope peak");
+  CHECK(fabs(mt.slack_time - 0.2) < 1e-15, "slack time %g", mt.slack_time);
+  /* residual sway: max over t in [0.5, 0.8] of atan2(|0.05 sin k|, 3) */
+  double rs = 0;
+  for (int k = 5; k <= 8; k++) rs = fmax(rs, atan2(fabs(0.05 * sin(k)), 3));
+  CHECK(fabs(mt.residual_sway - rs) < 1e-15, "residual sway %g, expected %g", mt.residual_sway, rs);
+  /* settling: the last state with sway >= 0.01 after 0.5 s */
+  double tl = 0;
+  for (int k = 0; k <= 10; k++) if (atan2(fabs(0.05 * sin(k)), 3) >= 0.01) tl = 0.1 * k;
+  CHECK(fabs(cs_metric_value(&mt, &m, cs_metric_find("settling_time")) - (tl - 0.5)) < 1e-12,
+        "settling time %g, expected %g", cs_metric_value(&mt, &m, cs_metric_find("settling_time")), tl - 0.5);
+  CHECK(cs_metric_value(&mt, &m, cs_metric_find("settled")) == (tl < 1.0 - 1e-9 ? 1.0 : 0.0), "settled flag");
+  /* RMS over 1 s of 300 cos k (weights 0.1 for k = 0..9) */
+  double sq = 0;
+  for (int k = 0; k < 10; k++) sq += 0.1 * 300 * cos(k) * 300 * cos(k);
+  CHECK(fabs(cs_metric_value(&mt, &m, cs_metric_find("tdr4_rms")) - sqrt(sq)) < 1e-9, "RMS");
+  /* friction energy: sum of 0.1 s_f qdot: joint 2 sf = -k, qd = 2 */
+  double ef = 0;
+  for (int k = 0; k < 10; k++) ef += 0.1 * (-k) * 2.0;
+  CHECK(fabs(mt.friction_work[0] - ef) < 1e-12, "friction energy %g, expected %g", mt.friction_work[0], ef);
+  CHECK(fabs(mt.friction_work[3] - 0.5 * 0.1 * 4 * 45) < 1e-12, "friction energy of joint 5 %g", mt.friction_work[3]);
+  CHECK(fabs(mt.t_drive_end - 0.5) < 1e-15, "drive end %g", mt.t_drive_end);
+  CHECK(fabs(mt.target_error - hypot(0.05 * sin(10.0), 3.0)) < 1e-12, "target error %g", mt.target_error);
   CHECK(mt.fsz_min == 5000 - 7000 && mt.fsz_min_support == 5 && fabs(mt.t_fsz_min - 1.0) < 1e-15,
         "support minimum %g at %d", mt.fsz_min, mt.fsz_min_support);
   CHECK(fabs(mt.max_tilt - 0.005) < 1e-15, "tilt %g", mt.max_tilt);
@@ -45,9 +76,16 @@ int main(void) {
   for (int i = 0; i < CS_METRIC_COUNT; i++) {
     const csMetricInfo *in = cs_metric_info(i);
     CHECK(in && in->name && in->unit && in->desc, "metric %d described", i);
-    CHECK(isfinite(cs_metric_value(&mt, i)), "metric %s finite", in->name);
+    CHECK(isfinite(cs_metric_value(&mt, &m, i)), "metric %s finite", in->name);
+    CHECK(cs_metric_find(in->name) == i, "metric %s found", in->name);
   }
-  CHECK(cs_metric_value(&mt, 5) == mt.tdr_peak[3] && strcmp(cs_metric_info(5)->name, "tdr5_peak") == 0, "tdr5");
+  CHECK(cs_metric_value(&mt, &m, cs_metric_find("tdr5_peak")) == mt.tdr_peak[3], "tdr5");
+  CHECK(cs_metric_find("no_such_metric") == -1, "unknown metric");
+  csMetrics none;
+  m.use_target = 0;
+  cs_metrics_init(&none, &m);
+  cs_metrics_update(&none, &m, &d, 0.0);
+  CHECK(isnan(cs_metric_value(&none, &m, cs_metric_find("target_error"))), "no target: does not apply");
   CHECK(cs_metric_info(CS_METRIC_COUNT) == NULL, "end of the table");
   return check_done("test_metrics");
 }

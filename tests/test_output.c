@@ -66,7 +66,7 @@ int main(void) {
   csError run;
   cs_error_set(&run, CS_ERR_DIVERGED, "sim.dt", "diverged at t = 1 s");
   snprintf(path, sizeof path, "%s/metrics.csv", sub);
-  CHECK(cs_write_metrics(path, cs_sim_metrics(s), &run, &err) == CS_OK, "metrics written");
+  CHECK(cs_write_metrics(path, &m, cs_sim_metrics(s), &run, &err) == CS_OK, "metrics written");
   f = fopen(path, "r");
   int status_failed = 0, reason = 0;
   while (fgets(line, sizeof line, f)) {
