@@ -29,6 +29,9 @@ endif
 DEBS     = libinih-dev libnlopt-dev
 DEPS_OK  = $(BUILD)/.deps-ok
 
+# the commit goes into results manifests; batch.o rebuilds when it changes
+GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
+
 LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/%.o)
 LIB      = $(BUILD)/libcranesim.a
@@ -52,6 +55,11 @@ $(DEPS_OK):
 $(BUILD)/%.o: src/%.c $(wildcard include/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/git-$(GIT).stamp:
+	@mkdir -p $(BUILD) && rm -f $(BUILD)/git-*.stamp && touch $@
+$(BUILD)/batch.o: CFLAGS += -DCS_GIT='"$(GIT)"'
+$(BUILD)/batch.o: $(BUILD)/git-$(GIT).stamp
 
 $(LIB): $(LIB_OBJ)
 	$(AR) rcs $@ $^

@@ -21,6 +21,8 @@ typedef int (*csSampleFn)(void *user, const csModel *m, const csData *d);
 
 csSim *cs_sim_create(const csModel *m);
 void cs_sim_set_sampler(csSim *s, csSampleFn fn, void *user);
+/* stop with CS_ERR_CANCELLED soon after *flag becomes non-zero */
+void cs_sim_set_cancel(csSim *s, const volatile int *flag);
 csStatus cs_sim_run(csSim *s, csError *err);
 const csMetrics *cs_sim_metrics(const csSim *s);
 const csData *cs_sim_data(const csSim *s);

@@ -19,6 +19,8 @@ typedef enum {
   CS_ERR_FRICTION,     /* the friction/reaction loop did not converge */
   CS_ERR_DIVERGED,     /* the solution left its valid range (step too large) */
   CS_ERR_EQUILIBRIUM,  /* the static equilibrium could not be found */
+  CS_ERR_CANCELLED,    /* stopped on request (Ctrl-C) */
+  CS_ERR_EXISTS,       /* an output folder exists and may not be overwritten */
   CS_ERR_COUNT
 } csStatus;
 

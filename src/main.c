@@ -1,19 +1,23 @@
 /* main.c - the cranesim command line.  Only this file prints to the user and
  * picks exit codes: 0 success, 1 a simulation failed, 2 bad input or usage. */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "cs_batch.h"
 #include "cs_config.h"
 #include "cs_output.h"
 #include "cs_params.h"
 #include "cs_rig.h"
 #include "cs_sim.h"
+#include "cs_study.h"
 #include "cs_version.h"
 
-enum { EXIT_RUN_FAILED = 1, EXIT_BAD_INPUT = 2 };
+enum { EXIT_RUN_FAILED = 1, EXIT_BAD_INPUT = 2 }; /* 130: interrupted */
 
 static const double RAD2DEG = 180.0 / 3.14159265358979323846;
 
@@ -25,6 +29,10 @@ static void usage(FILE *f) {
           "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR]\n"
           "      simulate the crane (the embedded default without a file); writes\n"
           "      DIR/timeseries.csv and DIR/metrics.csv (DIR: results/<model>)\n"
+          "  cranesim check STUDY.ini\n"
+          "      validate a study without running it; prints its cases\n"
+          "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n"
+          "      run a study's cases in parallel into DIR (results/<study name>)\n"
           "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
@@ -366,6 +374,153 @@ fail:
   return err.code == CS_ERR_DIVERGED ? EXIT_RUN_FAILED : EXIT_BAD_INPUT;
 }
 
+/* ---- studies -------------------------------------------------------------- */
+
+static volatile int interrupted = 0;
+
+static void on_signal(int sig) {
+  (void)sig;
+  interrupted = 1;
+}
+
+static void clock_text(double s, char *buf, int n) {
+  long t = lround(s);
+  if (t >= 3600) snprintf(buf, (size_t)n, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else snprintf(buf, (size_t)n, "%ld:%02ld", t / 60, t % 60);
+}
+
+typedef struct {
+  int tty;
+  int first;        /* cases done before this run (resumed) */
+  double last;      /* elapsed at the last plain line */
+} progress_state;
+
+static void progress(void *user, int done, int total, int failed, double elapsed) {
+  progress_state *p = user;
+  if (elapsed == 0.0) p->first = done;
+  int now_done = done - p->first, left = total - done;
+  char el[32], eta[32] = "?";
+  clock_text(elapsed, el, sizeof el);
+  if (now_done > 0) clock_text(elapsed / now_done * left, eta, sizeof eta);
+  if (p->tty) {
+    fprintf(stderr, "\r  %d/%d cases, %d failed, elapsed %s, left ~%s   ", done, total, failed, el, eta);
+    if (done == total) fputc('\n', stderr);
+  } else if (done == total || elapsed - p->last >= 10.0 || elapsed == 0.0) {
+    fprintf(stderr, "  %d/%d cases, %d failed, elapsed %s, left ~%s\n", done, total, failed, el, eta);
+    p->last = elapsed;
+  }
+  fflush(stderr);
+}
+
+static void describe_study(const csStudy *st) {
+  static const char *const modes[] = {"grid", "zip", "lhs", "random"};
+  printf("study %s (%s, %s): %d sweep points x %d variant%s = %d cases\n", st->name, st->kind,
+         modes[st->mode], st->npoints, st->nvariants, st->nvariants > 1 ? "s" : "",
+         cs_study_cases(st));
+  for (int a = 0; a < st->naxes; a++) {
+    const csAxis *ax = &st->axis[a];
+    if (ax->sampled)
+      printf("  %-28s %s(%g, %g) %s\n", ax->param->name, ax->log ? "logrange" : "range", ax->lo,
+             ax->hi, ax->param->unit);
+    else
+      printf("  %-28s %d values from %g to %g %s\n", ax->param->name, ax->n, ax->values[0],
+             ax->values[ax->n - 1], ax->param->unit);
+  }
+  if (st->compare_friction) printf("  compare: friction on and off\n");
+  printf("  model: %s; %g s at dt %g s, time series %s\n",
+         st->model_file[0] ? st->model_file : "the embedded default crane", st->base->duration,
+         st->base->dt, st->timeseries ? "for every case" : "not kept");
+}
+
+static int cmd_check(int argc, char **argv) {
+  if (argc != 1) {
+    fprintf(stderr, "cranesim: error: usage: cranesim check STUDY.ini\n");
+    return EXIT_BAD_INPUT;
+  }
+  csError err;
+  cs_error_clear(&err);
+  csStudy *st;
+  if (cs_study_load(argv[0], &st, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  describe_study(st);
+  printf("%s: ok\n", argv[0]);
+  cs_study_free(st);
+  return 0;
+}
+
+static int cmd_run(int argc, char **argv) {
+  csBatchOptions opt = {0};
+  const char *file = NULL;
+  for (int i = 0; i < argc; i++) {
+    if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
+      char *end;
+      long n = strtol(argv[++i], &end, 10);
+      if (*end || n < 1 || n > 4096) {
+        fprintf(stderr, "cranesim: error: --threads: '%s' is not a thread count\n", argv[i]);
+        return EXIT_BAD_INPUT;
+      }
+      opt.threads = (int)n;
+    } else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
+      opt.out = argv[++i];
+    } else if (strcmp(argv[i], "--resume") == 0) {
+      opt.resume = 1;
+    } else if (argv[i][0] == '-' || file) {
+      fprintf(stderr, "cranesim: error: usage: cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n");
+      return EXIT_BAD_INPUT;
+    } else {
+      file = argv[i];
+    }
+  }
+  if (!file) {
+    fprintf(stderr, "cranesim: error: usage: cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n");
+    return EXIT_BAD_INPUT;
+  }
+  csError err;
+  cs_error_clear(&err);
+  csStudy *st;
+  if (cs_study_load(file, &st, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  describe_study(st);
+  progress_state ps = {isatty(2), 0, 0.0};
+  opt.progress = progress;
+  opt.progress_user = &ps;
+  opt.cancel = &interrupted;
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  csBatchReport rep;
+  csStatus s = cs_batch_run(st, &opt, &rep, &err);
+  int rc = 0;
+  if (s != CS_OK && s != CS_ERR_CANCELLED && rep.done == 0) {
+    print_error(&err);
+    rc = EXIT_BAD_INPUT;
+  } else {
+    printf("%s: %d of %d cases done (%d failed, %d from an earlier run) in %.1f s on %d "
+           "thread%s", rep.dir, rep.done, rep.total, rep.failed, rep.resumed, rep.wall,
+           rep.threads, rep.threads > 1 ? "s" : "");
+    if (rep.done > rep.resumed && rep.wall > 0)
+      printf(", %.3g cases/s", (rep.done - rep.resumed) / rep.wall);
+    printf("\n  tables: %s/summary.csv%s\n", rep.dir,
+           st->compare_friction ? ", compare.csv, compare.md" : "");
+    if (s == CS_ERR_CANCELLED) {
+      printf("  interrupted: run again with --resume to finish the missing cases\n");
+      rc = 130;
+    } else if (s != CS_OK) {
+      print_error(&err);
+      rc = EXIT_RUN_FAILED;
+    } else if (rep.failed) {
+      printf("  %d case%s failed: see the status and reason columns of summary.csv\n",
+             rep.failed, rep.failed > 1 ? "s" : "");
+      rc = EXIT_RUN_FAILED;
+    }
+  }
+  cs_study_free(st);
+  return rc;
+}
+
 int main(int argc, char **argv) {
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "help") == 0 ||
       strcmp(argv[1], "-h") == 0) {
@@ -379,6 +534,8 @@ int main(int argc, char **argv) {
   if (strcmp(argv[1], "simulate") == 0) return cmd_simulate(argc - 2, argv + 2);
   if (strcmp(argv[1], "params") == 0) return cmd_params(argc - 2, argv + 2);
   if (strcmp(argv[1], "friction") == 0) return cmd_friction(argc - 2, argv + 2);
+  if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
+  if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
   fprintf(stderr, "cranesim: error: unknown command '%s'\n\n", argv[1]);
   usage(stderr);
   return EXIT_BAD_INPUT;

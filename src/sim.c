@@ -13,6 +13,7 @@ struct csSim {
   csMetrics metrics;
   csSampleFn sampler;
   void *user;
+  const volatile int *cancel;
   long rhs_calls;
 };
 
@@ -33,6 +34,8 @@ void cs_sim_set_sampler(csSim *s, csSampleFn fn, void *user) {
   s->sampler = fn;
   s->user = user;
 }
+
+void cs_sim_set_cancel(csSim *s, const volatile int *flag) { s->cancel = flag; }
 
 const csMetrics *cs_sim_metrics(const csSim *s) { return &s->metrics; }
 const csData *cs_sim_data(const csSim *s) { return s->d; }
@@ -124,6 +127,8 @@ csStatus cs_sim_run(csSim *s, csError *err) {
       if (s->sampler(s->user, m, d) != 0)
         return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
     if (n == nsteps) break;
+    if (s->cancel && n % 1024 == 0 && *s->cancel)
+      return cs_error_set(err, CS_ERR_CANCELLED, "", "cancelled at t = %g s", d->t);
     rc = cs_rk4_advance(m, d, m->dt);
     s->rhs_calls += 3;
     d->t = (double)(n + 1) * m->dt; /* no drift of the clock */

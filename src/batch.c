@@ -1,0 +1,449 @@
+/* batch.c - the batch driver: parallel cases, atomic case files, resume,
+ * summary and comparison tables, manifest. */
+#include "cs_batch.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "cs_output.h"
+#include "cs_sim.h"
+#include "cs_version.h"
+
+#ifndef CS_GIT
+#define CS_GIT "unknown"
+#endif
+
+static double now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int file_exists(const char *p) {
+  struct stat sb;
+  return stat(p, &sb) == 0;
+}
+
+static int dir_is_empty(const char *p) {
+  DIR *d = opendir(p);
+  if (!d) return 1;
+  struct dirent *e;
+  int empty = 1;
+  while ((e = readdir(d)))
+    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) empty = 0;
+  closedir(d);
+  return empty;
+}
+
+static void case_path(const char *dir, int k, const char *suffix, char *buf, size_t n) {
+  snprintf(buf, n, "%s/cases/%06d%s", dir, k, suffix);
+}
+
+/* ---- the row of one case ------------------------------------------------ */
+
+static void write_header(FILE *f, const csStudy *st) {
+  fprintf(f, "case,point");
+  if (st->compare_friction) fprintf(f, ",friction");
+  for (int a = 0; a < st->naxes; a++) fprintf(f, ",%s", st->axis[a].param->name);
+  fprintf(f, ",status,reason");
+  for (int i = 0; i < CS_METRIC_COUNT; i++) fprintf(f, ",%s", cs_metric_info(i)->name);
+  fputc('\n', f);
+}
+
+static void write_row(FILE *f, const csStudy *st, int k, const csModel *m,
+                      const csMetrics *mt, const csError *run) {
+  fprintf(f, "%d,%d", k, k / st->nvariants);
+  if (st->compare_friction) fprintf(f, ",%s", m->friction ? "on" : "off");
+  for (int a = 0; a < st->naxes; a++) {
+    char v[64];
+    cs_param_format(m, st->axis[a].param, v, sizeof v);
+    fprintf(f, ",%s", v);
+  }
+  if (run->code == CS_OK) {
+    fprintf(f, ",ok,");
+  } else {
+    char msg[700];
+    cs_error_format(run, msg, sizeof msg);
+    for (char *p = msg; *p; p++)
+      if (*p == '"' || *p == '\n') *p = '\'';
+    fprintf(f, ",failed,\"%s\"", msg);
+  }
+  for (int i = 0; i < CS_METRIC_COUNT; i++) {
+    double v = cs_metric_value(mt, m, i);
+    if (isfinite(v)) fprintf(f, ",%.10g", v);
+    else fprintf(f, ",");
+  }
+  fputc('\n', f);
+}
+
+/* run case k and store it; returns 1 when it failed, -1 when cancelled or
+ * not stored */
+static int run_case(const csStudy *st, const char *dir, int k,
+                    const volatile int *cancel) {
+  csModel *m = malloc(sizeof *m);
+  if (!m) return -1;
+  csError run, werr;
+  cs_error_clear(&run);
+  cs_error_clear(&werr);
+  csMetrics empty;
+  const csMetrics *mt = &empty;
+  csSim *sim = NULL;
+  csTsWriter *ts = NULL;
+  csStatus s = cs_study_case_model(st, k, m, &run);
+  cs_metrics_init(&empty, m);
+  if (s == CS_OK && !(sim = cs_sim_create(m))) s = cs_error_set(&run, CS_ERR_NOMEM, "", "out of memory");
+  if (s == CS_OK) {
+    char tp[600];
+    case_path(dir, k, "_timeseries.csv", tp, sizeof tp);
+    if (st->timeseries && !(ts = cs_ts_open(tp, &werr))) {
+      cs_sim_free(sim);
+      free(m);
+      return -1;
+    }
+    if (ts) cs_sim_set_sampler(sim, cs_ts_sample, ts);
+    cs_sim_set_cancel(sim, cancel);
+    s = cs_sim_run(sim, &run);
+    mt = cs_sim_metrics(sim);
+  }
+  int result = s == CS_OK ? 0 : 1;
+  if (s == CS_ERR_CANCELLED || s == CS_ERR_IO) result = -1; /* not a result: rerun on resume */
+  if (ts && cs_ts_close(ts, result >= 0, &werr) != CS_OK) result = -1;
+  if (result >= 0) {
+    char path[600];
+    case_path(dir, k, ".csv", path, sizeof path);
+    FILE *f = cs_file_begin(path, &werr);
+    if (f) {
+      write_header(f, st);
+      write_row(f, st, k, m, mt, &run);
+      if (cs_file_commit(f, path, &werr) != CS_OK) result = -1;
+    } else {
+      result = -1;
+    }
+  }
+  cs_sim_free(sim);
+  free(m);
+  return result;
+}
+
+/* ---- reading case files back --------------------------------------------- */
+
+/* split a CSV line into at most max fields (quotes allowed); in place */
+static int split_csv(char *line, char **field, int max) {
+  int n = 0;
+  char *p = line;
+  while (n < max) {
+    if (*p == '"') {
+      field[n++] = ++p;
+      while (*p && *p != '"') p++;
+      if (*p) *p++ = '\0';
+    } else {
+      field[n++] = p;
+      while (*p && *p != ',' && *p != '\n') p++;
+    }
+    if (*p == ',') {
+      *p++ = '\0';
+    } else {
+      *p = '\0';
+      break;
+    }
+  }
+  return n;
+}
+
+/* the data row of case k (without newline), or 0 when it is not stored */
+static int read_case_row(const char *dir, int k, char *row, int size) {
+  char path[600];
+  case_path(dir, k, ".csv", path, sizeof path);
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  char *head = malloc((size_t)size);
+  int ok = head && fgets(head, size, f) && fgets(row, size, f);
+  free(head);
+  fclose(f);
+  if (ok) row[strcspn(row, "\n")] = '\0';
+  return ok;
+}
+
+/* ---- tables ------------------------------------------------------------- */
+
+enum { ROW_MAX = 16384, FIELDS_MAX = 128 };
+
+static csStatus write_summary(const csStudy *st, const char *dir, int *done,
+                              int *failed, csError *err) {
+  char path[600];
+  snprintf(path, sizeof path, "%s/summary.csv", dir);
+  FILE *f = cs_file_begin(path, err);
+  if (!f) return CS_ERR_IO;
+  write_header(f, st);
+  char *row = malloc(ROW_MAX), *copy = malloc(ROW_MAX);
+  *done = *failed = 0;
+  int status_col = 2 + st->compare_friction + st->naxes;
+  for (int k = 0; row && copy && k < cs_study_cases(st); k++) {
+    if (!read_case_row(dir, k, row, ROW_MAX)) continue;
+    fprintf(f, "%s\n", row);
+    memcpy(copy, row, ROW_MAX);
+    char *fld[FIELDS_MAX];
+    int n = split_csv(copy, fld, FIELDS_MAX);
+    (*done)++;
+    if (n > status_col && strcmp(fld[status_col], "ok") != 0) (*failed)++;
+  }
+  free(row);
+  free(copy);
+  return cs_file_commit(f, path, err);
+}
+
+static void md_escape(FILE *f, const char *s) {
+  for (; *s; s++) {
+    if (*s == '|') fputc('\\', f);
+    fputc(*s, f);
+  }
+}
+
+static csStatus write_compare(const csStudy *st, const char *dir, csError *err) {
+  char path[600], mdpath[600];
+  snprintf(path, sizeof path, "%s/compare.csv", dir);
+  snprintf(mdpath, sizeof mdpath, "%s/compare.md", dir);
+  FILE *f = cs_file_begin(path, err), *md = f ? cs_file_begin(mdpath, err) : NULL;
+  if (!f || !md) {
+    if (f) fclose(f);
+    return CS_ERR_IO;
+  }
+  fprintf(f, "point");
+  for (int a = 0; a < st->naxes; a++) fprintf(f, ",%s", st->axis[a].param->name);
+  fprintf(f, ",metric,unit,with_friction,without_friction,abs_diff,rel_diff\n");
+  fprintf(md, "# %s: with and without friction\n\n", st->name);
+  if (st->description[0]) fprintf(md, "%s\n\n", st->description);
+  fprintf(md, "Relative difference = (with − without) / |without|.\n");
+  char *r0 = malloc(ROW_MAX), *r1 = malloc(ROW_MAX);
+  int base = 3 + st->naxes; /* case, point, friction, axes..., status, reason */
+  for (int p = 0; r0 && r1 && p < st->npoints; p++) {
+    char *f0[FIELDS_MAX], *f1[FIELDS_MAX];
+    int have0 = read_case_row(dir, 2 * p, r0, ROW_MAX), have1 = read_case_row(dir, 2 * p + 1, r1, ROW_MAX);
+    int n0 = have0 ? split_csv(r0, f0, FIELDS_MAX) : 0, n1 = have1 ? split_csv(r1, f1, FIELDS_MAX) : 0;
+    fprintf(md, "\n## point %d", p);
+    for (int a = 0; a < st->naxes && have0; a++) {
+      fprintf(md, "%s %s = %s", a ? "," : ":", st->axis[a].param->name, f0[3 + a]);
+    }
+    fprintf(md, "\n\n");
+    if (!have0 || !have1 || n0 < base + 2 + CS_METRIC_COUNT || n1 < base + 2 + CS_METRIC_COUNT) {
+      fprintf(md, "not run yet.\n");
+      continue;
+    }
+    int ok0 = strcmp(f0[base], "ok") == 0, ok1 = strcmp(f1[base], "ok") == 0;
+    if (!ok0 || !ok1) {
+      fprintf(md, "failed: ");
+      md_escape(md, !ok0 ? f0[base + 1] : f1[base + 1]);
+      fprintf(md, " (friction %s)\n", !ok0 ? "on" : "off");
+    }
+    fprintf(md, "| metric | unit | with friction | without friction | difference | relative |\n");
+    fprintf(md, "|---|---|---:|---:|---:|---:|\n");
+    for (int i = 0; i <= CS_METRIC_COUNT; i++) {
+      const char *name, *unit;
+      double a, b;
+      int ha, hb;
+      char *e;
+      if (i < CS_METRIC_COUNT) {
+        name = cs_metric_info(i)->name;
+        unit = cs_metric_info(i)->unit;
+        a = strtod(f0[base + 2 + i], &e);
+        ha = e != f0[base + 2 + i];
+        b = strtod(f1[base + 2 + i], &e);
+        hb = e != f1[base + 2 + i];
+      } else { /* the distance between the two final load positions */
+        name = "load_end_distance";
+        unit = "m";
+        int ix = base + 2 + cs_metric_find("xl_end");
+        double s2 = 0;
+        ha = hb = 1;
+        for (int r = 0; r < 3; r++) {
+          double d = strtod(f0[ix + r], NULL) - strtod(f1[ix + r], NULL);
+          s2 += d * d;
+        }
+        a = sqrt(s2);
+        b = 0.0;
+      }
+      if (!ok0) ha = 0;
+      if (!ok1) hb = 0;
+      fprintf(f, "%d", p);
+      for (int k = 0; k < st->naxes; k++) fprintf(f, ",%s", f0[3 + k]);
+      fprintf(f, ",%s,%s,", name, unit);
+      fprintf(md, "| %s | %s | ", name, unit);
+      if (ha) { fprintf(f, "%.10g", a); fprintf(md, "%.6g", a); } else fprintf(md, "–");
+      fprintf(f, ",");
+      fprintf(md, " | ");
+      if (i == CS_METRIC_COUNT) { fprintf(f, ",,\n"); fprintf(md, "– | – | – |\n"); continue; }
+      if (hb) { fprintf(f, "%.10g", b); fprintf(md, "%.6g", b); } else fprintf(md, "–");
+      fprintf(md, " | ");
+      if (ha && hb) {
+        fprintf(f, ",%.10g,", a - b);
+        fprintf(md, "%.4g | ", a - b);
+        if (b != 0.0) { fprintf(f, "%.10g", (a - b) / fabs(b)); fprintf(md, "%+.1f %% |", 100 * (a - b) / fabs(b)); }
+        else fprintf(md, "– |");
+      } else {
+        fprintf(f, ",,");
+        fprintf(md, "– | – |");
+      }
+      fprintf(f, "\n");
+      fprintf(md, "\n");
+    }
+  }
+  free(r0);
+  free(r1);
+  csStatus s = cs_file_commit(f, path, err);
+  csStatus s2 = cs_file_commit(md, mdpath, err);
+  return s != CS_OK ? s : s2;
+}
+
+/* ---- manifest ------------------------------------------------------------- */
+
+static unsigned long long read_fingerprint(const char *dir) {
+  char path[600], line[256];
+  snprintf(path, sizeof path, "%s/manifest.ini", dir);
+  FILE *f = fopen(path, "r");
+  unsigned long long fp = 0;
+  if (!f) return 0;
+  while (fgets(line, sizeof line, f))
+    if (strncmp(line, "fingerprint = ", 14) == 0) fp = strtoull(line + 14, NULL, 16);
+  fclose(f);
+  return fp;
+}
+
+static csStatus write_manifest(const csStudy *st, const char *dir, const csBatchReport *r,
+                               const char *state, const char *started, csError *err) {
+  char path[600], host[128] = "unknown", date[64];
+  snprintf(path, sizeof path, "%s/manifest.ini", dir);
+  gethostname(host, sizeof host - 1);
+  time_t t = time(NULL);
+  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t));
+  FILE *f = cs_file_begin(path, err);
+  if (!f) return CS_ERR_IO;
+  fprintf(f, "[run]\nprogram = cranesim %s\ncommit = %s\nstudy = %s\nname = %s\n",
+          CS_VERSION, CS_GIT, st->file, st->name);
+  fprintf(f, "fingerprint = %016llx\nstate = %s\nstarted = %s\nupdated = %s\n",
+          cs_study_fingerprint(st), state, started, date);
+  fprintf(f, "host = %s\nthreads = %d\nwall_time_s = %.3f\n", host, r->threads, r->wall);
+  fprintf(f, "cases = %d\ndone = %d\nfailed = %d\nresumed = %d\n", r->total, r->done,
+          r->failed, r->resumed);
+  return cs_file_commit(f, path, err);
+}
+
+static csStatus copy_text(const char *path, const char *text, long len, csError *err) {
+  FILE *f = cs_file_begin(path, err);
+  if (!f) return CS_ERR_IO;
+  if (text) fwrite(text, 1, (size_t)len, f);
+  return cs_file_commit(f, path, err);
+}
+
+/* ---- the run ---------------------------------------------------------------- */
+
+csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
+                      csBatchReport *rep, csError *err) {
+  memset(rep, 0, sizeof *rep);
+  if (opt->out) snprintf(rep->dir, sizeof rep->dir, "%s", opt->out);
+  else snprintf(rep->dir, sizeof rep->dir, "results/%s", st->name);
+  const char *dir = rep->dir;
+  char path[600], started[64];
+  time_t t0 = time(NULL);
+  strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t0));
+  rep->total = cs_study_cases(st);
+
+  /* the folder: new, or resumed with an unchanged study */
+  if (opt->resume) {
+    unsigned long long fp = read_fingerprint(dir);
+    if (!fp)
+      return cs_error_set(err, CS_ERR_IO, "--resume", "%s has no manifest.ini to resume", dir);
+    if (fp != cs_study_fingerprint(st))
+      return cs_error_set(err, CS_ERR_INVALID, "--resume",
+                          "the study or its model changed since %s was written "
+                          "(fingerprint %016llx, now %016llx): run it into a new folder",
+                          dir, fp, cs_study_fingerprint(st));
+  } else if (file_exists(dir) && !dir_is_empty(dir)) {
+    return cs_error_set(err, CS_ERR_EXISTS, "--out",
+                        "%s exists: --resume continues it, --out DIR writes elsewhere", dir);
+  }
+  snprintf(path, sizeof path, "%s/cases", dir);
+  csStatus s = cs_mkdir_p(path, err);
+  if (s != CS_OK) return s;
+  if (!opt->resume) {
+    snprintf(path, sizeof path, "%s/study.ini", dir);
+    if ((s = copy_text(path, st->text, st->text_len, err)) != CS_OK) return s;
+    if (st->model_file[0]) {
+      long n = 0;
+      FILE *mf = fopen(st->model_file, "rb");
+      char *buf = NULL;
+      if (mf) {
+        fseek(mf, 0, SEEK_END);
+        n = ftell(mf);
+        fseek(mf, 0, SEEK_SET);
+        buf = malloc((size_t)n + 1);
+        if (buf && fread(buf, 1, (size_t)n, mf) != (size_t)n) n = 0;
+        fclose(mf);
+      }
+      snprintf(path, sizeof path, "%s/model.ini", dir);
+      s = copy_text(path, buf, n, err);
+      free(buf);
+      if (s != CS_OK) return s;
+    }
+  }
+
+  /* the cases still to run */
+  int *pending = malloc(sizeof(int) * (size_t)(rep->total > 0 ? rep->total : 1));
+  if (!pending) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  int np = 0;
+  for (int k = 0; k < rep->total; k++) {
+    case_path(dir, k, ".csv", path, sizeof path);
+    if (file_exists(path)) rep->resumed++;
+    else pending[np++] = k;
+  }
+#ifdef _OPENMP
+  rep->threads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
+#else
+  rep->threads = 1;
+#endif
+  if ((s = write_manifest(st, dir, rep, "running", started, err)) != CS_OK) {
+    free(pending);
+    return s;
+  }
+
+  double start = now();
+  int done = rep->resumed, failed = 0, lost = 0;
+  if (opt->progress) opt->progress(opt->progress_user, done, rep->total, failed, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(rep->threads)
+  for (int i = 0; i < np; i++) {
+    if (opt->cancel && *opt->cancel) continue;
+    int r = run_case(st, dir, pending[i], opt->cancel);
+#pragma omp critical(cs_progress)
+    {
+      if (r >= 0) done++;
+      if (r > 0) failed++;
+      if (r < 0) lost++;
+      if (opt->progress && r >= 0)
+        opt->progress(opt->progress_user, done, rep->total, failed, now() - start);
+    }
+  }
+  free(pending);
+  rep->wall = now() - start;
+  rep->cancelled = opt->cancel && *opt->cancel;
+
+  /* tables from the stored cases: identical however they were computed */
+  s = write_summary(st, dir, &rep->done, &rep->failed, err);
+  if (s == CS_OK && st->compare_friction) s = write_compare(st, dir, err);
+  csError merr;
+  write_manifest(st, dir, rep, rep->done == rep->total ? "complete" : "incomplete", started,
+                 s == CS_OK ? err : &merr);
+  if (s != CS_OK) return s;
+  if (rep->cancelled) return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted: %d of %d cases done",
+                                          rep->done, rep->total);
+  if (lost) return cs_error_set(err, CS_ERR_IO, "", "%d cases could not be stored", lost);
+  return CS_OK;
+}

@@ -1,0 +1,412 @@
+/* study.c - study files: [study], [sweep] and model overrides; expansion of
+ * the sweep into points (grid, zip, Latin hypercube, uniform random). */
+#include "cs_study.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_config.h"
+
+/* ---- a small deterministic generator (splitmix64) ---------------------- */
+
+static unsigned long long splitmix(unsigned long long *s) {
+  unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+static double uniform01(unsigned long long *s) {
+  return (double)(splitmix(s) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* ---- parsing helpers ----------------------------------------------------- */
+
+static csStatus at(csError *err, const csStudy *st, int line, const char *key,
+                   csStatus code, const char *msg) {
+  cs_error_set(err, code, key, "%s", msg);
+  if (err) {
+    snprintf(err->file, sizeof err->file, "%s", st->file);
+    err->line = line;
+  }
+  return code;
+}
+
+static void trim(char *s) {
+  char *b = s;
+  while (isspace((unsigned char)*b)) b++;
+  memmove(s, b, strlen(b) + 1);
+  for (int n = (int)strlen(s); n > 0 && isspace((unsigned char)s[n - 1]); n--) s[n - 1] = '\0';
+}
+
+/* value text -> number through the registry (units, bounds, enums) */
+static csStatus param_value(const csParamInfo *p, const char *text, double *v,
+                            csError *err) {
+  static _Thread_local csModel scratch;
+  cs_model_default(&scratch);
+  char t[128];
+  snprintf(t, sizeof t, "%s", text);
+  trim(t);
+  csStatus st = cs_param_set(&scratch, p->name, t, err);
+  if (st == CS_OK) *v = cs_param_get(&scratch, p);
+  return st;
+}
+
+/* "fn(a, b[, n])" -> fn and its arguments; returns the argument count */
+static int call_args(const char *value, char *fn, int fnsize, char args[3][96]) {
+  const char *open = strchr(value, '('), *close = strrchr(value, ')');
+  if (!open || !close || close < open) return -1;
+  snprintf(fn, (size_t)fnsize, "%.*s", (int)(open - value), value);
+  trim(fn);
+  char inner[300];
+  snprintf(inner, sizeof inner, "%.*s", (int)(close - open - 1), open + 1);
+  int n = 0;
+  char *save, *tok = strtok_r(inner, ",", &save);
+  while (tok && n < 3) {
+    snprintf(args[n], 96, "%s", tok);
+    trim(args[n++]);
+    tok = strtok_r(NULL, ",", &save);
+  }
+  return tok ? 4 : n;
+}
+
+static csStatus parse_axis(csStudy *st, const csIniEntry *e, csAxis *ax, csError *err) {
+  char name[200];
+  snprintf(name, sizeof name, "%s", e->key);
+  ax->param = cs_param_find(name);
+  ax->line = e->line;
+  if (!ax->param) {
+    csModel *tmp = NULL;
+    (void)tmp;
+    const char *sug = cs_param_suggest(name);
+    char msg[300];
+    snprintf(msg, sizeof msg, "unknown parameter to sweep%s%s%s", sug ? " (did you mean '" : "",
+             sug ? sug : "", sug ? "'?)" : "");
+    return at(err, st, e->line, name, CS_ERR_UNKNOWN_KEY, msg);
+  }
+  if (ax->param->type == CS_PARAM_FILE)
+    return at(err, st, e->line, name, CS_ERR_INVALID, "a table cannot be swept");
+  char fn[32], args[3][96];
+  int na = call_args(e->value, fn, sizeof fn, args);
+  csStatus s;
+  if (na >= 0) {
+    int lin = strcmp(fn, "linspace") == 0, lgs = strcmp(fn, "logspace") == 0;
+    int rng = strcmp(fn, "range") == 0, lgr = strcmp(fn, "logrange") == 0;
+    if (!lin && !lgs && !rng && !lgr)
+      return at(err, st, e->line, name, CS_ERR_PARSE,
+                "unknown function: use linspace(a, b, n), logspace(a, b, n), "
+                "range(a, b) or logrange(a, b)");
+    if (ax->param->type != CS_PARAM_REAL)
+      return at(err, st, e->line, name, CS_ERR_INVALID,
+                "ranges need a real parameter; list the values instead");
+    if (na != ((lin || lgs) ? 3 : 2))
+      return at(err, st, e->line, name, CS_ERR_PARSE,
+                (lin || lgs) ? "expected 3 arguments (a, b, n)" : "expected 2 arguments (a, b)");
+    double a, b;
+    if ((s = param_value(ax->param, args[0], &a, err)) != CS_OK ||
+        (s = param_value(ax->param, args[1], &b, err)) != CS_OK) {
+      if (err) { snprintf(err->file, sizeof err->file, "%s", st->file); err->line = e->line; }
+      return s;
+    }
+    if ((lgs || lgr) && !(a > 0 && b > 0))
+      return at(err, st, e->line, name, CS_ERR_INVALID, "a log scale needs positive bounds");
+    if (rng || lgr) {
+      if (!(b > a)) return at(err, st, e->line, name, CS_ERR_INVALID, "empty range: need a < b");
+      ax->sampled = 1;
+      ax->log = lgr;
+      ax->lo = a;
+      ax->hi = b;
+      return CS_OK;
+    }
+    char *end;
+    long n = strtol(args[2], &end, 10);
+    if (*end || n < 1 || n > 100000)
+      return at(err, st, e->line, name, CS_ERR_PARSE, "n must be a whole number from 1 to 100000");
+    ax->n = (int)n;
+    ax->values = malloc(sizeof(double) * (size_t)n);
+    if (!ax->values) return at(err, st, e->line, name, CS_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < n; i++) {
+      double f = n == 1 ? 0.0 : (double)i / (double)(n - 1);
+      ax->values[i] = lgs ? a * pow(b / a, f) : a + (b - a) * f;
+      if (i == n - 1) ax->values[i] = b; /* exactly the end point */
+    }
+    return CS_OK;
+  }
+  /* a list */
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", e->value);
+  int count = 1;
+  for (char *c = buf; *c; c++) count += *c == ',';
+  ax->values = malloc(sizeof(double) * (size_t)count);
+  if (!ax->values) return at(err, st, e->line, name, CS_ERR_NOMEM, "out of memory");
+  char *save, *tok = strtok_r(buf, ",", &save);
+  while (tok) {
+    if ((s = param_value(ax->param, tok, &ax->values[ax->n], err)) != CS_OK) {
+      if (err) { snprintf(err->file, sizeof err->file, "%s", st->file); err->line = e->line; }
+      return s;
+    }
+    ax->n++;
+    tok = strtok_r(NULL, ",", &save);
+  }
+  if (ax->n == 0) return at(err, st, e->line, name, CS_ERR_PARSE, "no values");
+  return CS_OK;
+}
+
+/* ---- expansion ------------------------------------------------------------ */
+
+static csStatus expand(csStudy *st, int sweep_line, csError *err) {
+  int na = st->naxes;
+  long np = 1;
+  if (st->mode == CS_SWEEP_GRID || st->mode == CS_SWEEP_ZIP) {
+    for (int a = 0; a < na; a++)
+      if (st->axis[a].sampled)
+        return at(err, st, st->axis[a].line, st->axis[a].param->name, CS_ERR_INVALID,
+                  "range() and logrange() are for mode = lhs or random; "
+                  "use linspace() or logspace() in a grid or zip");
+    if (st->mode == CS_SWEEP_GRID) {
+      for (int a = 0; a < na; a++) {
+        np *= st->axis[a].n;
+        if (np > 10000000) return at(err, st, sweep_line, "sweep", CS_ERR_INVALID, "more than 1e7 cases");
+      }
+    } else if (na > 0) {
+      np = st->axis[0].n;
+      for (int a = 1; a < na; a++)
+        if (st->axis[a].n != np) {
+          char msg[200];
+          snprintf(msg, sizeof msg, "mode = zip needs lists of equal length (%d here, %ld before)",
+                   st->axis[a].n, np);
+          return at(err, st, st->axis[a].line, st->axis[a].param->name, CS_ERR_INVALID, msg);
+        }
+    }
+  } else {
+    for (int a = 0; a < na; a++)
+      if (!st->axis[a].sampled)
+        return at(err, st, st->axis[a].line, st->axis[a].param->name, CS_ERR_INVALID,
+                  "mode = lhs or random samples ranges: write range(a, b) or logrange(a, b)");
+    if (st->samples < 1)
+      return at(err, st, sweep_line, "sweep.samples", CS_ERR_INVALID, "lhs and random need samples >= 1");
+    np = st->samples;
+  }
+  st->npoints = (int)np;
+  st->point = calloc((size_t)np * (size_t)(na ? na : 1), sizeof(double));
+  if (!st->point) return at(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
+  unsigned long long rng = st->seed;
+  for (int a = 0; a < na; a++) {
+    const csAxis *ax = &st->axis[a];
+    if (st->mode == CS_SWEEP_GRID) {
+      long inner = 1; /* the first axis varies slowest */
+      for (int b = a + 1; b < na; b++) inner *= st->axis[b].n;
+      for (long p = 0; p < np; p++) st->point[p * na + a] = ax->values[(p / inner) % ax->n];
+    } else if (st->mode == CS_SWEEP_ZIP) {
+      for (long p = 0; p < np; p++) st->point[p * na + a] = ax->values[p];
+    } else {
+      /* lhs: one sample in each of np strata, strata shuffled per axis */
+      int *perm = malloc(sizeof(int) * (size_t)np);
+      if (!perm) return at(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
+      for (long p = 0; p < np; p++) perm[p] = (int)p;
+      for (long p = np - 1; p > 0; p--) {
+        long q = (long)(splitmix(&rng) % (unsigned long long)(p + 1));
+        int t = perm[p]; perm[p] = perm[q]; perm[q] = t;
+      }
+      for (long p = 0; p < np; p++) {
+        double u = uniform01(&rng);
+        double f = st->mode == CS_SWEEP_LHS ? (perm[p] + u) / (double)np : u;
+        st->point[p * na + a] = ax->log ? ax->lo * pow(ax->hi / ax->lo, f)
+                                        : ax->lo + (ax->hi - ax->lo) * f;
+      }
+      free(perm);
+    }
+  }
+  return CS_OK;
+}
+
+/* ---- loading ---------------------------------------------------------------- */
+
+static int is_model_section(const char *section) {
+  return strcmp(section, "study") != 0 && strcmp(section, "sweep") != 0;
+}
+
+static char *read_all(const char *path, long *len) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *buf = malloc((size_t)n + 1);
+  if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+    free(buf);
+    buf = NULL;
+  }
+  fclose(f);
+  if (buf) buf[n] = '\0';
+  *len = n;
+  return buf;
+}
+
+csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
+  *out = NULL;
+  csStudy *st = calloc(1, sizeof *st);
+  if (!st) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  st->base = malloc(sizeof *st->base);
+  if (!st->base) {
+    free(st);
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+  snprintf(st->file, sizeof st->file, "%s", path);
+  snprintf(st->kind, sizeof st->kind, "sweep");
+  st->nvariants = 1;
+  cs_model_default(st->base);
+  csIni ini;
+  csStatus s = cs_ini_read(path, &ini, err);
+  if (s != CS_OK) {
+    cs_study_free(st);
+    return s;
+  }
+  st->text = read_all(path, &st->text_len);
+  int sweep_line = 0, have_name = 0;
+  const char *slash = strrchr(path, '/');
+
+  /* [study] */
+  for (int i = 0; i < ini.n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini.e[i];
+    if (strcmp(e->section, "study") != 0) continue;
+    char full[200];
+    cs_ini_name(e, full, sizeof full);
+    if (strcmp(e->key, "name") == 0) {
+      int okname = e->value[0] != '\0' && strlen(e->value) < sizeof st->name;
+      for (const char *c = e->value; *c; c++)
+        okname &= isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.';
+      if (!okname) s = at(err, st, e->line, full, CS_ERR_PARSE, "a name of letters, digits, '_', '-', '.' (a folder name)");
+      snprintf(st->name, sizeof st->name, "%s", e->value);
+      have_name = 1;
+    } else if (strcmp(e->key, "kind") == 0) {
+      if (strcmp(e->value, "sweep") != 0)
+        s = at(err, st, e->line, full, CS_ERR_PARSE, "unknown kind: this version runs kind = sweep");
+    } else if (strcmp(e->key, "description") == 0) {
+      snprintf(st->description, sizeof st->description, "%s", e->value);
+    } else if (strcmp(e->key, "model") == 0) {
+      if (e->value[0] == '/' || !slash)
+        snprintf(st->model_file, sizeof st->model_file, "%s", e->value);
+      else
+        snprintf(st->model_file, sizeof st->model_file, "%.*s/%s", (int)(slash - path), path, e->value);
+    } else if (strcmp(e->key, "compare") == 0) {
+      if (strcmp(e->value, "friction") == 0) st->compare_friction = 1;
+      else if (strcmp(e->value, "none") != 0) s = at(err, st, e->line, full, CS_ERR_PARSE, "compare is none or friction");
+    } else if (strcmp(e->key, "timeseries") == 0) {
+      if (strcmp(e->value, "all") == 0) st->timeseries = 1;
+      else if (strcmp(e->value, "none") != 0) s = at(err, st, e->line, full, CS_ERR_PARSE, "timeseries is none or all");
+    } else {
+      s = at(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
+             "unknown study key (name, kind, description, model, compare, timeseries)");
+    }
+  }
+  if (s == CS_OK && !have_name) s = at(err, st, 0, "study.name", CS_ERR_INVALID, "the study needs [study] name = ...");
+
+  /* the base model: the model file, then the study's own sections */
+  if (s == CS_OK && st->model_file[0]) s = cs_config_load(st->base, st->model_file, err);
+  if (s == CS_OK) s = cs_config_apply(st->base, &ini, is_model_section, err);
+
+  /* [sweep] */
+  for (int i = 0; i < ini.n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini.e[i];
+    if (strcmp(e->section, "sweep") != 0) continue;
+    if (!sweep_line) sweep_line = e->line;
+    char full[200];
+    cs_ini_name(e, full, sizeof full);
+    if (strcmp(e->key, "mode") == 0) {
+      static const char *const modes[] = {"grid", "zip", "lhs", "random"};
+      int k = 0;
+      while (k < 4 && strcmp(modes[k], e->value) != 0) k++;
+      if (k == 4) s = at(err, st, e->line, full, CS_ERR_PARSE, "mode is grid, zip, lhs or random");
+      st->mode = (csSweepMode)k;
+    } else if (strcmp(e->key, "seed") == 0 || strcmp(e->key, "samples") == 0) {
+      char *end;
+      unsigned long long v = strtoull(e->value, &end, 10);
+      if (*end || e->value[0] == '\0' || e->value[0] == '-' || (e->key[1] == 'a' && (v < 1 || v > 10000000)))
+        s = at(err, st, e->line, full, CS_ERR_PARSE,
+               e->key[1] == 'a' ? "samples is a whole number from 1 to 1e7" : "seed is a whole number >= 0");
+      if (e->key[1] == 'e') st->seed = v;
+      else st->samples = (int)v;
+    } else {
+      if (st->naxes == CS_MAX_AXES) {
+        s = at(err, st, e->line, full, CS_ERR_INVALID, "too many swept parameters (16 at most)");
+        break;
+      }
+      for (int a = 0; a < st->naxes; a++)
+        if (strcmp(st->axis[a].param->name, e->key) == 0)
+          s = at(err, st, e->line, e->key, CS_ERR_PARSE, "swept twice");
+      if (s == CS_OK) s = parse_axis(st, e, &st->axis[st->naxes], err);
+      if (s == CS_OK) st->naxes++;
+    }
+  }
+  if (s == CS_OK && st->compare_friction) {
+    for (int a = 0; a < st->naxes; a++)
+      if (strcmp(st->axis[a].param->name, "friction") == 0)
+        s = at(err, st, st->axis[a].line, "friction", CS_ERR_INVALID,
+               "compare = friction runs both variants: do not sweep friction as well");
+    st->nvariants = 2;
+  }
+  if (s == CS_OK) s = expand(st, sweep_line, err);
+
+  /* every case must make a valid model: check them all now */
+  if (s == CS_OK) {
+    csModel *m = malloc(sizeof *m);
+    if (!m) s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+    for (int k = 0; s == CS_OK && k < cs_study_cases(st); k++) {
+      s = cs_study_case_model(st, k, m, err);
+      if (s != CS_OK && err) {
+        char msg[600];
+        snprintf(msg, sizeof msg, "%s (case %d)", err->msg, k);
+        snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+        snprintf(err->file, sizeof err->file, "%s", st->file);
+      }
+    }
+    free(m);
+  }
+  cs_ini_free(&ini);
+  if (s != CS_OK) {
+    cs_study_free(st);
+    return s;
+  }
+  *out = st;
+  return CS_OK;
+}
+
+void cs_study_free(csStudy *st) {
+  if (!st) return;
+  for (int a = 0; a < st->naxes; a++) free(st->axis[a].values);
+  free(st->point);
+  free(st->base);
+  free(st->text);
+  free(st);
+}
+
+int cs_study_cases(const csStudy *st) { return st->npoints * st->nvariants; }
+
+csStatus cs_study_case_model(const csStudy *st, int k, csModel *m, csError *err) {
+  if (k < 0 || k >= cs_study_cases(st)) return cs_error_set(err, CS_ERR_ARG, "", "no case %d", k);
+  *m = *st->base;
+  int p = k / st->nvariants, v = k % st->nvariants;
+  for (int a = 0; a < st->naxes; a++) {
+    csStatus s = cs_param_set_value(m, st->axis[a].param, st->point[p * st->naxes + a], err);
+    if (s != CS_OK) return s;
+  }
+  if (st->compare_friction) m->friction = v == 0;
+  return cs_model_finalize(m, err);
+}
+
+unsigned long long cs_study_fingerprint(const csStudy *st) {
+  /* FNV-1a over the base model's bytes and the points */
+  unsigned long long h = 1469598103934665603ULL;
+  const unsigned char *b = (const unsigned char *)st->base;
+  for (size_t i = 0; i < sizeof *st->base; i++) h = (h ^ b[i]) * 1099511628211ULL;
+  b = (const unsigned char *)st->point;
+  for (size_t i = 0; i < sizeof(double) * (size_t)st->npoints * (size_t)(st->naxes ? st->naxes : 1); i++)
+    h = (h ^ b[i]) * 1099511628211ULL;
+  h = (h ^ (unsigned long long)st->nvariants) * 1099511628211ULL;
+  h = (h ^ (unsigned long long)st->timeseries) * 1099511628211ULL;
+  return h;
+}
