@@ -6,6 +6,8 @@
  *   cases/NNNNNN_timeseries.csv  with [study] timeseries = all
  *   summary.csv      one row per case: parameters, status, reason, metrics
  *   compare.csv, compare.md  with compare = friction
+ *   sensitivity.csv, sensitivity.md  for lhs / random sweeps: Spearman rank
+ *                    correlation of every metric with every parameter
  * Cases are independent and each is computed the same way whatever the
  * thread, so the tables are bit-identical for any thread count, and a
  * resumed run (only the missing cases) ends with the same tables. */
@@ -39,5 +41,8 @@ typedef struct {
  * report->failed), CS_ERR_CANCELLED when stopped, or an input/IO error */
 csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
                       csBatchReport *rep, csError *err);
+
+/* Spearman's rank correlation of x and y (n values); NaN if one is constant */
+double cs_spearman(const double *x, const double *y, int n);
 
 #endif

@@ -304,6 +304,103 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
   return s != CS_OK ? s : s2;
 }
 
+/* ---- sensitivity (sampled sweeps) ---------------------------------------------- */
+
+/* ranks 1..n with ties averaged */
+static void ranks(const double *v, int n, double *r) {
+  for (int i = 0; i < n; i++) {
+    int less = 0, equal = 0;
+    for (int j = 0; j < n; j++) {
+      less += v[j] < v[i];
+      equal += v[j] == v[i];
+    }
+    r[i] = less + 0.5 * (equal + 1);
+  }
+}
+
+/* Spearman's rank correlation; NaN when a side is constant */
+double cs_spearman(const double *x, const double *y, int n) {
+  double *rx = malloc(sizeof(double) * (size_t)n), *ry = malloc(sizeof(double) * (size_t)n);
+  double sxy = 0, sxx = 0, syy = 0, mean = 0.5 * (n + 1);
+  if (!rx || !ry) { free(rx); free(ry); return NAN; }
+  ranks(x, n, rx);
+  ranks(y, n, ry);
+  for (int i = 0; i < n; i++) {
+    sxy += (rx[i] - mean) * (ry[i] - mean);
+    sxx += (rx[i] - mean) * (rx[i] - mean);
+    syy += (ry[i] - mean) * (ry[i] - mean);
+  }
+  free(rx);
+  free(ry);
+  return sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : NAN;
+}
+
+static csStatus write_sensitivity(const csStudy *st, const char *dir, csError *err) {
+  int np = st->npoints, na = st->naxes, base = 2 + st->compare_friction + na;
+  double *x = malloc(sizeof(double) * (size_t)np * (size_t)na);
+  double *y = malloc(sizeof(double) * (size_t)np * CS_METRIC_COUNT);
+  char *row = malloc(ROW_MAX);
+  int n = 0;
+  csStatus s = CS_OK;
+  if (!x || !y || !row) s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  /* the points whose (friction-on) case succeeded */
+  for (int p = 0; s == CS_OK && p < np; p++) {
+    char *fld[FIELDS_MAX];
+    if (!read_case_row(dir, p * st->nvariants, row, ROW_MAX)) continue;
+    int nf = split_csv(row, fld, FIELDS_MAX);
+    if (nf < base + 2 + CS_METRIC_COUNT || strcmp(fld[base], "ok") != 0) continue;
+    for (int a = 0; a < na; a++) x[a * np + n] = st->point[p * na + a];
+    for (int i = 0; i < CS_METRIC_COUNT; i++) {
+      char *e;
+      double v = strtod(fld[base + 2 + i], &e);
+      y[i * np + n] = e != fld[base + 2 + i] ? v : NAN;
+    }
+    n++;
+  }
+  char path[600], mdpath[600];
+  snprintf(path, sizeof path, "%s/sensitivity.csv", dir);
+  snprintf(mdpath, sizeof mdpath, "%s/sensitivity.md", dir);
+  FILE *f = s == CS_OK ? cs_file_begin(path, err) : NULL, *md = f ? cs_file_begin(mdpath, err) : NULL;
+  if (s == CS_OK && (!f || !md)) s = CS_ERR_IO;
+  if (s == CS_OK) {
+    fprintf(f, "metric,parameter,spearman,cases\n");
+    fprintf(md, "# %s: sensitivity\n\nSpearman rank correlation of each metric with each "
+                "sampled parameter over the %d successful cases%s (+1: the metric rises "
+                "with the parameter, 0: no monotone influence; |rho| below about %.2f is "
+                "within sampling noise).\n\n| metric |", st->name, n,
+            st->compare_friction ? " with friction" : "", n > 3 ? 2.0 / sqrt(n - 1.0) : 1.0);
+    for (int a = 0; a < na; a++) fprintf(md, " %s |", st->axis[a].param->name);
+    fprintf(md, "\n|---|");
+    for (int a = 0; a < na; a++) fprintf(md, "---:|");
+    fprintf(md, "\n");
+    for (int i = 0; i < CS_METRIC_COUNT; i++) {
+      const char *name = cs_metric_info(i)->name;
+      int finite = 1;
+      for (int k = 0; k < n; k++) finite &= isfinite(y[i * np + k]) != 0;
+      if (!finite || n < 3) continue;
+      fprintf(md, "| %s |", name);
+      for (int a = 0; a < na; a++) {
+        double r = cs_spearman(&x[a * np], &y[i * np], n);
+        if (isfinite(r)) {
+          fprintf(f, "%s,%s,%.6f,%d\n", name, st->axis[a].param->name, r, n);
+          fprintf(md, " %+.2f |", r);
+        } else {
+          fprintf(f, "%s,%s,,%d\n", name, st->axis[a].param->name, n);
+          fprintf(md, " – |");
+        }
+      }
+      fprintf(md, "\n");
+    }
+    s = cs_file_commit(f, path, err);
+    csStatus s2 = cs_file_commit(md, mdpath, err);
+    if (s == CS_OK) s = s2;
+  }
+  free(x);
+  free(y);
+  free(row);
+  return s;
+}
+
 /* ---- manifest ------------------------------------------------------------- */
 
 static unsigned long long read_fingerprint(const char *dir) {
@@ -438,6 +535,8 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
   /* tables from the stored cases: identical however they were computed */
   s = write_summary(st, dir, &rep->done, &rep->failed, err);
   if (s == CS_OK && st->compare_friction) s = write_compare(st, dir, err);
+  if (s == CS_OK && (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM) && st->npoints >= 3)
+    s = write_sensitivity(st, dir, err);
   csError merr;
   write_manifest(st, dir, rep, rep->done == rep->total ? "complete" : "incomplete", started,
                  s == CS_OK ? err : &merr);

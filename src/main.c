@@ -414,9 +414,9 @@ static void progress(void *user, int done, int total, int failed, double elapsed
 
 static void describe_study(const csStudy *st) {
   static const char *const modes[] = {"grid", "zip", "lhs", "random"};
-  printf("study %s (%s, %s): %d sweep points x %d variant%s = %d cases\n", st->name, st->kind,
-         modes[st->mode], st->npoints, st->nvariants, st->nvariants > 1 ? "s" : "",
-         cs_study_cases(st));
+  printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, st->kind,
+         modes[st->mode], st->npoints, st->npoints > 1 ? "s" : "", st->nvariants,
+         st->nvariants > 1 ? "s" : "", cs_study_cases(st), cs_study_cases(st) > 1 ? "s" : "");
   for (int a = 0; a < st->naxes; a++) {
     const csAxis *ax = &st->axis[a];
     if (ax->sampled)

@@ -1,6 +1,7 @@
 /* test_batch.c - the batch driver: tables bit-identical for 1 and 2
  * threads, resume after an interruption gives the same tables, failing
  * cases are recorded and the others go on, folders are never overwritten. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -124,6 +125,48 @@ int main(void) {
   o.out = root; /* a folder without a manifest */
   CHECK(cs_batch_run(st, &o, &r3, &err) == CS_ERR_IO, "nothing to resume");
   cs_study_free(st);
+
+  /* Spearman's rho on known cases */
+  {
+    double x[5] = {1, 2, 3, 4, 5}, up[5] = {1, 4, 9, 16, 100}, down[5] = {5, 4, 3, 2, 1};
+    double flat[5] = {2, 2, 2, 2, 2}, tie[5] = {1, 2, 2, 3, 4};
+    CHECK(fabs(cs_spearman(x, up, 5) - 1) < 1e-15, "monotone: rho = 1");
+    CHECK(fabs(cs_spearman(x, down, 5) + 1) < 1e-15, "reversed: rho = -1");
+    CHECK(isnan(cs_spearman(x, flat, 5)), "constant: undefined");
+    CHECK(fabs(cs_spearman(x, tie, 5) - 0.9746794344808963) < 1e-12, "ties averaged: %g", cs_spearman(x, tie, 5));
+  }
+
+  /* a sampled study writes the sensitivity table: the unloaded start drops
+   * the load, so the peak rope tension grows with the mass; the bearing
+   * spacing of joint 2 (friction off) changes nothing */
+  {
+    char d4[300];
+    snprintf(d4, sizeof d4, "%s/sens", root);
+    CHECK(cs_study_load("tests/data/studies/sens.ini", &st, &err) == CS_OK, "sens: %s", err.msg);
+    csBatchOptions os = {0};
+    os.out = d4;
+    csBatchReport rs;
+    CHECK(cs_batch_run(st, &os, &rs, &err) == CS_OK && rs.done == 12, "sens run: %s", err.msg);
+    snprintf(path, sizeof path, "%s/sensitivity.csv", d4);
+    FILE *f = fopen(path, "r");
+    double rho_mass = 0, rho_a = 1;
+    int have_a = 0;
+    char line[512];
+    while (f && fgets(line, sizeof line, f)) {
+      if (strncmp(line, "rope_tension_peak,load.mass,", 28) == 0) rho_mass = strtod(line + 28, NULL);
+      if (strncmp(line, "rope_tension_peak,joint2.a,", 27) == 0) {
+        have_a = 1;
+        rho_a = line[27] == ',' ? 0 : strtod(line + 27, NULL);
+      }
+    }
+    if (f) fclose(f);
+    NOTE("sensitivity of the peak rope tension: %.3f to load.mass, %.3f to joint2.a", rho_mass, rho_a);
+    CHECK(rho_mass > 0.9, "peak rope tension must rank with the load mass (%g)", rho_mass);
+    CHECK(have_a && fabs(rho_a) < 0.7, "joint2.a without friction has no monotone effect (%g)", rho_a);
+    snprintf(path, sizeof path, "%s/sensitivity.md", d4);
+    CHECK(count_lines(path, "| rope_tension_peak |") == 1, "sensitivity.md");
+    cs_study_free(st);
+  }
 
   char cmd[300];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);

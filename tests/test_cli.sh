@@ -75,5 +75,31 @@ for f in steady presliding lag stickslip breakaway; do
 done
 expect 2 "rig.fs" -- "$exe" friction --set rig.fs=0.5
 
+# studies: check, run, the results folder, interruption and resume
+expect 0 "12 cases" -- "$exe" check tests/data/studies/grid.ini
+expect 2 "bad_zip.ini:6: rope.length: mode = zip needs lists of equal length" -- "$exe" check tests/data/studies/bad_zip.ini
+expect 2 "usage" -- "$exe" run
+expect 2 "--threads: 'x' is not a thread count" -- "$exe" run tests/data/studies/grid.ini --threads x
+expect 0 "12 of 12 cases done \(0 failed" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --threads 2
+for f in study.ini manifest.ini summary.csv; do [ -s "$tmp/grid/$f" ] && ok || bad "run: $f missing"; done
+[ "$(wc -l < "$tmp/grid/summary.csv")" -eq 13 ] && ok || bad "summary rows"
+expect 2 "exists: --resume continues it" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid"
+expect 1 "3 cases failed" -- "$exe" run tests/data/studies/batch.ini --out "$tmp/batch"
+expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$tmp/ref"
+"$exe" run tests/data/studies/interrupt.ini --out "$tmp/int" --threads 1 > "$tmp/int.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 100); do  # wait until at least one case is stored
+  [ -n "$(ls "$tmp/int/cases" 2>/dev/null | grep -v tmp)" ] && break; sleep 0.1
+done
+kill -INT "$pid"; wait "$pid"; rc=$?
+[ "$rc" -eq 130 ] && ok || bad "interrupted run exited $rc: $(cat "$tmp/int.log")"
+grep -q "state = incomplete" "$tmp/int/manifest.ini" && ok || bad "manifest after interruption"
+n=$(ls "$tmp/int/cases" | grep -c '^[0-9]*\.csv$')
+[ "$n" -ge 1 ] && [ "$n" -lt 8 ] && ok || bad "$n cases stored after the interruption"
+ls "$tmp/int/cases" | grep -q "tmp$" && bad "a half-written case file was left" || ok
+expect 0 "8 of 8 cases done \(0 failed, $n from an earlier run\)" -- "$exe" run tests/data/studies/interrupt.ini --out "$tmp/int" --resume
+cmp -s "$tmp/ref/summary.csv" "$tmp/int/summary.csv" && ok || bad "resumed summary differs from the uninterrupted one"
+grep -q "state = complete" "$tmp/int/manifest.ini" && ok || bad "manifest after resume"
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
