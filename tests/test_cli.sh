@@ -75,6 +75,13 @@ for f in steady presliding lag stickslip breakaway; do
 done
 expect 2 "rig.fs" -- "$exe" friction --set rig.fs=0.5
 
+# driving functions from a table and a trapezoid sequence (model file)
+expect 0 "ok, 2 s simulated" -- "$exe" simulate tests/data/table_model.ini --out "$tmp/tab"
+awk -F, 'NR > 1 && $1 == "2" { d = $NF; } END { exit !(d != "") }' "$tmp/tab/timeseries.csv" && ok || bad "table run rows"
+expect 2 "bad_table_unit.ini:2: drive2.table: table unit 'm' does not fit a revolute drive" -- "$exe" simulate tests/data/bad_table_unit.ini
+expect 2 "bad_table_missing.ini:2: drive2.table: cannot open the table" -- "$exe" simulate tests/data/bad_table_missing.ini
+expect 2 "drive2.table: a table is read from a file" -- "$exe" simulate --set drive2.table=x.csv
+
 # studies: check, run, the results folder, interruption and resume
 expect 0 "12 cases" -- "$exe" check tests/data/studies/grid.ini
 expect 2 "bad_zip.ini:6: rope.length: mode = zip needs lists of equal length" -- "$exe" check tests/data/studies/bad_zip.ini
