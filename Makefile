@@ -26,10 +26,10 @@ ifeq ($(SAN),1)
 endif
 
 # Debian packages the build and the tests need
-DEBS     = libinih-dev libnlopt-dev
+DEBS     = libinih-dev libnlopt-dev gnuplot-nox
 DEPS_OK  = $(BUILD)/.deps-ok
 
-# the commit goes into results manifests; batch.o rebuilds when it changes
+# the commit goes into results manifests; output.o rebuilds when it changes
 GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
 
 LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
@@ -38,11 +38,11 @@ LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
 
-.PHONY: all deps test sanitize bench clean run
+.PHONY: all deps test sanitize bench clean run plots
 all: cranesim
 
 deps: $(DEPS_OK)
-$(DEPS_OK):
+$(DEPS_OK): Makefile
 	@missing=""; for p in $(DEBS); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
 	done; \
@@ -58,8 +58,8 @@ $(BUILD)/%.o: src/%.c $(wildcard include/*.h) | $(DEPS_OK)
 
 $(BUILD)/git-$(GIT).stamp:
 	@mkdir -p $(BUILD) && rm -f $(BUILD)/git-*.stamp && touch $@
-$(BUILD)/batch.o: CFLAGS += -DCS_GIT='"$(GIT)"'
-$(BUILD)/batch.o: $(BUILD)/git-$(GIT).stamp
+$(BUILD)/output.o: CFLAGS += -DCS_GIT='"$(GIT)"'
+$(BUILD)/output.o: $(BUILD)/git-$(GIT).stamp
 
 $(LIB): $(LIB_OBJ)
 	$(AR) rcs $@ $^
@@ -88,6 +88,11 @@ sanitize:
 
 run: cranesim
 	./cranesim simulate --out results/default
+
+# figures and report of a results folder: make plots RESULTS=results/paper
+plots: cranesim
+	@test -n "$(RESULTS)" || { echo "usage: make plots RESULTS=results/<name>"; exit 2; }
+	./scripts/plot.sh $(RESULTS) ./cranesim
 
 bench: cranesim
 	./scripts/bench.sh ./cranesim

@@ -28,6 +28,14 @@ csStatus cs_write_metrics(const char *path, const csModel *m,
                           const csMetrics *mt, const csError *run_err,
                           csError *err);
 
+/* DIR/manifest.ini: [run] with program, commit, host, date (UTC) and then
+ * the n given key = value pairs */
+csStatus cs_write_manifest(const char *dir, int n, const char *const *keys,
+                           const char *const *values, csError *err);
+
+/* the commit this program was built from */
+const char *cs_build_commit(void);
+
 /* open path.tmp for writing; cs_file_commit() renames it to path */
 FILE *cs_file_begin(const char *path, csError *err);
 csStatus cs_file_commit(FILE *f, const char *path, csError *err);

@@ -17,11 +17,6 @@
 
 #include "cs_output.h"
 #include "cs_sim.h"
-#include "cs_version.h"
-
-#ifndef CS_GIT
-#define CS_GIT "unknown"
-#endif
 
 static double now(void) {
   struct timespec ts;
@@ -417,21 +412,25 @@ static unsigned long long read_fingerprint(const char *dir) {
 
 static csStatus write_manifest(const csStudy *st, const char *dir, const csBatchReport *r,
                                const char *state, const char *started, csError *err) {
-  char path[600], host[128] = "unknown", date[64];
-  snprintf(path, sizeof path, "%s/manifest.ini", dir);
-  gethostname(host, sizeof host - 1);
-  time_t t = time(NULL);
-  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t));
-  FILE *f = cs_file_begin(path, err);
-  if (!f) return CS_ERR_IO;
-  fprintf(f, "[run]\nprogram = cranesim %s\ncommit = %s\nstudy = %s\nname = %s\n",
-          CS_VERSION, CS_GIT, st->file, st->name);
-  fprintf(f, "fingerprint = %016llx\nstate = %s\nstarted = %s\nupdated = %s\n",
-          cs_study_fingerprint(st), state, started, date);
-  fprintf(f, "host = %s\nthreads = %d\nwall_time_s = %.3f\n", host, r->threads, r->wall);
-  fprintf(f, "cases = %d\ndone = %d\nfailed = %d\nresumed = %d\n", r->total, r->done,
-          r->failed, r->resumed);
-  return cs_file_commit(f, path, err);
+  char v[12][96];
+  snprintf(v[0], sizeof v[0], "%.95s", st->file);
+  snprintf(v[1], sizeof v[1], "%s", st->name);
+  snprintf(v[2], sizeof v[2], "%016llx", cs_study_fingerprint(st));
+  snprintf(v[3], sizeof v[3], "%s", state);
+  snprintf(v[4], sizeof v[4], "%s", started);
+  snprintf(v[5], sizeof v[5], "%d", r->threads);
+  snprintf(v[6], sizeof v[6], "%.3f", r->wall);
+  snprintf(v[7], sizeof v[7], "%d", r->total);
+  snprintf(v[8], sizeof v[8], "%d", r->done);
+  snprintf(v[9], sizeof v[9], "%d", r->failed);
+  snprintf(v[10], sizeof v[10], "%d", r->resumed);
+  snprintf(v[11], sizeof v[11], "%.95s", st->description);
+  static const char *const keys[12] = {"study", "name", "fingerprint", "state", "started", "threads",
+                                       "wall_time_s", "cases", "done", "failed", "resumed",
+                                       "description"};
+  const char *vals[12];
+  for (int i = 0; i < 12; i++) vals[i] = v[i];
+  return cs_write_manifest(dir, 12, keys, vals, err);
 }
 
 static csStatus copy_text(const char *path, const char *text, long len, csError *err) {

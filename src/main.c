@@ -12,6 +12,7 @@
 #include "cs_config.h"
 #include "cs_output.h"
 #include "cs_params.h"
+#include "cs_report.h"
 #include "cs_rig.h"
 #include "cs_sim.h"
 #include "cs_study.h"
@@ -33,6 +34,8 @@ static void usage(FILE *f) {
           "      validate a study without running it; prints its cases\n"
           "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n"
           "      run a study's cases in parallel into DIR (results/<study name>)\n"
+          "  cranesim report RESULTS_DIR\n"
+          "      (re)write RESULTS_DIR/report.md; `make plots RESULTS=DIR` also plots\n"
           "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
@@ -163,6 +166,19 @@ static int cmd_simulate(int argc, char **argv) {
   snprintf(path, sizeof path, "%s/metrics.csv", dir);
   cs_write_metrics(path, &m, cs_sim_metrics(sim), &run, &werr);
   const csMetrics *mt = cs_sim_metrics(sim);
+  {
+    char v[6][128];
+    snprintf(v[0], sizeof v[0], "%s", o.file ? o.file : "(the embedded default crane)");
+    snprintf(v[1], sizeof v[1], "%g s, dt %g s", m.duration, m.dt);
+    snprintf(v[2], sizeof v[2], "%s", m.friction ? "on" : "off");
+    snprintf(v[3], sizeof v[3], "%s", m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
+    snprintf(v[4], sizeof v[4], "%.3f", wall);
+    snprintf(v[5], sizeof v[5], "%s", st == CS_OK ? "ok" : "failed");
+    static const char *const keys[6] = {"model", "simulated", "friction", "initial", "wall_time_s", "state"};
+    const char *vals[6] = {v[0], v[1], v[2], v[3], v[4], v[5]};
+    cs_write_manifest(dir, 6, keys, vals, &werr);
+    cs_report_write(dir, &werr);
+  }
   if (st != CS_OK) {
     print_error(&run);
     fprintf(stderr, "cranesim: the run FAILED (%s); %s/metrics.csv says so, "
@@ -186,7 +202,7 @@ static int cmd_simulate(int argc, char **argv) {
          mt->fsz_min < 0 ? " (would lift off)" : "");
   printf("  load at the end     (%.4f, %.4f, %.4f) m\n", mt->final_load[0],
          mt->final_load[1], mt->final_load[2]);
-  printf("  written: %s/timeseries.csv, %s/metrics.csv\n", dir, dir);
+  printf("  written: %s/timeseries.csv, metrics.csv, report.md\n", dir);
   cs_sim_free(sim);
   if (werr.code != CS_OK) {
     print_error(&werr);
@@ -432,6 +448,21 @@ static void describe_study(const csStudy *st) {
          st->base->dt, st->timeseries ? "for every case" : "not kept");
 }
 
+static int cmd_report(int argc, char **argv) {
+  if (argc != 1) {
+    fprintf(stderr, "cranesim: error: usage: cranesim report RESULTS_DIR\n");
+    return EXIT_BAD_INPUT;
+  }
+  csError err;
+  cs_error_clear(&err);
+  if (cs_report_write(argv[0], &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  printf("%s/report.md written\n", argv[0]);
+  return 0;
+}
+
 static int cmd_check(int argc, char **argv) {
   if (argc != 1) {
     fprintf(stderr, "cranesim: error: usage: cranesim check STUDY.ini\n");
@@ -493,6 +524,10 @@ static int cmd_run(int argc, char **argv) {
   signal(SIGTERM, on_signal);
   csBatchReport rep;
   csStatus s = cs_batch_run(st, &opt, &rep, &err);
+  if (rep.done > 0) {
+    csError rerr;
+    cs_report_write(rep.dir, &rerr);
+  }
   int rc = 0;
   if (s != CS_OK && s != CS_ERR_CANCELLED && rep.done == 0) {
     print_error(&err);
@@ -503,8 +538,9 @@ static int cmd_run(int argc, char **argv) {
            rep.threads, rep.threads > 1 ? "s" : "");
     if (rep.done > rep.resumed && rep.wall > 0)
       printf(", %.3g cases/s", (rep.done - rep.resumed) / rep.wall);
-    printf("\n  tables: %s/summary.csv%s\n", rep.dir,
-           st->compare_friction ? ", compare.csv, compare.md" : "");
+    printf("\n  tables: %s/summary.csv%s%s, report.md\n", rep.dir,
+           st->compare_friction ? ", compare.csv, compare.md" : "",
+           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
     if (s == CS_ERR_CANCELLED) {
       printf("  interrupted: run again with --resume to finish the missing cases\n");
       rc = 130;
@@ -535,6 +571,7 @@ int main(int argc, char **argv) {
   if (strcmp(argv[1], "params") == 0) return cmd_params(argc - 2, argv + 2);
   if (strcmp(argv[1], "friction") == 0) return cmd_friction(argc - 2, argv + 2);
   if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
+  if (strcmp(argv[1], "report") == 0) return cmd_report(argc - 2, argv + 2);
   if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
   fprintf(stderr, "cranesim: error: unknown command '%s'\n\n", argv[1]);
   usage(stderr);

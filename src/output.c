@@ -6,8 +6,32 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "cs_dyn.h"
+#include "cs_version.h"
+
+#ifndef CS_GIT
+#define CS_GIT "unknown"
+#endif
+
+const char *cs_build_commit(void) { return CS_GIT; }
+
+csStatus cs_write_manifest(const char *dir, int n, const char *const *keys,
+                           const char *const *values, csError *err) {
+  char path[600], host[128] = "unknown", date[64];
+  snprintf(path, sizeof path, "%s/manifest.ini", dir);
+  gethostname(host, sizeof host - 1);
+  time_t t = time(NULL);
+  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t));
+  FILE *f = cs_file_begin(path, err);
+  if (!f) return CS_ERR_IO;
+  fprintf(f, "[run]\nprogram = cranesim %s\ncommit = %s\nhost = %s\nupdated = %s\n",
+          CS_VERSION, CS_GIT, host, date);
+  for (int i = 0; i < n; i++) fprintf(f, "%s = %s\n", keys[i], values[i]);
+  return cs_file_commit(f, path, err);
+}
 
 csStatus cs_mkdir_p(const char *path, csError *err) {
   char buf[512];

@@ -108,5 +108,25 @@ expect 0 "8 of 8 cases done \(0 failed, $n from an earlier run\)" -- "$exe" run 
 cmp -s "$tmp/ref/summary.csv" "$tmp/int/summary.csv" && ok || bad "resumed summary differs from the uninterrupted one"
 grep -q "state = complete" "$tmp/int/manifest.ini" && ok || bad "manifest after resume"
 
+# figures and reports: every kind of results folder plots; failed cases are
+# reported as failed
+png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
+plot="$(dirname "$0")/../scripts/plot.sh"
+if command -v gnuplot >/dev/null; then
+  "$plot" "$tmp/run" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a simulate folder"
+  for f in fig3_trajectory fig4_drives sway friction supports; do png_ok "$tmp/run/plots/$f.png" && ok || bad "simulate plot $f.png"; done
+  grep -q "^!\[fig4_drives.png\](plots/fig4_drives.png)" "$tmp/run/report.md" && grep -q "^| max_sway |" "$tmp/run/report.md" && ok || bad "simulate report.md"
+  "$plot" "$tmp/fr" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a friction folder"
+  for f in rig_presliding rig_lag rig_stickslip rig_breakaway rig_steady; do png_ok "$tmp/fr/plots/$f.png" && ok || bad "rig plot $f.png"; done
+  "$plot" "$tmp/batch" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a study with failed cases"
+  for f in p0_fig3_trajectory p0_fig4_drives p5_sway sweep_max_sway sweep_tdr5_peak sweep_fsz_min; do png_ok "$tmp/batch/plots/$f.png" && ok || bad "study plot $f.png"; done
+  [ "$(grep -c '^| [0-9]* | sim.dt: the friction loop' "$tmp/batch/report.md")" -eq 3 ] && ok || bad "report.md must list the 3 failed cases"
+  grep -q "12 cases in summary.csv, 9 ok, 3 failed" "$tmp/batch/report.md" && grep -q "^## batch: with and without friction" "$tmp/batch/report.md" && ok || bad "study report.md"
+  "$plot" "$tmp" "$exe" > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "plot.sh must refuse a folder that is not a result"
+else
+  bad "gnuplot is missing: make deps installs it"
+fi
+[ -s "$tmp/grid/report.md" ] && ok || bad "run writes report.md"
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,0 +1,176 @@
+#!/usr/bin/env bash
+# plot.sh DIR [CRANESIM] - turn a cranesim results folder into PNG figures in
+# DIR/plots/ with gnuplot, then rewrite DIR/report.md (cranesim report DIR).
+# Folder kinds: `simulate` (timeseries.csv), a study (manifest.ini,
+# summary.csv, optional case time series), `friction` (steady.csv ...).
+set -euo pipefail
+dir=${1:?usage: plot.sh RESULTS_DIR [cranesim]}
+exe=${2:-./cranesim}
+[ -d "$dir" ] || { echo "plot.sh: no folder $dir" >&2; exit 2; }
+command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is missing (make deps installs it)" >&2; exit 2; }
+out="$dir/plots"
+mkdir -p "$out"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+made=0
+
+# common gnuplot settings: PNG, CSV with a header, grid, readable fonts
+gp() {
+  gnuplot 2> >(grep -v "^Warning: empty [a-z]* range" >&2) -e "set terminal pngcairo size ${SIZE:-1000,700} font 'Sans,11' noenhanced" \
+          -e 'set datafile separator ","; set datafile columnheaders; set grid; set key box opaque' \
+          -e "$1"
+  made=$((made + 1))
+}
+
+# ---- one time series (simulate), or a pair with and without friction -------
+# timeseries_figures PREFIX FILE_WITH [FILE_WITHOUT] TITLE
+timeseries_figures() {
+  local pre=$1 a=$2 b=${3:-} title=$4
+  local la="with friction" lb="without friction"
+  [ -z "$b" ] && la=""
+  local pb=""
+  # Fig. 3: the load trajectory in the x-y plane
+  [ -n "$b" ] && pb=", '$b' using 'xl':'yl' with lines lw 2 dt 2 lc rgb '#d95f02' title '$lb'"
+  gp "set output '$out/${pre}fig3_trajectory.png'; set size ratio -1;
+      set title '$title: load trajectory in the x-y plane (Fig. 3)';
+      set xlabel 'x [m]'; set ylabel 'y [m]'; set key top left;
+      plot '$a' using 'xl':'yl' with lines lw 2 lc rgb '#1b9e77' title '${la:-load}', \
+           '$a' using 'xp':'yp' with lines lw 1 lc rgb '#999999' title 'rope point P'$pb"
+  # Fig. 4: drive torques and force
+  local cmd="set output '$out/${pre}fig4_drives.png'; set multiplot layout 2,2 title '$title: drive torques and force (Fig. 4)';
+      set xlabel 't [s]'; set key bottom right;"
+  local names=("slew, joint 2" "boom, joint 3" "jib, joint 4" "telescope, joint 5")
+  local units=("N m" "N m" "N m" "N")
+  for j in 2 3 4 5; do
+    local k=$((j - 2)) second=""
+    [ -n "$b" ] && second=", '$b' using 't':'tdr$j' with lines lw 1.5 dt 2 lc rgb '#d95f02' title '$lb'"
+    cmd="$cmd set title 'drive ${names[$k]}'; set ylabel 'tdr$j [${units[$k]}]';
+         plot '$a' using 't':'tdr$j' with lines lw 1.5 lc rgb '#1b9e77' title '${la:-tdr$j}'$second;"
+  done
+  SIZE=1200,850 gp "$cmd unset multiplot"
+  # sway over time
+  [ -n "$b" ] && pb=", '$b' using 't':(column('sway')*180/pi) with lines lw 1.5 dt 2 lc rgb '#d95f02' title '$lb'"
+  gp "set output '$out/${pre}sway.png'; set title '$title: rope angle from the vertical';
+      set xlabel 't [s]'; set ylabel 'sway [deg]';
+      plot '$a' using 't':(column('sway')*180/pi) with lines lw 1.5 lc rgb '#1b9e77' title '${la:-sway}'$pb"
+  # friction torques and force (the run with friction)
+  cmd="set output '$out/${pre}friction.png'; set multiplot layout 2,2 title '$title: friction torques and force';
+       set xlabel 't [s]'; set key off;"
+  local fn=("tf2" "tf3" "tf4" "ff5")
+  for k in 0 1 2 3; do
+    cmd="$cmd set title '${fn[$k]}, ${names[$k]}'; set ylabel '${fn[$k]} [${units[$k]}]';
+         plot '$a' using 't':'${fn[$k]}' with lines lw 1 lc rgb '#7570b3';"
+  done
+  SIZE=1200,850 gp "$cmd unset multiplot"
+  # vertical support forces: the tipping margin
+  cmd="set output '$out/${pre}supports.png'; set title '$title: vertical support forces (< 0: would lift off)';
+       set xlabel 't [s]'; set ylabel 'force [N]'; set key outside right;
+       plot 0 with lines lc rgb 'black' lw 2 notitle"
+  local sn=("wheel 1 (front +y)" "wheel 2 (front -y)" "wheel 3 (rear +y)" "wheel 4 (rear -y)" "outrigger 5 (+y)" "outrigger 6 (-y)")
+  for i in 1 2 3 4 5 6; do cmd="$cmd, '$a' using 't':'fs${i}z' with lines lw 1.5 title '${sn[$((i - 1))]}'"; done
+  gp "$cmd"
+}
+
+# ---- a column index by name in a CSV header --------------------------------
+col() { head -n1 "$1" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1; }
+
+# ---- sweeps: every metric against the swept parameters ---------------------
+sweep_figures() {
+  local sum="$dir/summary.csv" name=$1
+  local status; status=$(col "$sum" status)
+  local fr; fr=$(col "$sum" friction || true)
+  # the swept parameters: the columns between point/friction and status
+  local first=3; [ -n "$fr" ] && first=4
+  local axes=(); for ((c = first; c < status; c++)); do axes+=("$(head -n1 "$sum" | cut -d, -f$c)"); done
+  [ ${#axes[@]} -ge 1 ] || return 0
+  local metrics=(max_sway residual_sway tdr2_peak tdr3_peak tdr4_peak tdr5_peak fsz_min rope_tension_peak ef2 ef5)
+  local mode; mode=$(grep -E '^mode *=' "$dir/study.ini" | head -n1 | sed -E 's/.*= *([a-z]+).*/\1/' || true)
+  [ -n "$mode" ] || mode=grid
+  local variants=("all"); [ -n "$fr" ] && variants=(on off)
+  for m in "${metrics[@]}"; do
+    local mc; mc=$(col "$sum" "$m") || continue
+    local unit; unit=$(grep -E "^$m," "$dir"/cases/000000.csv >/dev/null 2>&1; echo)
+    local scale=1 ylab="$m"
+    case $m in *sway*) scale="180/pi"; ylab="$m [deg]";; tdr5*|fsz*|rope*) ylab="$m [N]";; tdr*) ylab="$m [N m]";; ef*) ylab="$m [J]";; esac
+    if [ "$mode" = grid ] && [ ${#axes[@]} -eq 2 ]; then
+      # heat map per variant, side by side
+      local cmd="set output '$out/sweep_$m.png'; set multiplot layout 1,${#variants[@]} title '$name: $ylab';
+                 set xlabel '${axes[0]}'; set ylabel '${axes[1]}'; set palette rgbformulae 33,13,10; unset key; unset grid;"
+      for v in "${variants[@]}"; do
+        awk -F, -v st="$status" -v fr="${fr:-0}" -v v="$v" -v a="$first" -v mc="$mc" \
+          'NR > 1 && $st == "ok" && (fr == 0 || $fr == v) { if ($(a) != last && NR > 2) print ""; last = $(a); print $(a) "," $(a + 1) "," $(mc) }' "$sum" > "$tmp/$m.$v.dat"
+        local t="friction $v"; [ "$v" = all ] && t=""
+        [ -s "$tmp/$m.$v.dat" ] && cmd="$cmd set title '$t'; plot '$tmp/$m.$v.dat' using 1:2:(\$3*$scale) with image notitle;"
+      done
+      SIZE=1300,560 gp "set datafile nocolumnheaders; $cmd unset multiplot"
+    else
+      # metric against each parameter: lines for a grid of one, points otherwise
+      local style="linespoints pt 7"; [ "$mode" != grid ] && style="points pt 7"
+      local cmd="set output '$out/sweep_$m.png'; set multiplot layout 1,${#axes[@]} title '$name: $ylab'; set ylabel '$ylab';"
+      for ((k = 0; k < ${#axes[@]}; k++)); do
+        local ac=$((first + k)) plots=""
+        for v in "${variants[@]}"; do
+          awk -F, -v st="$status" -v fr="${fr:-0}" -v v="$v" -v ac="$ac" -v mc="$mc" \
+            'NR > 1 && $st == "ok" && (fr == 0 || $fr == v) { print $(ac) "," $(mc) }' "$sum" | sort -t, -g -k1 > "$tmp/$m.$k.$v.dat"
+          local t="friction $v"; [ "$v" = all ] && t="$m"
+          [ -s "$tmp/$m.$k.$v.dat" ] && plots="$plots${plots:+, }'$tmp/$m.$k.$v.dat' using 1:(\$2*$scale) with $style title '$t'"
+        done
+        [ -n "$plots" ] && cmd="$cmd set xlabel '${axes[$k]}'; plot $plots;"
+      done
+      SIZE=$((500 * ${#axes[@]} + 200)),560 gp "set datafile nocolumnheaders; $cmd unset multiplot"
+    fi
+  done
+}
+
+# ---- the friction rig -------------------------------------------------------
+friction_figures() {
+  gp "set output '$out/rig_presliding.png'; set title 'LuGre presliding: friction force against displacement';
+      set xlabel 'x [m]'; set ylabel 'F [N]'; unset key; set format x '%.0e';
+      plot '$dir/presliding.csv' using 'x':'F' with lines lw 1.5 lc rgb '#1b9e77'"
+  # the last of the three periods of each frequency: the loop after its transient
+  awk -F, 'NR > 1 && $2 >= 2 * 2 * 3.14159265 / $1 { if ($1 != w) { if (w != "") print "\n"; w = $1 } print $1 "," $5 "," $6 }' "$dir/lag.csv" > "$tmp/lag.dat"
+  gp "set datafile nocolumnheaders; set output '$out/rig_lag.png'; set title 'LuGre frictional lag: v = 1e-3 (cos wt + 1.5) m/s';
+      set xlabel 'v [m/s]'; set ylabel 'F [N]'; set key top right;
+      plot for [i=0:2] '$tmp/lag.dat' index i using 2:3 with lines lw 1.5 title sprintf('w = %s rad/s', word('1 10 25', i + 1))"
+  SIZE=1000,900 gp "set output '$out/rig_stickslip.png'; set multiplot layout 3,1 title 'LuGre stick-slip: mass pulled through a spring';
+      set xlabel 't [s]'; unset key;
+      set ylabel 'x [m]'; plot '$dir/stickslip.csv' using 't':'x' with lines lw 1.5;
+      set ylabel 'v [m/s]'; plot '$dir/stickslip.csv' using 't':'v' with lines lw 1.5;
+      set ylabel 'F [N]'; plot '$dir/stickslip.csv' using 't':'F' with lines lw 1.5 title 'friction', '$dir/stickslip.csv' using 't':'u' with lines lw 1 title 'spring';
+      unset multiplot"
+  gp "set output '$out/rig_breakaway.png'; set title 'LuGre break-away force against the rate of the applied force';
+      set logscale x; set xlabel 'force rate [N/s]'; set ylabel 'break-away force [N]'; unset key;
+      plot '$dir/breakaway.csv' using 'rate':'F_breakaway' with linespoints lw 2 pt 7"
+  awk -F, 'NR > 1 && $1 > 0 { print $1 "," $2 "," $3 }' "$dir/steady.csv" > "$tmp/steady.dat"
+  gp "set datafile nocolumnheaders; set output '$out/rig_steady.png'; set title 'LuGre steady state against the Stribeck curve';
+      set logscale x; set xlabel 'v [m/s]'; set ylabel 'F [N]';
+      plot '$tmp/steady.dat' using 1:3 with lines lw 2 title 'g(v) + sigma2 v', '$tmp/steady.dat' using 1:2 with points pt 6 title 'simulated'"
+}
+
+# ---- dispatch ----------------------------------------------------------------
+if [ -f "$dir/timeseries.csv" ]; then
+  timeseries_figures "" "$dir/timeseries.csv" "" "$(basename "$dir")"
+elif [ -f "$dir/steady.csv" ]; then
+  friction_figures
+elif [ -f "$dir/summary.csv" ]; then
+  name=$(basename "$dir")
+  frc=$(col "$dir/summary.csv" friction || true)
+  points=$(awk -F, 'NR > 1 { print $2 }' "$dir/summary.csv" | sort -u | wc -l)
+  # time series of up to six points: the paper's figures, with and without friction
+  if ls "$dir"/cases/*_timeseries.csv >/dev/null 2>&1 && [ "$points" -le 6 ]; then
+    for p in $(awk -F, 'NR > 1 { print $2 }' "$dir/summary.csv" | sort -un); do
+      pre=""; [ "$points" -gt 1 ] && pre="p${p}_"
+      if [ -n "$frc" ]; then
+        a=$(printf '%s/cases/%06d_timeseries.csv' "$dir" $((2 * p))); b=$(printf '%s/cases/%06d_timeseries.csv' "$dir" $((2 * p + 1)))
+        [ -s "$a" ] && [ -s "$b" ] && timeseries_figures "$pre" "$a" "$b" "$name${pre:+ point $p}"
+      else
+        a=$(printf '%s/cases/%06d_timeseries.csv' "$dir" "$p")
+        [ -s "$a" ] && timeseries_figures "$pre" "$a" "" "$name${pre:+ point $p}"
+      fi
+    done
+  fi
+  sweep_figures "$name"
+else
+  echo "plot.sh: $dir is not a cranesim results folder" >&2; exit 2
+fi
+echo "plot.sh: $made figures in $out"
+if [ -x "$exe" ]; then "$exe" report "$dir"; fi
