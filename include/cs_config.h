@@ -43,6 +43,21 @@ csStatus cs_config_load(csModel *m, const char *path, csError *err);
 csStatus cs_config_load_table(csProfile *p, const char *path, const char *unit,
                               int prismatic, csError *err);
 
+/* a numeric CSV table with a header line of column names (measured data) */
+enum { CS_CSV_MAXCOLS = 64 };
+typedef struct {
+  char file[300];
+  int ncols, nrows;
+  char name[CS_CSV_MAXCOLS][48];
+  double *v;                     /* nrows x ncols, row-major */
+} csTable;
+
+/* read path; errors name the file and line (a missing or malformed value,
+ * a row of the wrong length, fewer than 2 rows) */
+csStatus cs_table_read(const char *path, csTable *t, csError *err);
+void cs_table_free(csTable *t);
+int cs_table_col(const csTable *t, const char *name);  /* -1 if absent */
+
 /* apply one "NAME=VALUE" from the command line */
 csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err);
 

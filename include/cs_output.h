@@ -19,6 +19,9 @@ int cs_ts_sample(void *writer, const csModel *m, const csData *d);
 /* close; keep = 1 renames into place, 0 removes the temporary file */
 csStatus cs_ts_close(csTsWriter *w, int keep, csError *err);
 
+/* all time-series values of the state d describes, in column order */
+void cs_ts_values(const csModel *m, const csData *d, double *v);
+
 /* number and names of the time-series columns */
 int cs_ts_columns(void);
 const char *cs_ts_column(int i);

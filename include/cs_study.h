@@ -17,10 +17,50 @@
 #ifndef CS_STUDY_H
 #define CS_STUDY_H
 
+#include "cs_config.h"
 #include "cs_model.h"
 #include "cs_params.h"
 
-enum { CS_MAX_AXES = 16 };
+enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16, CS_MAX_CHANNELS = 16 };
+
+typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT } csStudyKind;
+
+/* a free variable of a tune or fit: [variables] NAME = start, lo, hi[, log] */
+typedef struct {
+  const csParamInfo *param;
+  double start, lo, hi;      /* in the parameter's unit */
+  int log;                   /* searched on a log scale */
+  int line;
+} csVariable;
+
+/* [objective] METRIC = weight; [constraints] METRIC = <= limit | >= limit */
+typedef struct { int metric; double weight; } csTerm;
+typedef struct { int metric; int upper; double limit; int line; } csConstraint;
+
+/* [optimize]: NLopt settings */
+typedef struct {
+  int algorithm;             /* nlopt_algorithm */
+  int local;                 /* polish after a global algorithm, -1: none */
+  int maxeval;               /* per start (and per phase) */
+  double maxtime;            /* s per start, 0: no limit */
+  double xtol_rel, ftol_rel;
+  int starts;                /* local searches from several starts, in parallel */
+} csOptimSpec;
+
+/* [data]: what a fit compares with */
+typedef enum { CS_FIT_CRANE, CS_FIT_RIG_STEADY, CS_FIT_RIG_VELOCITY,
+               CS_FIT_RIG_DISPLACEMENT } csFitTarget;
+typedef struct {
+  int target;                /* csFitTarget */
+  csTable data;              /* the measurements */
+  int nch;                   /* channels */
+  char ch_name[CS_MAX_CHANNELS][48];
+  int ch_data[CS_MAX_CHANNELS];  /* column in data */
+  int ch_sim[CS_MAX_CHANNELS];   /* column of the simulated time series */
+  double weight[CS_MAX_CHANNELS];/* 1/unit of the channel */
+  int t_col, v_col, x_col;   /* data columns of t, v, x (rig), -1 if absent */
+  double t_start, t_end;     /* window, s */
+} csFitSpec;
 
 typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;
 
@@ -37,7 +77,8 @@ typedef struct {
 typedef struct {
   char file[256];            /* the study file */
   char name[64];             /* [study] name: results/<name> */
-  char kind[16];             /* "sweep" */
+  char kind[16];             /* "sweep", "tune" or "fit" */
+  int kindc;                 /* csStudyKind */
   char description[256];
   char model_file[300];      /* resolved path, "" for the embedded crane */
   int compare_friction;      /* compare = friction */
@@ -51,6 +92,13 @@ typedef struct {
   double *point;             /* npoints x naxes values */
   int nvariants;             /* 1, or 2 with compare = friction */
   csModel *base;             /* the base model (finalized copy checked) */
+  int nvars;                 /* tune and fit */
+  csVariable var[CS_MAX_VARS];
+  int nterms, ncons;
+  csTerm term[CS_MAX_TERMS];
+  csConstraint con[CS_MAX_TERMS];
+  csOptimSpec opt;
+  csFitSpec fit;
   char *text;                /* the study file's bytes */
   long text_len;
 } csStudy;
@@ -63,6 +111,11 @@ int cs_study_cases(const csStudy *s);
 
 /* the finalized model of case k */
 csStatus cs_study_case_model(const csStudy *s, int k, csModel *m, csError *err);
+
+/* tune / fit: the finalized model with the variables at x[nvars] (values
+ * in the parameters' units) */
+csStatus cs_study_point_model(const csStudy *s, const double *x, csModel *m,
+                              csError *err);
 
 /* a 64-bit fingerprint of everything that determines the cases' results */
 unsigned long long cs_study_fingerprint(const csStudy *s);

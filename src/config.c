@@ -284,3 +284,84 @@ csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err) {
   if (err) snprintf(err->file, sizeof err->file, "--set");
   return err ? err->code : CS_ERR_PARSE;
 }
+
+/* ---- numeric CSV tables ---------------------------------------------------- */
+
+csStatus cs_table_read(const char *path, csTable *t, csError *err) {
+  memset(t, 0, sizeof *t);
+  snprintf(t->file, sizeof t->file, "%s", path);
+  FILE *f = fopen(path, "r");
+  csStatus st = CS_OK;
+  if (!f) st = cs_error_set(err, CS_ERR_IO, "", "cannot open the data file");
+  char line[8192];
+  int lineno = 0, cap = 0;
+  while (st == CS_OK && fgets(line, sizeof line, f)) {
+    lineno++;
+    line[strcspn(line, "\r\n")] = '\0';
+    char *s = line;
+    while (isspace((unsigned char)*s)) s++;
+    if (*s == '\0' || *s == '#') continue;
+    if (t->ncols == 0) { /* the header */
+      for (char *tok = strtok(s, ","); tok; tok = strtok(NULL, ",")) {
+        while (isspace((unsigned char)*tok)) tok++;
+        int n = (int)strlen(tok);
+        while (n > 0 && isspace((unsigned char)tok[n - 1])) tok[--n] = '\0';
+        if (t->ncols == CS_CSV_MAXCOLS || n == 0 || n >= 48) {
+          st = cs_error_set(err, CS_ERR_PARSE, "", "header: empty, too long or more than %d columns",
+                            CS_CSV_MAXCOLS);
+          break;
+        }
+        snprintf(t->name[t->ncols++], 48, "%s", tok);
+      }
+      continue;
+    }
+    if (t->nrows == cap) {
+      cap = cap ? 2 * cap : 1024;
+      double *v = realloc(t->v, sizeof(double) * (size_t)cap * (size_t)t->ncols);
+      if (!v) { st = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory"); break; }
+      t->v = v;
+    }
+    int c = 0;
+    char *p = s;
+    for (;;) {
+      char *end;
+      double x = strtod(p, &end);
+      if (end == p || !isfinite(x) || c == t->ncols) break;
+      t->v[(size_t)t->nrows * (size_t)t->ncols + (size_t)c++] = x;
+      while (isspace((unsigned char)*end)) end++;
+      if (*end == '\0') { p = end; break; }
+      if (*end != ',') { p = end; break; }
+      p = end + 1;
+    }
+    if (c != t->ncols || *p != '\0') {
+      st = cs_error_set(err, CS_ERR_PARSE, "", "expected %d numbers separated by commas", t->ncols);
+      break;
+    }
+    t->nrows++;
+  }
+  if (f) fclose(f);
+  if (st == CS_OK && t->nrows < 2) {
+    st = cs_error_set(err, CS_ERR_PARSE, "", "a data file needs a header and at least 2 rows");
+    lineno = 0;
+  }
+  if (st != CS_OK) {
+    if (err) {
+      snprintf(err->file, sizeof err->file, "%s", path);
+      err->line = st == CS_ERR_IO ? 0 : lineno;
+    }
+    cs_table_free(t);
+  }
+  return st;
+}
+
+void cs_table_free(csTable *t) {
+  free(t->v);
+  t->v = NULL;
+  t->nrows = 0;
+}
+
+int cs_table_col(const csTable *t, const char *name) {
+  for (int c = 0; c < t->ncols; c++)
+    if (strcmp(t->name[c], name) == 0) return c;
+  return -1;
+}

@@ -1,6 +1,7 @@
 /* main.c - the cranesim command line.  Only this file prints to the user and
  * picks exit codes: 0 success, 1 a simulation failed, 2 bad input or usage. */
 #include <math.h>
+#include <nlopt.h>
 #include <signal.h>
 #include <stdio.h>
 #include <unistd.h>
@@ -10,6 +11,7 @@
 
 #include "cs_batch.h"
 #include "cs_config.h"
+#include "cs_optim.h"
 #include "cs_output.h"
 #include "cs_params.h"
 #include "cs_report.h"
@@ -36,6 +38,8 @@ static void usage(FILE *f) {
           "      run a study's cases in parallel into DIR (results/<study name>)\n"
           "  cranesim report RESULTS_DIR\n"
           "      (re)write RESULTS_DIR/report.md; `make plots RESULTS=DIR` also plots\n"
+          "  cranesim synth IN.csv OUT.csv --columns A,NEW=OLD [--every N] [--noise COL=SIGMA]... [--seed S]\n"
+          "      synthetic measurements from a time series: columns, rows, noise\n"
           "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
@@ -428,7 +432,82 @@ static void progress(void *user, int done, int total, int failed, double elapsed
   fflush(stderr);
 }
 
+static void optim_progress(void *user, int evals, int failed, double best, double elapsed) {
+  progress_state *p = user;
+  char el[32];
+  clock_text(elapsed, el, sizeof el);
+  if (p->tty) {
+    fprintf(stderr, "\r  %d evaluations, %d failed, best %.6g, elapsed %s   ", evals, failed, best, el);
+  } else if (elapsed - p->last >= 10.0) {
+    fprintf(stderr, "  %d evaluations, %d failed, best %.6g, elapsed %s\n", evals, failed, best, el);
+    p->last = elapsed;
+  }
+  fflush(stderr);
+}
+
+static int run_optim(const csStudy *st, const csBatchOptions *bo, progress_state *ps) {
+  csOptimOptions o = {0};
+  o.threads = bo->threads;
+  o.out = bo->out;
+  o.cancel = &interrupted;
+  o.progress = optim_progress;
+  o.progress_user = ps;
+  csOptimReport rep;
+  csError err;
+  cs_error_clear(&err);
+  csStatus s = cs_optim_run(st, &o, &rep, &err);
+  if (ps->tty) fputc('\n', stderr);
+  if (rep.evals > 0) {
+    csError rerr;
+    cs_report_write(rep.dir, &rerr);
+  }
+  if (s != CS_OK && rep.evals == 0) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n",
+         rep.dir, rep.evals, rep.failed, rep.wall, rep.threads, rep.threads > 1 ? "s" : "",
+         rep.f_start, rep.f_best, rep.feasible ? "" : " (constraints NOT met)");
+  for (int k = 0; k < st->nvars; k++) {
+    const csVariable *v = &st->var[k];
+    printf("  %-28s %12.6g -> %12.6g %s", v->param->name, rep.x_start[k], rep.x_best[k], v->param->unit);
+    if (st->kindc == CS_KIND_FIT) {
+      if (isfinite(rep.std[k])) printf("  +- %.3g%s", rep.std[k], rep.determined[k] ? "" : "  (not determined)");
+      else printf("  (not determined by the data)");
+    }
+    printf("\n");
+  }
+  if (st->kindc == CS_KIND_FIT)
+    for (int c = 0; c < st->fit.nch; c++) printf("  RMS residual %-10s %.4g\n", st->fit.ch_name[c], rep.rms[c]);
+  printf("  written: history.csv, best.csv, optimum.ini%s%s, report.md\n",
+         st->kindc == CS_KIND_FIT ? ", fit.csv, fit.md, residuals.csv" : "",
+         st->kindc == CS_KIND_FIT && st->fit.target != CS_FIT_CRANE ? "" : ", compare.md");
+  if (s == CS_ERR_CANCELLED) {
+    printf("  interrupted\n");
+    return 130;
+  }
+  if (s != CS_OK) {
+    print_error(&err);
+    return EXIT_RUN_FAILED;
+  }
+  return rep.feasible ? 0 : EXIT_RUN_FAILED;
+}
+
 static void describe_study(const csStudy *st) {
+  if (st->kindc != CS_KIND_SWEEP) {
+    printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
+           nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
+    if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
+    printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
+           st->opt.starts > 1 ? "s" : "");
+    for (int k = 0; k < st->nvars; k++)
+      printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
+             st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
+    if (st->kindc == CS_KIND_FIT)
+      printf("  data: %s, %d rows, %d channel%s\n", st->fit.data.file, st->fit.data.nrows, st->fit.nch,
+             st->fit.nch > 1 ? "s" : "");
+    return;
+  }
   static const char *const modes[] = {"grid", "zip", "lhs", "random"};
   printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, st->kind,
          modes[st->mode], st->npoints, st->npoints > 1 ? "s" : "", st->nvariants,
@@ -446,6 +525,106 @@ static void describe_study(const csStudy *st) {
   printf("  model: %s; %g s at dt %g s, time series %s\n",
          st->model_file[0] ? st->model_file : "the embedded default crane", st->base->duration,
          st->base->dt, st->timeseries ? "for every case" : "not kept");
+}
+
+/* synthetic measurements: columns of a CSV (NEW=OLD renames), every n-th row,
+ * Gaussian noise per column, reproducible from the seed */
+static double gauss(unsigned long long *s) {
+  double u[2];
+  for (int i = 0; i < 2; i++) {
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    u[i] = ((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  }
+  return sqrt(-2.0 * log(u[0])) * cos(2.0 * 3.14159265358979323846 * u[1]);
+}
+
+static int cmd_synth(int argc, char **argv) {
+  const char *in = NULL, *outp = NULL, *cols = NULL;
+  long every = 1;
+  unsigned long long seed = 1;
+  const char *noise[CS_CSV_MAXCOLS];
+  int nnoise = 0;
+  for (int i = 0; i < argc; i++) {
+    if (strcmp(argv[i], "--columns") == 0 && i + 1 < argc) cols = argv[++i];
+    else if (strcmp(argv[i], "--every") == 0 && i + 1 < argc) every = strtol(argv[++i], NULL, 10);
+    else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc) seed = strtoull(argv[++i], NULL, 10);
+    else if (strcmp(argv[i], "--noise") == 0 && i + 1 < argc && nnoise < CS_CSV_MAXCOLS) noise[nnoise++] = argv[++i];
+    else if (!in) in = argv[i];
+    else if (!outp) outp = argv[i];
+    else in = NULL;
+  }
+  if (!in || !outp || !cols || every < 1) {
+    fprintf(stderr, "cranesim: error: usage: cranesim synth IN.csv OUT.csv --columns A,B,NEW=OLD "
+                    "[--every N] [--noise COL=SIGMA]... [--seed S]\n");
+    return EXIT_BAD_INPUT;
+  }
+  csTable t;
+  csError err;
+  cs_error_clear(&err);
+  if (cs_table_read(in, &t, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  char names[CS_CSV_MAXCOLS][48], buf[1024];
+  int src[CS_CSV_MAXCOLS], nc = 0;
+  double sigma[CS_CSV_MAXCOLS] = {0};
+  snprintf(buf, sizeof buf, "%s", cols);
+  for (char *tok = strtok(buf, ","); tok && nc < CS_CSV_MAXCOLS; tok = strtok(NULL, ",")) {
+    char *eq = strchr(tok, '=');
+    const char *old = eq ? eq + 1 : tok;
+    if (eq) *eq = '\0';
+    snprintf(names[nc], 48, "%s", tok);
+    src[nc] = cs_table_col(&t, old);
+    if (src[nc] < 0) {
+      fprintf(stderr, "cranesim: error: %s: no column '%s'\n", in, old);
+      cs_table_free(&t);
+      return EXIT_BAD_INPUT;
+    }
+    nc++;
+  }
+  for (int k = 0; k < nnoise; k++) {
+    const char *eq = strchr(noise[k], '=');
+    int found = 0;
+    for (int c = 0; eq && c < nc; c++)
+      if ((int)strlen(names[c]) == (int)(eq - noise[k]) && strncmp(names[c], noise[k], (size_t)(eq - noise[k])) == 0) {
+        sigma[c] = strtod(eq + 1, NULL);
+        found = 1;
+      }
+    if (!found) {
+      fprintf(stderr, "cranesim: error: --noise %s: expected COL=SIGMA for an output column\n", noise[k]);
+      cs_table_free(&t);
+      return EXIT_BAD_INPUT;
+    }
+  }
+  FILE *f = cs_file_begin(outp, &err);
+  if (!f) {
+    print_error(&err);
+    cs_table_free(&t);
+    return EXIT_BAD_INPUT;
+  }
+  fprintf(f, "# synthetic data from %s: every %ld-th row, Gaussian noise (seed %llu):", in, every, seed);
+  for (int c = 0; c < nc; c++) if (sigma[c] > 0) fprintf(f, " %s %g", names[c], sigma[c]);
+  fprintf(f, "\n");
+  for (int c = 0; c < nc; c++) fprintf(f, "%s%s", c ? "," : "", names[c]);
+  fprintf(f, "\n");
+  unsigned long long rng = seed;
+  for (int r = 0; r < t.nrows; r += (int)every) {
+    for (int c = 0; c < nc; c++) {
+      double v = t.v[r * t.ncols + src[c]] + (sigma[c] > 0 ? sigma[c] * gauss(&rng) : 0.0);
+      fprintf(f, "%s%.10g", c ? "," : "", v);
+    }
+    fprintf(f, "\n");
+  }
+  cs_table_free(&t);
+  if (cs_file_commit(f, outp, &err) != CS_OK) {
+    print_error(&err);
+    return EXIT_BAD_INPUT;
+  }
+  printf("%s written\n", outp);
+  return 0;
 }
 
 static int cmd_report(int argc, char **argv) {
@@ -522,6 +701,16 @@ static int cmd_run(int argc, char **argv) {
   opt.cancel = &interrupted;
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
+  if (st->kindc != CS_KIND_SWEEP) {
+    if (opt.resume) {
+      fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
+      cs_study_free(st);
+      return EXIT_BAD_INPUT;
+    }
+    int rc = run_optim(st, &opt, &ps);
+    cs_study_free(st);
+    return rc;
+  }
   csBatchReport rep;
   csStatus s = cs_batch_run(st, &opt, &rep, &err);
   if (rep.done > 0) {
@@ -572,6 +761,7 @@ int main(int argc, char **argv) {
   if (strcmp(argv[1], "friction") == 0) return cmd_friction(argc - 2, argv + 2);
   if (strcmp(argv[1], "check") == 0) return cmd_check(argc - 2, argv + 2);
   if (strcmp(argv[1], "report") == 0) return cmd_report(argc - 2, argv + 2);
+  if (strcmp(argv[1], "synth") == 0) return cmd_synth(argc - 2, argv + 2);
   if (strcmp(argv[1], "run") == 0) return cmd_run(argc - 2, argv + 2);
   fprintf(stderr, "cranesim: error: unknown command '%s'\n\n", argv[1]);
   usage(stderr);

@@ -109,9 +109,7 @@ csTsWriter *cs_ts_open(const char *path, csError *err) {
   return w;
 }
 
-int cs_ts_sample(void *writer, const csModel *m, const csData *d) {
-  csTsWriter *w = writer;
-  double v[NCOLS];
+void cs_ts_values(const csModel *m, const csData *d, double *v) {
   int k = 0;
   v[k++] = d->t;
   for (int i = 0; i < CS_NQ; i++) v[k++] = d->y[i];
@@ -123,6 +121,13 @@ int cs_ts_sample(void *writer, const csModel *m, const csData *d) {
   v[k++] = cs_energy(m, d, d->y);
   for (int r = 0; r < 3; r++) v[k++] = d->tip[r];
   for (int j = 0; j < CS_ND; j++) v[k++] = d->qref[j];
+}
+
+int cs_ts_sample(void *writer, const csModel *m, const csData *d) {
+  csTsWriter *w = writer;
+  double v[NCOLS];
+  int k = NCOLS;
+  cs_ts_values(m, d, v);
   for (int i = 0; i < k; i++) {
     if (!isfinite(v[i])) {
       w->bad = 1;

@@ -223,3 +223,31 @@ double cs_rig_steady(const csRig *r, double v) {
   for (long i = 0; i <= n; i++) rig_step(&s, (double)i * r->dt, r->dt, y, &smp);
   return smp.F;
 }
+
+/* ---- imposed velocity series ------------------------------------------------ */
+
+typedef struct { double t0, t1, v0, v1; } seg_ctx;
+
+static double seg_velocity(const void *ctx, double t) {
+  const seg_ctx *c = ctx;
+  double s = (t - c->t0) / (c->t1 - c->t0);
+  return c->v0 + (c->v1 - c->v0) * s;
+}
+
+csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
+                        double *F, csError *err) {
+  double y[3] = {0, 0, 0}, zd;
+  F[0] = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v[0], 0.0, &zd);
+  for (int k = 0; k + 1 < n; k++) {
+    seg_ctx c = {t[k], t[k + 1], v[k], v[k + 1]};
+    rig_system s = {r, DRIVE_VELOCITY, seg_velocity, &c};
+    long steps = (long)ceil((t[k + 1] - t[k]) / r->dt - 1e-9);
+    if (steps < 1) steps = 1;
+    double h = (t[k + 1] - t[k]) / (double)steps;
+    csRigSample smp;
+    for (long i = 0; i < steps; i++) rig_step(&s, t[k] + (double)i * h, h, y, &smp);
+    if (check_finite(y, t[k + 1], err)) return CS_ERR_DIVERGED;
+    F[k + 1] = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v[k + 1], y[2], &zd);
+  }
+  return CS_OK;
+}

@@ -8,7 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cs_config.h"
+#include <nlopt.h>
+
+#include "cs_metrics.h"
+#include "cs_output.h"
 
 /* ---- a small deterministic generator (splitmix64) ---------------------- */
 
@@ -226,7 +229,286 @@ static csStatus expand(csStudy *st, int sweep_line, csError *err) {
 /* ---- loading ---------------------------------------------------------------- */
 
 static int is_model_section(const char *section) {
-  return strcmp(section, "study") != 0 && strcmp(section, "sweep") != 0;
+  static const char *const own[] = {"study", "sweep", "optimize", "variables",
+                                     "objective", "constraints", "data"};
+  for (size_t i = 0; i < sizeof own / sizeof *own; i++)
+    if (strcmp(section, own[i]) == 0) return 0;
+  return 1;
+}
+
+/* ---- tune and fit sections ------------------------------------------------ */
+
+static int metric_or_error(csStudy *st, const csIniEntry *e, csError *err, csStatus *s) {
+  int k = cs_metric_find(e->key);
+  if (k < 0) {
+    char msg[200];
+    snprintf(msg, sizeof msg, "unknown metric (the metrics of metrics.csv: max_sway, "
+             "residual_sway, tdr2_peak, ...)");
+    *s = at(err, st, e->line, e->key, CS_ERR_UNKNOWN_KEY, msg);
+  }
+  return k;
+}
+
+static csStatus number(csStudy *st, const csIniEntry *e, double *v, csError *err) {
+  char *end;
+  *v = strtod(e->value, &end);
+  while (isspace((unsigned char)*end)) end++;
+  if (end == e->value || *end || !isfinite(*v)) {
+    char full[200];
+    cs_ini_name(e, full, sizeof full);
+    return at(err, st, e->line, full, CS_ERR_PARSE, "expected a number");
+  }
+  return CS_OK;
+}
+
+static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
+  csOptimSpec *o = &st->opt;
+  o->algorithm = -1;
+  o->local = -1;
+  o->maxeval = 200;
+  o->xtol_rel = 1e-4;
+  o->ftol_rel = 1e-8;
+  o->starts = 1;
+  csStatus s = CS_OK;
+  for (int i = 0; i < ini->n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini->e[i];
+    char full[200];
+    cs_ini_name(e, full, sizeof full);
+    if (strcmp(e->section, "optimize") != 0) continue;
+    if (strcmp(e->key, "algorithm") == 0 || strcmp(e->key, "local") == 0) {
+      const char *name = strncmp(e->value, "NLOPT_", 6) == 0 ? e->value + 6 : e->value;
+      int a = (int)nlopt_algorithm_from_string(name);
+      if (a < 0 || a >= NLOPT_NUM_ALGORITHMS)
+        s = at(err, st, e->line, full, CS_ERR_PARSE,
+               "unknown NLopt algorithm (for example LN_COBYLA, LN_BOBYQA, LN_SBPLX, "
+               "LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L)");
+      else if (e->key[0] == 'a') o->algorithm = a;
+      else o->local = a;
+      if (s == CS_OK && e->key[0] == 'l' && name[0] == 'G')
+        s = at(err, st, e->line, full, CS_ERR_INVALID, "the polish must be a local (L...) algorithm");
+      if (s == CS_OK && name[1] == 'D')
+        s = at(err, st, e->line, full, CS_ERR_INVALID,
+               "gradient-based (GD_/LD_) algorithms need derivatives the simulation does not give");
+    } else if (strcmp(e->key, "maxeval") == 0 || strcmp(e->key, "starts") == 0) {
+      double v;
+      if ((s = number(st, e, &v, err)) == CS_OK && !(v >= 1 && v <= 1e7 && v == floor(v)))
+        s = at(err, st, e->line, full, CS_ERR_BOUNDS, "a whole number from 1 to 1e7");
+      if (e->key[0] == 'm') o->maxeval = (int)v;
+      else o->starts = (int)v;
+    } else if (strcmp(e->key, "maxtime") == 0 || strcmp(e->key, "xtol_rel") == 0 ||
+               strcmp(e->key, "ftol_rel") == 0) {
+      double v;
+      if ((s = number(st, e, &v, err)) == CS_OK && !(v >= 0))
+        s = at(err, st, e->line, full, CS_ERR_BOUNDS, "must not be negative");
+      if (e->key[0] == 'm') o->maxtime = v;
+      else if (e->key[0] == 'x') o->xtol_rel = v;
+      else o->ftol_rel = v;
+    } else if (strcmp(e->key, "seed") == 0) {
+      char *end;
+      st->seed = strtoull(e->value, &end, 10);
+      if (*end || e->value[0] == '-' || !e->value[0])
+        s = at(err, st, e->line, full, CS_ERR_PARSE, "seed is a whole number >= 0");
+    } else {
+      s = at(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
+             "unknown optimize key (algorithm, local, maxeval, maxtime, xtol_rel, ftol_rel, starts, seed)");
+    }
+  }
+  if (s == CS_OK && o->algorithm < 0)
+    o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
+  if (s == CS_OK && st->ncons > 0) {
+    nlopt_algorithm a = (nlopt_algorithm)o->algorithm;
+    int ok = a == NLOPT_LN_COBYLA || a == NLOPT_GN_ISRES || a == NLOPT_LN_AUGLAG ||
+             a == NLOPT_GN_AGS || a == NLOPT_AUGLAG;
+    if (!ok)
+      s = at(err, st, 0, "optimize.algorithm", CS_ERR_INVALID,
+             "constraints need an algorithm that handles them: LN_COBYLA or GN_ISRES");
+    if (s == CS_OK && o->local >= 0 && o->local != NLOPT_LN_COBYLA)
+      s = at(err, st, 0, "optimize.local", CS_ERR_INVALID, "with constraints the polish must be LN_COBYLA");
+  }
+  return s;
+}
+
+static csStatus parse_variables(csStudy *st, const csIni *ini, csError *err) {
+  csStatus s = CS_OK;
+  for (int i = 0; i < ini->n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini->e[i];
+    if (strcmp(e->section, "variables") != 0) continue;
+    if (st->nvars == CS_MAX_VARS) return at(err, st, e->line, e->key, CS_ERR_INVALID, "16 variables at most");
+    csVariable *v = &st->var[st->nvars];
+    v->line = e->line;
+    v->param = cs_param_find(e->key);
+    if (!v->param || v->param->type != CS_PARAM_REAL) {
+      const char *sug = cs_param_suggest(e->key);
+      char msg[300];
+      snprintf(msg, sizeof msg, "%s%s%s%s", v->param ? "a variable must be a real parameter" : "unknown parameter",
+               sug && !v->param ? " (did you mean '" : "", sug && !v->param ? sug : "", sug && !v->param ? "'?)" : "");
+      return at(err, st, e->line, e->key, v->param ? CS_ERR_INVALID : CS_ERR_UNKNOWN_KEY, msg);
+    }
+    char buf[256], *tok[5], *save;
+    int n = 0;
+    snprintf(buf, sizeof buf, "%s", e->value);
+    for (char *t = strtok_r(buf, ",", &save); t && n < 5; t = strtok_r(NULL, ",", &save)) {
+      tok[n++] = t;
+      trim(t);
+    }
+    if (n == 4 && strcmp(tok[3], "log") == 0) v->log = 1;
+    else if (n != 3)
+      return at(err, st, e->line, e->key, CS_ERR_PARSE, "expected start, lo, hi[, log]");
+    double vals[3];
+    for (int k = 0; k < 3; k++)
+      if ((s = param_value(v->param, tok[k], &vals[k], err)) != CS_OK) {
+        if (err) { snprintf(err->file, sizeof err->file, "%s", st->file); err->line = e->line; }
+        return s;
+      }
+    v->start = vals[0];
+    v->lo = vals[1];
+    v->hi = vals[2];
+    if (!(v->lo < v->hi)) return at(err, st, e->line, e->key, CS_ERR_INVALID, "empty bounds: need lo < hi");
+    if (!(v->start >= v->lo && v->start <= v->hi))
+      return at(err, st, e->line, e->key, CS_ERR_INVALID, "the start lies outside [lo, hi]");
+    if (v->log && !(v->lo > 0)) return at(err, st, e->line, e->key, CS_ERR_INVALID, "a log scale needs lo > 0");
+    for (int k = 0; k < st->nvars; k++)
+      if (st->var[k].param == v->param) return at(err, st, e->line, e->key, CS_ERR_PARSE, "a variable given twice");
+    st->nvars++;
+  }
+  if (st->nvars == 0) return at(err, st, 0, "variables", CS_ERR_INVALID, "a tune or fit needs [variables]");
+  return CS_OK;
+}
+
+static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
+  csStatus s = CS_OK;
+  for (int i = 0; i < ini->n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini->e[i];
+    int obj = strcmp(e->section, "objective") == 0, con = strcmp(e->section, "constraints") == 0;
+    if (!obj && !con) continue;
+    if ((obj ? st->nterms : st->ncons) == CS_MAX_TERMS)
+      return at(err, st, e->line, e->key, CS_ERR_INVALID, "16 terms at most");
+    int k = metric_or_error(st, e, err, &s);
+    if (s != CS_OK) return s;
+    if (obj) {
+      double w;
+      if ((s = number(st, e, &w, err)) != CS_OK) return s;
+      st->term[st->nterms++] = (csTerm){k, w};
+    } else {
+      const char *v = e->value;
+      while (isspace((unsigned char)*v)) v++;
+      int upper = strncmp(v, "<=", 2) == 0, lower = strncmp(v, ">=", 2) == 0;
+      char *end;
+      double lim = strtod(v + 2, &end);
+      while (isspace((unsigned char)*end)) end++;
+      if ((!upper && !lower) || end == v + 2 || *end || !isfinite(lim))
+        return at(err, st, e->line, e->key, CS_ERR_PARSE, "expected '<= LIMIT' or '>= LIMIT'");
+      st->con[st->ncons++] = (csConstraint){k, upper, lim, e->line};
+    }
+  }
+  if (st->kindc == CS_KIND_TUNE && st->nterms == 0)
+    return at(err, st, 0, "objective", CS_ERR_INVALID, "a tune needs [objective] METRIC = weight lines");
+  return CS_OK;
+}
+
+static csStatus parse_data(csStudy *st, const csIni *ini, const char *path, csError *err) {
+  csFitSpec *f = &st->fit;
+  char file[300] = "", channels[256] = "", weights[256] = "";
+  int fline = 0, cline = 0, wline = 0;
+  f->t_start = -INFINITY;
+  f->t_end = INFINITY;
+  f->t_col = f->v_col = f->x_col = -1;
+  csStatus s = CS_OK;
+  int rig = 0;
+  for (int i = 0; i < ini->n && s == CS_OK; i++) {
+    const csIniEntry *e = &ini->e[i];
+    if (strcmp(e->section, "data") != 0) continue;
+    char full[200];
+    cs_ini_name(e, full, sizeof full);
+    if (strcmp(e->key, "file") == 0) { snprintf(file, sizeof file, "%s", e->value); fline = e->line; }
+    else if (strcmp(e->key, "channels") == 0) { snprintf(channels, sizeof channels, "%s", e->value); cline = e->line; }
+    else if (strcmp(e->key, "weights") == 0) { snprintf(weights, sizeof weights, "%s", e->value); wline = e->line; }
+    else if (strcmp(e->key, "t_start") == 0) s = number(st, e, &f->t_start, err);
+    else if (strcmp(e->key, "t_end") == 0) s = number(st, e, &f->t_end, err);
+    else if (strcmp(e->key, "target") == 0) {
+      if (strcmp(e->value, "rig") == 0) rig = 1;
+      else if (strcmp(e->value, "crane") != 0) s = at(err, st, e->line, full, CS_ERR_PARSE, "target is crane or rig");
+    } else s = at(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
+                  "unknown data key (target, file, channels, weights, t_start, t_end)");
+  }
+  if (s != CS_OK) return s;
+  if (!file[0]) return at(err, st, 0, "data.file", CS_ERR_INVALID, "a fit needs [data] file = measured.csv");
+  char dp[600];
+  const char *slash = strrchr(path, '/');
+  if (file[0] == '/' || !slash) snprintf(dp, sizeof dp, "%s", file);
+  else snprintf(dp, sizeof dp, "%.*s/%s", (int)(slash - path), path, file);
+  if ((s = cs_table_read(dp, &f->data, err)) != CS_OK) return s;
+  f->t_col = cs_table_col(&f->data, "t");
+  f->v_col = cs_table_col(&f->data, "v");
+  f->x_col = cs_table_col(&f->data, "x");
+  if (rig) {
+    if (cs_table_col(&f->data, "F") < 0)
+      return at(err, st, fline, "data.file", CS_ERR_INVALID, "rig data need a column F");
+    f->target = f->t_col < 0 && f->v_col >= 0 ? CS_FIT_RIG_STEADY
+                : f->t_col >= 0 && f->v_col >= 0 ? CS_FIT_RIG_VELOCITY
+                : f->t_col >= 0 && f->x_col >= 0 ? CS_FIT_RIG_DISPLACEMENT : -1;
+    if (f->target < 0)
+      return at(err, st, fline, "data.file", CS_ERR_INVALID,
+                "rig data are (v, F), (t, v, F) or (t, x, F)");
+    if (!channels[0]) snprintf(channels, sizeof channels, "F");
+  } else {
+    f->target = CS_FIT_CRANE;
+    if (f->t_col < 0) return at(err, st, fline, "data.file", CS_ERR_INVALID, "crane data need a column t");
+  }
+  if (f->t_col >= 0)
+    for (int r = 1; r < f->data.nrows; r++)
+      if (!(f->data.v[r * f->data.ncols + f->t_col] > f->data.v[(r - 1) * f->data.ncols + f->t_col]))
+        return at(err, st, fline, "data.file", CS_ERR_INVALID, "the times t must increase");
+  if (!channels[0]) return at(err, st, 0, "data.channels", CS_ERR_INVALID, "name the channels to fit");
+  char *save;
+  for (char *t = strtok_r(channels, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+    trim(t);
+    if (f->nch == CS_MAX_CHANNELS) return at(err, st, cline, "data.channels", CS_ERR_INVALID, "16 channels at most");
+    int dc = cs_table_col(&f->data, t), sc = 0;
+    char msg[300];
+    if (dc < 0) {
+      snprintf(msg, sizeof msg, "channel '%.40s' is not a column of %.200s", t, dp);
+      return at(err, st, cline, "data.channels", CS_ERR_INVALID, msg);
+    }
+    if (!rig) {
+      sc = -1;
+      for (int c = 1; c < cs_ts_columns(); c++)
+        if (strcmp(cs_ts_column(c), t) == 0) sc = c;
+      if (sc < 0) {
+        snprintf(msg, sizeof msg, "channel '%s' is not a time-series column (t, psi2, xl, tdr2, ...)", t);
+        return at(err, st, cline, "data.channels", CS_ERR_INVALID, msg);
+      }
+    } else if (strcmp(t, "F") != 0) {
+      return at(err, st, cline, "data.channels", CS_ERR_INVALID, "the rig's channel is F");
+    }
+    snprintf(f->ch_name[f->nch], 48, "%s", t);
+    f->ch_data[f->nch] = dc;
+    f->ch_sim[f->nch] = sc;
+    /* default weight: 1 / the channel's standard deviation */
+    double mean = 0, var = 0;
+    for (int r = 0; r < f->data.nrows; r++) mean += f->data.v[r * f->data.ncols + dc];
+    mean /= f->data.nrows;
+    for (int r = 0; r < f->data.nrows; r++) {
+      double d = f->data.v[r * f->data.ncols + dc] - mean;
+      var += d * d;
+    }
+    var /= f->data.nrows;
+    f->weight[f->nch] = var > 0 ? 1.0 / sqrt(var) : 1.0;
+    f->nch++;
+  }
+  if (weights[0]) {
+    int k = 0;
+    for (char *t = strtok_r(weights, ",", &save); t; t = strtok_r(NULL, ",", &save), k++) {
+      char *end;
+      double w = strtod(t, &end);
+      while (isspace((unsigned char)*end)) end++;
+      if (k >= f->nch || end == t || *end || !(w >= 0) || !isfinite(w))
+        return at(err, st, wline, "data.weights", CS_ERR_PARSE, "one weight >= 0 per channel");
+      f->weight[k] = w;
+    }
+    if (k != f->nch) return at(err, st, wline, "data.weights", CS_ERR_PARSE, "one weight per channel");
+  }
+  return CS_OK;
 }
 
 static char *read_all(const char *path, long *len) {
@@ -283,8 +565,14 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
       snprintf(st->name, sizeof st->name, "%s", e->value);
       have_name = 1;
     } else if (strcmp(e->key, "kind") == 0) {
-      if (strcmp(e->value, "sweep") != 0)
-        s = at(err, st, e->line, full, CS_ERR_PARSE, "unknown kind: this version runs kind = sweep");
+      static const char *const kinds[] = {"sweep", "tune", "fit"};
+      int k = 0;
+      while (k < 3 && strcmp(kinds[k], e->value) != 0) k++;
+      if (k == 3) s = at(err, st, e->line, full, CS_ERR_PARSE, "unknown kind: sweep, tune or fit");
+      else {
+        st->kindc = k;
+        snprintf(st->kind, sizeof st->kind, "%s", kinds[k]);
+      }
     } else if (strcmp(e->key, "description") == 0) {
       snprintf(st->description, sizeof st->description, "%s", e->value);
     } else if (strcmp(e->key, "model") == 0) {
@@ -308,6 +596,28 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
   /* the base model: the model file, then the study's own sections */
   if (s == CS_OK && st->model_file[0]) s = cs_config_load(st->base, st->model_file, err);
   if (s == CS_OK) s = cs_config_apply(st->base, &ini, is_model_section, err);
+
+  /* tune and fit */
+  if (s == CS_OK && st->kindc != CS_KIND_SWEEP) {
+    if (st->compare_friction)
+      s = at(err, st, 0, "study.compare", CS_ERR_INVALID, "compare = friction is for sweeps");
+    if (s == CS_OK) s = parse_variables(st, &ini, err);
+    if (s == CS_OK) s = parse_objective(st, &ini, err);
+    if (s == CS_OK) s = parse_optimize(st, &ini, err);
+    if (s == CS_OK && st->kindc == CS_KIND_FIT) s = parse_data(st, &ini, path, err);
+    for (int i = 0; s == CS_OK && i < ini.n; i++)
+      if (strcmp(ini.e[i].section, "sweep") == 0)
+        s = at(err, st, ini.e[i].line, "sweep", CS_ERR_INVALID, "a tune or fit has no [sweep]");
+  } else if (s == CS_OK) {
+    static const char *const opt_sections[] = {"optimize", "variables", "objective", "constraints", "data"};
+    for (int i = 0; s == CS_OK && i < ini.n; i++)
+      for (size_t k = 0; k < 5; k++)
+        if (strcmp(ini.e[i].section, opt_sections[k]) == 0) {
+          s = at(err, st, ini.e[i].line, ini.e[i].section, CS_ERR_INVALID,
+                 "this section belongs to kind = tune or fit");
+          break;
+        }
+  }
 
   /* [sweep] */
   for (int i = 0; i < ini.n && s == CS_OK; i++) {
@@ -351,8 +661,18 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
   }
   if (s == CS_OK) s = expand(st, sweep_line, err);
 
+  /* a tune or fit: the model at the start must be valid */
+  if (s == CS_OK && st->kindc != CS_KIND_SWEEP) {
+    csModel *m = malloc(sizeof *m);
+    double x[CS_MAX_VARS];
+    for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
+    s = m ? cs_study_point_model(st, x, m, err) : cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+    if (s != CS_OK && err) snprintf(err->file, sizeof err->file, "%s", st->file);
+    free(m);
+  }
+
   /* every case must make a valid model: check them all now */
-  if (s == CS_OK) {
+  if (s == CS_OK && st->kindc == CS_KIND_SWEEP) {
     csModel *m = malloc(sizeof *m);
     if (!m) s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
     for (int k = 0; s == CS_OK && k < cs_study_cases(st); k++) {
@@ -377,6 +697,7 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
 
 void cs_study_free(csStudy *st) {
   if (!st) return;
+  cs_table_free(&st->fit.data);
   for (int a = 0; a < st->naxes; a++) free(st->axis[a].values);
   free(st->point);
   free(st->base);
@@ -395,6 +716,15 @@ csStatus cs_study_case_model(const csStudy *st, int k, csModel *m, csError *err)
     if (s != CS_OK) return s;
   }
   if (st->compare_friction) m->friction = v == 0;
+  return cs_model_finalize(m, err);
+}
+
+csStatus cs_study_point_model(const csStudy *st, const double *x, csModel *m, csError *err) {
+  *m = *st->base;
+  for (int k = 0; k < st->nvars; k++) {
+    csStatus s = cs_param_set_value(m, st->var[k].param, x[k], err);
+    if (s != CS_OK) return s;
+  }
   return cs_model_finalize(m, err);
 }
 
