@@ -1,0 +1,333 @@
+/* test_optim.c - NLopt tune and fit: parameters recovered from synthetic
+ * data with noise from a start away from them, tuning that removes residual
+ * sway under a torque constraint, failed evaluations handled, results the
+ * same for 1 and 2 threads, bad settings refused with file, line and key. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "cs_friction.h"
+#include "cs_optim.h"
+#include "cs_output.h"
+#include "cs_rig.h"
+#include "cs_sim.h"
+
+static char root[] = "/tmp/cs_test_optimXXXXXX";
+
+static double gauss(unsigned long long *s) {
+  double u[2];
+  for (int i = 0; i < 2; i++) {
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    u[i] = ((double)(z >> 11) + 0.5) / 9007199254740992.0;
+  }
+  return sqrt(-2 * log(u[0])) * cos(2 * 3.14159265358979 * u[1]);
+}
+
+/* the stick-slip recorder of test 2: (t, v, F) with 0.01 N of noise on F */
+typedef struct { FILE *f; unsigned long long rng; } recorder;
+
+static int record(void *user, const csRigSample *s) {
+  recorder *r = user;
+  fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, s->F + 0.01 * gauss(&r->rng));
+  return 0;
+}
+
+static void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  fputs(text, f);
+  fclose(f);
+}
+
+static csStudy *load(const char *path) {
+  csStudy *st;
+  csError err;
+  if (cs_study_load(path, &st, &err) != CS_OK) {
+    char msg[1024];
+    cs_error_format(&err, msg, sizeof msg);
+    CHECK(0, "load %s: %s", path, msg);
+    return NULL;
+  }
+  return st;
+}
+
+static double value_of(const csStudy *st, const csOptimReport *r, const char *name) {
+  for (int k = 0; k < st->nvars; k++)
+    if (strcmp(st->var[k].param->name, name) == 0) return r->x_best[k];
+  return NAN;
+}
+
+static int index_of(const csStudy *st, const char *name) {
+  for (int k = 0; k < st->nvars; k++)
+    if (strcmp(st->var[k].param->name, name) == 0) return k;
+  return -1;
+}
+
+static void expect_bad(const char *file, csStatus code, int line, const char *key) {
+  csStudy *st;
+  csError err;
+  cs_error_clear(&err);
+  csStatus s = cs_study_load(file, &st, &err);
+  char msg[1024];
+  cs_error_format(&err, msg, sizeof msg);
+  CHECK(s == code, "%s: %s, expected %s (%s)", file, cs_status_name(s), cs_status_name(code), msg);
+  if (line) CHECK(err.line == line, "%s: line %d, expected %d (%s)", file, err.line, line, msg);
+  if (key) CHECK(strcmp(err.key, key) == 0, "%s: key '%s', expected '%s' (%s)", file, err.key, key, msg);
+  NOTE("%s", msg);
+  if (s == CS_OK) cs_study_free(st);
+}
+
+int main(void) {
+  CHECK(mkdtemp(root) != NULL, "temp dir");
+  char path[700], study[512], out[512];
+  static csModel m;
+  cs_model_default(&m);
+  cs_model_finalize(&m, NULL);
+  unsigned long long rng = 42;
+
+  /* 1. the rig's steady state: F_c, F_s, v_s, sigma2 come back; sigma0 and
+   * sigma1 are not determined by steady data */
+  {
+    snprintf(path, sizeof path, "%s/steady.csv", root);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "v,F\n");
+    for (int i = -30; i <= 30; i++) {
+      if (!i) continue;
+      double v = (i > 0 ? 1 : -1) * 1e-5 * pow(10, abs(i) / 8.0);
+      fprintf(f, "%.10g,%.10g\n", v, cs_lugre_steady(&m.rig.lugre, v) + 0.005 * gauss(&rng));
+    }
+    fclose(f);
+    snprintf(study, sizeof study, "%s/fit_steady.ini", root);
+    write_file(study, "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\n"
+                      "[variables]\nrig.sigma0 = 3e4, 1e4, 1e6, log\nrig.sigma1 = 100, 10, 3000, log\n"
+                      "rig.sigma2 = 1.0, 0, 5\nrig.fc = 0.7, 0.1, 3\nrig.fs = 1.1, 0.1, 3\nrig.vs = 4e-3, 1e-4, 1e-1, log\n"
+                      "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 600\nxtol_rel = 1e-9\nftol_rel = 1e-13\nstarts = 3\nseed = 3\n");
+    csStudy *st = load(study);
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_steady", root);
+    o.out = out;
+    csOptimReport r;
+    csError err;
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "steady fit: %s", err.msg);
+    if (st) {
+      double fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs"), vs = value_of(st, &r, "rig.vs");
+      NOTE("steady fit: F_c %.4f (1), F_s %.4f (1.5), v_s %.3e (1e-3), %d evaluations; sigma0 %s, sigma1 %s",
+           fc, fs, vs, r.evals, r.determined[index_of(st, "rig.sigma0")] ? "determined" : "not determined",
+           r.determined[index_of(st, "rig.sigma1")] ? "determined" : "not determined");
+      CHECK(fabs(fc - 1) < 0.01 && fabs(fs - 1.5) < 0.01 && fabs(vs / 1e-3 - 1) < 0.05, "steady recovery");
+      CHECK(!r.determined[index_of(st, "rig.sigma0")] && !r.determined[index_of(st, "rig.sigma1")],
+            "sigma0 and sigma1 must be reported as not determined by steady data");
+      CHECK(r.determined[index_of(st, "rig.fc")] && r.determined[index_of(st, "rig.fs")] &&
+            r.determined[index_of(st, "rig.vs")], "F_c, F_s, v_s determined");
+      int k = index_of(st, "rig.fs");
+      CHECK(fabs(fs - 1.5) < 4 * r.std[k], "F_s within 4 standard errors (%g +- %g)", fs, r.std[k]);
+      CHECK(fabs(r.rms[0] - 0.005) < 0.002, "RMS residual at the noise level (%g)", r.rms[0]);
+      snprintf(path, sizeof path, "%s/fit.md", out);
+      FILE *fm = fopen(path, "r");
+      CHECK(fm != NULL, "fit.md written");
+      if (fm) fclose(fm);
+      cs_study_free(st);
+    }
+  }
+
+  /* 2. the rig's stick-slip record (t, v, F): the dynamic parameters too */
+  {
+    static csModel mr;
+    cs_model_default(&mr);
+    mr.rig.dt = 2e-5;
+    snprintf(path, sizeof path, "%s/slip.csv", root);
+    recorder rec = {fopen(path, "w"), 99};
+    fprintf(rec.f, "t,v,F\n");
+    /* the spring-pulled mass for 9 s (the first slip comes at about 7.5 s),
+     * sampled every 2 ms */
+    double stick;
+    int slips;
+    csError err;
+    CHECK(cs_rig_stickslip(&mr.rig, 9.0, record, &rec, 100, &stick, &slips, &err) == CS_OK, "record");
+    fclose(rec.f);
+    snprintf(study, sizeof study, "%s/fit_slip.ini", root);
+    write_file(study, "[study]\nname = slip\nkind = fit\n[data]\ntarget = rig\nfile = slip.csv\n"
+                      "[rig]\ndt = 2e-5\n"
+                      "[variables]\nrig.sigma0 = 4e4, 1e4, 1e6, log\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n"
+                      "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 200\nxtol_rel = 1e-6\n");
+    csStudy *st = load(study);
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_slip", root);
+    o.out = out;
+    csOptimReport r;
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "slip fit: %s", err.msg);
+    if (st) {
+      double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
+      NOTE("stick-slip fit: sigma0 %.4g (1e5), F_c %.4f (1), F_s %.4f (1.5), %d evaluations, RMS %.4f N",
+           s0, fc, fs, r.evals, r.rms[0]);
+      CHECK(fabs(s0 / 1e5 - 1) < 0.03 && fabs(fc - 1) < 0.02 && fabs(fs - 1.5) < 0.02, "stick-slip recovery");
+      cs_study_free(st);
+    }
+  }
+
+  /* 3. the crane (no friction): rope stiffness and slew drive damping from
+   * measured psi2, xl, yl; the same for 1 and 2 threads */
+  {
+    static csModel mc;
+    cs_model_default(&mc);
+    mc.friction = 0;
+    mc.dt = 1e-3;
+    mc.duration = 4;
+    mc.output_dt = 0.01;
+    mc.rope_stiff = 1.3e6;
+    mc.drive[0].damp = 3e4;
+    for (int j = 0; j < CS_ND; j++) { mc.drive[j].ref.move[0].t0 = 0.2; mc.drive[j].ref.move[0].duration = 2; }
+    mc.drive[0].ref.move[0].delta = 0.5;
+    mc.drive[1].ref.move[0].delta = -0.05;
+    mc.drive[3].ref.move[0].delta = 0.3;
+    cs_model_finalize(&mc, NULL);
+    snprintf(path, sizeof path, "%s/crane_ts.csv", root);
+    csError err;
+    csTsWriter *w = cs_ts_open(path, &err);
+    csSim *sim = cs_sim_create(&mc);
+    cs_sim_set_sampler(sim, cs_ts_sample, w);
+    CHECK(cs_sim_run(sim, &err) == CS_OK, "reference run");
+    cs_ts_close(w, 1, &err);
+    cs_sim_free(sim);
+    /* noisy psi2, xl, yl, zl every 20 ms */
+    csTable t;
+    CHECK(cs_table_read(path, &t, &err) == CS_OK, "read back");
+    snprintf(path, sizeof path, "%s/crane.csv", root);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "t,psi2,xl,yl,zl\n");
+    int ct = cs_table_col(&t, "t"), cp = cs_table_col(&t, "psi2"), cx = cs_table_col(&t, "xl"),
+        cy = cs_table_col(&t, "yl"), cz = cs_table_col(&t, "zl");
+    for (int r = 0; r < t.nrows; r += 2)
+      fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g\n", t.v[r * t.ncols + ct], t.v[r * t.ncols + cp] + 1e-4 * gauss(&rng),
+              t.v[r * t.ncols + cx] + 1e-3 * gauss(&rng), t.v[r * t.ncols + cy] + 1e-3 * gauss(&rng),
+              t.v[r * t.ncols + cz] + 1e-4 * gauss(&rng));
+    fclose(f);
+    cs_table_free(&t);
+    snprintf(study, sizeof study, "%s/fit_crane.ini", root);
+    write_file(study, "friction = off\n[study]\nname = c\nkind = fit\n[sim]\nduration = 4\ndt = 1e-3\n"
+                      "[drive2]\nt0 = 0.2\nduration = 2\ndelta = 0.5\n[drive3]\nt0 = 0.2\nduration = 2\ndelta = -0.05\n"
+                      "[drive4]\nt0 = 0.2\nduration = 2\n[drive5]\nt0 = 0.2\nduration = 2\ndelta = 0.3\n"
+                      "[data]\nfile = crane.csv\nchannels = psi2, xl, yl, zl\n"
+                      "[variables]\nrope.stiffness = 3e6, 3e5, 1e7, log\ndrive2.damping = 1e4, 1e3, 1e5, log\n"
+                      "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 120\nxtol_rel = 1e-6\nstarts = 2\n");
+    csStudy *st = load(study);
+    csOptimReport r1, r2;
+    csOptimOptions o = {0};
+    o.threads = 1;
+    snprintf(out, sizeof out, "%s/o_crane1", root);
+    o.out = out;
+    CHECK(st && cs_optim_run(st, &o, &r1, &err) == CS_OK, "crane fit: %s", err.msg);
+    o.threads = 2;
+    char out2[512];
+    snprintf(out2, sizeof out2, "%s/o_crane2", root);
+    o.out = out2;
+    CHECK(st && cs_optim_run(st, &o, &r2, &err) == CS_OK, "crane fit, 2 threads: %s", err.msg);
+    if (st) {
+      double ks = value_of(st, &r1, "rope.stiffness"), dd = value_of(st, &r1, "drive2.damping");
+      NOTE("crane fit: rope stiffness %.4g (1.3e6), slew damping %.4g (3e4), %d evaluations, %.1f s",
+           ks, dd, r1.evals, r1.wall);
+      CHECK(fabs(ks / 1.3e6 - 1) < 0.05 && fabs(dd / 3e4 - 1) < 0.05, "crane recovery");
+      CHECK(memcmp(r1.x_best, r2.x_best, sizeof r1.x_best) == 0 && r1.evals == r2.evals,
+            "the same optimum for 1 and 2 threads");
+      char a[1200], b[700];
+      snprintf(a, sizeof a, "cmp -s %s/history.csv %s/history.csv", out, out2);
+      CHECK(system(a) == 0, "history.csv identical for 1 and 2 threads");
+      snprintf(b, sizeof b, "%s/compare.md", out);
+      FILE *fc = fopen(b, "r");
+      CHECK(fc != NULL, "before/after table");
+      if (fc) fclose(fc);
+      cs_study_free(st);
+    }
+  }
+
+  /* 4. tuning: residual sway of a short slew down by a large factor while
+   * the torque constraint holds */
+  {
+    snprintf(study, sizeof study, "%s/tune.ini", root);
+    write_file(study, "friction = off\n[study]\nname = t\nkind = tune\n[sim]\nduration = 14\ndt = 2e-3\n"
+                      "[drive2]\nt0 = 0.5\nduration = 5\ndelta = 30 deg\nmove2.kind = quintic\nmove2.t0 = 0.5\n"
+                      "move2.duration = 5\nmove2.delta = 30 deg\n[drive3]\ndelta = 0\n[drive5]\ndelta = 0\n"
+                      "[metrics]\nresidual_window = 5\n"
+                      "[variables]\ndrive2.duration = 5, 2, 6\ndrive2.move2.t0 = 0.5, 0.5, 5\ndrive2.move2.duration = 5, 2, 6\n"
+                      "[objective]\nresidual_sway = 1\nt_drive_end = 0.001\n[constraints]\ntdr2_peak = <= 9000\n"
+                      "[optimize]\nalgorithm = LN_COBYLA\nmaxeval = 100\nstarts = 2\nseed = 4\n");
+    csStudy *st = load(study);
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_tune", root);
+    o.out = out;
+    csOptimReport r;
+    csError err;
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "tune: %s", err.msg);
+    if (st) {
+      snprintf(path, sizeof path, "%s/compare.csv", out);
+      FILE *f = fopen(path, "r");
+      char line[512];
+      double rs0 = 0, rs1 = 0, tq = 1e9;
+      while (f && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "residual_sway,", 14) == 0) sscanf(line + 18, "%lf,%lf", &rs0, &rs1);
+        if (strncmp(line, "tdr2_peak,", 10) == 0) sscanf(strchr(line + 10, ',') + 1, "%*f,%lf", &tq);
+      }
+      if (f) fclose(f);
+      NOTE("tuning: residual sway %.4g -> %.4g rad (factor %.0f), peak slew torque %.0f N m <= 9000, %d evaluations",
+           rs0, rs1, rs0 / rs1, tq, r.evals);
+      CHECK(r.feasible && tq <= 9000 * (1 + 1e-6), "the constraint holds at the optimum");
+      CHECK(rs0 > 10 * rs1, "residual sway must fall by a large factor (%g -> %g)", rs0, rs1);
+      snprintf(path, sizeof path, "%s/optimum.ini", out);
+      csStudy *opt = load(path);
+      CHECK(opt != NULL && opt->kindc == CS_KIND_SWEEP, "optimum.ini is a ready-to-run study");
+      if (opt) {
+        CHECK(fabs(opt->base->drive[0].ref.move[1].t0 - value_of(st, &r, "drive2.move2.t0")) < 1e-8,
+              "optimum.ini holds the optimum");
+        cs_study_free(opt);
+      }
+      cs_study_free(st);
+    }
+  }
+
+  /* 5. a simulation that fails during the search: recorded, the search goes on */
+  {
+    snprintf(study, sizeof study, "%s/tune_fail.ini", root);
+    write_file(study, "[study]\nname = f\nkind = tune\n[sim]\nduration = 0.05\n"
+                      "[variables]\nsim.dt = 1e-5, 1e-5, 2e-4, log\n[objective]\nrope_tension_peak = 1\n"
+                      "[optimize]\nalgorithm = LN_SBPLX\nmaxeval = 12\n");
+    csStudy *st = load(study);
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_fail", root);
+    o.out = out;
+    csOptimReport r;
+    csError err;
+    csStatus s = st ? cs_optim_run(st, &o, &r, &err) : CS_ERR_ARG;
+    NOTE("with failing evaluations: %s, %d of %d evaluations failed", cs_status_name(s), r.failed, r.evals);
+    CHECK(s == CS_OK && r.failed > 0 && r.failed < r.evals, "failed evaluations are survived (%d of %d)", r.failed, r.evals);
+    snprintf(path, sizeof path, "%s/history.csv", out);
+    FILE *f = fopen(path, "r");
+    char line[2048];
+    int nfail = 0;
+    while (f && fgets(line, sizeof line, f)) nfail += strstr(line, ",failed,\"") != NULL;
+    if (f) fclose(f);
+    CHECK(nfail == r.failed, "history.csv says which failed (%d)", nfail);
+    if (st) cs_study_free(st);
+  }
+
+  /* 6. bad settings */
+  expect_bad("tests/data/optim/bad_algorithm.ini", CS_ERR_PARSE, 10, "optimize.algorithm");
+  expect_bad("tests/data/optim/bad_bounds.ini", CS_ERR_INVALID, 8, "rig.fc");
+  expect_bad("tests/data/optim/bad_start.ini", CS_ERR_INVALID, 8, "rig.fc");
+  expect_bad("tests/data/optim/bad_missing.ini", CS_ERR_IO, 0, NULL);
+  expect_bad("tests/data/optim/bad_malformed.ini", CS_ERR_PARSE, 3, NULL);
+  expect_bad("tests/data/optim/bad_channel.ini", CS_ERR_INVALID, 6, "data.channels");
+  expect_bad("tests/data/optim/bad_constrained.ini", CS_ERR_INVALID, 0, "optimize.algorithm");
+  expect_bad("tests/data/optim/bad_metric.ini", CS_ERR_UNKNOWN_KEY, 7, "residual_swing");
+  expect_bad("tests/data/optim/bad_noobjective.ini", CS_ERR_INVALID, 0, "objective");
+  expect_bad("tests/data/optim/bad_constraint_syntax.ini", CS_ERR_PARSE, 9, "tdr2_peak");
+
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", root);
+  CHECK(system(cmd) == 0, "cleanup");
+  return check_done("test_optim");
+}
+
