@@ -49,6 +49,7 @@ struct csData {
   double mu[CS_NF];              /* -, LuGre friction coefficient */
   double zdot[CS_NF];            /* m/s, bristle rate */
   double sf[CS_ND];              /* N m | N, friction torques and force */
+  double rope_on_tip[3];         /* N, force of the rope on the telescope */
   int fp_iter;                   /* iterations of the last friction loop */
 
   /* right-hand side results */

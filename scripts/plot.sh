@@ -146,11 +146,62 @@ friction_figures() {
       plot '$tmp/steady.dat' using 1:3 with lines lw 2 title 'g(v) + sigma2 v', '$tmp/steady.dat' using 1:2 with points pt 6 title 'simulated'"
 }
 
+# ---- tune and fit: convergence, before/after, measured against fitted -------
+optim_figures() {
+  local name=$1 h="$dir/history.csv"
+  local oc; oc=$(col "$h" objective); local sc; sc=$(col "$h" status)
+  # the objective of every evaluation and the best so far (feasible ones)
+  awk -F, -v oc="$oc" -v sc="$sc" 'NR > 1 { n++; f = $(oc); ok = ($(sc) == "ok");
+      if (ok && (best == "" || f < best)) best = f;
+      print n "," (ok ? f : "") "," (best == "" ? "" : best) }' "$h" > "$tmp/conv.dat"
+  gp "set datafile nocolumnheaders; set output '$out/convergence.png'; set title '$name: convergence';
+      set logscale y; set xlabel 'evaluation (all starts, in start order)'; set ylabel 'objective';
+      plot '$tmp/conv.dat' using 1:2 with points pt 7 ps 0.5 lc rgb '#999999' title 'evaluation',
+           '$tmp/conv.dat' using 1:3 with lines lw 2 lc rgb '#d95f02' title 'best feasible so far'"
+  # driving functions and sway at the start and at the optimum
+  if [ -s "$dir/start_timeseries.csv" ] && [ -s "$dir/best_timeseries.csv" ]; then
+    local a="$dir/start_timeseries.csv" b="$dir/best_timeseries.csv"
+    SIZE=1200,900 gp "set output '$out/before_after.png'; set multiplot layout 2,2 title '$name: start against optimum';
+        set xlabel 't [s]'; set key bottom right;
+        set title 'slew reference'; set ylabel 'psi2_ref [deg]';
+        plot '$a' using 't':(column('psi2_ref')*180/pi) with lines lw 1.5 dt 2 title 'start', '$b' using 't':(column('psi2_ref')*180/pi) with lines lw 2 title 'optimum';
+        set title 'telescope reference'; set ylabel 'z5_ref [m]';
+        plot '$a' using 't':'z5_ref' with lines lw 1.5 dt 2 title 'start', '$b' using 't':'z5_ref' with lines lw 2 title 'optimum';
+        set title 'rope angle'; set ylabel 'sway [deg]'; set key top right;
+        plot '$a' using 't':(column('sway')*180/pi) with lines lw 1.5 dt 2 title 'start', '$b' using 't':(column('sway')*180/pi) with lines lw 2 title 'optimum';
+        set title 'slew drive torque'; set ylabel 'tdr2 [N m]';
+        plot '$a' using 't':'tdr2' with lines lw 1.5 dt 2 title 'start', '$b' using 't':'tdr2' with lines lw 2 title 'optimum';
+        unset multiplot"
+  fi
+  # a fit: each channel measured against fitted, with its residual
+  if [ -s "$dir/residuals.csv" ]; then
+    local x; x=$(head -n1 "$dir/residuals.csv" | cut -d, -f1)
+    for chd in $(head -n1 "$dir/residuals.csv" | tr ',' '\n' | grep '_data$'); do
+      local ch=${chd%_data}
+      SIZE=1000,800 gp "set output '$out/fit_$ch.png'; set multiplot layout 2,1 title '$name: $ch measured and fitted';
+          set xlabel '$x'; $( [ "$x" = v ] && echo "set logscale x;" )
+          set ylabel '$ch'; plot '$dir/residuals.csv' using '$x':'${ch}_data' with points pt 7 ps 0.4 title 'measured',
+                                 '$dir/residuals.csv' using '$x':'${ch}_fit' with lines lw 2 title 'fitted';
+          set ylabel 'residual'; unset key; plot '$dir/residuals.csv' using '$x':'${ch}_residual' with points pt 7 ps 0.4;
+          unset multiplot"
+    done
+    # estimates with one-standard-error bars, relative to the estimate
+    awk -F, 'NR > 1 { n++; rel = ($5 == "" ? -1 : $5); print n "," $1 "," (rel < 0 ? 0 : rel) "," ($6 == "yes" ? 1 : 0) }' "$dir/fit.csv" > "$tmp/est.dat"
+    gp "set datafile nocolumnheaders; set output '$out/fit_estimates.png'; set title '$name: estimates +- one standard error (relative)';
+        set ylabel 'estimate / fitted value'; set xrange [0.5:*]; set offsets 0, 0.5, 0, 0; set yrange [0:2];
+        set xtics rotate by -30; unset key;
+        plot '$tmp/est.dat' using 1:(1):3:xtic(2) with yerrorbars pt 7 ps 1.5 lc rgb '#1b9e77',
+             '$tmp/est.dat' using 1:(\$4 > 0.5 ? 1/0 : 1.8):('not determined') with labels tc rgb '#d95f02'"
+  fi
+}
+
 # ---- dispatch ----------------------------------------------------------------
 if [ -f "$dir/timeseries.csv" ]; then
   timeseries_figures "" "$dir/timeseries.csv" "" "$(basename "$dir")"
 elif [ -f "$dir/steady.csv" ]; then
   friction_figures
+elif [ -f "$dir/history.csv" ]; then
+  optim_figures "$(basename "$dir")"
 elif [ -f "$dir/summary.csv" ]; then
   name=$(basename "$dir")
   frc=$(col "$dir/summary.csv" friction || true)

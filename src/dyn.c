@@ -94,6 +94,41 @@ static void joint_friction(const csModel *m, csData *d, const double *q) {
   d->sf[3] = d->mu[CS_F5] * d->face_n[CS_F5];
 }
 
+/* Phi: friction values s_in -> qddot -> reactions -> friction values */
+static void friction_map(const csModel *m, csData *d, const double *q, const double *qd,
+                         const double *acc0, const double *s_in, double *s_out) {
+  double acc[CS_NQ];
+  for (int i = 0; i < CS_NC; i++) {
+    acc[i] = acc0[i];
+    for (int j = 0; j < CS_ND; j++) acc[i] -= d->AinvE[j][i] * s_in[j];
+  }
+  cs_rnea(m, d, q, qd, acc, d->rope_on_tip, d->fO, d->nO);
+  joint_friction(m, d, q);
+  memcpy(s_out, d->sf, sizeof d->sf);
+}
+
+/* max |change of qddot| when the friction values change from a to b */
+static double accel_change(const csData *d, const double *a, const double *b) {
+  double w = 0.0;
+  for (int i = 0; i < CS_NC; i++) {
+    double c = 0.0;
+    for (int j = 0; j < CS_ND; j++) c += d->AinvE[j][i] * (b[j] - a[j]);
+    w = fmax(w, fabs(c));
+  }
+  return w;
+}
+
+/* max |qddot| for friction values s */
+static double accel_size(const csData *d, const double *acc0, const double *s) {
+  double w = 0.0;
+  for (int i = 0; i < CS_NC; i++) {
+    double c = acc0[i];
+    for (int j = 0; j < CS_ND; j++) c -= d->AinvE[j][i] * s[j];
+    w = fmax(w, fabs(c));
+  }
+  return w;
+}
+
 static int all_finite(const double *v, int n) {
   for (int i = 0; i < n; i++)
     if (!isfinite(v[i])) return 0;
@@ -129,8 +164,7 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
       d->mu[f] = cs_lugre_eval(&m->face[f], m->sigma1_law, m->v_d,
                                d->face_v[f], z[f], &d->zdot[f]);
     }
-    double rope_on_tip[3] = {-d->rope_force[0], -d->rope_force[1],
-                             -d->rope_force[2]};
+    for (int r = 0; r < 3; r++) d->rope_on_tip[r] = -d->rope_force[r];
     /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
     double acc0[CS_NC];
     memcpy(acc0, acc, sizeof acc0);
@@ -139,23 +173,37 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
       d->AinvE[j][CS_PSI2 + j] = 1.0;
       cs_chol_solve(CS_NC, &d->L[0][0], d->AinvE[j]);
     }
-    int converged = 0;
-    for (int it = 1; it <= m->fp_maxit && !converged; it++) {
-      double next[CS_NC], diff = 0.0, size = 0.0;
-      cs_rnea(m, d, q, qd, acc, rope_on_tip, d->fO, d->nO);
-      joint_friction(m, d, q);
-      for (int i = 0; i < CS_NC; i++)
-        next[i] = acc0[i] - d->AinvE[0][i] * d->sf[0] - d->AinvE[1][i] * d->sf[1] -
-                  d->AinvE[2][i] * d->sf[2] - d->AinvE[3][i] * d->sf[3];
-      for (int i = 0; i < CS_NC; i++) {
-        diff = fmax(diff, fabs(next[i] - acc[i]));
-        size = fmax(size, fabs(next[i]));
-        acc[i] = next[i];
+    /* fixed-point iteration s <- Phi(s) from the frictionless qddot; when it
+     * diverges (a large mu in a stick transient makes its gain exceed 1) or
+     * does not settle, start again under-relaxed, s <- s + w (Phi(s) - s)
+     * with w = 1/2, 1/4, ...: it follows the same branch from s = 0, so it
+     * cannot jump to another solution, and with w = 1 it is the plain loop */
+    double sf[CS_ND], next[CS_ND];
+    int converged = 0, it = 0;
+    for (double w = 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
+      double prev_diff = INFINITY;
+      int growing = 0;
+      memset(sf, 0, sizeof sf);
+      for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
+        friction_map(m, d, q, qd, acc0, sf, next);
+        double diff = accel_change(d, sf, next), size = accel_size(d, acc0, next);
+        converged = diff <= m->fp_tol * (1.0 + size);
+        growing = diff > prev_diff ? growing + 1 : 0;
+        prev_diff = diff;
+        for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + w * (next[j] - sf[j]);
       }
-      d->fp_iter = it;
-      converged = diff <= m->fp_tol * (1.0 + size);
     }
+    d->fp_iter = it;
     if (!converged) return CS_RHS_FRICTION;
+    /* the accelerations and the reactions that go with the friction found */
+    for (int i = 0; i < CS_NC; i++) {
+      acc[i] = acc0[i];
+      for (int j = 0; j < CS_ND; j++) acc[i] -= d->AinvE[j][i] * sf[j];
+    }
+    cs_rnea(m, d, q, qd, acc, d->rope_on_tip, d->fO, d->nO);
+    joint_friction(m, d, q);
+    memcpy(d->sf, sf, sizeof sf);
+    d->fp_iter = it;
   } else {
     memset(d->zdot, 0, sizeof d->zdot);
     memset(d->mu, 0, sizeof d->mu);

@@ -86,6 +86,10 @@ static const char *caption(const char *png) {
       {"friction", "Friction torques and force"},
       {"supports", "Vertical support forces: below zero a support would lift off"},
       {"sweep_", "Metric against the swept parameters"},
+      {"convergence", "Objective of every evaluation and the best so far"},
+      {"before_after", "Driving functions, sway and slew torque at the start and at the optimum"},
+      {"fit_estimates", "Fitted parameters with one standard error"},
+      {"fit_", "Measured and fitted channel with its residual"},
       {"rig_presliding", "LuGre presliding hysteresis"},
       {"rig_lag", "LuGre frictional lag at three frequencies"},
       {"rig_stickslip", "LuGre stick-slip"},
@@ -183,6 +187,7 @@ csStatus cs_report_write(const char *dir, csError *err) {
     }
     fclose(f);
   }
+  include_md(out, dir, "fit.md");
   include_md(out, dir, "compare.md");
   include_md(out, dir, "sensitivity.md");
 

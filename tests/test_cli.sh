@@ -108,6 +108,21 @@ expect 0 "8 of 8 cases done \(0 failed, $n from an earlier run\)" -- "$exe" run 
 cmp -s "$tmp/ref/summary.csv" "$tmp/int/summary.csv" && ok || bad "resumed summary differs from the uninterrupted one"
 grep -q "state = complete" "$tmp/int/manifest.ini" && ok || bad "manifest after resume"
 
+# optimisation: the shipped steady-state rig fit through the command line
+expect 0 "study fit_rig_steady \(fit\): 6 variables, LN_BOBYQA" -- "$exe" check studies/fit_rig_steady.ini
+expect 0 "rig.sigma0 .*not determined by the data" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
+for f in history.csv best.csv optimum.ini fit.csv fit.md residuals.csv manifest.ini report.md; do
+  [ -s "$tmp/fit/$f" ] && ok || bad "fit: $f missing"
+done
+grep -q "^rig.fs,N,1.49" "$tmp/fit/fit.csv" && grep -q "^rig.sigma0,.*,no," "$tmp/fit/fit.csv" && ok || bad "fit.csv content"
+expect 2 "holds an optimisation already" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
+expect 2 "bad_algorithm.ini:10: optimize.algorithm: unknown NLopt algorithm" -- "$exe" check tests/data/optim/bad_algorithm.ini
+expect 2 "cannot open the data file" -- "$exe" run tests/data/optim/bad_missing.ini --out "$tmp/nofit"
+expect 2 "--resume is for sweeps" -- "$exe" run studies/fit_rig_steady.ini --resume --out "$tmp/fit2"
+expect 2 "usage: cranesim synth" -- "$exe" synth
+expect 0 "written" -- "$exe" synth "$tmp/run/timeseries.csv" "$tmp/syn.csv" --columns t,angle=psi2 --every 2 --noise angle=0.01 --seed 3
+[ "$(sed -n 2p "$tmp/syn.csv")" = "t,angle" ] && [ "$(wc -l < "$tmp/syn.csv")" -eq 5 ] && ok || bad "synth output"
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
@@ -122,6 +137,9 @@ if command -v gnuplot >/dev/null; then
   for f in p0_fig3_trajectory p0_fig4_drives p5_sway sweep_max_sway sweep_tdr5_peak sweep_fsz_min; do png_ok "$tmp/batch/plots/$f.png" && ok || bad "study plot $f.png"; done
   [ "$(grep -c '^| [0-9]* | sim.dt: the friction loop' "$tmp/batch/report.md")" -eq 3 ] && ok || bad "report.md must list the 3 failed cases"
   grep -q "12 cases in summary.csv, 9 ok, 3 failed" "$tmp/batch/report.md" && grep -q "^## batch: with and without friction" "$tmp/batch/report.md" && ok || bad "study report.md"
+  "$plot" "$tmp/fit" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a fit folder"
+  for f in convergence fit_F fit_estimates; do png_ok "$tmp/fit/plots/$f.png" && ok || bad "fit plot $f.png"; done
+  grep -q "^## fit: fitted parameters\|^## fit_rig_steady: fitted parameters" "$tmp/fit/report.md" && ok || bad "fit report.md"
   "$plot" "$tmp" "$exe" > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "plot.sh must refuse a folder that is not a result"
 else
   bad "gnuplot is missing: make deps installs it"

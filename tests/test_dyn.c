@@ -5,6 +5,8 @@
 
 #include "check.h"
 #include "cs_dyn.h"
+#include "cs_friction.h"
+#include "cs_kin.h"
 #include "cs_integrate.h"
 #include "cs_sim.h"
 
@@ -171,6 +173,47 @@ int main(void) {
     CHECK(worst < 1e-8, "friction at tolerance 1e-10 vs 1e-14 differs by %g", worst);
     NOTE("friction loop: at most %d fixed-point iterations, friction within %.1e of the "
          "tight solution", maxit, worst);
+    cs_data_free(d);
+  }
+
+  /* a stick transient in which the plain fixed point diverges: a quick
+   * slew and telescope extension with mu_k = 0.075, mu_s = 0.2; at about
+   * t = 2.03 s the telescope pads' mu reaches about 9 and the loop's gain
+   * exceeds 1.  The under-relaxed restart must carry the run through, and
+   * its friction must be consistent with its own accelerations */
+  {
+    cs_model_default(&m);
+    m.drive[0].ref.move[0] = (csMove){CS_MOVE_QUINTIC, 0.2, 1.5, 20 * 3.14159265358979 / 180, 0.25};
+    m.drive[1].ref.move[0].delta = 0;
+    m.drive[2].ref.move[0].delta = 0;
+    m.drive[3].ref.move[0] = (csMove){CS_MOVE_QUINTIC, 0.2, 1.5, 0.15, 0.25};
+    for (int f = 0; f < CS_NF; f++) { m.face[f].mu_k = 0.075; m.face[f].mu_s = 0.2; }
+    cs_model_finalize(&m, NULL);
+    csData *d = cs_data_create(&m);
+    cs_initial_state(&m, d, NULL);
+    int ok = 1, maxit = 0;
+    double tmax = 0, worst = 0, mumax = 0;
+    for (long i = 0; i < 210000 && ok; i++) {
+      ok = cs_rhs(&m, d, d->t, d->y, d->stage[0]) == 0;
+      if (d->fp_iter > maxit) {
+        maxit = d->fp_iter;
+        tmax = d->t;
+        /* consistency of the friction of joint 5 with its accelerations */
+        double qdd[CS_NQ], pad[8];
+        memcpy(qdd, d->qacc, sizeof qdd);
+        cs_rnea(&m, d, d->y, d->y + CS_NQ, qdd, d->rope_on_tip, d->fO, d->nO);
+        double f5 = d->mu[CS_F5] * cs_friction_pads(&m, d->y[CS_Z5], d->fO[3], d->nO[3], pad);
+        worst = fmax(worst, fabs(f5 - d->sf[3]) / (1 + fabs(d->sf[3])));
+        mumax = fmax(mumax, fabs(d->mu[CS_F5]));
+      }
+      if (ok) ok = cs_rk4_advance(&m, d, m.dt) == 0;
+      d->t = (double)(i + 1) * m.dt;
+    }
+    NOTE("stick transient: friction loop needed %d iterations at t = %.4f s (plain limit %d), "
+         "mu up to %.2f, friction consistent to %.1e", maxit, tmax, m.fp_maxit, mumax, worst);
+    CHECK(ok, "the run with a diverging fixed point must go through (t = %g)", d->t);
+    CHECK(maxit > m.fp_maxit, "the under-relaxed restart was needed (%d iterations)", maxit);
+    CHECK(worst < 1e-6, "friction consistent with its accelerations (%g)", worst);
     cs_data_free(d);
   }
 
