@@ -58,6 +58,10 @@ csStatus cs_table_read(const char *path, csTable *t, csError *err);
 void cs_table_free(csTable *t);
 int cs_table_col(const csTable *t, const char *name);  /* -1 if absent */
 
+/* split a CSV line in place into at most max fields; a field in double
+ * quotes may hold commas; returns the number of fields */
+int cs_csv_split(char *line, char **field, int max);
+
 /* apply one "NAME=VALUE" from the command line */
 csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err);
 

@@ -36,6 +36,13 @@ csStatus cs_write_metrics(const char *path, const csModel *m,
 csStatus cs_write_manifest(const char *dir, int n, const char *const *keys,
                            const char *const *values, csError *err);
 
+/* the value cells of one comparison row, to CSV and markdown at once:
+ * "a,b,diff,rel" and "| a | b | diff | rel |", where diff = a - b and
+ * rel = diff / |b| when ref_is_b, else diff = b - a and rel = diff / |a|;
+ * a missing value (has = 0) leaves its cells empty ("–" in markdown) */
+void cs_write_pair_cells(FILE *csv, FILE *md, int has_a, double a, int has_b,
+                         double b, int ref_is_b);
+
 /* the commit this program was built from */
 const char *cs_build_commit(void);
 

@@ -15,6 +15,7 @@
 #include <omp.h>
 #endif
 
+#include "cs_config.h"
 #include "cs_output.h"
 #include "cs_sim.h"
 
@@ -132,29 +133,6 @@ static int run_case(const csStudy *st, const char *dir, int k,
 
 /* ---- reading case files back --------------------------------------------- */
 
-/* split a CSV line into at most max fields (quotes allowed); in place */
-static int split_csv(char *line, char **field, int max) {
-  int n = 0;
-  char *p = line;
-  while (n < max) {
-    if (*p == '"') {
-      field[n++] = ++p;
-      while (*p && *p != '"') p++;
-      if (*p) *p++ = '\0';
-    } else {
-      field[n++] = p;
-      while (*p && *p != ',' && *p != '\n') p++;
-    }
-    if (*p == ',') {
-      *p++ = '\0';
-    } else {
-      *p = '\0';
-      break;
-    }
-  }
-  return n;
-}
-
 /* the data row of case k (without newline), or 0 when it is not stored */
 static int read_case_row(const char *dir, int k, char *row, int size) {
   char path[600];
@@ -188,7 +166,7 @@ static csStatus write_summary(const csStudy *st, const char *dir, int *done,
     fprintf(f, "%s\n", row);
     memcpy(copy, row, ROW_MAX);
     char *fld[FIELDS_MAX];
-    int n = split_csv(copy, fld, FIELDS_MAX);
+    int n = cs_csv_split(copy, fld, FIELDS_MAX);
     (*done)++;
     if (n > status_col && strcmp(fld[status_col], "ok") != 0) (*failed)++;
   }
@@ -224,7 +202,7 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
   for (int p = 0; r0 && r1 && p < st->npoints; p++) {
     char *f0[FIELDS_MAX], *f1[FIELDS_MAX];
     int have0 = read_case_row(dir, 2 * p, r0, ROW_MAX), have1 = read_case_row(dir, 2 * p + 1, r1, ROW_MAX);
-    int n0 = have0 ? split_csv(r0, f0, FIELDS_MAX) : 0, n1 = have1 ? split_csv(r1, f1, FIELDS_MAX) : 0;
+    int n0 = have0 ? cs_csv_split(r0, f0, FIELDS_MAX) : 0, n1 = have1 ? cs_csv_split(r1, f1, FIELDS_MAX) : 0;
     fprintf(md, "\n## point %d", p);
     for (int a = 0; a < st->naxes && have0; a++) {
       fprintf(md, "%s %s = %s", a ? "," : ":", st->axis[a].param->name, f0[3 + a]);
@@ -272,24 +250,8 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
       fprintf(f, "%d", p);
       for (int k = 0; k < st->naxes; k++) fprintf(f, ",%s", f0[3 + k]);
       fprintf(f, ",%s,%s,", name, unit);
-      fprintf(md, "| %s | %s | ", name, unit);
-      if (ha) { fprintf(f, "%.10g", a); fprintf(md, "%.6g", a); } else fprintf(md, "–");
-      fprintf(f, ",");
-      fprintf(md, " | ");
-      if (i == CS_METRIC_COUNT) { fprintf(f, ",,\n"); fprintf(md, "– | – | – |\n"); continue; }
-      if (hb) { fprintf(f, "%.10g", b); fprintf(md, "%.6g", b); } else fprintf(md, "–");
-      fprintf(md, " | ");
-      if (ha && hb) {
-        fprintf(f, ",%.10g,", a - b);
-        fprintf(md, "%.4g | ", a - b);
-        if (b != 0.0) { fprintf(f, "%.10g", (a - b) / fabs(b)); fprintf(md, "%+.1f %% |", 100 * (a - b) / fabs(b)); }
-        else fprintf(md, "– |");
-      } else {
-        fprintf(f, ",,");
-        fprintf(md, "– | – |");
-      }
-      fprintf(f, "\n");
-      fprintf(md, "\n");
+      fprintf(md, "| %s | %s |", name, unit);
+      cs_write_pair_cells(f, md, ha, a, i < CS_METRIC_COUNT && hb, b, 1);
     }
   }
   free(r0);
@@ -342,7 +304,7 @@ static csStatus write_sensitivity(const csStudy *st, const char *dir, csError *e
   for (int p = 0; s == CS_OK && p < np; p++) {
     char *fld[FIELDS_MAX];
     if (!read_case_row(dir, p * st->nvariants, row, ROW_MAX)) continue;
-    int nf = split_csv(row, fld, FIELDS_MAX);
+    int nf = cs_csv_split(row, fld, FIELDS_MAX);
     if (nf < base + 2 + CS_METRIC_COUNT || strcmp(fld[base], "ok") != 0) continue;
     for (int a = 0; a < na; a++) x[a * np + n] = st->point[p * na + a];
     for (int i = 0; i < CS_METRIC_COUNT; i++) {

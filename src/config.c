@@ -365,3 +365,24 @@ int cs_table_col(const csTable *t, const char *name) {
     if (strcmp(t->name[c], name) == 0) return c;
   return -1;
 }
+
+int cs_csv_split(char *line, char **field, int max) {
+  int n = 0;
+  char *p = line;
+  while (n < max) {
+    if (*p == '"') {
+      field[n++] = ++p;
+      while (*p && *p != '"') p++;
+      if (*p) *p++ = '\0';
+    } else {
+      field[n++] = p;
+      while (*p && *p != ',' && *p != '\n' && *p != '\r') p++;
+    }
+    if (*p != ',') {
+      *p = '\0';
+      break;
+    }
+    *p++ = '\0';
+  }
+  return n;
+}

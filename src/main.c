@@ -16,6 +16,7 @@
 #include "cs_params.h"
 #include "cs_report.h"
 #include "cs_rig.h"
+#include "cs_rng.h"
 #include "cs_sim.h"
 #include "cs_study.h"
 #include "cs_version.h"
@@ -529,18 +530,6 @@ static void describe_study(const csStudy *st) {
 
 /* synthetic measurements: columns of a CSV (NEW=OLD renames), every n-th row,
  * Gaussian noise per column, reproducible from the seed */
-static double gauss(unsigned long long *s) {
-  double u[2];
-  for (int i = 0; i < 2; i++) {
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    u[i] = ((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  }
-  return sqrt(-2.0 * log(u[0])) * cos(2.0 * 3.14159265358979323846 * u[1]);
-}
-
 static int cmd_synth(int argc, char **argv) {
   const char *in = NULL, *outp = NULL, *cols = NULL;
   long every = 1;
@@ -613,7 +602,7 @@ static int cmd_synth(int argc, char **argv) {
   unsigned long long rng = seed;
   for (int r = 0; r < t.nrows; r += (int)every) {
     for (int c = 0; c < nc; c++) {
-      double v = t.v[r * t.ncols + src[c]] + (sigma[c] > 0 ? sigma[c] * gauss(&rng) : 0.0);
+      double v = t.v[r * t.ncols + src[c]] + (sigma[c] > 0 ? sigma[c] * cs_rng_gauss(&rng) : 0.0);
       fprintf(f, "%s%.10g", c ? "," : "", v);
     }
     fprintf(f, "\n");

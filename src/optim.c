@@ -16,6 +16,7 @@
 #include "cs_linalg.h"
 #include "cs_output.h"
 #include "cs_rig.h"
+#include "cs_rng.h"
 #include "cs_sim.h"
 
 static double now(void) {
@@ -536,23 +537,8 @@ static csStatus write_compare(const csStudy *st, const outcome *a, const outcome
     double x = a->metric[i], y = b->metric[i];
     int ha = a->ok && isfinite(x), hb = b->ok && isfinite(y);
     fprintf(f, "%s,%s,", in->name, in->unit);
-    fprintf(md, "| %s | %s | ", in->name, in->unit);
-    if (ha) { fprintf(f, "%.10g", x); fprintf(md, "%.6g", x); } else fprintf(md, "–");
-    fprintf(f, ",");
-    fprintf(md, " | ");
-    if (hb) { fprintf(f, "%.10g", y); fprintf(md, "%.6g", y); } else fprintf(md, "–");
-    fprintf(md, " | ");
-    if (ha && hb) {
-      fprintf(f, ",%.10g,", y - x);
-      fprintf(md, "%.4g | ", y - x);
-      if (x != 0) { fprintf(f, "%.10g", (y - x) / fabs(x)); fprintf(md, "%+.1f %% |", 100 * (y - x) / fabs(x)); }
-      else fprintf(md, "– |");
-    } else {
-      fprintf(f, ",,");
-      fprintf(md, "– | – |");
-    }
-    fprintf(f, "\n");
-    fprintf(md, "\n");
+    fprintf(md, "| %s | %s |", in->name, in->unit);
+    cs_write_pair_cells(f, md, ha, x, hb, y, 0);
   }
   csStatus s = cs_file_commit(f, p1, err), s2 = cs_file_commit(md, p2, err);
   return s != CS_OK ? s : s2;
@@ -648,12 +634,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     int *perm = malloc(sizeof(int) * (size_t)(K > 1 ? K - 1 : 1));
     for (int i = 0; i < K - 1; i++) perm[i] = i;
     for (int i = K - 2; i > 0; i--) {
-      rng += 0x9E3779B97F4A7C15ULL;
-      unsigned long long z = rng;
-      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-      z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-      z ^= z >> 31;
-      int j = (int)(z % (unsigned long long)(i + 1)), t = perm[i];
+      int j = (int)(cs_rng_next(&rng) % (unsigned long long)(i + 1)), t = perm[i];
       perm[i] = perm[j];
       perm[j] = t;
     }

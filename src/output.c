@@ -18,6 +18,30 @@
 
 const char *cs_build_commit(void) { return CS_GIT; }
 
+void cs_write_pair_cells(FILE *csv, FILE *md, int has_a, double a, int has_b,
+                         double b, int ref_is_b) {
+  if (has_a) { fprintf(csv, "%.10g", a); fprintf(md, " %.6g |", a); } else fprintf(md, " – |");
+  fprintf(csv, ",");
+  if (has_b) { fprintf(csv, "%.10g", b); fprintf(md, " %.6g |", b); } else fprintf(md, " – |");
+  fprintf(csv, ",");
+  if (has_a && has_b) {
+    double diff = ref_is_b ? a - b : b - a, ref = ref_is_b ? b : a;
+    fprintf(csv, "%.10g,", diff);
+    fprintf(md, " %.4g |", diff);
+    if (ref != 0.0) {
+      fprintf(csv, "%.10g", diff / fabs(ref));
+      fprintf(md, " %+.1f %% |", 100 * diff / fabs(ref));
+    } else {
+      fprintf(md, " – |");
+    }
+  } else {
+    fprintf(csv, ",");
+    fprintf(md, " – | – |");
+  }
+  fprintf(csv, "\n");
+  fprintf(md, "\n");
+}
+
 csStatus cs_write_manifest(const char *dir, int n, const char *const *keys,
                            const char *const *values, csError *err) {
   char path[600], host[128] = "unknown", date[64];

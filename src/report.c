@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_config.h"
 #include "cs_output.h"
 
 enum { LINE_MAX = 16384 };
@@ -19,20 +20,7 @@ static FILE *open_in(const char *dir, const char *name) {
 /* a CSV field list -> markdown table row; quotes dropped, '|' escaped */
 static void md_row(FILE *out, char *line, const int *keep, int nkeep) {
   char *field[256];
-  int n = 0;
-  char *p = line;
-  while (n < 256) {
-    if (*p == '"') {
-      field[n++] = ++p;
-      while (*p && *p != '"') p++;
-      if (*p) *p++ = '\0';
-    } else {
-      field[n++] = p;
-      while (*p && *p != ',' && *p != '\n') p++;
-    }
-    if (*p != ',') { *p = '\0'; break; }
-    *p++ = '\0';
-  }
+  int n = cs_csv_split(line, field, 256);
   fputc('|', out);
   for (int k = 0; k < nkeep; k++) {
     const char *v = keep[k] < n ? field[keep[k]] : "";

@@ -12,19 +12,7 @@
 
 #include "cs_metrics.h"
 #include "cs_output.h"
-
-/* ---- a small deterministic generator (splitmix64) ---------------------- */
-
-static unsigned long long splitmix(unsigned long long *s) {
-  unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-static double uniform01(unsigned long long *s) {
-  return (double)(splitmix(s) >> 11) * (1.0 / 9007199254740992.0);
-}
+#include "cs_rng.h"
 
 /* ---- parsing helpers ----------------------------------------------------- */
 
@@ -211,11 +199,11 @@ static csStatus expand(csStudy *st, int sweep_line, csError *err) {
       if (!perm) return at(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
       for (long p = 0; p < np; p++) perm[p] = (int)p;
       for (long p = np - 1; p > 0; p--) {
-        long q = (long)(splitmix(&rng) % (unsigned long long)(p + 1));
+        long q = (long)(cs_rng_next(&rng) % (unsigned long long)(p + 1));
         int t = perm[p]; perm[p] = perm[q]; perm[q] = t;
       }
       for (long p = 0; p < np; p++) {
-        double u = uniform01(&rng);
+        double u = cs_rng_uniform(&rng);
         double f = st->mode == CS_SWEEP_LHS ? (perm[p] + u) / (double)np : u;
         st->point[p * na + a] = ax->log ? ax->lo * pow(ax->hi / ax->lo, f)
                                         : ax->lo + (ax->hi - ax->lo) * f;
