@@ -24,3 +24,13 @@ printf "%-44s %10s  %11s  %13s  %10s  %10s\n" "case" "simulated" "wall" "per sim
 run "default manoeuvre, friction on, RK4"
 run "default manoeuvre, friction off, RK4" --set friction=off --set sim.dt=1e-3 --set sim.output_dt=1e-2
 run "default manoeuvre, friction off, dt 1e-5" --set friction=off
+
+# parallel efficiency of a sweep: 16 cases on 1 thread and on all cores
+echo
+n=$(nproc)
+w1=$("$exe" run "$(dirname "$0")/bench_sweep.ini" --threads 1 --out "$tmp/s1" 2>/dev/null | grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+')
+wn=$("$exe" run "$(dirname "$0")/bench_sweep.ini" --threads "$n" --out "$tmp/sn" 2>/dev/null | grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+')
+cmp -s "$tmp/s1/summary.csv" "$tmp/sn/summary.csv" && same="identical" || same="DIFFERENT"
+awk -v a="$w1" -v b="$wn" -v n="$n" -v s="$same" 'BEGIN {
+  printf "sweep of 16 cases (1 s each, friction): %.1f s on 1 thread (%.3f cases/s), %.1f s on %d threads (%.3f cases/s)\n", a, 16 / a, b, n, 16 / b;
+  printf "speed-up %.2f, parallel efficiency %.0f %%, tables %s\n", a / b, 100 * a / b / n, s }'

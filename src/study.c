@@ -70,8 +70,6 @@ static csStatus parse_axis(csStudy *st, const csIniEntry *e, csAxis *ax, csError
   ax->param = cs_param_find(name);
   ax->line = e->line;
   if (!ax->param) {
-    csModel *tmp = NULL;
-    (void)tmp;
     const char *sug = cs_param_suggest(name);
     char msg[300];
     snprintf(msg, sizeof msg, "unknown parameter to sweep%s%s%s", sug ? " (did you mean '" : "",

@@ -12,28 +12,17 @@
 #include "cs_optim.h"
 #include "cs_output.h"
 #include "cs_rig.h"
+#include "cs_rng.h"
 #include "cs_sim.h"
 
 static char root[] = "/tmp/cs_test_optimXXXXXX";
-
-static double gauss(unsigned long long *s) {
-  double u[2];
-  for (int i = 0; i < 2; i++) {
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    u[i] = ((double)(z >> 11) + 0.5) / 9007199254740992.0;
-  }
-  return sqrt(-2 * log(u[0])) * cos(2 * 3.14159265358979 * u[1]);
-}
 
 /* the stick-slip recorder of test 2: (t, v, F) with 0.01 N of noise on F */
 typedef struct { FILE *f; unsigned long long rng; } recorder;
 
 static int record(void *user, const csRigSample *s) {
   recorder *r = user;
-  fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, s->F + 0.01 * gauss(&r->rng));
+  fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, s->F + 0.01 * cs_rng_gauss(&r->rng));
   return 0;
 }
 
@@ -98,7 +87,7 @@ int main(void) {
     for (int i = -30; i <= 30; i++) {
       if (!i) continue;
       double v = (i > 0 ? 1 : -1) * 1e-5 * pow(10, abs(i) / 8.0);
-      fprintf(f, "%.10g,%.10g\n", v, cs_lugre_steady(&m.rig.lugre, v) + 0.005 * gauss(&rng));
+      fprintf(f, "%.10g,%.10g\n", v, cs_lugre_steady(&m.rig.lugre, v) + 0.005 * cs_rng_gauss(&rng));
     }
     fclose(f);
     snprintf(study, sizeof study, "%s/fit_steady.ini", root);
@@ -202,9 +191,9 @@ int main(void) {
     int ct = cs_table_col(&t, "t"), cp = cs_table_col(&t, "psi2"), cx = cs_table_col(&t, "xl"),
         cy = cs_table_col(&t, "yl"), cz = cs_table_col(&t, "zl");
     for (int r = 0; r < t.nrows; r += 2)
-      fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g\n", t.v[r * t.ncols + ct], t.v[r * t.ncols + cp] + 1e-4 * gauss(&rng),
-              t.v[r * t.ncols + cx] + 1e-3 * gauss(&rng), t.v[r * t.ncols + cy] + 1e-3 * gauss(&rng),
-              t.v[r * t.ncols + cz] + 1e-4 * gauss(&rng));
+      fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g\n", t.v[r * t.ncols + ct], t.v[r * t.ncols + cp] + 1e-4 * cs_rng_gauss(&rng),
+              t.v[r * t.ncols + cx] + 1e-3 * cs_rng_gauss(&rng), t.v[r * t.ncols + cy] + 1e-3 * cs_rng_gauss(&rng),
+              t.v[r * t.ncols + cz] + 1e-4 * cs_rng_gauss(&rng));
     fclose(f);
     cs_table_free(&t);
     snprintf(study, sizeof study, "%s/fit_crane.ini", root);
