@@ -43,6 +43,9 @@ csStatus cs_write_manifest(const char *dir, int n, const char *const *keys,
 void cs_write_pair_cells(FILE *csv, FILE *md, int has_a, double a, int has_b,
                          double b, int ref_is_b);
 
+/* seconds on a monotonic clock (for wall times) */
+double cs_wall_clock(void);
+
 /* the commit this program was built from */
 const char *cs_build_commit(void);
 

@@ -19,12 +19,6 @@
 #include "cs_output.h"
 #include "cs_sim.h"
 
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int file_exists(const char *p) {
   struct stat sb;
   return stat(p, &sb) == 0;
@@ -473,7 +467,7 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
     return s;
   }
 
-  double start = now();
+  double start = cs_wall_clock();
   int done = rep->resumed, failed = 0, lost = 0;
   if (opt->progress) opt->progress(opt->progress_user, done, rep->total, failed, 0.0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(rep->threads)
@@ -486,11 +480,11 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
       if (r > 0) failed++;
       if (r < 0) lost++;
       if (opt->progress && r >= 0)
-        opt->progress(opt->progress_user, done, rep->total, failed, now() - start);
+        opt->progress(opt->progress_user, done, rep->total, failed, cs_wall_clock() - start);
     }
   }
   free(pending);
-  rep->wall = now() - start;
+  rep->wall = cs_wall_clock() - start;
   rep->cancelled = opt->cancel && *opt->cancel;
 
   /* tables from the stored cases: identical however they were computed */

@@ -57,12 +57,6 @@ static void print_error(const csError *e) {
   fprintf(stderr, "cranesim: error: %s\n", buf);
 }
 
-static double now_seconds(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* common options: [FILE.ini] [--set NAME=VALUE]... [--out DIR] */
 typedef struct {
   const char *file;
@@ -159,11 +153,11 @@ static int cmd_simulate(int argc, char **argv) {
   fprintf(stderr, "cranesim: simulating %g s, dt %g s, friction %s, start %s\n",
           m.duration, m.dt, m.friction ? "on" : "off",
           m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
-  double t0 = now_seconds();
+  double t0 = cs_wall_clock();
   csError run;
   cs_error_clear(&run);
   csStatus st = cs_sim_run(sim, &run);
-  double wall = now_seconds() - t0;
+  double wall = cs_wall_clock() - t0;
   /* the time series up to the failure is kept: every row in it is valid */
   csError werr;
   cs_error_clear(&werr);

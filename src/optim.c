@@ -19,12 +19,6 @@
 #include "cs_rng.h"
 #include "cs_sim.h"
 
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* ---- search space: u = x, or log10 x ------------------------------------- */
 
 static double to_u(const csVariable *v, double x) { return v->log ? log10(x) : x; }
@@ -294,7 +288,7 @@ static const outcome *at_u(run_ctx *r, const double *u) {
     if (o->ok && viol <= 1e-6 && o->f < *r->global_best) *r->global_best = o->f;
     if (r->opt->progress)
       r->opt->progress(r->opt->progress_user, *r->global_evals, *r->global_failed, *r->global_best,
-                       now() - r->t0);
+                       cs_wall_clock() - r->t0);
   }
   return o;
 }
@@ -652,7 +646,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   int nthreads = stochastic ? 1 : rep->threads;
   int evals = 0, failed = 0;
-  double gbest = INFINITY, t0 = now();
+  double gbest = INFINITY, t0 = cs_wall_clock();
   run_ctx *ctx = calloc((size_t)K, sizeof *ctx);
   if (!ctx) { free(u0); return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory"); }
   int io_bad = 0;
@@ -774,7 +768,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   for (int k = 0; k < K; k++) evaluator_free(&ctx[k].ev);
   free(ctx);
   free(u0);
-  rep->wall = now() - t0;
+  rep->wall = cs_wall_clock() - t0;
   /* manifest */
   char v[8][128];
   snprintf(v[0], sizeof v[0], "%.120s", st->file);

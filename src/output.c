@@ -18,6 +18,12 @@
 
 const char *cs_build_commit(void) { return CS_GIT; }
 
+double cs_wall_clock(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 void cs_write_pair_cells(FILE *csv, FILE *md, int has_a, double a, int has_b,
                          double b, int ref_is_b) {
   if (has_a) { fprintf(csv, "%.10g", a); fprintf(md, " %.6g |", a); } else fprintf(md, " – |");
