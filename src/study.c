@@ -548,7 +548,7 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
       for (const char *c = e->value; *c; c++)
         okname &= isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.';
       if (!okname) s = at(err, st, e->line, full, CS_ERR_PARSE, "a name of letters, digits, '_', '-', '.' (a folder name)");
-      snprintf(st->name, sizeof st->name, "%s", e->value);
+      snprintf(st->name, sizeof st->name, "%.63s", e->value);
       have_name = 1;
     } else if (strcmp(e->key, "kind") == 0) {
       static const char *const kinds[] = {"sweep", "tune", "fit"};
@@ -636,6 +636,7 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
           s = at(err, st, e->line, e->key, CS_ERR_PARSE, "swept twice");
       if (s == CS_OK) s = parse_axis(st, e, &st->axis[st->naxes], err);
       if (s == CS_OK) st->naxes++;
+      else free(st->axis[st->naxes].values); /* a half-parsed axis */
     }
   }
   if (s == CS_OK && st->compare_friction) {
