@@ -18,11 +18,13 @@
 static char root[] = "/tmp/cs_test_optimXXXXXX";
 
 /* the stick-slip recorder of test 2: (t, v, F) with 0.01 N of noise on F */
-typedef struct { FILE *f; unsigned long long rng; } recorder;
+typedef struct { FILE *f, *fx; unsigned long long rng; } recorder;
 
 static int record(void *user, const csRigSample *s) {
   recorder *r = user;
-  fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, s->F + 0.01 * cs_rng_gauss(&r->rng));
+  double F = s->F + 0.01 * cs_rng_gauss(&r->rng);
+  fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, F);
+  fprintf(r->fx, "%.10g,%.12g,%.10g\n", s->t, s->x, F); /* the same record as (t, x, F) */
   return 0;
 }
 
@@ -129,8 +131,11 @@ int main(void) {
     cs_model_default(&mr);
     mr.rig.dt = 2e-5;
     snprintf(path, sizeof path, "%s/slip.csv", root);
-    recorder rec = {fopen(path, "w"), 99};
+    char xpath[720];
+    snprintf(xpath, sizeof xpath, "%s/slipx.csv", root);
+    recorder rec = {fopen(path, "w"), fopen(xpath, "w"), 99};
     fprintf(rec.f, "t,v,F\n");
+    fprintf(rec.fx, "t,x,F\n");
     /* the spring-pulled mass for 9 s (the first slip comes at about 7.5 s),
      * sampled every 2 ms */
     double stick;
@@ -138,6 +143,7 @@ int main(void) {
     csError err;
     CHECK(cs_rig_stickslip(&mr.rig, 9.0, record, &rec, 100, &stick, &slips, &err) == CS_OK, "record");
     fclose(rec.f);
+    fclose(rec.fx);
     snprintf(study, sizeof study, "%s/fit_slip.ini", root);
     write_file(study, "[study]\nname = slip\nkind = fit\n[data]\ntarget = rig\nfile = slip.csv\n"
                       "[rig]\ndt = 2e-5\n"
@@ -154,6 +160,24 @@ int main(void) {
       NOTE("stick-slip fit: sigma0 %.4g (1e5), F_c %.4f (1), F_s %.4f (1.5), %d evaluations, RMS %.4f N",
            s0, fc, fs, r.evals, r.rms[0]);
       CHECK(fabs(s0 / 1e5 - 1) < 0.03 && fabs(fc - 1) < 0.02 && fabs(fs - 1.5) < 0.02, "stick-slip recovery");
+      cs_study_free(st);
+    }
+    /* the same record as displacements (t, x, F): the velocity by central
+     * differences of x */
+    snprintf(study, sizeof study, "%s/fit_slipx.ini", root);
+    write_file(study, "[study]\nname = slipx\nkind = fit\n[data]\ntarget = rig\nfile = slipx.csv\n"
+                      "[rig]\ndt = 2e-5\n"
+                      "[variables]\nrig.sigma0 = 4e4, 1e4, 1e6, log\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n"
+                      "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 200\nxtol_rel = 1e-6\n");
+    st = load(study);
+    snprintf(out, sizeof out, "%s/o_slipx", root);
+    o.out = out;
+    CHECK(st && st->fit.target == CS_FIT_RIG_DISPLACEMENT, "(t, x, F) data are a displacement record");
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "slip fit from x: %s", err.msg);
+    if (st) {
+      double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
+      NOTE("stick-slip fit from (t, x, F): sigma0 %.4g, F_c %.4f, F_s %.4f, %d evaluations", s0, fc, fs, r.evals);
+      CHECK(fabs(s0 / 1e5 - 1) < 0.05 && fabs(fc - 1) < 0.03 && fabs(fs - 1.5) < 0.03, "recovery from displacements");
       cs_study_free(st);
     }
   }
