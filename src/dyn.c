@@ -195,15 +195,12 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
     }
     d->fp_iter = it;
     if (!converged) return CS_RHS_FRICTION;
-    /* the accelerations and the reactions that go with the friction found */
+    /* the accelerations of the friction found; d->sf already holds it and
+     * the reactions are those of the last iterate (within fp_tol) */
     for (int i = 0; i < CS_NC; i++) {
       acc[i] = acc0[i];
       for (int j = 0; j < CS_ND; j++) acc[i] -= d->AinvE[j][i] * sf[j];
     }
-    cs_rnea(m, d, q, qd, acc, d->rope_on_tip, d->fO, d->nO);
-    joint_friction(m, d, q);
-    memcpy(d->sf, sf, sizeof sf);
-    d->fp_iter = it;
   } else {
     memset(d->zdot, 0, sizeof d->zdot);
     memset(d->mu, 0, sizeof d->mu);
