@@ -9,7 +9,8 @@ CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
 CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude
-LDLIBS  += -linih -lnlopt -lm
+LDLIBS  += -linih -lnlopt -lsundials_cvode -lsundials_sunlinsoldense \
+           -lsundials_sunmatrixdense -lsundials_nvecserial -lm
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp
@@ -26,7 +27,7 @@ ifeq ($(SAN),1)
 endif
 
 # Debian packages the build and the tests need
-DEBS     = libinih-dev libnlopt-dev gnuplot-nox
+DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox
 DEPS_OK  = $(BUILD)/.deps-ok
 
 # the commit goes into results manifests; output.o rebuilds when it changes

@@ -59,8 +59,10 @@ struct csData {
   double L[CS_NC][CS_NC];        /* Cholesky factor of A */
   double rhs[CS_NC];             /* right-hand side before friction */
   double AinvE[CS_ND][CS_NC];    /* A^-1 times the unit vector of joint j */
-  double stage[4][CS_NY];        /* RK4 stage derivatives */
-  double ytmp[CS_NY];            /* RK4 stage state */
+  double stage[7][CS_NY];        /* Runge-Kutta stage derivatives (RK4 uses
+                                    4, Dormand-Prince 7); stage[0] = f(t, y) */
+  double ytmp[CS_NY];            /* Runge-Kutta stage state */
+  double ynew[CS_NY];            /* Dormand-Prince: the trial step's result */
 };
 
 /* allocate data for model m, zeroed; NULL when out of memory */

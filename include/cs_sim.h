@@ -1,7 +1,8 @@
 /* cs_sim.h - one simulation of the crane, as an opaque handle:
  *   csSim *s = cs_sim_create(model);          model stays read-only
  *   cs_sim_set_sampler(s, fn, user);           called every sim.output_dt
- *   csStatus st = cs_sim_run(s, &err);         integrate to sim.duration
+ *   csStatus st = cs_sim_run(s, &err);         integrate to sim.duration with
+ *                                              sim.integrator
  *   cs_sim_metrics(s), cs_sim_data(s);         results
  *   cs_sim_free(s);
  * A step that leaves the valid range of the model (non-finite values, a
@@ -26,7 +27,8 @@ void cs_sim_set_cancel(csSim *s, const volatile int *flag);
 csStatus cs_sim_run(csSim *s, csError *err);
 const csMetrics *cs_sim_metrics(const csSim *s);
 const csData *cs_sim_data(const csSim *s);
-long cs_sim_rhs_calls(const csSim *s);
+long cs_sim_rhs_calls(const csSim *s);  /* right-hand sides of the last run */
+long cs_sim_steps(const csSim *s);      /* integrator steps of the last run */
 void cs_sim_free(csSim *s);
 
 /* check a state against the model's valid range; fills err and returns

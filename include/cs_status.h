@@ -21,6 +21,7 @@ typedef enum {
   CS_ERR_EQUILIBRIUM,  /* the static equilibrium could not be found */
   CS_ERR_CANCELLED,    /* stopped on request (Ctrl-C) */
   CS_ERR_EXISTS,       /* an output folder exists and may not be overwritten */
+  CS_ERR_TOLERANCE,    /* an adaptive integrator could not meet its tolerance */
   CS_ERR_COUNT
 } csStatus;
 

@@ -127,6 +127,15 @@ static void default_out(const char *file, const char *fallback, char *buf,
   snprintf(buf, (size_t)size, "results/%.*s", n, b);
 }
 
+/* "rk4 dt 1e-05 s" or "cvode rtol 1e-06 atol 1e-08" */
+static void integrator_desc(const csModel *m, char *buf, size_t size) {
+  static const char *const names[] = {"rk4", "dopri5", "cvode"};
+  if (m->integrator == CS_INTEG_RK4)
+    snprintf(buf, size, "rk4 dt %g s", m->dt);
+  else
+    snprintf(buf, size, "%s rtol %g atol %g", names[m->integrator], m->rtol, m->atol);
+}
+
 static int cmd_simulate(int argc, char **argv) {
   static csModel m;
   options o;
@@ -150,8 +159,10 @@ static int cmd_simulate(int argc, char **argv) {
     return EXIT_BAD_INPUT;
   }
   cs_sim_set_sampler(sim, cs_ts_sample, w);
-  fprintf(stderr, "cranesim: simulating %g s, dt %g s, friction %s, start %s\n",
-          m.duration, m.dt, m.friction ? "on" : "off",
+  char integ[128];
+  integrator_desc(&m, integ, sizeof integ);
+  fprintf(stderr, "cranesim: simulating %g s, %s, friction %s, start %s\n",
+          m.duration, integ, m.friction ? "on" : "off",
           m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
   double t0 = cs_wall_clock();
   csError run;
@@ -166,9 +177,9 @@ static int cmd_simulate(int argc, char **argv) {
   cs_write_metrics(path, &m, cs_sim_metrics(sim), &run, &werr);
   const csMetrics *mt = cs_sim_metrics(sim);
   {
-    char v[6][128];
+    char v[6][192];
     snprintf(v[0], sizeof v[0], "%s", o.file ? o.file : "(the embedded default crane)");
-    snprintf(v[1], sizeof v[1], "%g s, dt %g s", m.duration, m.dt);
+    snprintf(v[1], sizeof v[1], "%g s, %s", m.duration, integ);
     snprintf(v[2], sizeof v[2], "%s", m.friction ? "on" : "off");
     snprintf(v[3], sizeof v[3], "%s", m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
     snprintf(v[4], sizeof v[4], "%.3f", wall);
@@ -185,9 +196,10 @@ static int cmd_simulate(int argc, char **argv) {
             cs_status_name(st), dir, mt->t_end);
   }
   printf("cranesim simulate: %s, %g s simulated in %.2f s wall (%.3g s per "
-         "simulated second), dt %g s, %ld right-hand sides\n",
+         "simulated second), %s, %ld steps, %ld right-hand sides\n",
          st == CS_OK ? "ok" : "FAILED", mt->t_end, wall,
-         mt->t_end > 0 ? wall / mt->t_end : 0.0, m.dt, cs_sim_rhs_calls(sim));
+         mt->t_end > 0 ? wall / mt->t_end : 0.0, integ, cs_sim_steps(sim),
+         cs_sim_rhs_calls(sim));
   printf("  max sway            %8.3f deg at t = %.2f s\n",
          mt->max_sway * RAD2DEG, mt->t_max_sway);
   printf("  peak drive torque   %10.4g %10.4g %10.4g N m (joints 2, 3, 4)\n",

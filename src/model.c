@@ -92,6 +92,10 @@ void cs_model_default(csModel *m) {
   m->dt = 1e-5;
   m->output_dt = 0.01;
   m->integrator = CS_INTEG_RK4;
+  m->rtol = 1e-6;
+  m->atol = 1e-8;
+  m->hmax = 0.01;
+  m->max_steps = 50000000;
   m->initial = CS_INIT_EQUILIBRIUM;
 
   /* metrics */
@@ -184,7 +188,8 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
                             " (it is %g)", j + 2, k + 1, mv->ramp);
     }
   double ratio = m->output_dt / m->dt;
-  if (fabs(ratio - floor(ratio + 0.5)) > 1e-6 * ratio || ratio < 0.5)
+  if (m->integrator == CS_INTEG_RK4 &&
+      (fabs(ratio - floor(ratio + 0.5)) > 1e-6 * ratio || ratio < 0.5))
     return cs_error_set(err, CS_ERR_INVALID, "sim.output_dt",
                         "sim.output_dt = %g s is not a whole multiple of "
                         "sim.dt = %g s", m->output_dt, m->dt);

@@ -76,9 +76,13 @@
 static const csParamInfo REG[] = {
     /* simulation */
     REAL("sim.duration", "s", duration, 0, 1e5, CS_LO_OPEN, "simulated time"),
-    REAL("sim.dt", "s", dt, 0, 0.1, CS_LO_OPEN, "integrator step (RK4 with friction needs about 1e-5 s)"),
+    REAL("sim.dt", "s", dt, 0, 0.1, CS_LO_OPEN, "rk4: the fixed step (with friction it needs about 1e-5 s); adaptive integrators: the first step"),
     REAL("sim.output_dt", "s", output_dt, 0, 1e3, CS_LO_OPEN, "sampling of the time series, a multiple of sim.dt"),
-    ENUM("sim.integrator", integrator, "rk4", "integrator: fixed-step classical Runge-Kutta (the paper's)"),
+    ENUM("sim.integrator", integrator, "rk4|dopri5|cvode", "integrator: fixed-step classical Runge-Kutta (the paper's), adaptive Dormand-Prince 5(4), or SUNDIALS CVODE (BDF, for stiff friction)"),
+    REAL("sim.rtol", "-", rtol, 0, 0.1, CS_LO_OPEN, "dopri5, cvode: relative error tolerance per step"),
+    REAL("sim.atol", "m | rad", atol, 0, 1, CS_LO_OPEN, "dopri5, cvode: absolute tolerance of coordinates and rates (bristle states: rtol mu_s/sigma0)"),
+    REAL("sim.hmax", "s", hmax, 0, 1, CS_LO_OPEN, "dopri5, cvode: largest step"),
+    INT("sim.max_steps", max_steps, 1, 2000000000, "dopri5, cvode: steps allowed in one run before it is reported as failed"),
     ENUM("sim.initial", initial, "equilibrium|unloaded", "start: static equilibrium with preloaded drives, or unloaded"),
     REAL("gravity", "m/s^2", gravity, 0, 100, 0, "gravitational acceleration along -z"),
 

@@ -4,6 +4,9 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include <string.h>
+
+#include "cs_cvode.h"
 #include "cs_dyn.h"
 #include "cs_integrate.h"
 
@@ -14,7 +17,9 @@ struct csSim {
   csSampleFn sampler;
   void *user;
   const volatile int *cancel;
-  long rhs_calls;
+  csCvode *cv;        /* CVODE memory, created by the first cvode run */
+  long rhs_calls;     /* right-hand sides of the last run */
+  long steps;         /* integrator steps of the last run */
 };
 
 csSim *cs_sim_create(const csModel *m) {
@@ -40,11 +45,21 @@ void cs_sim_set_cancel(csSim *s, const volatile int *flag) { s->cancel = flag; }
 const csMetrics *cs_sim_metrics(const csSim *s) { return &s->metrics; }
 const csData *cs_sim_data(const csSim *s) { return s->d; }
 long cs_sim_rhs_calls(const csSim *s) { return s->rhs_calls; }
+long cs_sim_steps(const csSim *s) { return s->steps; }
 
 void cs_sim_free(csSim *s) {
   if (!s) return;
+  cs_cvode_free(s->cv);
   cs_data_free(s->d);
   free(s);
+}
+
+/* the setting that decides the accuracy of the integrator in use */
+static const char *step_key(const csModel *m) {
+  return m->integrator == CS_INTEG_RK4 ? "sim.dt" : "sim.rtol";
+}
+static double step_value(const csModel *m) {
+  return m->integrator == CS_INTEG_RK4 ? m->dt : m->rtol;
 }
 
 csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
@@ -54,19 +69,19 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
       const char *what = i < CS_NQ       ? cs_coord_name(i)
                          : i < 2 * CS_NQ ? cs_coord_name(i - CS_NQ)
                                          : cs_face_name(i - 2 * CS_NQ);
-      return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
+      return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                           "diverged at t = %.6g s: %s%s is not finite", t,
                           i >= CS_NQ && i < 2 * CS_NQ ? "rate of " : "", what);
     }
   for (int i = 0; i < 3; i++)
     if (fabs(y[i]) > 0.5 || fabs(y[3 + i]) > 0.2)
-      return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
+      return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                           "diverged at t = %.6g s: chassis coordinate %s = %g "
                           "left the small-displacement range", t,
                           cs_coord_name(fabs(y[i]) > 0.5 ? i : 3 + i),
                           fabs(y[i]) > 0.5 ? y[i] : y[3 + i]);
   if (!(y[CS_Z5] > 0.0 && y[CS_Z5] < m->l4))
-    return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
+    return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                         "diverged at t = %.6g s: telescope extension z5 = %g m "
                         "left its guide (0, %g)", t, y[CS_Z5], m->l4);
   if (m->friction)
@@ -74,12 +89,14 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
       const csLuGre *p = &m->face[f];
       double bound = 2.0 * p->mu_s / p->sigma0, z = y[2 * CS_NQ + f];
       if (p->sigma0 > 0.0 && fabs(z) > bound)
-        return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
+        return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                             "diverged at t = %.6g s: LuGre state of face %s, "
                             "z = %.3g m, is beyond twice its bound mu_s/sigma0 "
-                            "= %.3g m: the step sim.dt = %g s is too large for "
-                            "the bristle dynamics", t, cs_face_name(f), z, bound / 2.0,
-                            m->dt);
+                            "= %.3g m: %s %s = %g is too %s for the bristle "
+                            "dynamics", t, cs_face_name(f), z, bound / 2.0,
+                            m->integrator == CS_INTEG_RK4 ? "the step" : "the tolerance",
+                            step_key(m), step_value(m),
+                            m->integrator == CS_INTEG_RK4 ? "large" : "loose");
     }
   return CS_OK;
 }
@@ -90,7 +107,7 @@ static csStatus rhs_error(const csModel *m, const csData *d, int rc, double t,
     int fm = 0;
     for (int f = 1; f < CS_NF; f++)
       if (fabs(d->mu[f]) > fabs(d->mu[fm])) fm = f;
-    return cs_error_set(err, CS_ERR_FRICTION, "sim.dt",
+    return cs_error_set(err, CS_ERR_FRICTION, step_key(m),
                         "the friction loop did not converge at t = %.6g s "
                         "(LuGre state of face %s gives mu = %.3g): the step "
                         "sim.dt = %g s is most likely too large for the "
@@ -102,38 +119,145 @@ static csStatus rhs_error(const csModel *m, const csData *d, int rc, double t,
     return cs_error_set(err, CS_ERR_NOT_SPD, "",
                         "the mass matrix is not positive definite at t = %.6g s",
                         t);
-  return cs_error_set(err, CS_ERR_DIVERGED, "sim.dt",
+  return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                       "diverged at t = %.6g s: a non-finite acceleration", t);
 }
 
-csStatus cs_sim_run(csSim *s, csError *err) {
+/* one visited state (d describes it): metrics with time weight w, the
+ * sampler when it is a sample time, the cancel flag */
+static csStatus visit(csSim *s, double w, int sample, long n, csError *err) {
+  cs_metrics_update(&s->metrics, s->m, s->d, w);
+  if (sample && s->sampler && s->sampler(s->user, s->m, s->d) != 0)
+    return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
+  if (s->cancel && n % 256 == 0 && *s->cancel)
+    return cs_error_set(err, CS_ERR_CANCELLED, "", "cancelled at t = %g s", s->d->t);
+  return CS_OK;
+}
+
+/* the paper's fixed-step RK4: each pass computes f(t, y) first (its data
+ * describe the state at t), then samples and accumulates, then finishes the
+ * step; metrics weigh each state with the step that follows it */
+static csStatus run_rk4(csSim *s, csError *err) {
   const csModel *m = s->m;
   csData *d = s->d;
-  csStatus st = cs_initial_state(m, d, err);
-  if (st != CS_OK) return st;
-  cs_metrics_init(&s->metrics, m);
+  csStatus st;
   long nsteps = lround(m->duration / m->dt);
   long every = lround(m->output_dt / m->dt);
   if (every < 1) every = 1;
-
-  /* each pass: f(t, y) first (its data describe the state at t), then
-   * sample and accumulate, then finish the step */
   for (long n = 0;; n++) {
     int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
     s->rhs_calls++;
     if (rc != 0) return rhs_error(m, d, rc, d->t, err);
-    cs_metrics_update(&s->metrics, m, d, n < nsteps ? m->dt : 0.0);
-    if (s->sampler && (n % every == 0 || n == nsteps))
-      if (s->sampler(s->user, m, d) != 0)
-        return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
+    st = visit(s, n < nsteps ? m->dt : 0.0, n % every == 0 || n == nsteps, n, err);
+    if (st != CS_OK) return st;
     if (n == nsteps) break;
-    if (s->cancel && n % 1024 == 0 && *s->cancel)
-      return cs_error_set(err, CS_ERR_CANCELLED, "", "cancelled at t = %g s", d->t);
     rc = cs_rk4_advance(m, d, m->dt);
     s->rhs_calls += 3;
+    s->steps++;
     d->t = (double)(n + 1) * m->dt; /* no drift of the clock */
     if (rc != 0) return rhs_error(m, d, rc, d->t, err);
     if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
   }
   return CS_OK;
+}
+
+/* time of sample k: k output steps, the last one cut at the duration */
+static double sample_time(const csModel *m, long k) {
+  return fmin((double)k * m->output_dt, m->duration);
+}
+
+static csStatus too_many_steps(const csSim *s, csError *err) {
+  return cs_error_set(err, CS_ERR_TOLERANCE, "sim.max_steps",
+                      "%ld steps reached at t = %.6g s before the end: "
+                      "sim.max_steps = %d is too small for sim.rtol = %g",
+                      s->steps, s->d->t, s->m->max_steps, s->m->rtol);
+}
+
+/* Dormand-Prince 5(4): steps land on every sample time; metrics weigh each
+ * accepted state with the step that led to it */
+static csStatus run_dopri5(csSim *s, csError *err) {
+  const csModel *m = s->m;
+  csData *d = s->d;
+  double atol[CS_NY], h = m->dt;
+  cs_integ_atol(m, atol);
+  int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
+  s->rhs_calls++;
+  if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+  csStatus st = visit(s, 0.0, 1, 0, err);
+  for (long k = 1; st == CS_OK && d->t < m->duration;) {
+    double t_end = sample_time(m, k), t_old = d->t;
+    rc = cs_dopri5_advance(m, d, atol, t_end, &h, &s->rhs_calls);
+    if (rc == CS_STEP_TOO_SMALL)
+      return cs_error_set(err, CS_ERR_TOLERANCE, "sim.rtol",
+                          "the Dormand-Prince step fell below 1e-14 s at t = "
+                          "%.6g s: sim.rtol = %g, sim.atol = %g cannot be met",
+                          d->t, m->rtol, m->atol);
+    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+    if (++s->steps > m->max_steps) return too_many_steps(s, err);
+    if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
+    int sample = d->t == t_end;
+    if (sample) k++;
+    st = visit(s, d->t - t_old, sample, s->steps, err);
+  }
+  return st;
+}
+
+/* CVODE: metrics at each internal step (one extra right-hand side there),
+ * samples interpolated with CVODE's polynomial */
+static csStatus run_cvode(csSim *s, csError *err) {
+  const csModel *m = s->m;
+  csData *d = s->d;
+  if (!s->cv && !(s->cv = cs_cvode_create(m, d)))
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory for CVODE");
+  csStatus st = cs_cvode_init(s->cv, d->t, d->y, m->duration, err);
+  if (st != CS_OK) return st;
+  int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
+  s->rhs_calls++;
+  if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+  if ((st = visit(s, 0.0, 1, 0, err)) != CS_OK) return st;
+  double *y = d->ynew, t_sampled = 0.0;
+  long k = 1;
+  while (d->t < m->duration) {
+    double t_old = d->t, t;
+    if ((st = cs_cvode_step(s->cv, &t, y, err)) != CS_OK) return st;
+    if (++s->steps > m->max_steps) return too_many_steps(s, err);
+    if ((st = cs_sim_check_state(m, y, t, err)) != CS_OK) return st;
+    for (double ts; s->sampler && (ts = sample_time(m, k)) <= t && ts > t_sampled; k++) {
+      t_sampled = ts;
+      if (cs_cvode_state(s->cv, ts, d->y) != CS_OK)
+        return cs_error_set(err, CS_ERR_ARG, "", "CVODE interpolation failed at t = %g s", ts);
+      d->t = ts;
+      rc = cs_rhs(m, d, ts, d->y, d->stage[0]);
+      s->rhs_calls++;
+      if (rc != 0) return rhs_error(m, d, rc, ts, err);
+      if (s->sampler(s->user, m, d) != 0)
+        return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
+    }
+    memcpy(d->y, y, sizeof d->y);
+    d->t = t;
+    rc = cs_rhs(m, d, t, d->y, d->stage[0]);
+    s->rhs_calls++;
+    if (rc != 0) return rhs_error(m, d, rc, t, err);
+    if ((st = visit(s, t - t_old, 0, s->steps, err)) != CS_OK) return st;
+  }
+  return CS_OK;
+}
+
+csStatus cs_sim_run(csSim *s, csError *err) {
+  const csModel *m = s->m;
+  csStatus st = cs_initial_state(m, s->d, err);
+  if (st != CS_OK) return st;
+  cs_metrics_init(&s->metrics, m);
+  s->rhs_calls = s->steps = 0;
+  switch (m->integrator) {
+    case CS_INTEG_DOPRI5: st = run_dopri5(s, err); break;
+    case CS_INTEG_CVODE: st = run_cvode(s, err); break;
+    default: st = run_rk4(s, err); break;
+  }
+  if (s->cv) {
+    long rhs = 0;
+    cs_cvode_stats(s->cv, NULL, &rhs, NULL);
+    s->rhs_calls += rhs;
+  }
+  return st;
 }
