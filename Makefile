@@ -2,9 +2,12 @@
 # runs every test, `make deps` installs missing Debian packages.
 #   OPENMP=0   serial build (every test passes without OpenMP)
 #   SAN=1      address and undefined-behaviour sanitizers (or `make sanitize`)
+#   MPI=1      Open MPI build: `mpirun -n N ./cranesim run STUDY.ini` spreads
+#              a sweep over N processes (OpenMP threads inside each)
 CC      ?= cc
 OPENMP  ?= 1
 SAN     ?= 0
+MPI     ?= 0
 CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
@@ -19,6 +22,11 @@ ifeq ($(OPENMP),1)
 else
   BUILD   := $(BUILD)/serial
 endif
+ifeq ($(MPI),1)
+  CC       = mpicc
+  CFLAGS  += -DCS_MPI
+  BUILD   := $(BUILD)-mpi
+endif
 ifeq ($(SAN),1)
   OPT      = -O1 -fno-omit-frame-pointer
   CFLAGS  += -fsanitize=address,undefined -fno-sanitize-recover=undefined
@@ -27,7 +35,8 @@ ifeq ($(SAN),1)
 endif
 
 # Debian packages the build and the tests need
-DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox
+# (Open MPI: for `make MPI=1` and the test that runs a study on 2 ranks)
+DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox openmpi-bin libopenmpi-dev
 DEPS_OK  = $(BUILD)/.deps-ok
 
 # the commit goes into results manifests; output.o rebuilds when it changes
@@ -80,9 +89,16 @@ $(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -Itests $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
-# run every test binary, then the command-line tests; one closing line
+# run every test binary, then the command-line tests and (in the default
+# OpenMP build) the MPI test against the MPI build; one closing line
+ifeq ($(OPENMP)$(SAN)$(MPI),100)
+MPI_EXE  = build/omp-mpi/cranesim
+endif
 test: $(TEST_BIN) $(BUILD)/cranesim
-	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim
+ifneq ($(MPI_EXE),)
+	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
+endif
+	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim $(MPI_EXE)
 
 sanitize:
 	$(MAKE) SAN=1 test
@@ -95,8 +111,12 @@ plots: cranesim
 	@test -n "$(RESULTS)" || { echo "usage: make plots RESULTS=results/<name>"; exit 2; }
 	./scripts/plot.sh $(RESULTS) ./cranesim
 
-bench: cranesim
-	./scripts/bench.sh ./cranesim
+$(BUILD)/bench_integrators: tests/bench_integrators.c $(LIB)
+	$(CC) $(CFLAGS) $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+
+# figures, never timed tests: integrators' accuracy against cost, sweeps
+bench: cranesim $(BUILD)/bench_integrators
+	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators
 
 clean:
 	rm -rf build cranesim

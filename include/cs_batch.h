@@ -10,7 +10,10 @@
  *                    correlation of every metric with every parameter
  * Cases are independent and each is computed the same way whatever the
  * thread, so the tables are bit-identical for any thread count, and a
- * resumed run (only the missing cases) ends with the same tables. */
+ * resumed run (only the missing cases) ends with the same tables.
+ * Built with MPI (make MPI=1) and started by mpirun, the cases are spread
+ * over the ranks as well; rank 0 writes the folder, the tables stay the
+ * same.  Every rank calls cs_batch_run() with the same study. */
 #ifndef CS_BATCH_H
 #define CS_BATCH_H
 
@@ -32,7 +35,8 @@ typedef struct {
   char dir[400];               /* the results folder */
   int total, done, failed;     /* cases */
   int resumed;                 /* cases found finished from an earlier run */
-  int threads;                 /* threads used */
+  int threads;                 /* threads used (per rank) */
+  int ranks;                   /* MPI processes (1 without MPI) */
   int cancelled;               /* stopped before all cases were done */
   double wall;                 /* s */
 } csBatchReport;

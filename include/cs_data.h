@@ -63,6 +63,9 @@ struct csData {
                                     4, Dormand-Prince 7); stage[0] = f(t, y) */
   double ytmp[CS_NY];            /* Runge-Kutta stage state */
   double ynew[CS_NY];            /* Dormand-Prince: the trial step's result */
+  double dense[5][CS_NY];        /* Dormand-Prince: continuous extension of
+                                    the last accepted step */
+  double dense_t0, dense_h;      /* s, start and length of that step */
 };
 
 /* allocate data for model m, zeroed; NULL when out of memory */

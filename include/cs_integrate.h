@@ -35,6 +35,10 @@ void cs_integ_atol(const csModel *m, double atol[CS_NY]);
 int cs_dopri5_advance(const csModel *m, csData *d, const double atol[CS_NY],
                       double t_end, double *h, long *nrhs);
 
+/* y(t) for t within the last accepted Dormand-Prince step, from its
+ * fourth-order continuous extension (Hairer, Norsett and Wanner, II.6) */
+void cs_dopri5_dense(const csData *d, double t, double *y);
+
 /* one fixed Dormand-Prince step of size h (the fifth-order solution, no
  * error control): for the convergence tests; computes f(t, y) itself */
 int cs_dopri5_step(const csModel *m, csData *d, double h);

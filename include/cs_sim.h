@@ -1,6 +1,7 @@
 /* cs_sim.h - one simulation of the crane, as an opaque handle:
  *   csSim *s = cs_sim_create(model);          model stays read-only
- *   cs_sim_set_sampler(s, fn, user);           called every sim.output_dt
+ *   cs_sim_set_sampler(s, fn, user);           called every sim.output_dt (the
+ *                                              adaptive integrators interpolate)
  *   csStatus st = cs_sim_run(s, &err);         integrate to sim.duration with
  *                                              sim.integrator
  *   cs_sim_metrics(s), cs_sim_data(s);         results
@@ -22,6 +23,9 @@ typedef int (*csSampleFn)(void *user, const csModel *m, const csData *d);
 
 csSim *cs_sim_create(const csModel *m);
 void cs_sim_set_sampler(csSim *s, csSampleFn fn, void *user);
+/* a sampler that reads only d->t and d->y (the adaptive integrators then
+ * skip the right-hand side at interpolated samples) */
+void cs_sim_set_state_sampler(csSim *s, csSampleFn fn, void *user);
 /* stop with CS_ERR_CANCELLED soon after *flag becomes non-zero */
 void cs_sim_set_cancel(csSim *s, const volatile int *flag);
 csStatus cs_sim_run(csSim *s, csError *err);

@@ -368,7 +368,7 @@ static unsigned long long read_fingerprint(const char *dir) {
 
 static csStatus write_manifest(const csStudy *st, const char *dir, const csBatchReport *r,
                                const char *state, const char *started, csError *err) {
-  char v[12][96];
+  char v[13][96];
   snprintf(v[0], sizeof v[0], "%.95s", st->file);
   snprintf(v[1], sizeof v[1], "%s", st->name);
   snprintf(v[2], sizeof v[2], "%016llx", cs_study_fingerprint(st));
@@ -381,12 +381,13 @@ static csStatus write_manifest(const csStudy *st, const char *dir, const csBatch
   snprintf(v[9], sizeof v[9], "%d", r->failed);
   snprintf(v[10], sizeof v[10], "%d", r->resumed);
   snprintf(v[11], sizeof v[11], "%.95s", st->description);
-  static const char *const keys[12] = {"study", "name", "fingerprint", "state", "started", "threads",
+  snprintf(v[12], sizeof v[12], "%d", r->ranks);
+  static const char *const keys[13] = {"study", "name", "fingerprint", "state", "started", "threads",
                                        "wall_time_s", "cases", "done", "failed", "resumed",
-                                       "description"};
-  const char *vals[12];
-  for (int i = 0; i < 12; i++) vals[i] = v[i];
-  return cs_write_manifest(dir, 12, keys, vals, err);
+                                       "description", "ranks"};
+  const char *vals[13];
+  for (int i = 0; i < 13; i++) vals[i] = v[i];
+  return cs_write_manifest(dir, 13, keys, vals, err);
 }
 
 static csStatus copy_text(const char *path, const char *text, long len, csError *err) {
@@ -398,16 +399,269 @@ static csStatus copy_text(const char *path, const char *text, long len, csError 
 
 /* ---- the run ---------------------------------------------------------------- */
 
-csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
-                      csBatchReport *rep, csError *err) {
-  memset(rep, 0, sizeof *rep);
-  if (opt->out) snprintf(rep->dir, sizeof rep->dir, "%s", opt->out);
-  else snprintf(rep->dir, sizeof rep->dir, "results/%s", st->name);
+/* ---- running the cases ----------------------------------------------------- */
+
+/* cases finished in this run; changed inside critical(cs_progress) only */
+typedef struct {
+  int done, failed, lost;
+  double start;                /* s, wall clock at the start */
+} csTally;
+
+static void tally_case(const csBatchOptions *opt, const csBatchReport *rep, csTally *t, int r) {
+  if (r >= 0) t->done++;
+  if (r > 0) t->failed++;
+  if (r < 0) t->lost++;
+  if (opt->progress && r >= 0)
+    opt->progress(opt->progress_user, t->done, rep->total, t->failed, cs_wall_clock() - t->start);
+}
+
+static int thread_count(const csBatchOptions *opt) {
+#ifdef _OPENMP
+  return opt->threads > 0 ? opt->threads : omp_get_max_threads();
+#else
+  (void)opt;
+  return 1;
+#endif
+}
+
+/* one process: the pending cases over the threads, dynamically */
+static void local_cases(const csStudy *st, const csBatchOptions *opt, const csBatchReport *rep,
+                        const int *pending, int np, csTally *tally) {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(rep->threads)
+  for (int i = 0; i < np; i++) {
+    if (opt->cancel && *opt->cancel) continue;
+    int r = run_case(st, rep->dir, pending[i], opt->cancel);
+#pragma omp critical(cs_progress)
+    tally_case(opt, rep, tally, r);
+  }
+}
+
+/* ---- across machines (MPI) ---------------------------------------------------
+ * Rank 0 owns the results folder and the queue of pending cases.  One extra
+ * thread of rank 0 serves the other ranks: a request gets the next case (or
+ * -1: stop), a result message carries the case's files, which rank 0 stores
+ * atomically like its own.  The other threads of rank 0 take cases from
+ * the same queue.  On every other rank each thread asks for a case, runs it
+ * into a private scratch folder and sends the files; MPI calls there are
+ * serialised (MPI_THREAD_SERIALIZED).  A case is computed the same way on
+ * any rank, so the tables are those of a single-process run. */
+#ifdef CS_MPI
+#include <mpi.h>
+
+enum { TAG_REQUEST = 11, TAG_WORK = 12, TAG_RESULT = 13 };
+
+static int mpi_rank(void) {
+  int on = 0, r = 0;
+  MPI_Initialized(&on);
+  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+static int mpi_size(void) {
+  int on = 0, n = 1;
+  MPI_Initialized(&on);
+  if (on) MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+static void mpi_announce(int go) {
+  if (mpi_size() > 1) MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
+}
+
+/* growable message buffer */
+typedef struct {
+  char *p;
+  size_t n, cap;
+} csBuf;
+
+static int buf_put(csBuf *b, const void *data, size_t n) {
+  if (b->n + n > b->cap) {
+    size_t cap = b->cap ? b->cap : 4096;
+    while (cap < b->n + n) cap *= 2;
+    char *q = realloc(b->p, cap);
+    if (!q) return -1;
+    b->p = q;
+    b->cap = cap;
+  }
+  memcpy(b->p + b->n, data, n);
+  b->n += n;
+  return 0;
+}
+
+/* append file "cases/<name>" of dir to b (nothing when it does not exist),
+ * then delete it */
+static int pack_file(csBuf *b, const char *dir, const char *name) {
+  char path[700];
+  snprintf(path, sizeof path, "%s/cases/%s", dir, name);
+  FILE *f = fopen(path, "rb");
+  if (!f) return 0;
+  fseek(f, 0, SEEK_END);
+  long len = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *data = malloc((size_t)len + 1);
+  int rc = data && fread(data, 1, (size_t)len, f) == (size_t)len ? 0 : -1;
+  fclose(f);
+  remove(path);
+  int nl = (int)strlen(name);
+  if (rc == 0) rc = buf_put(b, &nl, sizeof nl) | buf_put(b, name, (size_t)nl) |
+                    buf_put(b, &len, sizeof len) | buf_put(b, data, (size_t)len);
+  free(data);
+  return rc;
+}
+
+/* store the files of a result message in dir; returns the case's result
+ * (-1 when it was not stored) */
+static int unpack_result(const char *p, size_t n, const char *dir, csError *err) {
+  int k, r;
+  size_t at = 2 * sizeof(int);
+  if (n < at) return -1;
+  memcpy(&k, p, sizeof k);
+  memcpy(&r, p + sizeof k, sizeof r);
+  while (at + sizeof(int) <= n) {
+    int nl;
+    long len;
+    char name[256], path[700];
+    memcpy(&nl, p + at, sizeof nl);
+    at += sizeof nl;
+    if (nl <= 0 || nl >= (int)sizeof name || at + (size_t)nl + sizeof len > n) return -1;
+    memcpy(name, p + at, (size_t)nl);
+    name[nl] = 0;
+    at += (size_t)nl;
+    memcpy(&len, p + at, sizeof len);
+    at += sizeof len;
+    if (len < 0 || at + (size_t)len > n || strchr(name, '/')) return -1;
+    snprintf(path, sizeof path, "%s/cases/%s", dir, name);
+    FILE *f = cs_file_begin(path, err);
+    if (!f) return -1;
+    fwrite(p + at, 1, (size_t)len, f);
+    if (cs_file_commit(f, path, err) != CS_OK) return -1;
+    at += (size_t)len;
+  }
+  return r;
+}
+
+/* rank 0: serve the other ranks from one thread, compute with the others */
+static void mpi_coordinate(const csStudy *st, const csBatchOptions *opt, const csBatchReport *rep,
+                           const int *pending, int np, csTally *tally) {
+  int nranks = rep->ranks, mine = rep->threads, remote = 0, next = 0;
+  int *threads = malloc(sizeof(int) * (size_t)nranks);
+  MPI_Gather(&mine, 1, MPI_INT, threads, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  for (int r = 1; r < nranks; r++) remote += threads[r];
+  free(threads);
+#pragma omp parallel num_threads(rep->threads + 1)
+  {
+#ifdef _OPENMP
+    int server = omp_get_thread_num() == 0;
+#else
+    int server = 1;
+#endif
+    if (server) {
+      int stopped = 0, outstanding = 0;
+      while (stopped < remote || outstanding > 0) {
+        int flag = 0;
+        MPI_Status ms;
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &ms);
+        if (!flag) {
+          struct timespec nap = {0, 500000}; /* 0.5 ms: no busy wait */
+          nanosleep(&nap, NULL);
+          continue;
+        }
+        if (ms.MPI_TAG == TAG_REQUEST) {
+          int quit = 0, k = -1;
+          MPI_Recv(&quit, 1, MPI_INT, ms.MPI_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          if (!quit && !(opt->cancel && *opt->cancel)) {
+#pragma omp critical(cs_queue)
+            if (next < np) k = pending[next++];
+          }
+          if (k >= 0) outstanding++;
+          else stopped++;
+          MPI_Send(&k, 1, MPI_INT, ms.MPI_SOURCE, TAG_WORK, MPI_COMM_WORLD);
+        } else if (ms.MPI_TAG == TAG_RESULT) {
+          int n = 0, r = -1;
+          MPI_Get_count(&ms, MPI_BYTE, &n);
+          char *msg = malloc((size_t)n + 1);
+          MPI_Recv(msg ? msg : (char[1]){0}, msg ? n : 0, MPI_BYTE, ms.MPI_SOURCE, TAG_RESULT,
+                   MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          csError werr;
+          cs_error_clear(&werr);
+          if (msg) r = unpack_result(msg, (size_t)n, rep->dir, &werr);
+          free(msg);
+          outstanding--;
+#pragma omp critical(cs_progress)
+          tally_case(opt, rep, tally, r);
+        }
+      }
+    } else {
+      for (;;) {
+        int k = -1;
+#pragma omp critical(cs_queue)
+        if (next < np && !(opt->cancel && *opt->cancel)) k = pending[next++];
+        if (k < 0) break;
+        int r = run_case(st, rep->dir, k, opt->cancel);
+#pragma omp critical(cs_progress)
+        tally_case(opt, rep, tally, r);
+      }
+    }
+  }
+}
+
+/* every other rank: ask rank 0 for cases until it says stop */
+static csStatus mpi_worker(const csStudy *st, const csBatchOptions *opt, csBatchReport *rep,
+                           csError *err) {
+  int go = 0, threads = thread_count(opt);
+  MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!go) return CS_OK; /* rank 0 reports why */
+  MPI_Gather(&threads, 1, MPI_INT, NULL, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  const char *tmpdir = getenv("TMPDIR");
+  char scratch[512], cases[600];
+  snprintf(scratch, sizeof scratch, "%s/cranesim-rank-XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
+  int ok = mkdtemp(scratch) != NULL;
+  snprintf(cases, sizeof cases, "%s/cases", scratch);
+  if (ok) ok = mkdir(cases, 0777) == 0;
+  rep->threads = threads;
+#pragma omp parallel num_threads(threads)
+  for (;;) {
+    int k = -1, quit = !ok || (opt->cancel && *opt->cancel);
+#pragma omp critical(cs_mpi)
+    {
+      MPI_Send(&quit, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
+      MPI_Recv(&k, 1, MPI_INT, 0, TAG_WORK, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+    if (k < 0) break;
+    int r = run_case(st, scratch, k, opt->cancel);
+    char name[64];
+    csBuf b = {0};
+    int bad = buf_put(&b, &k, sizeof k) | buf_put(&b, &r, sizeof r);
+    snprintf(name, sizeof name, "%06d.csv", k);
+    if (pack_file(&b, scratch, name) != 0) bad = 1;
+    snprintf(name, sizeof name, "%06d_timeseries.csv", k);
+    if (pack_file(&b, scratch, name) != 0) bad = 1;
+    if (bad || r < 0) { /* nothing to store: rank 0 counts it as lost */
+      int lost = -1;
+      b.n = 0;
+      buf_put(&b, &k, sizeof k);
+      buf_put(&b, &lost, sizeof lost);
+    }
+#pragma omp critical(cs_mpi)
+    MPI_Send(b.p, (int)b.n, MPI_BYTE, 0, TAG_RESULT, MPI_COMM_WORLD);
+    free(b.p);
+  }
+  rmdir(cases);
+  rmdir(scratch);
+  if (!ok) return cs_error_set(err, CS_ERR_IO, "TMPDIR", "rank %d: no scratch folder in %s",
+                               mpi_rank(), scratch);
+  return CS_OK;
+}
+#else
+static int mpi_size(void) { return 1; }
+#endif
+
+/* rank 0 (or the only process): check or create the folder, find the cases
+ * still to run (*pending, *np) and write the first manifest */
+static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchReport *rep,
+                        const char *started, int **pending_out, int *np_out, csError *err) {
   const char *dir = rep->dir;
-  char path[600], started[64];
-  time_t t0 = time(NULL);
-  strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t0));
-  rep->total = cs_study_cases(st);
+  char path[600];
 
   /* the folder: new, or resumed with an unchanged study */
   if (opt->resume) {
@@ -457,32 +711,48 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
     if (file_exists(path)) rep->resumed++;
     else pending[np++] = k;
   }
-#ifdef _OPENMP
-  rep->threads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
-#else
-  rep->threads = 1;
-#endif
+  rep->threads = thread_count(opt);
+  rep->ranks = mpi_size();
   if ((s = write_manifest(st, dir, rep, "running", started, err)) != CS_OK) {
     free(pending);
     return s;
   }
+  *pending_out = pending;
+  *np_out = np;
+  return CS_OK;
+}
 
-  double start = cs_wall_clock();
-  int done = rep->resumed, failed = 0, lost = 0;
-  if (opt->progress) opt->progress(opt->progress_user, done, rep->total, failed, 0.0);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(rep->threads)
-  for (int i = 0; i < np; i++) {
-    if (opt->cancel && *opt->cancel) continue;
-    int r = run_case(st, dir, pending[i], opt->cancel);
-#pragma omp critical(cs_progress)
-    {
-      if (r >= 0) done++;
-      if (r > 0) failed++;
-      if (r < 0) lost++;
-      if (opt->progress && r >= 0)
-        opt->progress(opt->progress_user, done, rep->total, failed, cs_wall_clock() - start);
-    }
-  }
+
+csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
+                      csBatchReport *rep, csError *err) {
+  memset(rep, 0, sizeof *rep);
+  if (opt->out) snprintf(rep->dir, sizeof rep->dir, "%s", opt->out);
+  else snprintf(rep->dir, sizeof rep->dir, "results/%s", st->name);
+  const char *dir = rep->dir;
+  char started[64];
+  time_t t0 = time(NULL);
+  strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t0));
+  rep->total = cs_study_cases(st);
+  rep->ranks = mpi_size();
+#ifdef CS_MPI
+  if (mpi_rank() > 0) return mpi_worker(st, opt, rep, err);
+#endif
+  int *pending = NULL, np = 0;
+  csStatus s = prepare(st, opt, rep, started, &pending, &np, err);
+#ifdef CS_MPI
+  mpi_announce(s == CS_OK); /* the other ranks start, or return */
+#endif
+  if (s != CS_OK) return s;
+
+  csTally tally = {rep->resumed, 0, 0, cs_wall_clock()};
+  if (opt->progress) opt->progress(opt->progress_user, tally.done, rep->total, 0, 0.0);
+#ifdef CS_MPI
+  if (rep->ranks > 1) mpi_coordinate(st, opt, rep, pending, np, &tally);
+  else
+#endif
+    local_cases(st, opt, rep, pending, np, &tally);
+  int lost = tally.lost;
+  double start = tally.start;
   free(pending);
   rep->wall = cs_wall_clock() - start;
   rep->cancelled = opt->cancel && *opt->cancel;

@@ -55,6 +55,14 @@ static const double DP_E[7] = {71.0 / 57600,  0.0,         -71.0 / 16695,
                                71.0 / 1920,   -17253.0 / 339200,
                                22.0 / 525,    -1.0 / 40};
 
+/* weights of the continuous extension (Shampine's dense output of DOPRI5) */
+static const double DP_D[7] = {-12715105075.0 / 11282082432.0, 0.0,
+                               87487479700.0 / 32700410799.0,
+                               -10690763975.0 / 1880347072.0,
+                               701980252875.0 / 199316789632.0,
+                               -1453857185.0 / 822651844.0,
+                               69997945.0 / 29380423.0};
+
 /* stages 2..7 of a trial step h from (d->t, d->y) with stage[0] = f(t, y);
  * the result in d->ynew, f(ynew) in stage[6] */
 static int dp_stages(const csModel *m, csData *d, double h) {
@@ -71,11 +79,35 @@ static int dp_stages(const csModel *m, csData *d, double h) {
   return 0;
 }
 
+/* keep the continuous extension of the step h just taken, then move y */
+static void dp_accept(csData *d, double h) {
+  for (int i = 0; i < CS_NY; i++) {
+    double dy = d->ynew[i] - d->y[i], b = h * d->stage[0][i] - dy, e = 0.0;
+    for (int k = 0; k < 7; k++) e += DP_D[k] * d->stage[k][i];
+    d->dense[0][i] = d->y[i];
+    d->dense[1][i] = dy;
+    d->dense[2][i] = b;
+    d->dense[3][i] = dy - h * d->stage[6][i] - b;
+    d->dense[4][i] = h * e;
+  }
+  d->dense_t0 = d->t;
+  d->dense_h = h;
+  memcpy(d->y, d->ynew, sizeof d->y);
+}
+
+void cs_dopri5_dense(const csData *d, double t, double *y) {
+  double th = (t - d->dense_t0) / d->dense_h, th1 = 1.0 - th;
+  for (int i = 0; i < CS_NY; i++)
+    y[i] = d->dense[0][i] +
+           th * (d->dense[1][i] +
+                 th1 * (d->dense[2][i] + th * (d->dense[3][i] + th1 * d->dense[4][i])));
+}
+
 int cs_dopri5_step(const csModel *m, csData *d, double h) {
   int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
   if (rc == 0) rc = dp_stages(m, d, h);
   if (rc != 0) return rc;
-  memcpy(d->y, d->ynew, sizeof d->y);
+  dp_accept(d, h);
   d->t += h;
   return 0;
 }
@@ -123,7 +155,7 @@ int cs_dopri5_advance(const csModel *m, csData *d, const double atol[CS_NY],
     double next = step * f;
     if (last && next < hwant) next = hwant;
     *h = fmin(next, m->hmax);
-    memcpy(d->y, d->ynew, sizeof d->y);
+    dp_accept(d, step);
     memcpy(d->stage[0], d->stage[6], sizeof d->stage[0]);
     d->t = last ? t_end : d->t + step;
     return 0;

@@ -3,6 +3,9 @@
 #include <math.h>
 #include <nlopt.h>
 #include <signal.h>
+#ifdef CS_MPI
+#include <mpi.h>
+#endif
 #include <stdio.h>
 #include <unistd.h>
 #include <stdlib.h>
@@ -655,6 +658,17 @@ static int cmd_check(int argc, char **argv) {
   return 0;
 }
 
+/* the process's MPI rank (0 without MPI) */
+static int mpi_rank(void) {
+  int r = 0;
+#ifdef CS_MPI
+  int on = 0;
+  MPI_Initialized(&on);
+  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+#endif
+  return r;
+}
+
 static int cmd_run(int argc, char **argv) {
   csBatchOptions opt = {0};
   const char *file = NULL;
@@ -702,6 +716,10 @@ static int cmd_run(int argc, char **argv) {
       cs_study_free(st);
       return EXIT_BAD_INPUT;
     }
+    if (mpi_rank() > 0) { /* a fit or a tuning runs on rank 0 with its threads */
+      cs_study_free(st);
+      return 0;
+    }
     int rc = run_optim(st, &opt, &ps);
     cs_study_free(st);
     return rc;
@@ -720,6 +738,7 @@ static int cmd_run(int argc, char **argv) {
     printf("%s: %d of %d cases done (%d failed, %d from an earlier run) in %.1f s on %d "
            "thread%s", rep.dir, rep.done, rep.total, rep.failed, rep.resumed, rep.wall,
            rep.threads, rep.threads > 1 ? "s" : "");
+    if (rep.ranks > 1) printf(" in each of %d MPI ranks", rep.ranks);
     if (rep.done > rep.resumed && rep.wall > 0)
       printf(", %.3g cases/s", (rep.done - rep.resumed) / rep.wall);
     printf("\n  tables: %s/summary.csv%s%s, report.md\n", rep.dir,
@@ -741,7 +760,7 @@ static int cmd_run(int argc, char **argv) {
   return rc;
 }
 
-int main(int argc, char **argv) {
+static int dispatch(int argc, char **argv) {
   if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "help") == 0 ||
       strcmp(argv[1], "-h") == 0) {
     usage(argc < 2 ? stderr : stdout);
@@ -761,4 +780,31 @@ int main(int argc, char **argv) {
   fprintf(stderr, "cranesim: error: unknown command '%s'\n\n", argv[1]);
   usage(stderr);
   return EXIT_BAD_INPUT;
+}
+
+/* under mpirun every rank runs main(); the batch driver spreads a sweep's
+ * cases over them, and only rank 0 writes and prints (the other ranks'
+ * output goes to /dev/null).  Other commands run on rank 0 alone. */
+int main(int argc, char **argv) {
+#ifdef CS_MPI
+  int provided = 0;
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS ||
+      provided < MPI_THREAD_SERIALIZED) {
+    fprintf(stderr, "cranesim: error: MPI could not start with MPI_THREAD_SERIALIZED\n");
+    return EXIT_BAD_INPUT;
+  }
+  int rank = mpi_rank();
+  if (rank > 0) {
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) return 1;
+    if (argc < 2 || strcmp(argv[1], "run") != 0) {
+      MPI_Finalize();
+      return 0;
+    }
+  }
+  int rc = dispatch(argc, argv);
+  MPI_Finalize();
+  return rank > 0 ? 0 : rc;
+#else
+  return dispatch(argc, argv);
+#endif
 }

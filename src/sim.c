@@ -17,6 +17,7 @@ struct csSim {
   csSampleFn sampler;
   void *user;
   const volatile int *cancel;
+  int state_only;     /* the sampler reads only d->t and d->y */
   csCvode *cv;        /* CVODE memory, created by the first cvode run */
   long rhs_calls;     /* right-hand sides of the last run */
   long steps;         /* integrator steps of the last run */
@@ -38,6 +39,12 @@ csSim *cs_sim_create(const csModel *m) {
 void cs_sim_set_sampler(csSim *s, csSampleFn fn, void *user) {
   s->sampler = fn;
   s->user = user;
+  s->state_only = 0;
+}
+
+void cs_sim_set_state_sampler(csSim *s, csSampleFn fn, void *user) {
+  cs_sim_set_sampler(s, fn, user);
+  s->state_only = 1;
 }
 
 void cs_sim_set_cancel(csSim *s, const volatile int *flag) { s->cancel = flag; }
@@ -173,20 +180,47 @@ static csStatus too_many_steps(const csSim *s, csError *err) {
                       s->steps, s->d->t, s->m->max_steps, s->m->rtol);
 }
 
-/* Dormand-Prince 5(4): steps land on every sample time; metrics weigh each
- * accepted state with the step that led to it */
+/* the samples in (t_sampled, t] of an adaptive run, from the interpolant
+ * of its last step (dopri5: the continuous extension; cvode: CVODE's
+ * polynomial); each overwrites d->y, d->t and, for a full sampler, the
+ * right-hand-side data of d */
+static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
+                             csError *err) {
+  const csModel *m = s->m;
+  csData *d = s->d;
+  for (double ts; s->sampler && (ts = sample_time(m, *k)) <= t && ts > *t_sampled; (*k)++) {
+    *t_sampled = ts;
+    if (m->integrator == CS_INTEG_DOPRI5)
+      cs_dopri5_dense(d, ts, d->y);
+    else if (cs_cvode_state(s->cv, ts, d->y) != CS_OK)
+      return cs_error_set(err, CS_ERR_ARG, "", "CVODE interpolation failed at t = %g s", ts);
+    d->t = ts;
+    if (!s->state_only) {
+      int rc = cs_rhs(m, d, ts, d->y, d->stage[1]);
+      s->rhs_calls++;
+      if (rc != 0) return rhs_error(m, d, rc, ts, err);
+    }
+    if (s->sampler(s->user, m, d) != 0)
+      return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
+  }
+  return CS_OK;
+}
+
+/* Dormand-Prince 5(4): metrics at each accepted step (its last stage is the
+ * new state's right-hand side), weighed with the step that led there */
 static csStatus run_dopri5(csSim *s, csError *err) {
   const csModel *m = s->m;
   csData *d = s->d;
-  double atol[CS_NY], h = m->dt;
+  double atol[CS_NY], h = m->dt, t_sampled = 0.0;
+  long k = 1;
   cs_integ_atol(m, atol);
   int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
   s->rhs_calls++;
   if (rc != 0) return rhs_error(m, d, rc, d->t, err);
   csStatus st = visit(s, 0.0, 1, 0, err);
-  for (long k = 1; st == CS_OK && d->t < m->duration;) {
-    double t_end = sample_time(m, k), t_old = d->t;
-    rc = cs_dopri5_advance(m, d, atol, t_end, &h, &s->rhs_calls);
+  while (st == CS_OK && d->t < m->duration) {
+    double t_old = d->t;
+    rc = cs_dopri5_advance(m, d, atol, m->duration, &h, &s->rhs_calls);
     if (rc == CS_STEP_TOO_SMALL)
       return cs_error_set(err, CS_ERR_TOLERANCE, "sim.rtol",
                           "the Dormand-Prince step fell below 1e-14 s at t = "
@@ -195,15 +229,17 @@ static csStatus run_dopri5(csSim *s, csError *err) {
     if (rc != 0) return rhs_error(m, d, rc, d->t, err);
     if (++s->steps > m->max_steps) return too_many_steps(s, err);
     if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
-    int sample = d->t == t_end;
-    if (sample) k++;
-    st = visit(s, d->t - t_old, sample, s->steps, err);
+    if ((st = visit(s, d->t - t_old, 0, s->steps, err)) != CS_OK) return st;
+    /* samples overwrite d->y; the step's result is still in d->ynew */
+    double t = d->t;
+    st = samples_upto(s, t, &k, &t_sampled, err);
+    memcpy(d->y, d->ynew, sizeof d->y);
+    d->t = t;
   }
   return st;
 }
 
-/* CVODE: metrics at each internal step (one extra right-hand side there),
- * samples interpolated with CVODE's polynomial */
+/* CVODE: metrics at each internal step (one extra right-hand side there) */
 static csStatus run_cvode(csSim *s, csError *err) {
   const csModel *m = s->m;
   csData *d = s->d;
@@ -222,23 +258,15 @@ static csStatus run_cvode(csSim *s, csError *err) {
     if ((st = cs_cvode_step(s->cv, &t, y, err)) != CS_OK) return st;
     if (++s->steps > m->max_steps) return too_many_steps(s, err);
     if ((st = cs_sim_check_state(m, y, t, err)) != CS_OK) return st;
-    for (double ts; s->sampler && (ts = sample_time(m, k)) <= t && ts > t_sampled; k++) {
-      t_sampled = ts;
-      if (cs_cvode_state(s->cv, ts, d->y) != CS_OK)
-        return cs_error_set(err, CS_ERR_ARG, "", "CVODE interpolation failed at t = %g s", ts);
-      d->t = ts;
-      rc = cs_rhs(m, d, ts, d->y, d->stage[0]);
-      s->rhs_calls++;
-      if (rc != 0) return rhs_error(m, d, rc, ts, err);
-      if (s->sampler(s->user, m, d) != 0)
-        return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
-    }
     memcpy(d->y, y, sizeof d->y);
     d->t = t;
     rc = cs_rhs(m, d, t, d->y, d->stage[0]);
     s->rhs_calls++;
     if (rc != 0) return rhs_error(m, d, rc, t, err);
     if ((st = visit(s, t - t_old, 0, s->steps, err)) != CS_OK) return st;
+    if ((st = samples_upto(s, t, &k, &t_sampled, err)) != CS_OK) return st;
+    memcpy(d->y, y, sizeof d->y);
+    d->t = t;
   }
   return CS_OK;
 }

@@ -1,0 +1,201 @@
+/* bench_integrators.c - figures, not a test: the accuracy and the cost of
+ * every integrator on the default 20 s manoeuvre, with friction and
+ * without.  Accuracy = the largest distance of the load from a converged
+ * reference along the whole run (sampled every millisecond); cost = the
+ * wall time per simulated second on one core (the best of a few repeats,
+ * no output written) and the right-hand sides per second.
+ *   bench_integrators [--quick]      (make bench runs it)
+ * The reference with friction is RK4 at 1e-5 s, checked against CVODE at
+ * rtol 1e-10 (an independent method); without friction RK4 at 1e-4 s,
+ * checked against RK4 at 5e-5 s. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_output.h"
+#include "cs_sim.h"
+
+/* the load path of one run, every millisecond */
+typedef struct {
+  double (*p)[3];
+  long n, cap;
+} Path;
+
+static int path_sample(void *user, const csModel *m, const csData *d) {
+  (void)m;
+  Path *p = user;
+  if (p->n == p->cap) {
+    long cap = p->cap ? 2 * p->cap : 32768;
+    void *q = realloc(p->p, (size_t)cap * sizeof *p->p);
+    if (!q) return 1;
+    p->p = q;
+    p->cap = cap;
+  }
+  memcpy(p->p[p->n++], d->y + CS_XL, sizeof p->p[0]);
+  return 0;
+}
+
+static double path_distance(const Path *a, const Path *b) {
+  if (a->n != b->n) return INFINITY;
+  double w = 0.0;
+  for (long i = 0; i < a->n; i++) {
+    double s = 0.0;
+    for (int r = 0; r < 3; r++) s += (a->p[i][r] - b->p[i][r]) * (a->p[i][r] - b->p[i][r]);
+    w = fmax(w, sqrt(s));
+  }
+  return w;
+}
+
+typedef struct {
+  const char *name;  /* integrator */
+  int integ;         /* csIntegrator */
+  double setting;    /* rk4: dt; others: rtol (atol = rtol / 10) */
+} Config;
+
+typedef struct {
+  csStatus st;
+  char why[512];
+  double wall;       /* s, best of the repeats */
+  long steps, rhs;
+} Outcome;
+
+/* run one configuration: the path once, then repeats for the timing */
+static Outcome run(const csModel *base, int friction, const Config *c, Path *path) {
+  static csModel m;
+  m = *base;
+  m.friction = friction;
+  m.integrator = c->integ;
+  if (c->integ == CS_INTEG_RK4) {
+    m.dt = c->setting;
+  } else {
+    m.rtol = c->setting;
+    m.atol = fmax(0.1 * c->setting, 1e-12);
+    m.dt = 1e-5;
+  }
+  m.output_dt = c->integ == CS_INTEG_RK4 ? fmax(1e-3, m.dt) : 1e-3;
+  Outcome o = {0};
+  csError err;
+  if ((o.st = cs_model_finalize(&m, &err)) != CS_OK) {
+    snprintf(o.why, sizeof o.why, "%s", err.msg);
+    return o;
+  }
+  csSim *s = cs_sim_create(&m);
+  if (!s) {
+    o.st = CS_ERR_NOMEM;
+    return o;
+  }
+  o.wall = INFINITY;
+  double total = 0.0;
+  for (int rep = 0; rep < 5 && (rep == 0 || total < 1.0); rep++) {
+    path->n = 0;
+    cs_sim_set_state_sampler(s, path_sample, path);
+    double t0 = cs_wall_clock();
+    o.st = cs_sim_run(s, &err);
+    double w = cs_wall_clock() - t0;
+    total += w;
+    o.wall = fmin(o.wall, w);
+    if (o.st != CS_OK) {
+      snprintf(o.why, sizeof o.why, "%s", err.msg);
+      break;
+    }
+  }
+  o.steps = cs_sim_steps(s);
+  o.rhs = cs_sim_rhs_calls(s);
+  cs_sim_free(s);
+  return o;
+}
+
+static void row(const char *fr, const Config *c, const Outcome *o, double err,
+                const char *note) {
+  char set[32];
+  snprintf(set, sizeof set, c->integ == CS_INTEG_RK4 ? "dt %g s" : "rtol %g", c->setting);
+  if (o->st != CS_OK) {
+    printf("| %-3s | %-6s | %-11s | failed: %.90s |||||\n", fr, c->name, set, o->why);
+    return;
+  }
+  double per = o->wall / 20.0;
+  printf("| %-3s | %-6s | %-11s | %9ld | %10ld | %10.4g | %9.3g | %11.3g |%s\n", fr,
+         c->name, set, o->steps, o->rhs, 1e3 * per, o->rhs / o->wall, err, note);
+}
+
+int main(int argc, char **argv) {
+  int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
+  static csModel base;
+  cs_model_default(&base);
+  base.duration = 20.0;
+
+  static const Config on_cfg[] = {
+      {"rk4", CS_INTEG_RK4, 2e-5},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-3}, {"dopri5", CS_INTEG_DOPRI5, 1e-5},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-7},
+      {"cvode", CS_INTEG_CVODE, 1e-2},   {"cvode", CS_INTEG_CVODE, 3e-3},
+      {"cvode", CS_INTEG_CVODE, 1e-3},   {"cvode", CS_INTEG_CVODE, 1e-4},
+      {"cvode", CS_INTEG_CVODE, 1e-5},   {"cvode", CS_INTEG_CVODE, 1e-6},
+      {"cvode", CS_INTEG_CVODE, 1e-7},   {"cvode", CS_INTEG_CVODE, 1e-8}};
+  static const Config off_cfg[] = {
+      {"rk4", CS_INTEG_RK4, 4e-3},       {"rk4", CS_INTEG_RK4, 2e-3},
+      {"rk4", CS_INTEG_RK4, 1e-3},       {"rk4", CS_INTEG_RK4, 5e-4},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-2}, {"dopri5", CS_INTEG_DOPRI5, 1e-3},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4}, {"dopri5", CS_INTEG_DOPRI5, 1e-5},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6}, {"dopri5", CS_INTEG_DOPRI5, 1e-7},
+      {"cvode", CS_INTEG_CVODE, 1e-3},   {"cvode", CS_INTEG_CVODE, 1e-4},
+      {"cvode", CS_INTEG_CVODE, 1e-5},   {"cvode", CS_INTEG_CVODE, 1e-6},
+      {"cvode", CS_INTEG_CVODE, 1e-7},   {"cvode", CS_INTEG_CVODE, 1e-8}};
+
+  printf("accuracy and cost of the integrators, default 20 s manoeuvre, one core\n"
+         "(error = largest distance of the load from the reference, sampled "
+         "every 1 ms; adaptive integrators: atol = rtol / 10)\n\n");
+  printf("| friction | integrator | setting | steps | right-hand sides | ms wall per "
+         "simulated s | RHS/s | load error (m) |\n");
+  printf("|---|---|---|---:|---:|---:|---:|---:|\n");
+  char summary[2][200];
+  for (int fr = 1; fr >= 0; fr--) {
+    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5}
+                              : (Config){"rk4", CS_INTEG_RK4, 1e-4};
+    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10}
+                              : (Config){"rk4", CS_INTEG_RK4, 5e-5};
+    Path ref = {0}, chk = {0}, p = {0};
+    Outcome o = run(&base, fr, &ref_cfg, &ref);
+    if (o.st != CS_OK) {
+      fprintf(stderr, "bench: the reference failed: %s\n", o.why);
+      return 1;
+    }
+    Outcome oc = run(&base, fr, &chk_cfg, &chk);
+    double conv = oc.st == CS_OK ? path_distance(&ref, &chk) : INFINITY;
+    char note[96];
+    snprintf(note, sizeof note, " reference (%s %g differs by %.2g m)", chk_cfg.name,
+             chk_cfg.setting, conv);
+    row(fr ? "on" : "off", &ref_cfg, &o, 0.0, note);
+    row(fr ? "on" : "off", &chk_cfg, &oc, conv, "");
+    const Config *cfg = fr ? on_cfg : off_cfg;
+    int n = fr ? (int)(sizeof on_cfg / sizeof *on_cfg) : (int)(sizeof off_cfg / sizeof *off_cfg);
+    double best = INFINITY;
+    const Config *bestc = NULL;
+    for (int i = 0; i < n; i++) {
+      if (quick && cfg[i].integ == CS_INTEG_RK4 && fr) continue;
+      o = run(&base, fr, &cfg[i], &p);
+      double e = o.st == CS_OK ? path_distance(&ref, &p) : INFINITY;
+      row(fr ? "on" : "off", &cfg[i], &o, e, "");
+      if (o.st == CS_OK && e <= 1e-3 && o.wall / 20.0 < best) {
+        best = o.wall / 20.0;
+        bestc = &cfg[i];
+      }
+      fflush(stdout);
+    }
+    if (bestc)
+      snprintf(summary[fr], sizeof summary[fr],
+               "friction %s: the cheapest run within 1 mm of the reference is %s "
+               "%s %g: %.3g ms wall per simulated second", fr ? "on" : "off",
+               bestc->name, bestc->integ == CS_INTEG_RK4 ? "dt" : "rtol",
+               bestc->setting, 1e3 * best);
+    else
+      snprintf(summary[fr], sizeof summary[fr], "friction %s: no run within 1 mm",
+               fr ? "on" : "off");
+    free(ref.p);
+    free(chk.p);
+    free(p.p);
+  }
+  printf("\n%s\n%s\n", summary[1], summary[0]);
+  return 0;
+}

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# test_mpi.sh - the batch driver across MPI ranks: a sweep run by
+# `mpirun -n 2` (one thread per rank) gives the tables and case files of a
+# single-process run byte for byte; --resume under mpirun completes a run
+# whose cases were partly removed; the MPI build also runs without mpirun.
+#   test_mpi.sh PLAIN_EXE MPI_EXE
+set -u
+exe=$1; mpiexe=$2
+here=$(cd "$(dirname "$0")" && pwd)
+study=$here/data/mpi/small_sweep.ini
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL test_mpi: $*" >&2; }
+check() { if eval "$2"; then ok; else bad "$1"; fi; }
+# Open MPI refuses root unless told; CI containers run as root
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+same_tables() { # dir1 dir2
+  local f
+  for f in summary.csv compare.csv compare.md; do cmp -s "$1/$f" "$2/$f" || return 1; done
+  [ "$(ls "$1/cases" | wc -l)" -eq "$(ls "$2/cases" | wc -l)" ] || return 1
+  for f in "$1"/cases/*; do cmp -s "$f" "$2/cases/$(basename "$f")" || return 1; done
+}
+
+"$exe" run "$study" --threads 2 --out "$tmp/single" >"$tmp/single.log" 2>&1
+check "single-process run" '[ $? -eq 0 ] && [ -f "$tmp/single/summary.csv" ]'
+out=$(mpirun -n 2 "$mpiexe" run "$study" --threads 1 --out "$tmp/ranks" 2>&1); rc=$?
+check "mpirun -n 2 exited $rc: $out" '[ $rc -eq 0 ]'
+check "2 ranks reported: $out" 'grep -q "in each of 2 MPI ranks" <<<"$out"'
+check "manifest says 2 ranks" 'grep -q "^ranks = 2" "$tmp/ranks/manifest.ini"'
+check "12 cases done: $out" 'grep -q "12 of 12 cases done (0 failed" <<<"$out"'
+check "tables and case files identical to the single-process run" 'same_tables "$tmp/single" "$tmp/ranks"'
+check "no scratch folder left behind" '! ls "${TMPDIR:-/tmp}"/cranesim-rank-* >/dev/null 2>&1'
+
+# resume under mpirun: remove some cases and the tables, run again
+rm -f "$tmp/ranks"/cases/000003.csv "$tmp/ranks"/cases/000007.csv "$tmp/ranks"/cases/000007_timeseries.csv \
+      "$tmp/ranks/summary.csv" "$tmp/ranks/compare.csv"
+out=$(mpirun -n 2 "$mpiexe" run "$study" --threads 1 --resume --out "$tmp/ranks" 2>&1); rc=$?
+check "resume under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+check "resume ran only the missing cases: $out" 'grep -q "(0 failed, 10 from an earlier run)" <<<"$out"'
+check "resumed tables identical" 'same_tables "$tmp/single" "$tmp/ranks"'
+
+# three ranks, two threads on rank 0: the same tables again
+out=$(mpirun -n 3 "$mpiexe" run "$study" --threads 1 --out "$tmp/three" 2>&1); rc=$?
+check "mpirun -n 3 exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/three"'
+
+# the MPI build without mpirun is a one-process run
+out=$("$mpiexe" run "$study" --threads 2 --out "$tmp/alone" 2>&1); rc=$?
+check "MPI build without mpirun exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/alone"'
+
+# a bad study under mpirun: every rank stops, rank 0 names file and key
+out=$(mpirun -n 2 "$mpiexe" run "$here/data/studies/bad_case.ini" --out "$tmp/bad" 2>&1); rc=$?
+check "bad study under mpirun: rc $rc, $out" '[ $rc -ne 0 ] && grep -q "drive5.delta" <<<"$out"'
+
+echo "test_mpi: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
