@@ -1,16 +1,23 @@
-/* test_integrate.c - RK4 converges at fourth order on the frictionless
- * crane (a smooth case: equilibrium start, a quintic slew and boom move
- * starting on a step boundary), and on a harmonic oscillator. */
+/* test_integrate.c - RK4 converges at fourth order and Dormand-Prince at
+ * fifth order on the frictionless crane (a smooth case: equilibrium start,
+ * a quintic slew and boom move starting on a step boundary), RK4's
+ * amplification on a harmonic oscillator, the Dormand-Prince continuous
+ * extension's local order, and the adaptive integrators (dopri5, cvode)
+ * against converged RK4 runs with friction and without: error within
+ * tolerance, shrinking with it, deterministic, and reported when a run
+ * cannot meet it. */
 #include <math.h>
 #include <string.h>
 
 #include "check.h"
 #include "cs_dyn.h"
 #include "cs_integrate.h"
+#include "cs_sim.h"
 
 static double min_tension;
 
-static void run(const csModel *m0, double dt, double tend, double *y) {
+static void run_with(const csModel *m0, double dt, double tend, double *y,
+                     int (*step)(const csModel *, csData *, double)) {
   static csModel m;
   m = *m0;
   m.dt = dt;
@@ -20,12 +27,49 @@ static void run(const csModel *m0, double dt, double tend, double *y) {
   cs_initial_state(&m, d, NULL);
   long n = lround(tend / dt);
   for (long i = 0; i < n; i++) {
-    cs_rk4_step(&m, d, dt);
+    step(&m, d, dt);
     d->t = (double)(i + 1) * dt;
     min_tension = fmin(min_tension, d->rope_tension);
   }
   memcpy(y, d->y, sizeof d->y);
   cs_data_free(d);
+}
+
+static void run(const csModel *m0, double dt, double tend, double *y) {
+  run_with(m0, dt, tend, y, cs_rk4_step);
+}
+
+/* the load path every 10 ms of a whole simulation */
+typedef struct {
+  double p[4096][3];
+  int n;
+} Path;
+
+static int path_sample(void *user, const csModel *m, const csData *d) {
+  (void)m;
+  Path *p = user;
+  if (p->n >= 4096) return 1;
+  memcpy(p->p[p->n++], d->y + CS_XL, sizeof p->p[0]);
+  return 0;
+}
+
+static csStatus simulate(const csModel *m, Path *p, long *rhs, csError *err) {
+  csSim *s = cs_sim_create(m);
+  p->n = 0;
+  cs_sim_set_state_sampler(s, path_sample, p);
+  csStatus st = cs_sim_run(s, err);
+  if (rhs) *rhs = cs_sim_rhs_calls(s);
+  cs_sim_free(s);
+  return st;
+}
+
+static double path_dist(const Path *a, const Path *b) {
+  if (a->n != b->n || a->n == 0) return INFINITY;
+  double w = 0;
+  for (int i = 0; i < a->n; i++)
+    w = fmax(w, sqrt(pow(a->p[i][0] - b->p[i][0], 2) + pow(a->p[i][1] - b->p[i][1], 2) +
+                     pow(a->p[i][2] - b->p[i][2], 2)));
+  return w;
 }
 
 static double dist(const double *a, const double *b) {
@@ -73,6 +117,105 @@ int main(void) {
     double z = w * h; /* |R(iz)|^2 = 1 - z^6/72 + z^8/576 */
     double expect = pow(1 - pow(z, 6) / 72 + pow(z, 8) / 576, 500);
     CHECK(fabs(amp - expect) < 1e-9, "RK4 amplitude %g, theory %g", amp, expect);
+  }
+
+  /* Dormand-Prince with fixed steps: fifth order on the same smooth case */
+  {
+    double z1[CS_NY], z2[CS_NY], z3[CS_NY], z4[CS_NY];
+    run_with(&m, 8e-3, 2.0, z1, cs_dopri5_step);
+    run_with(&m, 4e-3, 2.0, z2, cs_dopri5_step);
+    run_with(&m, 2e-3, 2.0, z3, cs_dopri5_step);
+    run_with(&m, 1e-3, 2.0, z4, cs_dopri5_step);
+    double d1 = dist(z1, z2), d2 = dist(z2, z3), d3 = dist(z3, z4);
+    NOTE("Dormand-Prince on the crane: |y(h) - y(h/2)| = %.3e, %.3e, %.3e for h = 8, 4, 2 ms; "
+         "ratios %.1f, %.1f (32 = fifth order)", d1, d2, d3, d1 / d2, d2 / d3);
+    CHECK(d2 / d3 > 24 && d2 / d3 < 60, "Dormand-Prince order ratio %g, expected about 32", d2 / d3);
+  }
+
+  /* its continuous extension: the interpolated y(t + 0.4 h) of one step
+   * from the same state has a local error of order h^5 (ratio 32) */
+  {
+    static csModel mm;
+    mm = m;
+    mm.output_dt = 1e-5;
+    mm.dt = 1e-5;
+    cs_model_finalize(&mm, NULL);
+    csData *d = cs_data_create(&mm);
+    double e[3];
+    for (int k = 0; k < 3; k++) {
+      double h = 0.02 / (1 << k), y[CS_NY], yref[CS_NY];
+      cs_initial_state(&mm, d, NULL);
+      for (int i = 0; i < 50; i++) cs_rk4_step(&mm, d, 1e-3); /* into the move */
+      double t0 = d->t, y0[CS_NY];
+      memcpy(y0, d->y, sizeof y0);
+      cs_dopri5_step(&mm, d, h);
+      cs_dopri5_dense(d, t0 + 0.4 * h, y);
+      memcpy(d->y, y0, sizeof y0);
+      d->t = t0;
+      long n = lround(0.4 * h / 1e-5);
+      for (long i = 0; i < n; i++) cs_rk4_step(&mm, d, 1e-5);
+      memcpy(yref, d->y, sizeof yref);
+      e[k] = dist(y, yref);
+    }
+    cs_data_free(d);
+    NOTE("Dormand-Prince dense output at 0.4 h: local errors %.3e, %.3e, %.3e for h = 20, 10, 5 ms; "
+         "ratios %.1f, %.1f (32 = order 5 locally)", e[0], e[1], e[2], e[0] / e[1], e[1] / e[2]);
+    CHECK(e[0] / e[1] > 20 && e[1] / e[2] > 20, "dense output ratios %g, %g: expected about 32",
+          e[0] / e[1], e[1] / e[2]);
+  }
+
+  /* the adaptive integrators on whole runs: the default crane's first
+   * 2.5 s (the slew breaks away at 1 s), with friction and without */
+  {
+    static csModel a;
+    static Path ref, p, q;
+    csError err;
+    long rhs_ref = 0, rhs = 0;
+    for (int fr = 0; fr <= 1; fr++) {
+      cs_model_default(&a);
+      a.friction = fr;
+      a.duration = 2.5;
+      a.dt = fr ? 1e-5 : 2.5e-5;
+      CHECK(cs_model_finalize(&a, &err) == CS_OK, "model");
+      CHECK(simulate(&a, &ref, &rhs_ref, &err) == CS_OK, "reference: %s", err.msg);
+      double e_loose = 0, e_tight = 0;
+      for (int integ = CS_INTEG_DOPRI5; integ <= CS_INTEG_CVODE; integ++) {
+        if (fr && integ == CS_INTEG_DOPRI5) continue; /* too stiff: see the bench */
+        const char *name = integ == CS_INTEG_DOPRI5 ? "dopri5" : "cvode";
+        for (int k = 0; k < 2; k++) {
+          a.integrator = integ;
+          a.rtol = k ? 1e-8 : 1e-5;
+          a.atol = 0.1 * a.rtol;
+          CHECK(cs_model_finalize(&a, &err) == CS_OK, "model");
+          csStatus st = simulate(&a, &p, &rhs, &err);
+          CHECK(st == CS_OK, "%s rtol %g, friction %d: %s", name, a.rtol, fr, err.msg);
+          double e = path_dist(&ref, &p);
+          NOTE("%s rtol %g, friction %s: load path within %.2e m of RK4 at %g s; "
+               "%ld right-hand sides (RK4: %ld)", name, a.rtol, fr ? "on" : "off", e, a.dt, rhs,
+               rhs_ref);
+          if (k) e_tight = e; else e_loose = e;
+          CHECK(e < (k ? 1e-5 : 2e-3), "%s rtol %g: load error %g m", name, a.rtol, e);
+        }
+        CHECK(e_tight < 0.1 * e_loose, "%s: the error must shrink with rtol (%g -> %g)", name,
+              e_loose, e_tight);
+        /* the same again: bit-identical paths (a fresh csSim each time) */
+        CHECK(simulate(&a, &q, NULL, &err) == CS_OK && memcmp(&p, &q, sizeof p) == 0,
+              "%s: a second run differs", name);
+        if (fr) CHECK(rhs < rhs_ref / 20, "cvode with friction: %ld right-hand sides, RK4 %ld", rhs,
+                      rhs_ref);
+      }
+    }
+    /* a run that cannot finish within its step budget is reported */
+    for (int integ = CS_INTEG_DOPRI5; integ <= CS_INTEG_CVODE; integ++) {
+      a.integrator = integ;
+      a.max_steps = 50;
+      a.rtol = 1e-6;
+      cs_model_finalize(&a, &err);
+      cs_error_clear(&err);
+      csStatus st = simulate(&a, &p, NULL, &err);
+      CHECK(st == CS_ERR_TOLERANCE && strstr(err.key, "max_steps"), "%d: status %s key '%s': %s",
+            integ, cs_status_name(st), err.key, err.msg);
+    }
   }
   return check_done("test_integrate");
 }
