@@ -1,36 +1,51 @@
 #!/usr/bin/env bash
-# bench.sh - figures, not tests: wall time per simulated second of the
-# default manoeuvre (20 s, friction on, RK4 at sim.dt) and right-hand-side
-# evaluations per second; then the same without friction.
+# bench.sh - figures, not tests (make bench):
+#  1. the accuracy-cost table of every integrator on the default 20 s
+#     manoeuvre with friction and without (bench_integrators): wall time per
+#     simulated second on one core, right-hand sides per second, the largest
+#     distance of the load from a converged reference;
+#  2. a 200-case sweep (scripts/bench_sweep.ini) on 1 thread and on all
+#     cores: cases per second and the parallel efficiency, tables compared;
+#  3. with an MPI build (build/omp-mpi/cranesim), the same sweep over 2
+#     ranks of one thread each, tables compared with the one-process run.
+#   bench.sh CRANESIM BENCH_INTEGRATORS [--quick]
 set -eu
 exe=${1:-./cranesim}
+integ=${2:-build/omp/bench_integrators}
+quick=${3:-}
+here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-run() { # label, args...
-  local label=$1; shift
-  local line
-  line=$("$exe" simulate "$@" --out "$tmp/r" 2>/dev/null | head -n1)
-  # "...: ok, 20 s simulated in 55.1 s wall (2.75 s per simulated second), dt 1e-05 s, 8000001 right-hand sides"
-  local sim wall per dt rhs
-  sim=$(sed -E 's/.*ok, ([0-9.e+-]+) s simulated.*/\1/' <<<"$line")
-  wall=$(sed -E 's/.* in ([0-9.e+-]+) s wall.*/\1/' <<<"$line")
-  per=$(sed -E 's/.*\(([0-9.e+-]+) s per simulated second\).*/\1/' <<<"$line")
-  dt=$(sed -E 's/.*, dt ([0-9.e+-]+) s,.*/\1/' <<<"$line")
-  rhs=$(sed -E 's/.* ([0-9]+) right-hand sides.*/\1/' <<<"$line")
-  printf "%-44s %8s s  %9s s  %10.4g ms  %8s s  %10.3g\n" "$label" "$sim" "$wall" \
-    "$(awk -v p="$per" 'BEGIN{print 1000*p}')" "$dt" "$(awk -v r="$rhs" -v w="$wall" 'BEGIN{print r/w}')"
-}
-echo "cranesim $("$exe" --version | cut -d' ' -f2) on $(nproc) cores, $(uname -m); one thread"
-printf "%-44s %10s  %11s  %13s  %10s  %10s\n" "case" "simulated" "wall" "per sim. s" "dt" "RHS/s"
-run "default manoeuvre, friction on, RK4"
-run "default manoeuvre, friction off, RK4" --set friction=off --set sim.dt=1e-3 --set sim.output_dt=1e-2
-run "default manoeuvre, friction off, dt 1e-5" --set friction=off
-
-# parallel efficiency of a sweep: 16 cases on 1 thread and on all cores
-echo
 n=$(nproc)
-w1=$("$exe" run "$(dirname "$0")/bench_sweep.ini" --threads 1 --out "$tmp/s1" 2>/dev/null | grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+')
-wn=$("$exe" run "$(dirname "$0")/bench_sweep.ini" --threads "$n" --out "$tmp/sn" 2>/dev/null | grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+')
-cmp -s "$tmp/s1/summary.csv" "$tmp/sn/summary.csv" && same="identical" || same="DIFFERENT"
-awk -v a="$w1" -v b="$wn" -v n="$n" -v s="$same" 'BEGIN {
-  printf "sweep of 16 cases (1 s each, friction): %.1f s on 1 thread (%.3f cases/s), %.1f s on %d threads (%.3f cases/s)\n", a, 16 / a, b, n, 16 / b;
-  printf "speed-up %.2f, parallel efficiency %.0f %%, tables %s\n", a / b, 100 * a / b / n, s }'
+echo "cranesim $("$exe" --version | cut -d' ' -f2), $(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo '?'), on $n cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'))"
+echo
+
+# 1. integrators
+"$integ" $quick
+echo
+
+# 2. the sweep on 1 thread and on all cores
+sweep=$here/bench_sweep.ini
+cases=$("$exe" check "$sweep" | grep -oE '[0-9]+ cases' | head -n1 | grep -oE '[0-9]+')
+secs() { grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+'; }
+w1=$("$exe" run "$sweep" --threads 1 --out "$tmp/s1" 2>/dev/null | secs)
+wn=$("$exe" run "$sweep" --threads "$n" --out "$tmp/sn" 2>/dev/null | secs)
+cmp -s "$tmp/s1/summary.csv" "$tmp/sn/summary.csv" && cmp -s "$tmp/s1/compare.csv" "$tmp/sn/compare.csv" \
+  && same="identical" || same="DIFFERENT"
+awk -v a="$w1" -v b="$wn" -v n="$n" -v c="$cases" -v s="$same" 'BEGIN {
+  printf "sweep of %d cases (%s): %.1f s on 1 thread (%.3g cases/s), %.1f s on %d threads (%.3g cases/s)\n",
+         c, "scripts/bench_sweep.ini", a, c / a, b, n, c / b;
+  printf "speed-up %.2f, parallel efficiency %.1f %%, tables %s\n", a / b, 100 * a / b / n, s }'
+
+# 3. across MPI ranks
+mpiexe=$(dirname "$here")/build/omp-mpi/cranesim
+if [ -x "$mpiexe" ] && command -v mpirun >/dev/null; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+  wm=$(mpirun -n "$n" "$mpiexe" run "$sweep" --threads 1 --out "$tmp/sm" 2>/dev/null | secs)
+  cmp -s "$tmp/s1/summary.csv" "$tmp/sm/summary.csv" && cmp -s "$tmp/s1/compare.csv" "$tmp/sm/compare.csv" \
+    && same="identical" || same="DIFFERENT"
+  awk -v a="$w1" -v b="$wm" -v n="$n" -v c="$cases" -v s="$same" 'BEGIN {
+    printf "the same over %d MPI ranks of 1 thread: %.1f s (%.3g cases/s), efficiency %.1f %% against 1 thread, tables %s\n",
+           n, b, c / b, 100 * a / b / n, s }'
+else
+  echo "(no MPI build: make MPI=1 build/omp-mpi/cranesim for the MPI figure)"
+fi

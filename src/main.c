@@ -532,9 +532,11 @@ static void describe_study(const csStudy *st) {
              ax->values[ax->n - 1], ax->param->unit);
   }
   if (st->compare_friction) printf("  compare: friction on and off\n");
-  printf("  model: %s; %g s at dt %g s, time series %s\n",
+  char integ[128];
+  integrator_desc(st->base, integ, sizeof integ);
+  printf("  model: %s; %g s, %s, time series %s\n",
          st->model_file[0] ? st->model_file : "the embedded default crane", st->base->duration,
-         st->base->dt, st->timeseries ? "for every case" : "not kept");
+         integ, st->timeseries ? "for every case" : "not kept");
 }
 
 /* synthetic measurements: columns of a CSV (NEW=OLD renames), every n-th row,

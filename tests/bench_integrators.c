@@ -16,9 +16,10 @@
 #include "cs_output.h"
 #include "cs_sim.h"
 
-/* the load path of one run, every millisecond */
+/* the load path of one run, every millisecond (RK4 with a longer step:
+ * every step) */
 typedef struct {
-  double (*p)[3];
+  double (*p)[4]; /* t, xl, yl, zl */
   long n, cap;
 } Path;
 
@@ -32,25 +33,39 @@ static int path_sample(void *user, const csModel *m, const csData *d) {
     p->p = q;
     p->cap = cap;
   }
-  memcpy(p->p[p->n++], d->y + CS_XL, sizeof p->p[0]);
+  p->p[p->n][0] = d->t;
+  memcpy(&p->p[p->n++][1], d->y + CS_XL, 3 * sizeof(double));
   return 0;
 }
 
+/* the largest distance at the sample times the two paths share (a is the
+ * finer one, every millisecond) */
 static double path_distance(const Path *a, const Path *b) {
-  if (a->n != b->n) return INFINITY;
   double w = 0.0;
-  for (long i = 0; i < a->n; i++) {
-    double s = 0.0;
-    for (int r = 0; r < 3; r++) s += (a->p[i][r] - b->p[i][r]) * (a->p[i][r] - b->p[i][r]);
-    w = fmax(w, sqrt(s));
+  long shared = 0;
+  for (long i = 0, j = 0; i < a->n && j < b->n;) {
+    double ta = a->p[i][0], tb = b->p[j][0];
+    if (fabs(ta - tb) < 1e-9) {
+      double s = 0.0;
+      for (int r = 1; r < 4; r++) s += (a->p[i][r] - b->p[j][r]) * (a->p[i][r] - b->p[j][r]);
+      w = fmax(w, sqrt(s));
+      shared++;
+      i++;
+      j++;
+    } else if (ta < tb) {
+      i++;
+    } else {
+      j++;
+    }
   }
-  return w;
+  return shared >= 1000 ? w : INFINITY;
 }
 
 typedef struct {
   const char *name;  /* integrator */
   int integ;         /* csIntegrator */
   double setting;    /* rk4: dt; others: rtol (atol = rtol / 10) */
+  double hmax;       /* s, largest step of the adaptive ones (0: default) */
 } Config;
 
 typedef struct {
@@ -72,6 +87,7 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
     m.rtol = c->setting;
     m.atol = fmax(0.1 * c->setting, 1e-12);
     m.dt = 1e-5;
+    if (c->hmax > 0) m.hmax = c->hmax;
   }
   m.output_dt = c->integ == CS_INTEG_RK4 ? fmax(1e-3, m.dt) : 1e-3;
   Outcome o = {0};
@@ -108,8 +124,10 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
 
 static void row(const char *fr, const Config *c, const Outcome *o, double err,
                 const char *note) {
-  char set[32];
-  snprintf(set, sizeof set, c->integ == CS_INTEG_RK4 ? "dt %g s" : "rtol %g", c->setting);
+  char set[48];
+  if (c->integ == CS_INTEG_RK4) snprintf(set, sizeof set, "dt %g s", c->setting);
+  else if (c->hmax > 0) snprintf(set, sizeof set, "rtol %g, hmax %g s", c->setting, c->hmax);
+  else snprintf(set, sizeof set, "rtol %g", c->setting);
   if (o->st != CS_OK) {
     printf("| %-3s | %-6s | %-11s | failed: %.90s |||||\n", fr, c->name, set, o->why);
     return;
@@ -126,22 +144,26 @@ int main(int argc, char **argv) {
   base.duration = 20.0;
 
   static const Config on_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 2e-5},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-3}, {"dopri5", CS_INTEG_DOPRI5, 1e-5},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-7},
-      {"cvode", CS_INTEG_CVODE, 1e-2},   {"cvode", CS_INTEG_CVODE, 3e-3},
-      {"cvode", CS_INTEG_CVODE, 1e-3},   {"cvode", CS_INTEG_CVODE, 1e-4},
-      {"cvode", CS_INTEG_CVODE, 1e-5},   {"cvode", CS_INTEG_CVODE, 1e-6},
-      {"cvode", CS_INTEG_CVODE, 1e-7},   {"cvode", CS_INTEG_CVODE, 1e-8}};
+      {"rk4", CS_INTEG_RK4, 2e-5, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-2, 0},   {"cvode", CS_INTEG_CVODE, 1e-3, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0},   {"cvode", CS_INTEG_CVODE, 3e-5, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0},   {"cvode", CS_INTEG_CVODE, 1e-5, 0.05},
+      {"cvode", CS_INTEG_CVODE, 1e-6, 0},   {"cvode", CS_INTEG_CVODE, 1e-7, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-8, 0}};
   static const Config off_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 4e-3},       {"rk4", CS_INTEG_RK4, 2e-3},
-      {"rk4", CS_INTEG_RK4, 1e-3},       {"rk4", CS_INTEG_RK4, 5e-4},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-2}, {"dopri5", CS_INTEG_DOPRI5, 1e-3},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-4}, {"dopri5", CS_INTEG_DOPRI5, 1e-5},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-6}, {"dopri5", CS_INTEG_DOPRI5, 1e-7},
-      {"cvode", CS_INTEG_CVODE, 1e-3},   {"cvode", CS_INTEG_CVODE, 1e-4},
-      {"cvode", CS_INTEG_CVODE, 1e-5},   {"cvode", CS_INTEG_CVODE, 1e-6},
-      {"cvode", CS_INTEG_CVODE, 1e-7},   {"cvode", CS_INTEG_CVODE, 1e-8}};
+      {"rk4", CS_INTEG_RK4, 4e-3, 0},       {"rk4", CS_INTEG_RK4, 2e-3, 0},
+      {"rk4", CS_INTEG_RK4, 1e-3, 0},       {"rk4", CS_INTEG_RK4, 5e-4, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-2, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.05}, {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.2},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0.2},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0.05}, {"cvode", CS_INTEG_CVODE, 1e-6, 0.2},
+      {"cvode", CS_INTEG_CVODE, 1e-3, 0},   {"cvode", CS_INTEG_CVODE, 1e-4, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0},   {"cvode", CS_INTEG_CVODE, 1e-6, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-7, 0},   {"cvode", CS_INTEG_CVODE, 1e-8, 0}};
 
   printf("accuracy and cost of the integrators, default 20 s manoeuvre, one core\n"
          "(error = largest distance of the load from the reference, sampled "
@@ -151,10 +173,10 @@ int main(int argc, char **argv) {
   printf("|---|---|---|---:|---:|---:|---:|---:|\n");
   char summary[2][200];
   for (int fr = 1; fr >= 0; fr--) {
-    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5}
-                              : (Config){"rk4", CS_INTEG_RK4, 1e-4};
-    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10}
-                              : (Config){"rk4", CS_INTEG_RK4, 5e-5};
+    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 1e-4, 0};
+    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 5e-5, 0};
     Path ref = {0}, chk = {0}, p = {0};
     Outcome o = run(&base, fr, &ref_cfg, &ref);
     if (o.st != CS_OK) {
@@ -173,7 +195,7 @@ int main(int argc, char **argv) {
     double best = INFINITY;
     const Config *bestc = NULL;
     for (int i = 0; i < n; i++) {
-      if (quick && cfg[i].integ == CS_INTEG_RK4 && fr) continue;
+      if (quick && fr && cfg[i].integ != CS_INTEG_CVODE) continue; /* the slow ones */
       o = run(&base, fr, &cfg[i], &p);
       double e = o.st == CS_OK ? path_distance(&ref, &p) : INFINITY;
       row(fr ? "on" : "off", &cfg[i], &o, e, "");
@@ -186,9 +208,9 @@ int main(int argc, char **argv) {
     if (bestc)
       snprintf(summary[fr], sizeof summary[fr],
                "friction %s: the cheapest run within 1 mm of the reference is %s "
-               "%s %g: %.3g ms wall per simulated second", fr ? "on" : "off",
+               "%s %g%s: %.3g ms wall per simulated second", fr ? "on" : "off",
                bestc->name, bestc->integ == CS_INTEG_RK4 ? "dt" : "rtol",
-               bestc->setting, 1e3 * best);
+               bestc->setting, bestc->hmax > 0 ? " (hmax set)" : "", 1e3 * best);
     else
       snprintf(summary[fr], sizeof summary[fr], "friction %s: no run within 1 mm",
                fr ? "on" : "off");
