@@ -14,6 +14,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#ifdef CS_MPI
+#include <mpi.h>
+#endif
 
 #include "cs_config.h"
 #include "cs_output.h"
@@ -446,7 +449,6 @@ static void local_cases(const csStudy *st, const csBatchOptions *opt, const csBa
  * serialised (MPI_THREAD_SERIALIZED).  A case is computed the same way on
  * any rank, so the tables are those of a single-process run. */
 #ifdef CS_MPI
-#include <mpi.h>
 
 enum { TAG_REQUEST = 11, TAG_WORK = 12, TAG_RESULT = 13 };
 

@@ -660,17 +660,6 @@ static int cmd_check(int argc, char **argv) {
   return 0;
 }
 
-/* the process's MPI rank (0 without MPI) */
-static int mpi_rank(void) {
-  int r = 0;
-#ifdef CS_MPI
-  int on = 0;
-  MPI_Initialized(&on);
-  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
-#endif
-  return r;
-}
-
 static int cmd_run(int argc, char **argv) {
   csBatchOptions opt = {0};
   const char *file = NULL;
@@ -717,10 +706,6 @@ static int cmd_run(int argc, char **argv) {
       fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
       cs_study_free(st);
       return EXIT_BAD_INPUT;
-    }
-    if (mpi_rank() > 0) { /* a fit or a tuning runs on rank 0 with its threads */
-      cs_study_free(st);
-      return 0;
     }
     int rc = run_optim(st, &opt, &ps);
     cs_study_free(st);
@@ -783,6 +768,19 @@ static int dispatch(int argc, char **argv) {
   usage(stderr);
   return EXIT_BAD_INPUT;
 }
+
+#ifdef CS_MPI
+/* the process's MPI rank */
+static int mpi_rank(void) {
+  int r = 0;
+#ifdef CS_MPI
+  int on = 0;
+  MPI_Initialized(&on);
+  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+#endif
+  return r;
+}
+#endif
 
 /* under mpirun every rank runs main(); the batch driver spreads a sweep's
  * cases over them, and only rank 0 writes and prints (the other ranks'

@@ -6,10 +6,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/stat.h>
 #include <time.h>
 #ifdef _OPENMP
 #include <omp.h>
+#endif
+#ifdef CS_MPI
+#include <mpi.h>
 #endif
 
 #include "cs_friction.h"
@@ -600,6 +604,94 @@ static csStatus write_fit(const csStudy *st, evaluator *e, const double *xbest, 
   return cs_file_commit(md, p, err);
 }
 
+/* ---- across MPI ranks: the starts ---------------------------------------------
+ * Every rank builds the same start points; start k runs on rank k mod ranks
+ * with the rank's threads, and its outcome (best point, counts, history
+ * file) goes to rank 0, which continues alone (history.csv, optimum,
+ * uncertainty).  Each start is computed the same way on any rank. */
+#ifdef CS_MPI
+
+static void mpi_where(int *rank, int *nranks) {
+  int on = 0;
+  MPI_Initialized(&on);
+  if (!on) return;
+  MPI_Comm_rank(MPI_COMM_WORLD, rank);
+  MPI_Comm_size(MPI_COMM_WORLD, nranks);
+}
+
+/* a private folder for a rank's history files */
+static int mpi_scratch(char *dir, size_t size) {
+  const char *tmp = getenv("TMPDIR");
+  snprintf(dir, size, "%s/cranesim-rank-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+  return mkdtemp(dir) ? 0 : -1;
+}
+
+/* what rank 0 needs of a start run elsewhere */
+typedef struct {
+  int have_best, evals, failed, result;
+  double best_f, best_viol, best_u[CS_MAX_VARS];
+} start_outcome;
+
+/* ranks > 0 send their starts, rank 0 receives them into ctx and dir;
+ * returns the number of starts whose history could not be stored */
+static int mpi_gather_starts(run_ctx *ctx, int K, int n, int stochastic, int rank, int nranks,
+                             const char *dir, int *evals, int *failed) {
+  int lost = 0;
+  for (int k = 0; k < K; k++) {
+    int owner = stochastic ? 0 : k % nranks;
+    if (owner == 0) continue;
+    char hp[700];
+    snprintf(hp, sizeof hp, "%s/history_start%03d.csv", dir, k);
+    if (rank == owner) {
+      start_outcome o = {ctx[k].have_best, ctx[k].evals, ctx[k].failed, ctx[k].result,
+                         ctx[k].best_f, ctx[k].best_viol, {0}};
+      memcpy(o.best_u, ctx[k].best_u, sizeof(double) * (size_t)n);
+      char *text = NULL;
+      long len = 0;
+      FILE *f = fopen(hp, "rb");
+      if (f) {
+        fseek(f, 0, SEEK_END);
+        len = ftell(f);
+        fseek(f, 0, SEEK_SET);
+        text = malloc((size_t)len + 1);
+        if (!text || fread(text, 1, (size_t)len, f) != (size_t)len) len = 0;
+        fclose(f);
+        remove(hp);
+      }
+      MPI_Send(&o, (int)sizeof o, MPI_BYTE, 0, 2 * k, MPI_COMM_WORLD);
+      MPI_Send(text ? text : "", (int)len, MPI_BYTE, 0, 2 * k + 1, MPI_COMM_WORLD);
+      free(text);
+    } else if (rank == 0) {
+      start_outcome o;
+      MPI_Recv(&o, (int)sizeof o, MPI_BYTE, owner, 2 * k, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Status ms;
+      int len = 0;
+      MPI_Probe(owner, 2 * k + 1, MPI_COMM_WORLD, &ms);
+      MPI_Get_count(&ms, MPI_BYTE, &len);
+      char *text = malloc((size_t)len + 1);
+      MPI_Recv(text ? text : (char[1]){0}, text ? len : 0, MPI_BYTE, owner, 2 * k + 1,
+               MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      run_ctx *r = &ctx[k];
+      r->start = k;
+      r->have_best = o.have_best;
+      r->evals = o.evals;
+      r->failed = o.failed;
+      r->result = o.result;
+      r->best_f = o.best_f;
+      r->best_viol = o.best_viol;
+      memcpy(r->best_u, o.best_u, sizeof(double) * (size_t)n);
+      *evals += o.evals;
+      *failed += o.failed;
+      FILE *f = text && len > 0 ? fopen(hp, "wb") : NULL;
+      if (!f || fwrite(text, 1, (size_t)len, f) != (size_t)len) lost++;
+      if (f) fclose(f);
+      free(text);
+    }
+  }
+  return lost;
+}
+#endif
+
 /* ---- the run ------------------------------------------------------------------- */
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep,
@@ -610,10 +702,29 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   const char *dir = rep->dir;
   struct stat sb;
   char path[600];
-  snprintf(path, sizeof path, "%s/history.csv", dir);
-  if (!opt->overwrite && stat(path, &sb) == 0)
-    return cs_error_set(err, CS_ERR_EXISTS, "--out", "%s holds an optimisation already: --out DIR writes elsewhere", dir);
-  csStatus s = cs_mkdir_p(dir, err);
+  int rank = 0, nranks = 1;
+#ifdef CS_MPI
+  mpi_where(&rank, &nranks);
+#endif
+  csStatus s = CS_OK;
+  if (rank == 0) { /* rank 0 owns the folder */
+    snprintf(path, sizeof path, "%s/history.csv", dir);
+    if (!opt->overwrite && stat(path, &sb) == 0)
+      s = cs_error_set(err, CS_ERR_EXISTS, "--out", "%s holds an optimisation already: --out DIR writes elsewhere", dir);
+    else
+      s = cs_mkdir_p(dir, err);
+  }
+#ifdef CS_MPI
+  if (nranks > 1) {
+    int go = s == CS_OK;
+    MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (!go) return rank == 0 ? s : CS_OK;
+    if (rank > 0 && mpi_scratch(rep->dir, sizeof rep->dir) != 0) {
+      memset(rep, 0, sizeof *rep);
+      s = cs_error_set(err, CS_ERR_IO, "TMPDIR", "rank %d: no scratch folder", rank);
+    }
+  }
+#endif
   if (s != CS_OK) return s;
   int n = st->nvars, K = st->opt.starts;
   const char *aname = nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm);
@@ -650,8 +761,11 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   run_ctx *ctx = calloc((size_t)K, sizeof *ctx);
   if (!ctx) { free(u0); return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory"); }
   int io_bad = 0;
+  /* across MPI ranks: start k runs on rank k mod ranks (a stochastic
+   * algorithm's starts all on rank 0: they share NLopt's generator) */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (int k = 0; k < K; k++) {
+    if ((stochastic ? 0 : k % nranks) != rank) continue;
     run_ctx *r = &ctx[k];
     r->start = k;
     r->opt = opt;
@@ -680,6 +794,20 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     fclose(r->hist);
     r->hist = NULL;
   }
+#ifdef CS_MPI
+  if (nranks > 1) {
+    int lost = mpi_gather_starts(ctx, K, n, stochastic, rank, nranks, rep->dir, &evals, &failed);
+    if (rank > 0) { /* done: rank 0 reports */
+      for (int k = 0; k < K; k++) evaluator_free(&ctx[k].ev);
+      rmdir(rep->dir);
+      free(ctx);
+      free(u0);
+      memset(rep, 0, sizeof *rep);
+      return CS_OK;
+    }
+    if (lost) io_bad = 1;
+  }
+#endif
   /* the best start: feasible, then smallest objective, then lowest index */
   int best = -1;
   for (int k = 0; k < K; k++) {

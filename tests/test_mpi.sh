@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# test_mpi.sh - the batch driver across MPI ranks: a sweep run by
-# `mpirun -n 2` (one thread per rank) gives the tables and case files of a
-# single-process run byte for byte; --resume under mpirun completes a run
-# whose cases were partly removed; the MPI build also runs without mpirun.
+# test_mpi.sh - studies across MPI ranks: a sweep run by `mpirun -n 2`
+# (one thread per rank) gives the tables and case files of a single-process
+# run byte for byte, and so does a fit whose starts are spread over the
+# ranks; --resume under mpirun completes a run whose cases were partly
+# removed; the MPI build also runs without mpirun.
 #   test_mpi.sh PLAIN_EXE MPI_EXE
 set -u
 exe=$1; mpiexe=$2
@@ -44,6 +45,15 @@ check "resumed tables identical" 'same_tables "$tmp/single" "$tmp/ranks"'
 # three ranks, two threads on rank 0: the same tables again
 out=$(mpirun -n 3 "$mpiexe" run "$study" --threads 1 --out "$tmp/three" 2>&1); rc=$?
 check "mpirun -n 3 exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/three"'
+
+# a fit: its 4 starts spread over 2 ranks give the files of a one-process fit
+fit=$here/../studies/fit_rig_steady.ini
+"$exe" run "$fit" --threads 2 --out "$tmp/fit1" >/dev/null 2>&1
+out=$(mpirun -n 2 "$mpiexe" run "$fit" --threads 1 --out "$tmp/fit2" 2>&1); rc=$?
+check "fit under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
+  check "fit over 2 ranks: $f identical" 'cmp -s "$tmp/fit1/$f" "$tmp/fit2/$f"'
+done
 
 # the MPI build without mpirun is a one-process run
 out=$("$mpiexe" run "$study" --threads 2 --out "$tmp/alone" 2>&1); rc=$?
