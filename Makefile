@@ -116,6 +116,9 @@ $(BUILD)/bench_integrators: tests/bench_integrators.c $(LIB)
 
 # figures, never timed tests: integrators' accuracy against cost, sweeps
 bench: cranesim $(BUILD)/bench_integrators
+ifneq ($(MPI_EXE),)
+	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
+endif
 	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators
 
 clean:

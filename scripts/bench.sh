@@ -27,23 +27,33 @@ echo
 sweep=$here/bench_sweep.ini
 cases=$("$exe" check "$sweep" | grep -oE '[0-9]+ cases' | head -n1 | grep -oE '[0-9]+')
 secs() { grep -oE 'in [0-9.]+ s on' | grep -oE '[0-9.]+'; }
-w1=$("$exe" run "$sweep" --threads 1 --out "$tmp/s1" 2>/dev/null | secs)
-wn=$("$exe" run "$sweep" --threads "$n" --out "$tmp/sn" 2>/dev/null | secs)
-cmp -s "$tmp/s1/summary.csv" "$tmp/sn/summary.csv" && cmp -s "$tmp/s1/compare.csv" "$tmp/sn/compare.csv" \
-  && same="identical" || same="DIFFERENT"
-awk -v a="$w1" -v b="$wn" -v n="$n" -v c="$cases" -v s="$same" 'BEGIN {
-  printf "sweep of %d cases (%s): %.1f s on 1 thread (%.3g cases/s), %.1f s on %d threads (%.3g cases/s)\n",
+min() { awk -v a="$1" -v b="$2" 'BEGIN { print (a < b ? a : b) }'; }
+# this machine's timings wander by 20-30 % from run to run (a shared VM):
+# every configuration runs twice, interleaved, and the faster run counts
+mpiexe=$(dirname "$here")/build/omp-mpi/cranesim
+have_mpi=0
+if [ -x "$mpiexe" ] && command -v mpirun >/dev/null; then
+  have_mpi=1
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+fi
+w1=1e9; wn=1e9; wm=1e9
+for rep in 1 2; do
+  rm -rf "$tmp/s1" "$tmp/sn" "$tmp/sm"
+  w1=$(min "$w1" "$("$exe" run "$sweep" --threads 1 --out "$tmp/s1" 2>/dev/null | secs)")
+  wn=$(min "$wn" "$("$exe" run "$sweep" --threads "$n" --out "$tmp/sn" 2>/dev/null | secs)")
+  if [ "$have_mpi" = 1 ]; then
+    wm=$(min "$wm" "$(mpirun -n "$n" "$mpiexe" run "$sweep" --threads 1 --out "$tmp/sm" 2>/dev/null | secs)")
+  fi
+done
+same() { cmp -s "$1/summary.csv" "$2/summary.csv" && cmp -s "$1/compare.csv" "$2/compare.csv" && echo identical || echo DIFFERENT; }
+awk -v a="$w1" -v b="$wn" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sn")" 'BEGIN {
+  printf "sweep of %d cases (%s, the faster of 2 runs each): %.1f s on 1 thread (%.3g cases/s), %.1f s on %d threads (%.3g cases/s)\n",
          c, "scripts/bench_sweep.ini", a, c / a, b, n, c / b;
   printf "speed-up %.2f, parallel efficiency %.1f %%, tables %s\n", a / b, 100 * a / b / n, s }'
 
 # 3. across MPI ranks
-mpiexe=$(dirname "$here")/build/omp-mpi/cranesim
-if [ -x "$mpiexe" ] && command -v mpirun >/dev/null; then
-  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
-  wm=$(mpirun -n "$n" "$mpiexe" run "$sweep" --threads 1 --out "$tmp/sm" 2>/dev/null | secs)
-  cmp -s "$tmp/s1/summary.csv" "$tmp/sm/summary.csv" && cmp -s "$tmp/s1/compare.csv" "$tmp/sm/compare.csv" \
-    && same="identical" || same="DIFFERENT"
-  awk -v a="$w1" -v b="$wm" -v n="$n" -v c="$cases" -v s="$same" 'BEGIN {
+if [ "$have_mpi" = 1 ]; then
+  awk -v a="$w1" -v b="$wm" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sm")" 'BEGIN {
     printf "the same over %d MPI ranks of 1 thread: %.1f s (%.3g cases/s), efficiency %.1f %% against 1 thread, tables %s\n",
            n, b, c / b, 100 * a / b / n, s }'
 else
