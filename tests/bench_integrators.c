@@ -129,12 +129,15 @@ static void row(const char *fr, const Config *c, const Outcome *o, double err,
   else if (c->hmax > 0) snprintf(set, sizeof set, "rtol %g, hmax %g s", c->setting, c->hmax);
   else snprintf(set, sizeof set, "rtol %g", c->setting);
   if (o->st != CS_OK) {
-    printf("| %-3s | %-6s | %-11s | failed: %.90s |||||\n", fr, c->name, set, o->why);
+    printf("| %-3s | %-6s | %-11s | failed: %.90s | | | | |\n", fr, c->name, set, o->why);
     return;
   }
   double per = o->wall / 20.0;
-  printf("| %-3s | %-6s | %-11s | %9ld | %10ld | %10.4g | %9.3g | %11.3g |%s\n", fr,
-         c->name, set, o->steps, o->rhs, 1e3 * per, o->rhs / o->wall, err, note);
+  char e[128];
+  if (note[0]) snprintf(e, sizeof e, "%s", note);
+  else snprintf(e, sizeof e, "%.3g", err);
+  printf("| %-3s | %-6s | %-11s | %9ld | %10ld | %10.4g | %9.3g | %11s |\n", fr, c->name, set,
+         o->steps, o->rhs, 1e3 * per, o->rhs / o->wall, e);
 }
 
 int main(int argc, char **argv) {
@@ -186,7 +189,7 @@ int main(int argc, char **argv) {
     Outcome oc = run(&base, fr, &chk_cfg, &chk);
     double conv = oc.st == CS_OK ? path_distance(&ref, &chk) : INFINITY;
     char note[96];
-    snprintf(note, sizeof note, " reference (%s %g differs by %.2g m)", chk_cfg.name,
+    snprintf(note, sizeof note, "reference (%s %g: %.2g m from it)", chk_cfg.name,
              chk_cfg.setting, conv);
     row(fr ? "on" : "off", &ref_cfg, &o, 0.0, note);
     row(fr ? "on" : "off", &chk_cfg, &oc, conv, "");
