@@ -19,6 +19,7 @@
 #endif
 
 #include "cs_config.h"
+#include "cs_mpi.h"
 #include "cs_output.h"
 #include "cs_sim.h"
 
@@ -400,8 +401,6 @@ static csStatus copy_text(const char *path, const char *text, long len, csError 
   return cs_file_commit(f, path, err);
 }
 
-/* ---- the run ---------------------------------------------------------------- */
-
 /* ---- running the cases ----------------------------------------------------- */
 
 /* cases finished in this run; changed inside critical(cs_progress) only */
@@ -452,22 +451,8 @@ static void local_cases(const csStudy *st, const csBatchOptions *opt, const csBa
 
 enum { TAG_REQUEST = 11, TAG_WORK = 12, TAG_RESULT = 13 };
 
-static int mpi_rank(void) {
-  int on = 0, r = 0;
-  MPI_Initialized(&on);
-  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-
-static int mpi_size(void) {
-  int on = 0, n = 1;
-  MPI_Initialized(&on);
-  if (on) MPI_Comm_size(MPI_COMM_WORLD, &n);
-  return n;
-}
-
 static void mpi_announce(int go) {
-  if (mpi_size() > 1) MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (cs_mpi_size() > 1) MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
 }
 
 /* growable message buffer */
@@ -614,10 +599,8 @@ static csStatus mpi_worker(const csStudy *st, const csBatchOptions *opt, csBatch
   MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
   if (!go) return CS_OK; /* rank 0 reports why */
   MPI_Gather(&threads, 1, MPI_INT, NULL, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  const char *tmpdir = getenv("TMPDIR");
   char scratch[512], cases[600];
-  snprintf(scratch, sizeof scratch, "%s/cranesim-rank-XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
-  int ok = mkdtemp(scratch) != NULL;
+  int ok = cs_mpi_scratch(scratch, sizeof scratch) == 0;
   snprintf(cases, sizeof cases, "%s/cases", scratch);
   if (ok) ok = mkdir(cases, 0777) == 0;
   rep->threads = threads;
@@ -651,11 +634,9 @@ static csStatus mpi_worker(const csStudy *st, const csBatchOptions *opt, csBatch
   rmdir(cases);
   rmdir(scratch);
   if (!ok) return cs_error_set(err, CS_ERR_IO, "TMPDIR", "rank %d: no scratch folder in %s",
-                               mpi_rank(), scratch);
+                               cs_mpi_rank(), scratch);
   return CS_OK;
 }
-#else
-static int mpi_size(void) { return 1; }
 #endif
 
 /* rank 0 (or the only process): check or create the folder, find the cases
@@ -714,7 +695,7 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
     else pending[np++] = k;
   }
   rep->threads = thread_count(opt);
-  rep->ranks = mpi_size();
+  rep->ranks = cs_mpi_size();
   if ((s = write_manifest(st, dir, rep, "running", started, err)) != CS_OK) {
     free(pending);
     return s;
@@ -735,9 +716,9 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
   time_t t0 = time(NULL);
   strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", gmtime(&t0));
   rep->total = cs_study_cases(st);
-  rep->ranks = mpi_size();
+  rep->ranks = cs_mpi_size();
 #ifdef CS_MPI
-  if (mpi_rank() > 0) return mpi_worker(st, opt, rep, err);
+  if (cs_mpi_rank() > 0) return mpi_worker(st, opt, rep, err);
 #endif
   int *pending = NULL, np = 0;
   csStatus s = prepare(st, opt, rep, started, &pending, &np, err);

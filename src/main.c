@@ -15,6 +15,7 @@
 #include "cs_batch.h"
 #include "cs_config.h"
 #include "cs_optim.h"
+#include "cs_mpi.h"
 #include "cs_output.h"
 #include "cs_params.h"
 #include "cs_report.h"
@@ -769,19 +770,6 @@ static int dispatch(int argc, char **argv) {
   return EXIT_BAD_INPUT;
 }
 
-#ifdef CS_MPI
-/* the process's MPI rank */
-static int mpi_rank(void) {
-  int r = 0;
-#ifdef CS_MPI
-  int on = 0;
-  MPI_Initialized(&on);
-  if (on) MPI_Comm_rank(MPI_COMM_WORLD, &r);
-#endif
-  return r;
-}
-#endif
-
 /* under mpirun every rank runs main(); the batch driver spreads a sweep's
  * cases over them, and only rank 0 writes and prints (the other ranks'
  * output goes to /dev/null).  Other commands run on rank 0 alone. */
@@ -793,7 +781,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "cranesim: error: MPI could not start with MPI_THREAD_SERIALIZED\n");
     return EXIT_BAD_INPUT;
   }
-  int rank = mpi_rank();
+  int rank = cs_mpi_rank();
   if (rank > 0) {
     if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) return 1;
     if (argc < 2 || strcmp(argv[1], "run") != 0) {

@@ -18,6 +18,7 @@
 
 #include "cs_friction.h"
 #include "cs_linalg.h"
+#include "cs_mpi.h"
 #include "cs_output.h"
 #include "cs_rig.h"
 #include "cs_rng.h"
@@ -611,21 +612,6 @@ static csStatus write_fit(const csStudy *st, evaluator *e, const double *xbest, 
  * uncertainty).  Each start is computed the same way on any rank. */
 #ifdef CS_MPI
 
-static void mpi_where(int *rank, int *nranks) {
-  int on = 0;
-  MPI_Initialized(&on);
-  if (!on) return;
-  MPI_Comm_rank(MPI_COMM_WORLD, rank);
-  MPI_Comm_size(MPI_COMM_WORLD, nranks);
-}
-
-/* a private folder for a rank's history files */
-static int mpi_scratch(char *dir, size_t size) {
-  const char *tmp = getenv("TMPDIR");
-  snprintf(dir, size, "%s/cranesim-rank-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-  return mkdtemp(dir) ? 0 : -1;
-}
-
 /* what rank 0 needs of a start run elsewhere */
 typedef struct {
   int have_best, evals, failed, result;
@@ -702,10 +688,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   const char *dir = rep->dir;
   struct stat sb;
   char path[600];
-  int rank = 0, nranks = 1;
-#ifdef CS_MPI
-  mpi_where(&rank, &nranks);
-#endif
+  int rank = cs_mpi_rank(), nranks = cs_mpi_size();
   csStatus s = CS_OK;
   if (rank == 0) { /* rank 0 owns the folder */
     snprintf(path, sizeof path, "%s/history.csv", dir);
@@ -719,7 +702,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     int go = s == CS_OK;
     MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
     if (!go) return rank == 0 ? s : CS_OK;
-    if (rank > 0 && mpi_scratch(rep->dir, sizeof rep->dir) != 0) {
+    if (rank > 0 && cs_mpi_scratch(rep->dir, sizeof rep->dir) != 0) {
       memset(rep, 0, sizeof *rep);
       s = cs_error_set(err, CS_ERR_IO, "TMPDIR", "rank %d: no scratch folder", rank);
     }
