@@ -257,6 +257,63 @@ int main(void) {
     }
   }
 
+  /* 3b. the crane with friction, fitted with the stiff integrator: mu_k
+   * and mu_s of the slew bearing from psi2 and tdr2 of a 1.5 s slew made
+   * by RK4 at 1e-5 s, searched with CVODE at rtol 1e-6 */
+  {
+    static csModel mf;
+    cs_model_default(&mf);
+    mf.duration = 1.5;
+    mf.output_dt = 0.01;
+    for (int j = 0; j < CS_ND; j++) mf.drive[j].ref.move[0].delta = 0.0;
+    mf.drive[0].ref.move[0].t0 = 0.2;
+    mf.drive[0].ref.move[0].duration = 1.0;
+    mf.drive[0].ref.move[0].delta = 0.35;
+    cs_model_finalize(&mf, NULL);
+    snprintf(path, sizeof path, "%s/slew_ts.csv", root);
+    csError err;
+    csTsWriter *w = cs_ts_open(path, &err);
+    csSim *sim = cs_sim_create(&mf);
+    cs_sim_set_sampler(sim, cs_ts_sample, w);
+    CHECK(cs_sim_run(sim, &err) == CS_OK, "friction reference run: %s", err.msg);
+    cs_ts_close(w, 1, &err);
+    cs_sim_free(sim);
+    csTable t;
+    CHECK(cs_table_read(path, &t, &err) == CS_OK, "read back");
+    snprintf(path, sizeof path, "%s/slew.csv", root);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "t,psi2,tdr2\n");
+    int ct = cs_table_col(&t, "t"), cp = cs_table_col(&t, "psi2"), cq = cs_table_col(&t, "tdr2");
+    for (int r = 0; r < t.nrows; r++)
+      fprintf(f, "%.10g,%.10g,%.10g\n", t.v[r * t.ncols + ct],
+              t.v[r * t.ncols + cp] + 1e-5 * cs_rng_gauss(&rng),
+              t.v[r * t.ncols + cq] + 20.0 * cs_rng_gauss(&rng));
+    fclose(f);
+    cs_table_free(&t);
+    snprintf(study, sizeof study, "%s/fit_slew.ini", root);
+    write_file(study, "[study]\nname = fs\nkind = fit\n"
+                      "[sim]\nduration = 1.5\nintegrator = cvode\nrtol = 1e-6\natol = 1e-7\n"
+                      "[drive2]\nt0 = 0.2\nduration = 1\ndelta = 0.35\n[drive3]\ndelta = 0\n"
+                      "[drive4]\ndelta = 0\n[drive5]\ndelta = 0\n"
+                      "[data]\nfile = slew.csv\nchannels = psi2, tdr2\n"
+                      "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n"
+                      "[optimize]\nalgorithm = LN_BOBYQA\nlocal = LN_NELDERMEAD\nmaxeval = 200\n"
+                      "xtol_rel = 1e-5\nstarts = 1\n");
+    csStudy *st = load(study);
+    csOptimReport r;
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_slew", root);
+    o.out = out;
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "friction fit: %s", err.msg);
+    if (st) {
+      double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+      NOTE("slew-bearing friction fitted with cvode from RK4 data: mu_k %.5f (0.10), mu_s %.5f "
+           "(0.15), %d evaluations, %.1f s", mk, ms, r.evals, r.wall);
+      CHECK(fabs(mk / 0.10 - 1) < 0.01 && fabs(ms / 0.15 - 1) < 0.01, "friction recovery: %g %g", mk, ms);
+      cs_study_free(st);
+    }
+  }
+
   /* 4. tuning: residual sway of a short slew down by a large factor while
    * the torque constraint holds */
   {
