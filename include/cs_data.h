@@ -62,7 +62,9 @@ struct csData {
   double stage[7][CS_NY];        /* Runge-Kutta stage derivatives (RK4 uses
                                     4, Dormand-Prince 7); stage[0] = f(t, y) */
   double ytmp[CS_NY];            /* Runge-Kutta stage state */
-  double ynew[CS_NY];            /* Dormand-Prince: the trial step's result */
+  double ynew[CS_NY];            /* the state a step reached (Dormand-Prince's
+                                    trial result, CVODE's step) while d->y
+                                    holds an interpolated sample */
   double dense[5][CS_NY];        /* Dormand-Prince: continuous extension of
                                     the last accepted step */
   double dense_t0, dense_h;      /* s, start and length of that step */
