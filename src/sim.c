@@ -1,4 +1,5 @@
-/* sim.c - the time loop: initial state, RK4 steps, checks, sampling. */
+/* sim.c - the time loop of each integrator (rk4, dopri5, cvode): initial
+ * state, steps, checks, metrics and sampling. */
 #include "cs_sim.h"
 
 #include <math.h>
