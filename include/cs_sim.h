@@ -9,7 +9,9 @@
  * A step that leaves the valid range of the model (non-finite values, a
  * bristle state beyond its bound, the chassis beyond small displacements,
  * the telescope out of its guide) stops the run with CS_ERR_DIVERGED, the
- * time and the state named in err; nothing after it is sampled. */
+ * time and the state named in err; nothing after it is sampled.  An
+ * adaptive integrator that cannot meet sim.rtol (its step underflows, or
+ * sim.max_steps run out) stops it with CS_ERR_TOLERANCE. */
 #ifndef CS_SIM_H
 #define CS_SIM_H
 
