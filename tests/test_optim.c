@@ -58,6 +58,20 @@ static int index_of(const csStudy *st, const char *name) {
   return -1;
 }
 
+/* simulate model m into root/name and read the time series back into t */
+static void reference_run(const csModel *m, const char *name, csTable *t) {
+  char path[600];
+  csError err;
+  snprintf(path, sizeof path, "%s/%s", root, name);
+  csTsWriter *w = cs_ts_open(path, &err);
+  csSim *sim = cs_sim_create(m);
+  cs_sim_set_sampler(sim, cs_ts_sample, w);
+  CHECK(cs_sim_run(sim, &err) == CS_OK, "reference run %s: %s", name, err.msg);
+  cs_ts_close(w, 1, &err);
+  cs_sim_free(sim);
+  CHECK(cs_table_read(path, t, &err) == CS_OK, "read back %s", name);
+}
+
 static void expect_bad(const char *file, csStatus code, int line, const char *key) {
   csStudy *st;
   csError err;
@@ -198,17 +212,10 @@ int main(void) {
     mc.drive[1].ref.move[0].delta = -0.05;
     mc.drive[3].ref.move[0].delta = 0.3;
     cs_model_finalize(&mc, NULL);
-    snprintf(path, sizeof path, "%s/crane_ts.csv", root);
     csError err;
-    csTsWriter *w = cs_ts_open(path, &err);
-    csSim *sim = cs_sim_create(&mc);
-    cs_sim_set_sampler(sim, cs_ts_sample, w);
-    CHECK(cs_sim_run(sim, &err) == CS_OK, "reference run");
-    cs_ts_close(w, 1, &err);
-    cs_sim_free(sim);
-    /* noisy psi2, xl, yl, zl every 20 ms */
     csTable t;
-    CHECK(cs_table_read(path, &t, &err) == CS_OK, "read back");
+    reference_run(&mc, "crane_ts.csv", &t);
+    /* noisy psi2, xl, yl, zl every 20 ms */
     snprintf(path, sizeof path, "%s/crane.csv", root);
     FILE *f = fopen(path, "w");
     fprintf(f, "t,psi2,xl,yl,zl\n");
@@ -270,16 +277,9 @@ int main(void) {
     mf.drive[0].ref.move[0].duration = 1.0;
     mf.drive[0].ref.move[0].delta = 0.35;
     cs_model_finalize(&mf, NULL);
-    snprintf(path, sizeof path, "%s/slew_ts.csv", root);
     csError err;
-    csTsWriter *w = cs_ts_open(path, &err);
-    csSim *sim = cs_sim_create(&mf);
-    cs_sim_set_sampler(sim, cs_ts_sample, w);
-    CHECK(cs_sim_run(sim, &err) == CS_OK, "friction reference run: %s", err.msg);
-    cs_ts_close(w, 1, &err);
-    cs_sim_free(sim);
     csTable t;
-    CHECK(cs_table_read(path, &t, &err) == CS_OK, "read back");
+    reference_run(&mf, "slew_ts.csv", &t);
     snprintf(path, sizeof path, "%s/slew.csv", root);
     FILE *f = fopen(path, "w");
     fprintf(f, "t,psi2,tdr2\n");
