@@ -57,6 +57,7 @@ struct csData {
 
   /* work arrays */
   double L[CS_NC][CS_NC];        /* Cholesky factor of A */
+  double Ldinv[CS_NC];           /* 1 / diagonal of L */
   double rhs[CS_NC];             /* right-hand side before friction */
   double AinvE[CS_ND][CS_NC];    /* A^-1 times the unit vector of joint j */
   double stage[7][CS_NY];        /* Runge-Kutta stage derivatives (RK4 uses

@@ -2,12 +2,18 @@
 #ifndef CS_LINALG_H
 #define CS_LINALG_H
 
-/* Cholesky factor L (lower, row-major n x n) of symmetric a; returns 0 on
- * success, the 1-based failing pivot when a is not positive definite */
-int cs_chol(int n, const double *a, double *l);
+/* Cholesky factor L (lower, row-major n x n) of symmetric a and the
+ * reciprocals of its diagonal (dinv, n); returns 0 on success, the 1-based
+ * failing pivot when a is not positive definite */
+int cs_chol(int n, const double *a, double *l, double *dinv);
 
 /* solve L L^T x = b in place (x holds b on entry) */
-void cs_chol_solve(int n, const double *l, double *x);
+void cs_chol_solve(int n, const double *l, const double *dinv, double *x);
+
+/* the same for a b whose entries before `first` are zero (a column of the
+ * inverse, say): the forward sweep skips them */
+void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
+                        double *x);
 
 /* solve a x = b by LU with partial pivoting; a and b are overwritten, x in b;
  * returns 0, or 1 when a is singular */

@@ -94,15 +94,33 @@ static void joint_friction(const csModel *m, csData *d, const double *q) {
   d->sf[3] = d->mu[CS_F5] * d->face_n[CS_F5];
 }
 
-/* Phi: friction values s_in -> qddot -> reactions -> friction values */
-static void friction_map(const csModel *m, csData *d, const double *q, const double *qd,
-                         const double *acc0, const double *s_in, double *s_out) {
-  double acc[CS_NQ];
-  for (int i = 0; i < CS_NC; i++) {
-    acc[i] = acc0[i];
-    for (int j = 0; j < CS_ND; j++) acc[i] -= d->AinvE[j][i] * s_in[j];
-  }
-  cs_rnea(m, d, q, qd, acc, d->rope_on_tip, d->fO, d->nO);
+/* the joint reactions as an affine function of the friction values s:
+ * R(s) = R0 - sum_j s_j G_j (the Newton-Euler reactions are affine in
+ * qddot, and qddot = qddot0 - A^-1 E s) */
+typedef struct {
+  double f0[CS_ND][3], n0[CS_ND][3];         /* N, N m: reactions at s = 0 */
+  double fg[CS_ND][CS_ND][3], ng[CS_ND][CS_ND][3]; /* per unit s_j */
+} Reactions;
+
+static void reactions_init(const csModel *m, const csData *d, const double *q,
+                           const double *qd, const double *acc0, Reactions *r) {
+  cs_rnea(m, d, q, qd, acc0, d->rope_on_tip, r->f0, r->n0);
+  for (int j = 0; j < CS_ND; j++) cs_rnea_accel(m, d, d->AinvE[j], r->fg[j], r->ng[j]);
+}
+
+/* Phi: friction values s_in -> reactions -> friction values s_out */
+static void friction_map(const csModel *m, csData *d, const double *q,
+                         const Reactions *r, const double *s_in, double *s_out) {
+  for (int k = 0; k < CS_ND; k++)
+    for (int i = 0; i < 3; i++) {
+      double f = r->f0[k][i], n = r->n0[k][i];
+      for (int j = 0; j < CS_ND; j++) {
+        f -= s_in[j] * r->fg[j][k][i];
+        n -= s_in[j] * r->ng[j][k][i];
+      }
+      d->fO[k][i] = f;
+      d->nO[k][i] = n;
+    }
   joint_friction(m, d, q);
   memcpy(s_out, d->sf, sizeof d->sf);
 }
@@ -145,11 +163,11 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
   for (int i = 0; i < CS_NC; i++)
     d->rhs[i] = -d->h[i] - d->grav[i] + d->Qs[i] + d->Qr[i];
   for (int j = 0; j < CS_ND; j++) d->rhs[CS_PSI2 + j] += d->tdr[j];
-  if (cs_chol(CS_NC, &d->A[0][0], &d->L[0][0]) != 0) return CS_RHS_NOT_SPD;
+  if (cs_chol(CS_NC, &d->A[0][0], &d->L[0][0], d->Ldinv) != 0) return CS_RHS_NOT_SPD;
 
   double *acc = d->qacc;
   memcpy(acc, d->rhs, CS_NC * sizeof(double));
-  cs_chol_solve(CS_NC, &d->L[0][0], acc);
+  cs_chol_solve(CS_NC, &d->L[0][0], d->Ldinv, acc);
   for (int r = 0; r < 3; r++)
     acc[CS_XL + r] = d->rope_force[r] / m->load_mass - (r == 2 ? m->gravity : 0);
 
@@ -171,13 +189,15 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
     for (int j = 0; j < CS_ND; j++) {
       memset(d->AinvE[j], 0, sizeof d->AinvE[j]);
       d->AinvE[j][CS_PSI2 + j] = 1.0;
-      cs_chol_solve(CS_NC, &d->L[0][0], d->AinvE[j]);
+      cs_chol_solve_from(CS_NC, &d->L[0][0], d->Ldinv, CS_PSI2 + j, d->AinvE[j]);
     }
     /* fixed-point iteration s <- Phi(s) from the frictionless qddot; when it
      * diverges (a large mu in a stick transient makes its gain exceed 1) or
      * does not settle, start again under-relaxed, s <- s + w (Phi(s) - s)
      * with w = 1/2, 1/4, ...: it follows the same branch from s = 0, so it
      * cannot jump to another solution, and with w = 1 it is the plain loop */
+    Reactions re;
+    reactions_init(m, d, q, qd, acc0, &re);
     double sf[CS_ND], next[CS_ND];
     int converged = 0, it = 0;
     for (double w = 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
@@ -185,7 +205,7 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
       int growing = 0;
       memset(sf, 0, sizeof sf);
       for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
-        friction_map(m, d, q, qd, acc0, sf, next);
+        friction_map(m, d, q, &re, sf, next);
         double diff = accel_change(d, sf, next), size = accel_size(d, acc0, next);
         converged = diff <= m->fp_tol * (1.0 + size);
         growing = diff > prev_diff ? growing + 1 : 0;

@@ -34,8 +34,10 @@ void cs_friction_revolute(const csModel *m, int p, const double f[3],
                           const double n[3], double normal[3]) {
   double a = m->ja[p];
   double fnx = n[0] / a, fny = n[1] / a;
-  normal[0] = hypot(0.5 * f[0] - fny, 0.5 * f[1] + fnx);
-  normal[1] = hypot(0.5 * f[0] + fny, 0.5 * f[1] - fnx);
+  double ax = 0.5 * f[0] - fny, ay = 0.5 * f[1] + fnx; /* face A */
+  double bx = 0.5 * f[0] + fny, by = 0.5 * f[1] - fnx; /* face B */
+  normal[0] = sqrt(ax * ax + ay * ay); /* (no overflow at forces < 1e150 N) */
+  normal[1] = sqrt(bx * bx + by * by);
   normal[2] = fabs(f[2]);
 }
 

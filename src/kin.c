@@ -358,3 +358,54 @@ void cs_rnea(const csModel *m, const csData *d, const double *q,
     memcpy(nO[p - 1], n, sizeof n);
   }
 }
+
+/* the part of cs_rnea() that is linear in qdd: no velocities, no gravity,
+ * no rope (cs_rnea is affine in qdd, so its reactions at qdd0 + dqdd are
+ * those at qdd0 plus these at dqdd) */
+void cs_rnea_accel(const csModel *m, const csData *d, const double *qdd,
+                   double fO[CS_ND][3], double nO[CS_ND][3]) {
+  const double (*Tl)[4][4] = d->Tloc;
+  double al[CS_NL][3], a[CS_NL][3], F[CS_NL][3], N[CS_NL][3];
+  {
+    double av[3] = {qdd[CS_PHI1], qdd[CS_THETA1], qdd[CS_PSI1]};
+    double lv[3] = {qdd[CS_X1], qdd[CS_Y1], qdd[CS_Z1]};
+    rot_t(Tl[0], av, al[0]);
+    rot_t(Tl[0], lv, a[0]);
+  }
+  for (int p = 1; p < CS_NL; p++) {
+    const double pv[3] = {Tl[p][0][3], Tl[p][1][3], Tl[p][2][3]};
+    double t1[3], s[3];
+    cross(al[p - 1], pv, t1);
+    for (int i = 0; i < 3; i++) s[i] = t1[i] + a[p - 1][i];
+    rot_t(Tl[p], s, a[p]);
+    rot_t(Tl[p], al[p - 1], al[p]);
+    if (p < 4) al[p][2] += qdd[5 + p];
+    else a[p][2] += qdd[5 + p];
+    const csLink *L = &m->link[p];
+    double u1[3];
+    cross(al[p], L->c, u1);
+    for (int i = 0; i < 3; i++) {
+      F[p][i] = L->mass * (a[p][i] + u1[i]);
+      N[p][i] = L->inertia[i] * al[p][i];
+    }
+  }
+  double f[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+  for (int p = CS_NL - 1; p >= 1; p--) {
+    double fn[3] = {0, 0, 0}, nn[3] = {0, 0, 0}, cf[3];
+    if (p < CS_NL - 1) {
+      const double pv[3] = {Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
+      double pf[3];
+      rot(Tl[p + 1], f, fn);
+      rot(Tl[p + 1], n, nn);
+      cross(pv, fn, pf);
+      for (int i = 0; i < 3; i++) nn[i] += pf[i];
+    }
+    cross(m->link[p].c, F[p], cf);
+    for (int i = 0; i < 3; i++) {
+      f[i] = fn[i] + F[p][i];
+      n[i] = nn[i] + N[p][i] + cf[i];
+    }
+    memcpy(fO[p - 1], f, sizeof f);
+    memcpy(nO[p - 1], n, sizeof n);
+  }
+}

@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-int cs_chol(int n, const double *a, double *l) {
+int cs_chol(int n, const double *a, double *l, double *dinv) {
   for (int i = 0; i < n; i++) {
     for (int j = 0; j <= i; j++) {
       double s = a[i * n + j];
@@ -11,8 +11,9 @@ int cs_chol(int n, const double *a, double *l) {
       if (i == j) {
         if (!(s > 0.0)) return i + 1;
         l[i * n + i] = sqrt(s);
+        dinv[i] = 1.0 / l[i * n + i];
       } else {
-        l[i * n + j] = s / l[j * n + j];
+        l[i * n + j] = s * dinv[j];
       }
     }
     for (int j = i + 1; j < n; j++) l[i * n + j] = 0.0;
@@ -20,16 +21,21 @@ int cs_chol(int n, const double *a, double *l) {
   return 0;
 }
 
-void cs_chol_solve(int n, const double *l, double *x) {
-  for (int i = 0; i < n; i++) {
+void cs_chol_solve(int n, const double *l, const double *dinv, double *x) {
+  cs_chol_solve_from(n, l, dinv, 0, x);
+}
+
+void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
+                        double *x) {
+  for (int i = first; i < n; i++) {
     double s = x[i];
-    for (int k = 0; k < i; k++) s -= l[i * n + k] * x[k];
-    x[i] = s / l[i * n + i];
+    for (int k = first; k < i; k++) s -= l[i * n + k] * x[k];
+    x[i] = s * dinv[i];
   }
   for (int i = n - 1; i >= 0; i--) {
     double s = x[i];
     for (int k = i + 1; k < n; k++) s -= l[k * n + i] * x[k];
-    x[i] = s / l[i * n + i];
+    x[i] = s * dinv[i];
   }
 }
 

@@ -265,8 +265,8 @@ int main(void) {
       for (int i = 0; i < CS_NC; i++)
         for (int j = 0; j < CS_NC; j++)
           if (e->A[i][j] != e->A[j][i]) sym = 0;
-      double L[CS_NC * CS_NC];
-      if (cs_chol(CS_NC, &e->A[0][0], L) != 0) spd = 0;
+      double L[CS_NC * CS_NC], Ldinv[CS_NC];
+      if (cs_chol(CS_NC, &e->A[0][0], L, Ldinv) != 0) spd = 0;
       for (int i = 0; i < CS_NY; i++) e->y[i] += mf.dt * yd[i]; /* Euler is enough here */
     }
     CHECK(sym, "A is not symmetric along the trajectory");
@@ -346,6 +346,34 @@ int main(void) {
          moving ? "moving" : "held", worst);
     if (moving) CHECK(worst < 1e-3, "moving chassis: %g", worst);
     else CHECK(worst < 1e-10, "held chassis: %g", worst);
+  }
+
+  /* the acceleration part of Newton-Euler: reactions(qdd + dq) -
+   * reactions(qdd) = cs_rnea_accel(dq) (cs_rnea is affine in qdd; the
+   * friction loop relies on it) */
+  {
+    double worst = 0, scale = 0;
+    for (int trial = 0; trial < 10; trial++) {
+      double q[CS_NQ], qd[CS_NQ], qdd[CS_NQ], dq[CS_NQ], q2[CS_NQ];
+      random_state(q, qd);
+      for (int i = 0; i < 6; i++) { q[i] *= 0.1; qd[i] *= 0.1; }
+      for (int i = 0; i < CS_NQ; i++) { qdd[i] = urand(-2, 2); dq[i] = urand(-2, 2); }
+      for (int i = 0; i < CS_NQ; i++) q2[i] = qdd[i] + dq[i];
+      cs_kin_compute(&m, d, q, qd);
+      double rope[3] = {300, -200, -9000}, f1[CS_ND][3], n1[CS_ND][3], f2[CS_ND][3],
+             n2[CS_ND][3], fl[CS_ND][3], nl[CS_ND][3];
+      cs_rnea(&m, d, q, qd, qdd, rope, f1, n1);
+      cs_rnea(&m, d, q, qd, q2, rope, f2, n2);
+      cs_rnea_accel(&m, d, dq, fl, nl);
+      for (int j = 0; j < CS_ND; j++)
+        for (int r = 0; r < 3; r++) {
+          worst = fmax(worst, fabs(f2[j][r] - f1[j][r] - fl[j][r]));
+          worst = fmax(worst, fabs(n2[j][r] - n1[j][r] - nl[j][r]));
+          scale = fmax(scale, fmax(fabs(fl[j][r]), fabs(nl[j][r])));
+        }
+    }
+    CHECK(scale > 100 && worst < 1e-11 * scale,
+          "Newton-Euler is not affine in qdd as cs_rnea_accel says: %g of %g", worst, scale);
   }
 
   cs_data_free(d);
