@@ -12,7 +12,7 @@ CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
 CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude
-LDLIBS  += -linih -lnlopt -lsundials_cvode -lsundials_sunlinsoldense \
+LDLIBS  += -linih -lnlopt -lsundials_cvode \
            -lsundials_sunmatrixdense -lsundials_nvecserial -lm
 BUILD    = build
 ifeq ($(OPENMP),1)

@@ -19,4 +19,12 @@ void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
  * returns 0, or 1 when a is singular */
 int cs_lu_solve(int n, double *a, double *b);
 
+/* LU factors of a (row-major n x n, overwritten: unit-lower multipliers
+ * below the diagonal, U on and above it) with the row swaps in piv (n);
+ * returns 0, or the 1-based column of a zero pivot */
+int cs_lu_factor(int n, double *a, int *piv);
+
+/* solve with the factors of cs_lu_factor(): x in b */
+void cs_lu_apply(int n, const double *lu, const int *piv, double *b);
+
 #endif

@@ -68,3 +68,42 @@ int cs_lu_solve(int n, double *a, double *b) {
   }
   return 0;
 }
+
+int cs_lu_factor(int n, double *a, int *piv) {
+  for (int c = 0; c < n; c++) {
+    int p = c;
+    for (int r = c + 1; r < n; r++)
+      if (fabs(a[r * n + c]) > fabs(a[p * n + c])) p = r;
+    piv[c] = p;
+    if (a[p * n + c] == 0.0) return c + 1;
+    if (p != c)
+      for (int k = 0; k < n; k++) {
+        double t = a[c * n + k];
+        a[c * n + k] = a[p * n + k];
+        a[p * n + k] = t;
+      }
+    double inv = 1.0 / a[c * n + c];
+    for (int r = c + 1; r < n; r++) {
+      double f = a[r * n + c] * inv;
+      a[r * n + c] = f;
+      for (int k = c + 1; k < n; k++) a[r * n + k] -= f * a[c * n + k];
+    }
+  }
+  return 0;
+}
+
+void cs_lu_apply(int n, const double *lu, const int *piv, double *b) {
+  for (int c = 0; c < n; c++) {
+    if (piv[c] != c) {
+      double t = b[c];
+      b[c] = b[piv[c]];
+      b[piv[c]] = t;
+    }
+    for (int r = c + 1; r < n; r++) b[r] -= lu[r * n + c] * b[c];
+  }
+  for (int r = n - 1; r >= 0; r--) {
+    double s = b[r];
+    for (int k = r + 1; k < n; k++) s -= lu[r * n + k] * b[k];
+    b[r] = s / lu[r * n + r];
+  }
+}

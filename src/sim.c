@@ -240,7 +240,7 @@ static csStatus run_dopri5(csSim *s, csError *err) {
   return st;
 }
 
-/* CVODE: metrics at each internal step (one extra right-hand side there) */
+/* CVODE: metrics at each internal step, from its last Newton iterate */
 static csStatus run_cvode(csSim *s, csError *err) {
   const csModel *m = s->m;
   csData *d = s->d;
@@ -259,11 +259,12 @@ static csStatus run_cvode(csSim *s, csError *err) {
     if ((st = cs_cvode_step(s->cv, &t, y, err)) != CS_OK) return st;
     if (++s->steps > m->max_steps) return too_many_steps(s, err);
     if ((st = cs_sim_check_state(m, y, t, err)) != CS_OK) return st;
+    /* the right-hand-side data in d are those of CVODE's last Newton
+     * iterate, which is the accepted state to within the iteration's
+     * tolerance (a tenth of the error tolerance): the metrics use them
+     * rather than pay one more right-hand side per step */
     memcpy(d->y, y, sizeof d->y);
     d->t = t;
-    rc = cs_rhs(m, d, t, d->y, d->stage[0]);
-    s->rhs_calls++;
-    if (rc != 0) return rhs_error(m, d, rc, t, err);
     if ((st = visit(s, t - t_old, 0, s->steps, err)) != CS_OK) return st;
     if ((st = samples_upto(s, t, &k, &t_sampled, err)) != CS_OK) return st;
     memcpy(d->y, y, sizeof d->y);

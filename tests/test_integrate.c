@@ -7,11 +7,14 @@
  * tolerance, shrinking with it, deterministic, and reported when a run
  * cannot meet it. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
 #include "cs_dyn.h"
+#include "cs_cvode.h"
 #include "cs_integrate.h"
+#include "cs_linalg.h"
 #include "cs_sim.h"
 
 static double min_tension;
@@ -78,7 +81,44 @@ static double dist(const double *a, const double *b) {
   return s;
 }
 
+static double urand(double a, double b) { return a + (b - a) * rand() / (double)RAND_MAX; }
+
+/* CVODE's block solver: on a random matrix of the crane's Newton form it
+ * gives the dense LU's answer; a matrix of another form is refused */
+static void test_newton_block(void) {
+  static double M[CS_NY * CS_NY], D[CS_NY * CS_NY];
+  double b[CS_NY], x[CS_NY], xd[CS_NY], g = 3e-3;
+  srand(7);
+  memset(M, 0, sizeof M);
+#define MC(i, j) M[(j) * CS_NY + (i)]
+  for (int i = 0; i < CS_NQ; i++) {
+    MC(i, i) = 1.0;
+    MC(i, CS_NQ + i) = -g;
+  }
+  for (int i = CS_NQ; i < 2 * CS_NQ; i++)
+    for (int j = 0; j < CS_NY; j++) MC(i, j) = urand(-1, 1) + (i == j ? 5.0 : 0.0);
+  for (int f = 0; f < CS_NF; f++) {
+    for (int j = CS_NQ; j < 2 * CS_NQ; j++) MC(2 * CS_NQ + f, j) = urand(-1, 1);
+    MC(2 * CS_NQ + f, 2 * CS_NQ + f) = 1.0 + urand(0, 100);
+  }
+  for (int i = 0; i < CS_NY; i++) b[i] = urand(-1, 1);
+  csNewtonLU f;
+  CHECK(cs_newton_factor(&f, M) == 0, "the block form was not recognised");
+  cs_newton_solve(&f, b, x);
+  for (int i = 0; i < CS_NY; i++)
+    for (int j = 0; j < CS_NY; j++) D[i * CS_NY + j] = MC(i, j);
+  memcpy(xd, b, sizeof xd);
+  CHECK(cs_lu_solve(CS_NY, D, xd) == 0, "dense LU");
+  double w = 0.0;
+  for (int i = 0; i < CS_NY; i++) w = fmax(w, fabs(x[i] - xd[i]) / (1.0 + fabs(xd[i])));
+  CHECK(w < 1e-12, "block solve differs from the dense LU by %g", w);
+  MC(2 * CS_NQ, 2 * CS_NQ + 1) = 0.5; /* couples two bristle states */
+  CHECK(cs_newton_factor(&f, M) == -1, "a non-diagonal M_zz must be refused");
+#undef MC
+}
+
 int main(void) {
+  test_newton_block();
   static csModel m;
   cs_model_default(&m);
   m.friction = 0;

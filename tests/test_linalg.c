@@ -1,0 +1,58 @@
+/* test_linalg.c - the dense kernels on matrices whose answers are known. */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "cs_linalg.h"
+
+int main(void) {
+  /* Cholesky of [[4, 2, 2], [2, 5, 3], [2, 3, 6]] = L L^T with
+   * L = [[2, 0, 0], [1, 2, 0], [1, 1, 2]] */
+  {
+    const double a[9] = {4, 2, 2, 2, 5, 3, 2, 3, 6};
+    const double want[9] = {2, 0, 0, 1, 2, 0, 1, 1, 2};
+    double l[9], dinv[3];
+    CHECK(cs_chol(3, a, l, dinv) == 0, "Cholesky of an SPD matrix failed");
+    double w = 0;
+    for (int i = 0; i < 9; i++) w = fmax(w, fabs(l[i] - want[i]));
+    CHECK(w < 1e-15, "Cholesky factor off by %g", w);
+    CHECK(fabs(dinv[2] - 0.5) < 1e-15, "reciprocal pivot %g", dinv[2]);
+    /* A x = (8, 10, 11) has x = (1, 1, 1) */
+    double x[3] = {8, 10, 11};
+    cs_chol_solve(3, l, dinv, x);
+    CHECK(fabs(x[0] - 1) < 1e-14 && fabs(x[1] - 1) < 1e-14 && fabs(x[2] - 1) < 1e-14,
+          "Cholesky solve gave (%g %g %g)", x[0], x[1], x[2]);
+    /* a column of the inverse from the skipping solve: A^-1 e_2 */
+    double c[3] = {0, 0, 1}, cf[3] = {0, 0, 1};
+    cs_chol_solve(3, l, dinv, c);
+    cs_chol_solve_from(3, l, dinv, 2, cf);
+    CHECK(fabs(c[0] - cf[0]) < 1e-16 && fabs(c[1] - cf[1]) < 1e-16 && fabs(c[2] - cf[2]) < 1e-16,
+          "cs_chol_solve_from differs from the full solve");
+    CHECK(fabs(4 * c[0] + 2 * c[1] + 2 * c[2]) < 1e-15 && fabs(2 * c[0] + 3 * c[1] + 6 * c[2] - 1) < 1e-15,
+          "A^-1 e_2 is not the third column of the inverse");
+    const double indef[4] = {1, 2, 2, 1};
+    double l2[4], d2[2];
+    CHECK(cs_chol(2, indef, l2, d2) == 2, "an indefinite matrix must fail at pivot 2");
+  }
+
+  /* LU with a needed row swap: [[0, 1], [2, 3]] x = (1, 8) -> x = (2.5, 1) */
+  {
+    double a[4] = {0, 1, 2, 3}, b[2] = {1, 8};
+    int piv[2];
+    CHECK(cs_lu_factor(2, a, piv) == 0 && piv[0] == 1, "LU must pivot on row 2");
+    cs_lu_apply(2, a, piv, b);
+    CHECK(fabs(b[0] - 2.5) < 1e-15 && fabs(b[1] - 1) < 1e-15, "LU solve gave (%g %g)", b[0], b[1]);
+    double s[4] = {1, 2, 2, 4};
+    CHECK(cs_lu_factor(2, s, piv) == 2, "a singular matrix must report its zero pivot");
+    /* the factor-and-apply pair agrees with the one-shot solve */
+    double m[9] = {2, -1, 0, -1, 2, -1, 0, -1, 2}, m2[9], r[3] = {1, 0, 1}, r2[3] = {1, 0, 1};
+    int p3[3];
+    memcpy(m2, m, sizeof m);
+    cs_lu_factor(3, m, p3);
+    cs_lu_apply(3, m, p3, r);
+    cs_lu_solve(3, m2, r2);
+    CHECK(fabs(r[0] - 1) < 1e-15 && fabs(r[1] - 1) < 1e-15 && fabs(r[2] - 1) < 1e-15 &&
+          fabs(r2[1] - 1) < 1e-15, "tridiagonal solve gave (%g %g %g)", r[0], r[1], r[2]);
+  }
+  return check_done("test_linalg");
+}
