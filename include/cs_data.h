@@ -21,6 +21,8 @@ struct csData {
   double T[CS_NL][4][4];         /* -, m: link frame -> reference frame */
   double Tdot[CS_NL][4][4];      /* 1/s, m/s: time derivative of T */
   double Delta[CS_NC][4][4];     /* dT^(p)/dq_i = Delta_i T^(p); last row 0 */
+  double TQ[CS_NL][4][4];        /* -, m: T^(p) Q_p (joint generator applied) */
+  double TH[CS_NL][4][4];        /* kg m^2, kg m, kg: T^(p) H^(p) */
   double A[CS_NC][CS_NC];        /* kg m^2 ...: mass matrix of the chain */
   double h[CS_NC];               /* N | N m: velocity (Coriolis, centrifugal) */
   double grav[CS_NC];            /* N | N m: dV/dq of link gravity */
@@ -60,6 +62,16 @@ struct csData {
   double Ldinv[CS_NC];           /* 1 / diagonal of L */
   double rhs[CS_NC];             /* right-hand side before friction */
   double AinvE[CS_ND][CS_NC];    /* A^-1 times the unit vector of joint j */
+  double acc0[CS_NC];            /* qddot of the chain without friction */
+  double react_f0[CS_ND][3];     /* N: joint forces at zero friction */
+  double react_n0[CS_ND][3];     /* N m: joint moments at zero friction */
+  double react_fg[CS_ND][CS_ND][3]; /* N per N m | N: their change per unit
+                                    friction torque (force) of joint j */
+  double react_ng[CS_ND][CS_ND][3]; /* N m per N m | N */
+  double base_y[CS_NY];          /* q and qdot that the kinematic fields and
+                                    the fields above describe (z unused) */
+  double base_t;                 /* s, their time */
+  int base_valid;                /* 1 when base_y, base_t are valid */
   double stage[7][CS_NY];        /* Runge-Kutta stage derivatives (RK4 uses
                                     4, Dormand-Prince 7); stage[0] = f(t, y) */
   double ytmp[CS_NY];            /* Runge-Kutta stage state */

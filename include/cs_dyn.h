@@ -21,6 +21,14 @@ void cs_forces(const csModel *m, csData *d, double t, const double *q,
 int cs_rhs(const csModel *m, csData *d, double t, const double *y,
            double *ydot);
 
+/* the same numbers as cs_rhs(), cheaper when y shares t and q with the
+ * last cs_rhs() or cs_rhs_cached() call: then the position kinematics, A,
+ * its factor and the reactions' gains are reused, and when qdot is the
+ * same too only the friction loop runs again (the Jacobian's columns use
+ * it); any other y is a full cs_rhs(). */
+int cs_rhs_cached(const csModel *m, csData *d, double t, const double *y,
+                  double *ydot);
+
 /* total mechanical energy of state y: kinetic, gravity, supports, rope and
  * drive springs (about the current reference); bristles left out.  d must
  * describe y: call cs_forces() or cs_rhs() at y first. */

@@ -23,9 +23,18 @@ void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
 /* link that coordinate i (0..9) belongs to (0-based) */
 static inline int cs_kin_owner(int i) { return i < 6 ? 0 : i - 5; }
 
-/* transforms, their derivatives, A, h, grav and the tip P for (q, qd) */
+/* transforms, their derivatives, A, h, grav and the tip P for (q, qd):
+ * cs_kin_position() then cs_kin_velocity() */
 void cs_kin_compute(const csModel *m, csData *d, const double *q,
                     const double *qd);
+
+/* what depends on q alone: T, Delta, A, grav, the tip P and dP/dq */
+void cs_kin_position(const csModel *m, csData *d, const double *q);
+
+/* what depends on qd as well: Tdot, h and the tip velocity; needs
+ * cs_kin_position() at the same q first */
+void cs_kin_velocity(const csModel *m, csData *d, const double *q,
+                     const double *qd);
 
 /* Newton-Euler (Craig) reactions of joints 2..5: fO[j], nO[j] are the force
  * and moment on link j+2 from link j+1 at the origin of frame j+2, in that

@@ -156,7 +156,8 @@ static SUNLinearSolver bls_create(csNewtonLU *b, SUNContext ctx) {
 
 /* the Jacobian: rows of q exact ([0 I 0]), the others by forward
  * differences of cs_rhs() with increments sqrt(eps) max(|y_j|, 1/w_j)
- * (w the error weights); 1 (recoverable) when a perturbed state fails */
+ * (w the error weights); the columns of z and qdot are cheaper
+ * (cs_rhs_cached); 1 (recoverable) when a perturbed state fails */
 static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user,
                   N_Vector tmp1, N_Vector tmp2, N_Vector tmp3) {
   (void)tmp3;
@@ -167,11 +168,17 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user
   if (CVodeGetErrWeights(c->mem, c->ewt) != CV_SUCCESS) return -1;
   const double srur = 1.4901161193847656e-08; /* sqrt(DBL_EPSILON) */
   memcpy(yp, y, CS_NY * sizeof(double));
-  for (int j = 0; j < CS_NY; j++) {
+  /* the state itself first: the columns of z and qdot (cs_rhs_cached)
+   * then reuse its kinematics, A and reactions */
+  int rc = cs_rhs(c->m, c->d, t, y, fp);
+  c->jac_rhs++;
+  if (rc != CS_RHS_OK) return rc == CS_RHS_NOT_SPD ? -1 : 1;
+  for (int n = 0; n < CS_NY; n++) {
+    int j = CS_NY - 1 - n; /* z, qdot (at the same q), then q */
     double inc = srur * fmax(fabs(y[j]), 1.0 / w[j]);
     yp[j] = y[j] + inc;
     inc = yp[j] - y[j]; /* the increment that is representable */
-    int rc = cs_rhs(c->m, c->d, t, yp, fp);
+    rc = cs_rhs_cached(c->m, c->d, t, yp, fp);
     c->jac_rhs++;
     yp[j] = y[j];
     if (rc != CS_RHS_OK) return rc == CS_RHS_NOT_SPD ? -1 : 1;

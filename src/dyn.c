@@ -9,10 +9,9 @@
 #include "cs_kin.h"
 #include "cs_linalg.h"
 
-void cs_forces(const csModel *m, csData *d, double t, const double *q,
-               const double *qd) {
-  cs_kin_compute(m, d, q, qd);
-
+/* supports, rope and drives at (t, q, qd); the kinematics must be current */
+static void applied_forces(const csModel *m, csData *d, double t, const double *q,
+                           const double *qd) {
   /* supports: u = (T~1 - I) r_E, force -(S u + D udot) on the chassis */
   memset(d->Qs, 0, sizeof d->Qs);
   for (int i = 0; i < CS_NS; i++) {
@@ -76,6 +75,12 @@ void cs_forces(const csModel *m, csData *d, double t, const double *q,
   }
 }
 
+void cs_forces(const csModel *m, csData *d, double t, const double *q,
+               const double *qd) {
+  cs_kin_compute(m, d, q, qd);
+  applied_forces(m, d, t, q, qd);
+}
+
 /* friction torques and force of the joints from the current reactions */
 static void joint_friction(const csModel *m, csData *d, const double *q) {
   for (int j = 0; j < 3; j++) {
@@ -94,29 +99,19 @@ static void joint_friction(const csModel *m, csData *d, const double *q) {
   d->sf[3] = d->mu[CS_F5] * d->face_n[CS_F5];
 }
 
-/* the joint reactions as an affine function of the friction values s:
+/* the joint reactions are an affine function of the friction values s:
  * R(s) = R0 - sum_j s_j G_j (the Newton-Euler reactions are affine in
- * qddot, and qddot = qddot0 - A^-1 E s) */
-typedef struct {
-  double f0[CS_ND][3], n0[CS_ND][3];         /* N, N m: reactions at s = 0 */
-  double fg[CS_ND][CS_ND][3], ng[CS_ND][CS_ND][3]; /* per unit s_j */
-} Reactions;
-
-static void reactions_init(const csModel *m, const csData *d, const double *q,
-                           const double *qd, const double *acc0, Reactions *r) {
-  cs_rnea(m, d, q, qd, acc0, d->rope_on_tip, r->f0, r->n0);
-  for (int j = 0; j < CS_ND; j++) cs_rnea_accel(m, d, d->AinvE[j], r->fg[j], r->ng[j]);
-}
+ * qddot, and qddot = qddot0 - A^-1 E s); R0 and G are in d->react_* */
 
 /* Phi: friction values s_in -> reactions -> friction values s_out */
 static void friction_map(const csModel *m, csData *d, const double *q,
-                         const Reactions *r, const double *s_in, double *s_out) {
+                         const double *s_in, double *s_out) {
   for (int k = 0; k < CS_ND; k++)
     for (int i = 0; i < 3; i++) {
-      double f = r->f0[k][i], n = r->n0[k][i];
+      double f = d->react_f0[k][i], n = d->react_n0[k][i];
       for (int j = 0; j < CS_ND; j++) {
-        f -= s_in[j] * r->fg[j][k][i];
-        n -= s_in[j] * r->ng[j][k][i];
+        f -= s_in[j] * d->react_fg[j][k][i];
+        n -= s_in[j] * d->react_ng[j][k][i];
       }
       d->fO[k][i] = f;
       d->nO[k][i] = n;
@@ -153,18 +148,64 @@ static int all_finite(const double *v, int n) {
   return 1;
 }
 
-int cs_rhs(const csModel *m, csData *d, double t, const double *y,
-           double *ydot) {
-  const double *q = y, *qd = y + CS_NQ, *z = y + 2 * CS_NQ;
-  if (!all_finite(y, CS_NY)) return CS_RHS_NONFINITE;
-  cs_forces(m, d, t, q, qd);
+/* the friction of bristle states z at the joint rates of the last
+ * cs_forces(): LuGre values, the friction loop, qddot (d->qacc); needs
+ * d->acc0, d->AinvE and the affine reactions of the same state */
+static int friction_solve(const csModel *m, csData *d, const double *q,
+                          const double *z) {
+  for (int f = 0; f < CS_NF; f++)
+    d->mu[f] = cs_lugre_eval(&m->face[f], m->sigma1_law, m->v_d, d->face_v[f],
+                             z[f], &d->zdot[f]);
+  /* fixed-point iteration s <- Phi(s) from the frictionless qddot; when it
+   * diverges (a large mu in a stick transient makes its gain exceed 1) or
+   * does not settle, start again under-relaxed, s <- s + w (Phi(s) - s)
+   * with w = 1/2, 1/4, ...: it follows the same branch from s = 0, so it
+   * cannot jump to another solution, and with w = 1 it is the plain loop */
+  const double *acc0 = d->acc0;
+  double sf[CS_ND], next[CS_ND];
+  int converged = 0, it = 0;
+  for (double w = 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
+    double prev_diff = INFINITY;
+    int growing = 0;
+    memset(sf, 0, sizeof sf);
+    for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
+      friction_map(m, d, q, sf, next);
+      double diff = accel_change(d, sf, next), size = accel_size(d, acc0, next);
+      converged = diff <= m->fp_tol * (1.0 + size);
+      growing = diff > prev_diff ? growing + 1 : 0;
+      prev_diff = diff;
+      for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + w * (next[j] - sf[j]);
+    }
+  }
+  d->fp_iter = it;
+  if (!converged) return CS_RHS_FRICTION;
+  /* the accelerations of the friction found; d->sf already holds it and
+   * the reactions are those of the last iterate (within fp_tol) */
+  for (int i = 0; i < CS_NC; i++) {
+    d->qacc[i] = acc0[i];
+    for (int j = 0; j < CS_ND; j++) d->qacc[i] -= d->AinvE[j][i] * sf[j];
+  }
+  return CS_RHS_OK;
+}
 
-  /* right-hand side of the chain without friction */
+static int rhs_output(const csData *d, const double *qd, double *ydot) {
+  memcpy(ydot, qd, CS_NQ * sizeof(double));
+  memcpy(ydot + CS_NQ, d->qacc, CS_NQ * sizeof(double));
+  memcpy(ydot + 2 * CS_NQ, d->zdot, CS_NF * sizeof(double));
+  return all_finite(ydot, CS_NY) ? CS_RHS_OK : CS_RHS_NONFINITE;
+}
+
+/* qddot of the chain without friction from the current kinematics and
+ * forces and the factor of A; then, with friction, the data the friction
+ * loop needs (face speeds, d->acc0, the reactions at zero friction; the
+ * reactions' change per unit friction, which depends on q alone, only when
+ * with_gains) and the loop itself */
+static int rhs_from_forces(const csModel *m, csData *d, const double *y,
+                           int with_gains) {
+  const double *q = y, *qd = y + CS_NQ, *z = y + 2 * CS_NQ;
   for (int i = 0; i < CS_NC; i++)
     d->rhs[i] = -d->h[i] - d->grav[i] + d->Qs[i] + d->Qr[i];
   for (int j = 0; j < CS_ND; j++) d->rhs[CS_PSI2 + j] += d->tdr[j];
-  if (cs_chol(CS_NC, &d->A[0][0], &d->L[0][0], d->Ldinv) != 0) return CS_RHS_NOT_SPD;
-
   double *acc = d->qacc;
   memcpy(acc, d->rhs, CS_NC * sizeof(double));
   cs_chol_solve(CS_NC, &d->L[0][0], d->Ldinv, acc);
@@ -175,62 +216,60 @@ int cs_rhs(const csModel *m, csData *d, double t, const double *y,
    * through the reactions, so iterate qddot -> reactions -> s_f -> qddot */
   memset(d->sf, 0, sizeof d->sf);
   d->fp_iter = 0;
-  if (m->friction) {
-    for (int f = 0; f < CS_NF; f++) {
-      int j = f < CS_F5 ? f / 3 : 3;
-      d->face_v[f] = qd[CS_PSI2 + j] * m->face_r[f];
-      d->mu[f] = cs_lugre_eval(&m->face[f], m->sigma1_law, m->v_d,
-                               d->face_v[f], z[f], &d->zdot[f]);
-    }
-    for (int r = 0; r < 3; r++) d->rope_on_tip[r] = -d->rope_force[r];
-    /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
-    double acc0[CS_NC];
-    memcpy(acc0, acc, sizeof acc0);
+  if (!m->friction) {
+    memset(d->zdot, 0, sizeof d->zdot);
+    memset(d->mu, 0, sizeof d->mu);
+    return CS_RHS_OK;
+  }
+  for (int f = 0; f < CS_NF; f++) {
+    int j = f < CS_F5 ? f / 3 : 3;
+    d->face_v[f] = qd[CS_PSI2 + j] * m->face_r[f];
+  }
+  for (int r = 0; r < 3; r++) d->rope_on_tip[r] = -d->rope_force[r];
+  /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
+  memcpy(d->acc0, acc, sizeof d->acc0);
+  if (with_gains)
     for (int j = 0; j < CS_ND; j++) {
       memset(d->AinvE[j], 0, sizeof d->AinvE[j]);
       d->AinvE[j][CS_PSI2 + j] = 1.0;
       cs_chol_solve_from(CS_NC, &d->L[0][0], d->Ldinv, CS_PSI2 + j, d->AinvE[j]);
+      cs_rnea_accel(m, d, d->AinvE[j], d->react_fg[j], d->react_ng[j]);
     }
-    /* fixed-point iteration s <- Phi(s) from the frictionless qddot; when it
-     * diverges (a large mu in a stick transient makes its gain exceed 1) or
-     * does not settle, start again under-relaxed, s <- s + w (Phi(s) - s)
-     * with w = 1/2, 1/4, ...: it follows the same branch from s = 0, so it
-     * cannot jump to another solution, and with w = 1 it is the plain loop */
-    Reactions re;
-    reactions_init(m, d, q, qd, acc0, &re);
-    double sf[CS_ND], next[CS_ND];
-    int converged = 0, it = 0;
-    for (double w = 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
-      double prev_diff = INFINITY;
-      int growing = 0;
-      memset(sf, 0, sizeof sf);
-      for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
-        friction_map(m, d, q, &re, sf, next);
-        double diff = accel_change(d, sf, next), size = accel_size(d, acc0, next);
-        converged = diff <= m->fp_tol * (1.0 + size);
-        growing = diff > prev_diff ? growing + 1 : 0;
-        prev_diff = diff;
-        for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + w * (next[j] - sf[j]);
-      }
-    }
-    d->fp_iter = it;
-    if (!converged) return CS_RHS_FRICTION;
-    /* the accelerations of the friction found; d->sf already holds it and
-     * the reactions are those of the last iterate (within fp_tol) */
-    for (int i = 0; i < CS_NC; i++) {
-      acc[i] = acc0[i];
-      for (int j = 0; j < CS_ND; j++) acc[i] -= d->AinvE[j][i] * sf[j];
-    }
-  } else {
-    memset(d->zdot, 0, sizeof d->zdot);
-    memset(d->mu, 0, sizeof d->mu);
-  }
+  cs_rnea(m, d, q, qd, d->acc0, d->rope_on_tip, d->react_f0, d->react_n0);
+  return friction_solve(m, d, q, z);
+}
 
-  memcpy(ydot, qd, CS_NQ * sizeof(double));
-  memcpy(ydot + CS_NQ, acc, CS_NQ * sizeof(double));
-  memcpy(ydot + 2 * CS_NQ, d->zdot, CS_NF * sizeof(double));
-  if (!all_finite(ydot, CS_NY)) return CS_RHS_NONFINITE;
-  return CS_RHS_OK;
+int cs_rhs(const csModel *m, csData *d, double t, const double *y,
+           double *ydot) {
+  d->base_valid = 0;
+  if (!all_finite(y, CS_NY)) return CS_RHS_NONFINITE;
+  cs_forces(m, d, t, y, y + CS_NQ);
+  if (cs_chol(CS_NC, &d->A[0][0], &d->L[0][0], d->Ldinv) != 0) return CS_RHS_NOT_SPD;
+  memcpy(d->base_y, y, sizeof d->base_y);
+  d->base_t = t;
+  d->base_valid = 1;
+  int rc = rhs_from_forces(m, d, y, 1);
+  return rc != CS_RHS_OK ? rc : rhs_output(d, y + CS_NQ, ydot);
+}
+
+int cs_rhs_cached(const csModel *m, csData *d, double t, const double *y,
+                  double *ydot) {
+  const size_t nq = CS_NQ * sizeof(double);
+  if (!d->base_valid || t != d->base_t || memcmp(y, d->base_y, nq) != 0)
+    return cs_rhs(m, d, t, y, ydot);
+  if (!all_finite(y, CS_NY)) return CS_RHS_NONFINITE;
+  int rc;
+  if (memcmp(y + CS_NQ, d->base_y + CS_NQ, nq) == 0) {
+    /* only z differs: the friction loop again */
+    if (m->friction && (rc = friction_solve(m, d, y, y + 2 * CS_NQ)) != CS_RHS_OK) return rc;
+  } else {
+    /* qdot differs: the velocity terms, forces and reactions again */
+    cs_kin_velocity(m, d, y, y + CS_NQ);
+    applied_forces(m, d, t, y, y + CS_NQ);
+    memcpy(d->base_y + CS_NQ, y + CS_NQ, nq); /* what the fields now describe */
+    if ((rc = rhs_from_forces(m, d, y, 0)) != CS_RHS_OK) return rc;
+  }
+  return rhs_output(d, y + CS_NQ, ydot);
 }
 
 double cs_energy(const csModel *m, const csData *d, const double *y) {

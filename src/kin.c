@@ -145,36 +145,18 @@ void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
 
 /* ---- the Lagrange terms ------------------------------------------------- */
 
-void cs_kin_compute(const csModel *m, csData *d, const double *q,
-                    const double *qd) {
+void cs_kin_position(const csModel *m, csData *d, const double *q) {
   double (*Tl)[4][4] = d->Tloc; /* local transforms */
-  double W[CS_NL][4][4];    /* d2T/dt2 at qddot = 0 */
-  double Phi[CS_NL][4][4];  /* suffix sums of T H T^T */
-  double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
-  double C[CS_NL][4];       /* suffix sums of T (m c, m) */
-  double TQ[CS_NL][4][4];   /* T^(p) Q_p */
+  double (*TQ)[4][4] = d->TQ;   /* T^(p) Q_p */
+  double Phi[CS_NL][4][4];      /* suffix sums of T H T^T */
+  double C[CS_NL][4];           /* suffix sums of T (m c, m) */
 
-  /* chain of transforms, velocities and velocity-product accelerations */
+  /* chain of transforms */
   for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
   memcpy(d->T[0], Tl[0], sizeof Tl[0]);
-  memset(d->Tdot[0], 0, sizeof d->Tdot[0]);
-  for (int k = 0; k < 6; k++) {
-    double E[4][4];
-    cs_kin_local_deriv(m, 0, k, q, E);
-    m4_add(d->Tdot[0], E, qd[k]);
-  }
-  memset(W[0], 0, sizeof W[0]);
   for (int p = 1; p < CS_NL; p++) {
-    double v = qd[5 + p], tmp[4][4];
     m4_mul(d->T[p - 1], Tl[p], d->T[p]);
-    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);   /* before the joint term */
-    m4_mul(W[p - 1], Tl[p], W[p]);
-    mul_q(p, d->Tdot[p], tmp);                   /* Tdot^(p-1) T~p Q */
-    m4_add(W[p], tmp, 2.0 * v);
-    mul_q(p, d->T[p], TQ[p]);                    /* T^(p) Q */
-    m4_add(d->Tdot[p], TQ[p], v);
-    mul_q(p, TQ[p], tmp);                        /* T^(p) Q Q */
-    m4_add(W[p], tmp, v * v);
+    mul_q(p, d->T[p], TQ[p]);
   }
 
   /* Delta_i: chassis E_k T1^-1, joints T^(J) Q_J T^(J)^-1 */
@@ -195,21 +177,18 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
   /* composite (suffix) sums over the links */
   d->pot_grav = 0.0;
   for (int p = CS_NL - 1; p >= 0; p--) {
-    double X[4][4], phi[4][4], psi[4][4];
-    m4_mul(d->T[p], m->H[p], X);
-    m4_mul_t(X, d->T[p], phi);
-    m4_mul_t(X, W[p], psi);
+    double phi[4][4];
+    m4_mul(d->T[p], m->H[p], d->TH[p]);
+    m4_mul_t(d->TH[p], d->T[p], phi);
     for (int i = 0; i < 4; i++) {
-      for (int j = 0; j < 4; j++) {
+      for (int j = 0; j < 4; j++)
         Phi[p][i][j] = phi[i][j] + (p + 1 < CS_NL ? Phi[p + 1][i][j] : 0.0);
-        Psi[p][i][j] = psi[i][j] + (p + 1 < CS_NL ? Psi[p + 1][i][j] : 0.0);
-      }
-      C[p][i] = X[i][3] + (p + 1 < CS_NL ? C[p + 1][i] : 0.0);
+      C[p][i] = d->TH[p][i][3] + (p + 1 < CS_NL ? C[p + 1][i] : 0.0);
     }
-    d->pot_grav += m->gravity * X[2][3];
+    d->pot_grav += m->gravity * d->TH[p][2][3];
   }
 
-  /* A, h and grav; Delta_i Phi_o is formed once per (i, o) */
+  /* A and grav; Delta_i Phi_o is formed once per (i, o) */
   for (int i = 0; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
     double DP[CS_NL][4][4];
@@ -218,11 +197,8 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
       int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
       d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
     }
-    double hs = 0.0, gs = 0.0;
-    for (int r = 0; r < 3; r++)
-      for (int c = 0; c < 4; c++) hs += d->Delta[i][r][c] * Psi[oi][c][r];
+    double gs = 0.0;
     for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[oi][c];
-    d->h[i] = hs;
     d->grav[i] = m->gravity * gs;
   }
 
@@ -231,14 +207,67 @@ void cs_kin_compute(const csModel *m, csData *d, const double *q,
     const double *rp = m->rp;
     d->tip[r] = d->T[4][r][0] * rp[0] + d->T[4][r][1] * rp[1] +
                 d->T[4][r][2] * rp[2] + d->T[4][r][3];
-    d->tip_vel[r] = d->Tdot[4][r][0] * rp[0] + d->Tdot[4][r][1] * rp[1] +
-                    d->Tdot[4][r][2] * rp[2] + d->Tdot[4][r][3];
   }
   for (int i = 0; i < CS_NC; i++)
     for (int r = 0; r < 3; r++)
       d->dtip[i][r] = d->Delta[i][r][0] * d->tip[0] +
                       d->Delta[i][r][1] * d->tip[1] +
                       d->Delta[i][r][2] * d->tip[2] + d->Delta[i][r][3];
+}
+
+void cs_kin_velocity(const csModel *m, csData *d, const double *q,
+                     const double *qd) {
+  const double (*Tl)[4][4] = d->Tloc;
+  const double (*TQ)[4][4] = d->TQ;
+  double W[CS_NL][4][4];    /* d2T/dt2 at qddot = 0 */
+  double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
+
+  /* velocities and velocity-product accelerations along the chain */
+  memset(d->Tdot[0], 0, sizeof d->Tdot[0]);
+  for (int k = 0; k < 6; k++) {
+    double E[4][4];
+    cs_kin_local_deriv(m, 0, k, q, E);
+    m4_add(d->Tdot[0], E, qd[k]);
+  }
+  memset(W[0], 0, sizeof W[0]);
+  for (int p = 1; p < CS_NL; p++) {
+    double v = qd[5 + p], tmp[4][4];
+    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);   /* before the joint term */
+    m4_mul(W[p - 1], Tl[p], W[p]);
+    mul_q(p, d->Tdot[p], tmp);                   /* Tdot^(p-1) T~p Q */
+    m4_add(W[p], tmp, 2.0 * v);
+    m4_add(d->Tdot[p], TQ[p], v);
+    mul_q(p, TQ[p], tmp);                        /* T^(p) Q Q */
+    m4_add(W[p], tmp, v * v);
+  }
+
+  /* the velocity term h_i = tr(Delta_i Psi_o) */
+  for (int p = CS_NL - 1; p >= 0; p--) {
+    double psi[4][4];
+    m4_mul_t(d->TH[p], W[p], psi);
+    for (int i = 0; i < 4; i++)
+      for (int j = 0; j < 4; j++)
+        Psi[p][i][j] = psi[i][j] + (p + 1 < CS_NL ? Psi[p + 1][i][j] : 0.0);
+  }
+  for (int i = 0; i < CS_NC; i++) {
+    int oi = cs_kin_owner(i);
+    double hs = 0.0;
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 4; c++) hs += d->Delta[i][r][c] * Psi[oi][c][r];
+    d->h[i] = hs;
+  }
+
+  for (int r = 0; r < 3; r++) {
+    const double *rp = m->rp;
+    d->tip_vel[r] = d->Tdot[4][r][0] * rp[0] + d->Tdot[4][r][1] * rp[1] +
+                    d->Tdot[4][r][2] * rp[2] + d->Tdot[4][r][3];
+  }
+}
+
+void cs_kin_compute(const csModel *m, csData *d, const double *q,
+                    const double *qd) {
+  cs_kin_position(m, d, q);
+  cs_kin_velocity(m, d, q, qd);
 }
 
 /* ---- recursive Newton-Euler --------------------------------------------- */

@@ -257,5 +257,42 @@ int main(void) {
                mt[1].tdr_peak[0] == mt[2].tdr_peak[0] && mt[1].max_sway == mt[2].max_sway;
     CHECK(same, "zero friction coefficients must equal friction off");
   }
+  /* cs_rhs_cached equals cs_rhs: for states that share q (and qdot) with
+   * the last call, in any order, with friction on and off */
+  for (int fr = 0; fr < 2; fr++) {
+    cs_model_default(&m);
+    m.friction = fr;
+    cs_model_finalize(&m, NULL);
+    csData *d = cs_data_create(&m), *e = cs_data_create(&m);
+    CHECK(cs_initial_state(&m, d, NULL) == CS_OK, "initial state");
+    memcpy(e->drive_offset, d->drive_offset, sizeof e->drive_offset);
+    double y[CS_NY], yp[CS_NY], f1[CS_NY], f2[CS_NY], t = 1.3;
+    memcpy(y, d->y, sizeof y);
+    for (int i = CS_NQ; i < 2 * CS_NQ; i++) y[i] += 1e-3 * (i % 5 - 2); /* moving */
+    for (int f = 0; f < CS_NF; f++) y[2 * CS_NQ + f] = 1e-6 * (f % 3 - 1);
+    CHECK(cs_rhs(&m, d, t, y, f1) == 0, "base state");
+    double worst = 0.0;
+    int calls = 0;
+    const int order[] = {30, 35, 13, 20, 33, 25, 3, 27, 17, 0, 29};
+    for (unsigned k = 0; k < sizeof order / sizeof *order; k++) {
+      int j = order[k];
+      memcpy(yp, y, sizeof yp);
+      yp[j] += 1e-7 * (1.0 + fabs(y[j]));
+      if (j < CS_NQ) { /* a different q: the next calls start from it */
+        CHECK(cs_rhs_cached(&m, d, t, yp, f1) == 0 && cs_rhs(&m, e, t, yp, f2) == 0, "q column");
+        memcpy(y, yp, sizeof y);
+      } else {
+        CHECK(cs_rhs_cached(&m, d, t, yp, f1) == 0 && cs_rhs(&m, e, t, yp, f2) == 0, "column %d", j);
+      }
+      for (int i = 0; i < CS_NY; i++) worst = fmax(worst, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
+      calls++;
+    }
+    /* a different time is a full evaluation */
+    CHECK(cs_rhs_cached(&m, d, t + 0.1, y, f1) == 0 && cs_rhs(&m, e, t + 0.1, y, f2) == 0, "new time");
+    for (int i = 0; i < CS_NY; i++) worst = fmax(worst, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
+    CHECK(calls == 11 && worst == 0.0, "cs_rhs_cached differs from cs_rhs by %g (friction %d)", worst, fr);
+    cs_data_free(d);
+    cs_data_free(e);
+  }
   return check_done("test_dyn");
 }
