@@ -30,6 +30,7 @@ struct csCvode {
   SUNLinearSolver ls; /* the block solver below */
   csNewtonLU bls;        /* its factors */
   N_Vector ewt;       /* error weights, for the Jacobian's increments */
+  N_Vector dky;       /* interpolated states (no allocation per sample) */
   long jac_rhs;       /* right-hand sides of the Jacobians */
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
@@ -200,10 +201,11 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->y = N_VNew_Serial(CS_NY, c->ctx);
   c->atol = N_VNew_Serial(CS_NY, c->ctx);
   c->ewt = N_VNew_Serial(CS_NY, c->ctx);
+  c->dky = N_VNew_Serial(CS_NY, c->ctx);
   c->mem = CVodeCreate(CV_BDF, c->ctx);
   if (c->y && c->atol) c->J = SUNDenseMatrix(CS_NY, CS_NY, c->ctx);
   if (c->J) c->ls = bls_create(&c->bls, c->ctx);
-  if (!c->y || !c->atol || !c->ewt || !c->mem || !c->J || !c->ls) {
+  if (!c->y || !c->atol || !c->ewt || !c->dky || !c->mem || !c->J || !c->ls) {
     cs_cvode_free(c);
     return NULL;
   }
@@ -256,10 +258,8 @@ csStatus cs_cvode_step(csCvode *c, double *t, double *y, csError *err) {
 }
 
 csStatus cs_cvode_state(csCvode *c, double t, double *y) {
-  N_Vector v = N_VMake_Serial(CS_NY, y, c->ctx);
-  if (!v) return CS_ERR_NOMEM;
-  int flag = CVodeGetDky(c->mem, t, 0, v);
-  N_VDestroy(v);
+  int flag = CVodeGetDky(c->mem, t, 0, c->dky);
+  memcpy(y, N_VGetArrayPointer(c->dky), CS_NY * sizeof(double));
   return flag == CV_SUCCESS ? CS_OK : CS_ERR_ARG;
 }
 
@@ -281,6 +281,7 @@ void cs_cvode_free(csCvode *c) {
   if (c->J) SUNMatDestroy(c->J);
   if (c->atol) N_VDestroy(c->atol);
   if (c->ewt) N_VDestroy(c->ewt);
+  if (c->dky) N_VDestroy(c->dky);
   if (c->y) N_VDestroy(c->y);
   SUNContext_Free(&c->ctx);
   free(c);
