@@ -25,15 +25,58 @@ static void m34_mul(const double a[4][4], const double b[4][4],
                 a[i][3] * b[3][j];
 }
 
-/* c = a b^T */
-static void m4_mul_t(const double a[4][4], const double b[4][4],
-                     double c[4][4]) {
-  for (int i = 0; i < 4; i++)
-    for (int j = 0; j < 4; j++) {
-      double s = 0.0;
-      for (int k = 0; k < 4; k++) s += a[i][k] * b[j][k];
-      c[i][j] = s;
+/* c = a b for affine a, b (last rows 0 0 0 1) */
+static void m4_affine_mul(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 4; j++)
+      c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+    c[i][3] += a[i][3];
+  }
+  c[3][0] = c[3][1] = c[3][2] = 0.0;
+  c[3][3] = 1.0;
+}
+
+/* c = a b for affine a and any b */
+static void m4_affine_mul_any(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 4; j++)
+      c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] +
+                a[i][3] * b[3][j];
+  for (int j = 0; j < 4; j++) c[3][j] = b[3][j];
+}
+
+/* top three rows of c = a b, skipping the zero entries of a (the sparse
+ * generators of the chassis, the joint Deltas); row 3 of c is set to 0 */
+static void m34_mul_sparse(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 3; i++) {
+    double r[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4; k++) {
+      double v = a[i][k];
+      if (v == 0.0) continue;
+      for (int j = 0; j < 4; j++) r[j] += v * b[k][j];
     }
+    for (int j = 0; j < 4; j++) c[i][j] = r[j];
+  }
+  for (int j = 0; j < 4; j++) c[3][j] = 0.0;
+}
+
+/* c = a b^T for a symmetric result (a H a^T with H symmetric): the upper
+ * triangle mirrored */
+static void m4_mul_t_sym(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 4; i++)
+    for (int j = i; j < 4; j++)
+      c[i][j] = c[j][i] = a[i][0] * b[j][0] + a[i][1] * b[j][1] +
+                          a[i][2] * b[j][2] + a[i][3] * b[j][3];
+}
+
+/* c = a b^T for b whose last row is zero: column 3 of c is zero */
+static void m4_mul_t_z(const double a[4][4], const double b[4][4], double c[4][4]) {
+  for (int i = 0; i < 4; i++) {
+    for (int j = 0; j < 3; j++)
+      c[i][j] = a[i][0] * b[j][0] + a[i][1] * b[j][1] + a[i][2] * b[j][2] +
+                a[i][3] * b[j][3];
+    c[i][3] = 0.0;
+  }
 }
 
 static void m4_add(double a[4][4], const double b[4][4], double f) {
@@ -155,7 +198,7 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
   for (int p = 0; p < CS_NL; p++) cs_kin_local(m, p, q, Tl[p]);
   memcpy(d->T[0], Tl[0], sizeof Tl[0]);
   for (int p = 1; p < CS_NL; p++) {
-    m4_mul(d->T[p - 1], Tl[p], d->T[p]);
+    m4_affine_mul(d->T[p - 1], Tl[p], d->T[p]);
     mul_q(p, d->T[p], TQ[p]);
   }
 
@@ -165,7 +208,7 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
     m4_affine_inv(d->T[0], inv);
     for (int k = 0; k < 6; k++) {
       cs_kin_local_deriv(m, 0, k, q, E);
-      m4_mul(E, inv, d->Delta[k]);
+      m34_mul_sparse(E, inv, d->Delta[k]);
     }
     for (int p = 1; p < CS_NL; p++) {
       m4_affine_inv(d->T[p], inv);
@@ -178,8 +221,8 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
   d->pot_grav = 0.0;
   for (int p = CS_NL - 1; p >= 0; p--) {
     double phi[4][4];
-    m4_mul(d->T[p], m->H[p], d->TH[p]);
-    m4_mul_t(d->TH[p], d->T[p], phi);
+    m4_affine_mul_any(d->T[p], m->H[p], d->TH[p]);
+    m4_mul_t_sym(d->TH[p], d->T[p], phi);
     for (int i = 0; i < 4; i++) {
       for (int j = 0; j < 4; j++)
         Phi[p][i][j] = phi[i][j] + (p + 1 < CS_NL ? Phi[p + 1][i][j] : 0.0);
@@ -192,7 +235,7 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
   for (int i = 0; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
     double DP[CS_NL][4][4];
-    for (int o = oi; o < CS_NL; o++) m34_mul(d->Delta[i], Phi[o], DP[o]);
+    for (int o = oi; o < CS_NL; o++) m34_mul_sparse(d->Delta[i], Phi[o], DP[o]);
     for (int j = i; j < CS_NC; j++) {
       int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
       d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
@@ -232,8 +275,9 @@ void cs_kin_velocity(const csModel *m, csData *d, const double *q,
   memset(W[0], 0, sizeof W[0]);
   for (int p = 1; p < CS_NL; p++) {
     double v = qd[5 + p], tmp[4][4];
-    m4_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);   /* before the joint term */
-    m4_mul(W[p - 1], Tl[p], W[p]);
+    m34_mul(d->Tdot[p - 1], Tl[p], d->Tdot[p]);  /* before the joint term */
+    m34_mul(W[p - 1], Tl[p], W[p]);
+    for (int c = 0; c < 4; c++) d->Tdot[p][3][c] = W[p][3][c] = 0.0;
     mul_q(p, d->Tdot[p], tmp);                   /* Tdot^(p-1) T~p Q */
     m4_add(W[p], tmp, 2.0 * v);
     m4_add(d->Tdot[p], TQ[p], v);
@@ -244,7 +288,7 @@ void cs_kin_velocity(const csModel *m, csData *d, const double *q,
   /* the velocity term h_i = tr(Delta_i Psi_o) */
   for (int p = CS_NL - 1; p >= 0; p--) {
     double psi[4][4];
-    m4_mul_t(d->TH[p], W[p], psi);
+    m4_mul_t_z(d->TH[p], W[p], psi);
     for (int i = 0; i < 4; i++)
       for (int j = 0; j < 4; j++)
         Psi[p][i][j] = psi[i][j] + (p + 1 < CS_NL ? Psi[p + 1][i][j] : 0.0);
