@@ -153,6 +153,7 @@ typedef struct {
   double atol;               /* m | rad (and per s for rates): absolute tolerance */
   double hmax;               /* s, adaptive integrators: largest step */
   int max_steps;             /* -, adaptive integrators: steps allowed per run */
+  int max_order;             /* -, cvode: highest BDF order, 1..5 */
   int initial;               /* csInitial */
 
   /* metrics settings */

@@ -96,6 +96,7 @@ void cs_model_default(csModel *m) {
   m->atol = 1e-8;
   m->hmax = 0.01;
   m->max_steps = 50000000;
+  m->max_order = 5;
   m->initial = CS_INIT_EQUILIBRIUM;
 
   /* metrics */

@@ -83,6 +83,7 @@ static const csParamInfo REG[] = {
     REAL("sim.atol", "m | rad", atol, 0, 1, CS_LO_OPEN, "dopri5, cvode: absolute tolerance of coordinates and rates (bristle states: rtol mu_s/sigma0)"),
     REAL("sim.hmax", "s", hmax, 0, 1, CS_LO_OPEN, "dopri5, cvode: largest step"),
     INT("sim.max_steps", max_steps, 1, 2000000000, "dopri5, cvode: steps allowed in one run before it is reported as failed"),
+    INT("sim.max_order", max_order, 1, 5, "cvode: highest BDF order; 2 is cheaper with friction (stick-slip restarts the order), 5 best without"),
     ENUM("sim.initial", initial, "equilibrium|unloaded", "start: static equilibrium with preloaded drives, or unloaded"),
     REAL("gravity", "m/s^2", gravity, 0, 100, 0, "gravitational acceleration along -z"),
 

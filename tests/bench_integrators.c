@@ -66,6 +66,7 @@ typedef struct {
   int integ;         /* csIntegrator */
   double setting;    /* rk4: dt; others: rtol (atol = rtol / 10) */
   double hmax;       /* s, largest step of the adaptive ones (0: default) */
+  int order;         /* cvode: highest BDF order (0: default 5) */
 } Config;
 
 typedef struct {
@@ -88,6 +89,7 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
     m.atol = fmax(0.1 * c->setting, 1e-12);
     m.dt = 1e-5;
     if (c->hmax > 0) m.hmax = c->hmax;
+    if (c->order > 0) m.max_order = c->order;
   }
   m.output_dt = c->integ == CS_INTEG_RK4 ? fmax(1e-3, m.dt) : 1e-3;
   Outcome o = {0};
@@ -124,10 +126,11 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
 
 static void row(const char *fr, const Config *c, const Outcome *o, double err,
                 const char *note) {
-  char set[48];
+  char set[64], ord[24] = "";
+  if (c->order > 0) snprintf(ord, sizeof ord, ", order %d", c->order);
   if (c->integ == CS_INTEG_RK4) snprintf(set, sizeof set, "dt %g s", c->setting);
-  else if (c->hmax > 0) snprintf(set, sizeof set, "rtol %g, hmax %g s", c->setting, c->hmax);
-  else snprintf(set, sizeof set, "rtol %g", c->setting);
+  else if (c->hmax > 0) snprintf(set, sizeof set, "rtol %g, hmax %g s%s", c->setting, c->hmax, ord);
+  else snprintf(set, sizeof set, "rtol %g%s", c->setting, ord);
   if (o->st != CS_OK) {
     printf("| %-3s | %-6s | %-11s | failed: %.90s | | | | |\n", fr, c->name, set, o->why);
     return;
@@ -147,26 +150,31 @@ int main(int argc, char **argv) {
   base.duration = 20.0;
 
   static const Config on_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 2e-5, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-2, 0},   {"cvode", CS_INTEG_CVODE, 1e-3, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-4, 0},   {"cvode", CS_INTEG_CVODE, 3e-5, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0},   {"cvode", CS_INTEG_CVODE, 1e-5, 0.05},
-      {"cvode", CS_INTEG_CVODE, 1e-6, 0},   {"cvode", CS_INTEG_CVODE, 1e-7, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-8, 0}};
+      {"rk4", CS_INTEG_RK4, 2e-5, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-2, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0},   {"cvode", CS_INTEG_CVODE, 3e-5, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 2},  {"cvode", CS_INTEG_CVODE, 2e-4, 0, 2},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 2},  {"cvode", CS_INTEG_CVODE, 5e-5, 0, 2},
+      {"cvode", CS_INTEG_CVODE, 3e-5, 0, 2},  {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2},
+      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2}};
   static const Config off_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 4e-3, 0},       {"rk4", CS_INTEG_RK4, 2e-3, 0},
-      {"rk4", CS_INTEG_RK4, 1e-3, 0},       {"rk4", CS_INTEG_RK4, 5e-4, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-2, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.05}, {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.2},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0.2},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0.05}, {"cvode", CS_INTEG_CVODE, 1e-6, 0.2},
-      {"cvode", CS_INTEG_CVODE, 1e-3, 0},   {"cvode", CS_INTEG_CVODE, 1e-4, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0},   {"cvode", CS_INTEG_CVODE, 1e-6, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-7, 0},   {"cvode", CS_INTEG_CVODE, 1e-8, 0}};
+      {"rk4", CS_INTEG_RK4, 4e-3, 0, 0},       {"rk4", CS_INTEG_RK4, 2e-3, 0, 0},
+      {"rk4", CS_INTEG_RK4, 1e-3, 0, 0},       {"rk4", CS_INTEG_RK4, 5e-4, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-2, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.05, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.2, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0.2, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0}, {"cvode", CS_INTEG_CVODE, 1e-6, 0.2, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2}, {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2}};
 
   printf("accuracy and cost of the integrators, default 20 s manoeuvre, one core\n"
          "(error = largest distance of the load from the reference, sampled "
@@ -176,10 +184,10 @@ int main(int argc, char **argv) {
   printf("|---|---|---|---:|---:|---:|---:|---:|\n");
   char summary[2][200];
   for (int fr = 1; fr >= 0; fr--) {
-    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5, 0}
-                              : (Config){"rk4", CS_INTEG_RK4, 1e-4, 0};
-    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10, 0}
-                              : (Config){"rk4", CS_INTEG_RK4, 5e-5, 0};
+    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5, 0, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 1e-4, 0, 0};
+    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10, 0, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 5e-5, 0, 0};
     Path ref = {0}, chk = {0}, p = {0};
     Outcome o = run(&base, fr, &ref_cfg, &ref);
     if (o.st != CS_OK) {
@@ -211,9 +219,10 @@ int main(int argc, char **argv) {
     if (bestc)
       snprintf(summary[fr], sizeof summary[fr],
                "friction %s: the cheapest run within 1 mm of the reference is %s "
-               "%s %g%s: %.3g ms wall per simulated second", fr ? "on" : "off",
+               "%s %g%s%s: %.3g ms wall per simulated second", fr ? "on" : "off",
                bestc->name, bestc->integ == CS_INTEG_RK4 ? "dt" : "rtol",
-               bestc->setting, bestc->hmax > 0 ? " (hmax set)" : "", 1e3 * best);
+               bestc->setting, bestc->hmax > 0 ? " (hmax set)" : "",
+               bestc->order > 0 ? " (BDF order 2)" : "", 1e3 * best);
     else
       snprintf(summary[fr], sizeof summary[fr], "friction %s: no run within 1 mm",
                fr ? "on" : "off");

@@ -245,6 +245,24 @@ int main(void) {
                       rhs_ref);
       }
     }
+    /* sim.max_order: BDF up to order 2 still meets the tolerance with
+     * friction (a.friction is on here), and it is a different method: the
+     * path is not bit-identical to order 5 */
+    {
+      a.integrator = CS_INTEG_CVODE;
+      a.rtol = 1e-5;
+      a.atol = 1e-6;
+      a.max_order = 2;
+      CHECK(cs_model_finalize(&a, &err) == CS_OK, "model");
+      long rhs2 = 0;
+      CHECK(simulate(&a, &q, &rhs2, &err) == CS_OK, "order 2: %s", err.msg);
+      double e_ord2 = path_dist(&ref, &q);
+      a.max_order = 5;
+      CHECK(simulate(&a, &p, &rhs, &err) == CS_OK, "order 5: %s", err.msg);
+      NOTE("cvode rtol 1e-5 with friction, BDF order <= 2: %.2e m, %ld right-hand sides "
+           "(order <= 5: %.2e m, %ld)", e_ord2, rhs2, path_dist(&ref, &p), rhs);
+      CHECK(e_ord2 < 2e-3 && memcmp(&p, &q, sizeof p) != 0, "order 2: error %g m", e_ord2);
+    }
     /* a run that cannot finish within its step budget is reported */
     for (int integ = CS_INTEG_DOPRI5; integ <= CS_INTEG_CVODE; integ++) {
       a.integrator = integ;
