@@ -106,6 +106,12 @@ n=$(ls "$tmp/int/cases" | grep -c '^[0-9]*\.csv$')
 ls "$tmp/int/cases" | grep -q "tmp$" && bad "a half-written case file was left" || ok
 expect 0 "8 of 8 cases done \(0 failed, $n from an earlier run\)" -- "$exe" run tests/data/studies/interrupt.ini --out "$tmp/int" --resume
 cmp -s "$tmp/ref/summary.csv" "$tmp/int/summary.csv" && ok || bad "resumed summary differs from the uninterrupted one"
+# scripts/compare_runs.sh: identical runs differ by 0 in every metric; a
+# changed value shows up as the largest difference of its metric and case
+out=$(./scripts/compare_runs.sh "$tmp/ref" "$tmp/int")
+echo "$out" | awk 'NR > 1 && $2 != "0%" { bad = 1 } END { exit bad || NR < 10 }' && ok || bad "compare_runs on identical runs: $out"
+mkdir -p "$tmp/cmp" && awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "max_sway") c = i } NR == 3 { $c = $c * 1.1 } { print }' "$tmp/ref/summary.csv" > "$tmp/cmp/summary.csv"
+./scripts/compare_runs.sh "$tmp/ref" "$tmp/cmp" | grep -qE '^max_sway +9\.09?[0-9]*% +1$' && ok || bad "compare_runs misses a 10 % change: $(./scripts/compare_runs.sh "$tmp/ref" "$tmp/cmp" | head -3)"
 grep -q "state = complete" "$tmp/int/manifest.ini" && ok || bad "manifest after resume"
 
 # optimisation: the shipped steady-state rig fit through the command line

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# compare_runs.sh - how far two runs of the same sweep differ, metric by
+# metric: the largest relative difference over the cases both finished,
+# |a - b| / max(|a|, |b|, 1e-3 max|column|) (the floor keeps metrics that are
+# nearly zero in some cases from dominating).  For example, the same study
+# with two integrators:
+#   scripts/compare_runs.sh results/sweep_rk4 results/sweep_cvode
+set -eu
+[ $# -eq 2 ] || { echo "usage: compare_runs.sh RESULTS_A RESULTS_B" >&2; exit 2; }
+for d in "$1" "$2"; do
+  [ -f "$d/summary.csv" ] || { echo "compare_runs.sh: $d/summary.csv: no such file" >&2; exit 2; }
+done
+awk -F, '
+  FNR == 1 {
+    file++; ncol = NF
+    for (i = 1; i <= NF; i++) { name[file, i] = $i; if ($i == "status") sc = i; if ($i == "reason") first = i + 1 }
+    next
+  }
+  $sc != "ok" { next }
+  { for (i = 1; i <= NF; i++) v[file, $1, i] = $i; ok[file, $1] = 1
+    for (i = first; i <= NF; i++) if ($i != "" && (($i < 0 ? -$i : $i) > big[i])) big[i] = ($i < 0 ? -$i : $i) }
+  END {
+    if (!sc || !first) { print "compare_runs.sh: no status and reason columns" > "/dev/stderr"; exit 2 }
+    skip["t_end"] = skip["steps"] = skip["settled"] = skip["fsz_min_support"] = 1
+    printf "%-20s %14s %8s\n", "metric", "max rel. diff", "case"
+    for (i = first; i <= ncol; i++) {
+      if (name[1, i] in skip) continue
+      worst = -1; wc = ""; n = 0
+      for (k in ok) {
+        split(k, kk, SUBSEP); if (kk[1] != 1 || !((2, kk[2]) in ok)) continue
+        a = v[1, kk[2], i]; b = v[2, kk[2], i]
+        if (a == "" || b == "") continue
+        n++
+        s = (a < 0 ? -a : a); t = (b < 0 ? -b : b); f = 1e-3 * big[i]
+        den = s > t ? s : t; if (den < f) den = f
+        r = den > 0 ? (a - b < 0 ? b - a : a - b) / den : 0
+        if (r > worst) { worst = r; wc = kk[2] }
+      }
+      if (n) printf "%-20s %13.3g%% %8s\n", name[1, i], 100 * worst, wc
+    }
+  }' "$1/summary.csv" "$2/summary.csv"
