@@ -120,26 +120,26 @@ static void friction_map(const csModel *m, csData *d, const double *q,
   memcpy(s_out, d->sf, sizeof d->sf);
 }
 
-/* max |change of qddot| when the friction values change from a to b */
-static double accel_change(const csData *d, const double *a, const double *b) {
-  double w = 0.0;
+/* the convergence measures of the friction loop in one pass: *change =
+ * max |change of qddot| when the friction values go from a to b, *size =
+ * max |qddot| at b (comparisons written out: fmax is a libm call) */
+static void accel_measures(const csData *d, const double *acc0, const double *a,
+                           const double *b, double *change, double *size) {
+  double db[CS_ND], wc = 0.0, ws = 0.0;
+  for (int j = 0; j < CS_ND; j++) db[j] = b[j] - a[j];
   for (int i = 0; i < CS_NC; i++) {
-    double c = 0.0;
-    for (int j = 0; j < CS_ND; j++) c += d->AinvE[j][i] * (b[j] - a[j]);
-    w = fmax(w, fabs(c));
+    double c = 0.0, v = acc0[i];
+    for (int j = 0; j < CS_ND; j++) {
+      c += d->AinvE[j][i] * db[j];
+      v -= d->AinvE[j][i] * b[j];
+    }
+    c = fabs(c);
+    v = fabs(v);
+    wc = c > wc ? c : wc;
+    ws = v > ws ? v : ws;
   }
-  return w;
-}
-
-/* max |qddot| for friction values s */
-static double accel_size(const csData *d, const double *acc0, const double *s) {
-  double w = 0.0;
-  for (int i = 0; i < CS_NC; i++) {
-    double c = acc0[i];
-    for (int j = 0; j < CS_ND; j++) c -= d->AinvE[j][i] * s[j];
-    w = fmax(w, fabs(c));
-  }
-  return w;
+  *change = wc;
+  *size = ws;
 }
 
 static int all_finite(const double *v, int n) {
@@ -170,7 +170,8 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
     memset(sf, 0, sizeof sf);
     for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
       friction_map(m, d, q, sf, next);
-      double diff = accel_change(d, sf, next), size = accel_size(d, acc0, next);
+      double diff, size;
+      accel_measures(d, acc0, sf, next, &diff, &size);
       converged = diff <= m->fp_tol * (1.0 + size);
       growing = diff > prev_diff ? growing + 1 : 0;
       prev_diff = diff;
