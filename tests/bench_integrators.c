@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_dyn.h"
 #include "cs_output.h"
 #include "cs_sim.h"
 
@@ -143,6 +144,52 @@ static void row(const char *fr, const Config *c, const Outcome *o, double err,
          o->steps, o->rhs, 1e3 * per, o->rhs / o->wall, e);
 }
 
+/* the cost of one right-hand side at a state of the default manoeuvre
+ * (t = 3 s, slewing): full with and without friction, and the Jacobian's
+ * cheaper columns (cs_rhs_cached: q-dot changed, z changed) */
+static void rhs_costs(const csModel *base) {
+  static csModel m;
+  m = *base;
+  m.duration = 3.0;
+  m.integrator = CS_INTEG_CVODE;
+  m.rtol = 1e-7;
+  m.atol = 1e-8;
+  csError err;
+  if (cs_model_finalize(&m, &err) != CS_OK) return;
+  csSim *s = cs_sim_create(&m);
+  if (!s || cs_sim_run(s, &err) != CS_OK) {
+    cs_sim_free(s);
+    return;
+  }
+  csData *d = cs_data_create(&m);
+  memcpy(d->drive_offset, cs_sim_data(s)->drive_offset, sizeof d->drive_offset);
+  double y[CS_NY], yp[CS_NY], f[CS_NY], best[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  memcpy(y, cs_sim_data(s)->y, sizeof y);
+  const int n = 20000;
+  long iters = 0;
+  for (int rep = 0; rep < 5; rep++)
+    for (int kind = 0; kind < 4; kind++) {
+      m.friction = kind != 1;
+      memcpy(yp, y, sizeof yp);
+      cs_rhs(&m, d, 3.0, y, f);
+      double t0 = cs_wall_clock();
+      for (int i = 0; i < n; i++) {
+        if (kind == 2) yp[CS_NQ + CS_PSI2] = y[CS_NQ + CS_PSI2] + 1e-9 * (i & 1);
+        if (kind == 3) yp[2 * CS_NQ] = y[2 * CS_NQ] + 1e-12 * (i & 1);
+        if (kind < 2) cs_rhs(&m, d, 3.0, y, f);
+        else cs_rhs_cached(&m, d, 3.0, yp, f);
+        if (kind == 0) iters += d->fp_iter;
+      }
+      best[kind] = fmin(best[kind], (cs_wall_clock() - t0) / n);
+    }
+  printf("one right-hand side at t = 3 s of the default manoeuvre (best of 5 x %d): "
+         "%.2f us with friction (%.1f friction-loop iterations), %.2f us without; "
+         "Jacobian columns of qdot %.2f us, of z %.2f us\n\n", n, 1e6 * best[0],
+         (double)iters / (5.0 * n), 1e6 * best[1], 1e6 * best[2], 1e6 * best[3]);
+  cs_data_free(d);
+  cs_sim_free(s);
+}
+
 int main(int argc, char **argv) {
   int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
   static csModel base;
@@ -179,6 +226,7 @@ int main(int argc, char **argv) {
   printf("accuracy and cost of the integrators, default 20 s manoeuvre, one core\n"
          "(error = largest distance of the load from the reference, sampled "
          "every 1 ms; adaptive integrators: atol = rtol / 10)\n\n");
+  rhs_costs(&base);
   printf("| friction | integrator | setting | steps | right-hand sides | ms wall per "
          "simulated s | RHS/s | load error (m) |\n");
   printf("|---|---|---|---:|---:|---:|---:|---:|\n");
