@@ -334,6 +334,36 @@ static void rot(const double R[4][4], const double a[3], double c[3]) {
     c[i] = R[i][0] * a[0] + R[i][1] * a[1] + R[i][2] * a[2];
 }
 
+/* inward pass: the force and moment at each joint from the inertial
+ * forces F, moments N of the links (own frames) and the load f_end, n_end
+ * that the telescope carries at its origin */
+static void rnea_inward(const csModel *m, const double (*Tl)[4][4], const double F[CS_NL][3],
+                        const double N[CS_NL][3], const double f_end[3], const double n_end[3],
+                        double fO[CS_ND][3], double nO[CS_ND][3]) {
+  double f[3], n[3];
+  for (int p = CS_NL - 1; p >= 1; p--) {
+    double fn[3], nn[3], cf[3];
+    if (p == CS_NL - 1) {
+      memcpy(fn, f_end, sizeof fn);
+      memcpy(nn, n_end, sizeof nn);
+    } else {
+      const double pv[3] = {Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
+      double pf[3];
+      rot(Tl[p + 1], f, fn);
+      rot(Tl[p + 1], n, nn);
+      cross(pv, fn, pf);
+      for (int i = 0; i < 3; i++) nn[i] += pf[i];
+    }
+    cross(m->link[p].c, F[p], cf);
+    for (int i = 0; i < 3; i++) {
+      f[i] = fn[i] + F[p][i];
+      n[i] = nn[i] + N[p][i] + cf[i];
+    }
+    memcpy(fO[p - 1], f, sizeof f);
+    memcpy(nO[p - 1], n, sizeof n);
+  }
+}
+
 void cs_rnea(const csModel *m, const csData *d, const double *q,
              const double *qd, const double *qdd, const double rope[3],
              double fO[CS_ND][3], double nO[CS_ND][3]) {
@@ -406,30 +436,7 @@ void cs_rnea(const csModel *m, const csData *d, const double *q,
     cross(m->rp, f, n);
   }
 
-  /* inward: forces and moments at the joints */
-  for (int p = CS_NL - 1; p >= 1; p--) {
-    double fn[3], nn[3], cf[3];
-    if (p == CS_NL - 1) {
-      memcpy(fn, f, sizeof fn);
-      memcpy(nn, n, sizeof nn);
-    } else {
-      const double *pv =
-          (const double[3]){Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
-      double rf[3], pf[3];
-      rot(Tl[p + 1], f, rf);
-      rot(Tl[p + 1], n, nn);
-      cross(pv, rf, pf);
-      memcpy(fn, rf, sizeof fn);
-      for (int i = 0; i < 3; i++) nn[i] += pf[i];
-    }
-    cross(m->link[p].c, F[p], cf);
-    for (int i = 0; i < 3; i++) {
-      f[i] = fn[i] + F[p][i];
-      n[i] = nn[i] + N[p][i] + cf[i];
-    }
-    memcpy(fO[p - 1], f, sizeof f);
-    memcpy(nO[p - 1], n, sizeof n);
-  }
+  rnea_inward(m, Tl, F, N, f, n, fO, nO);
 }
 
 /* the part of cs_rnea() that is linear in qdd: no velocities, no gravity,
@@ -462,23 +469,6 @@ void cs_rnea_accel(const csModel *m, const csData *d, const double *qdd,
       N[p][i] = L->inertia[i] * al[p][i];
     }
   }
-  double f[3] = {0, 0, 0}, n[3] = {0, 0, 0};
-  for (int p = CS_NL - 1; p >= 1; p--) {
-    double fn[3] = {0, 0, 0}, nn[3] = {0, 0, 0}, cf[3];
-    if (p < CS_NL - 1) {
-      const double pv[3] = {Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
-      double pf[3];
-      rot(Tl[p + 1], f, fn);
-      rot(Tl[p + 1], n, nn);
-      cross(pv, fn, pf);
-      for (int i = 0; i < 3; i++) nn[i] += pf[i];
-    }
-    cross(m->link[p].c, F[p], cf);
-    for (int i = 0; i < 3; i++) {
-      f[i] = fn[i] + F[p][i];
-      n[i] = nn[i] + N[p][i] + cf[i];
-    }
-    memcpy(fO[p - 1], f, sizeof f);
-    memcpy(nO[p - 1], n, sizeof n);
-  }
+  static const double zero[3] = {0, 0, 0};
+  rnea_inward(m, Tl, F, N, zero, zero, fO, nO);
 }
