@@ -28,7 +28,8 @@ static inline int cs_kin_owner(int i) { return i < 6 ? 0 : i - 5; }
 void cs_kin_compute(const csModel *m, csData *d, const double *q,
                     const double *qd);
 
-/* what depends on q alone: T, Delta, A, grav, the tip P and dP/dq */
+/* what depends on q alone: T, Delta, A, grav, the tip P and dP/dq (and
+ * it marks d's cached right-hand-side state stale, see cs_rhs_cached) */
 void cs_kin_position(const csModel *m, csData *d, const double *q);
 
 /* what depends on qd as well: Tdot, h and the tip velocity; needs

@@ -189,6 +189,7 @@ void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
 /* ---- the Lagrange terms ------------------------------------------------- */
 
 void cs_kin_position(const csModel *m, csData *d, const double *q) {
+  d->base_valid = 0; /* what cs_rhs_cached() reuses is being overwritten */
   double (*Tl)[4][4] = d->Tloc; /* local transforms */
   double (*TQ)[4][4] = d->TQ;   /* T^(p) Q_p */
   double Phi[CS_NL][4][4];      /* suffix sums of T H T^T */

@@ -287,6 +287,18 @@ int main(void) {
       for (int i = 0; i < CS_NY; i++) worst = fmax(worst, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
       calls++;
     }
+    /* kinematics at another state in between (an energy or equilibrium
+     * evaluation) make the cache stale: the next call is a full one */
+    {
+      double yz[CS_NY], tq[CS_NQ], qo[CS_NQ];
+      memcpy(yz, y, sizeof yz);
+      yz[CS_NQ + CS_PSI3] += 1e-7; /* a rate column */
+      memcpy(qo, y, sizeof qo);
+      qo[CS_PSI2] += 0.3;
+      cs_static_residual(&m, d, t, qo, tq); /* another pose */
+      CHECK(cs_rhs_cached(&m, d, t, yz, f1) == 0 && cs_rhs(&m, e, t, yz, f2) == 0, "after statics");
+      for (int i = 0; i < CS_NY; i++) worst = fmax(worst, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
+    }
     /* a different time is a full evaluation */
     CHECK(cs_rhs_cached(&m, d, t + 0.1, y, f1) == 0 && cs_rhs(&m, e, t + 0.1, y, f2) == 0, "new time");
     for (int i = 0; i < CS_NY; i++) worst = fmax(worst, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
