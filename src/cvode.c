@@ -1,4 +1,6 @@
-/* cvode.c - SUNDIALS CVODE (BDF, dense Newton) around the crane's cs_rhs(). */
+/* cvode.c - SUNDIALS CVODE (BDF, Newton) around the crane's cs_rhs(), with
+ * the crane's own Jacobian (cv_jac) and linear solver (the block
+ * elimination of cs_newton_factor / cs_newton_solve). */
 #include "cs_cvode.h"
 
 #include <math.h>
@@ -18,7 +20,6 @@
 /* index ranges of the state y = [q | qdot | z] */
 enum { IQ = 0, IV = CS_NQ, IZ = 2 * CS_NQ };
 
-
 struct csCvode {
   const csModel *m;   /* shared, read-only */
   csData *d;          /* the case's data, filled by every rhs call */
@@ -28,7 +29,7 @@ struct csCvode {
   N_Vector atol;      /* absolute tolerances, CS_NY */
   SUNMatrix J;        /* dense Jacobian */
   SUNLinearSolver ls; /* the block solver below */
-  csNewtonLU bls;        /* its factors */
+  csNewtonLU bls;     /* its factors */
   N_Vector ewt;       /* error weights, for the Jacobian's increments */
   N_Vector dky;       /* interpolated states (no allocation per sample) */
   long jac_rhs;       /* right-hand sides of the Jacobians */
