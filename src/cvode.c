@@ -38,13 +38,16 @@ struct csCvode {
   char msg[256];      /* CVODE's last error message */
 };
 
-/* CVODE's right-hand side: 0 ok, 1 recoverable (a smaller step may help),
- * -1 fatal (the mass matrix is not positive definite) */
-static int cv_rhs(realtype t, N_Vector y, N_Vector ydot, void *user) {
-  csCvode *c = user;
-  int rc = cs_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+/* cs_rhs()'s code as CVODE wants it: 0 ok, 1 recoverable (a smaller step
+ * may help), -1 fatal (the mass matrix is not positive definite) */
+static int cv_code(int rc) {
   if (rc == CS_RHS_OK) return 0;
   return rc == CS_RHS_NOT_SPD ? -1 : 1;
+}
+
+static int cv_rhs(realtype t, N_Vector y, N_Vector ydot, void *user) {
+  csCvode *c = user;
+  return cv_code(cs_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)));
 }
 
 /* keep CVODE's messages instead of printing them */
@@ -174,7 +177,7 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user
    * then reuse its kinematics, A and reactions */
   int rc = cs_rhs(c->m, c->d, t, y, fp);
   c->jac_rhs++;
-  if (rc != CS_RHS_OK) return rc == CS_RHS_NOT_SPD ? -1 : 1;
+  if (rc != CS_RHS_OK) return cv_code(rc);
   for (int n = 0; n < CS_NY; n++) {
     int j = CS_NY - 1 - n; /* z, qdot (at the same q), then q */
     double inc = srur * fmax(fabs(y[j]), 1.0 / w[j]);
@@ -183,7 +186,7 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user
     rc = cs_rhs_cached(c->m, c->d, t, yp, fp);
     c->jac_rhs++;
     yp[j] = y[j];
-    if (rc != CS_RHS_OK) return rc == CS_RHS_NOT_SPD ? -1 : 1;
+    if (rc != CS_RHS_OK) return cv_code(rc);
     for (int i = 0; i < CS_NQ; i++) MAT(J, i, j) = j == IV + i ? 1.0 : 0.0;
     for (int i = CS_NQ; i < CS_NY; i++) MAT(J, i, j) = (fp[i] - fy[i]) / inc;
   }

@@ -99,11 +99,10 @@ static void joint_friction(const csModel *m, csData *d, const double *q) {
   d->sf[3] = d->mu[CS_F5] * d->face_n[CS_F5];
 }
 
-/* the joint reactions are an affine function of the friction values s:
- * R(s) = R0 - sum_j s_j G_j (the Newton-Euler reactions are affine in
- * qddot, and qddot = qddot0 - A^-1 E s); R0 and G are in d->react_* */
-
-/* Phi: friction values s_in -> reactions -> friction values s_out */
+/* Phi: friction values s_in -> reactions -> friction values s_out.  The
+ * joint reactions are an affine function of s, R(s) = R0 - sum_j s_j G_j
+ * (Newton-Euler is affine in qddot, and qddot = qddot0 - A^-1 E s), with
+ * R0 and G in d->react_* */
 static void friction_map(const csModel *m, csData *d, const double *q,
                          const double *s_in, double *s_out) {
   for (int k = 0; k < CS_ND; k++)
