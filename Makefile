@@ -13,7 +13,7 @@ WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
 CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude
 LDLIBS  += -linih -lnlopt -lsundials_cvode \
-           -lsundials_sunmatrixdense -lsundials_nvecserial -lm
+           -lsundials_nvecserial -lm
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp

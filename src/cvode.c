@@ -11,7 +11,6 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include "cs_dyn.h"
 #include "cs_integrate.h"
@@ -27,12 +26,16 @@ struct csCvode {
   void *mem;          /* CVODE memory */
   N_Vector y;         /* state, CS_NY */
   N_Vector atol;      /* absolute tolerances, CS_NY */
-  SUNMatrix J;        /* dense Jacobian */
+  SUNMatrix J;        /* the Jacobian's blocks (csJacMat) */
   SUNLinearSolver ls; /* the block solver below */
   csNewtonLU bls;     /* its factors */
   N_Vector ewt;       /* error weights, for the Jacobian's increments */
   N_Vector dky;       /* interpolated states (no allocation per sample) */
   long jac_rhs;       /* right-hand sides of the Jacobians */
+  double Jq[CS_NQ][CS_NQ]; /* the Jacobian's columns of q (rows of qddot) */
+  double Jq_pose[CS_NC];   /* rad | m, the chain's coordinates they are for */
+  double Jq_rope[3];       /* -, the rope's direction they are for */
+  int Jq_valid;            /* 0 until they are first taken */
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
   char msg[256];      /* CVODE's last error message */
@@ -59,45 +62,88 @@ static void cv_error(int code, const char *module, const char *function,
   snprintf(c->msg, sizeof c->msg, "%s: %s", function, msg);
 }
 
-/* M(i, j) of a dense (column-major) SUNMatrix */
-#define MAT(A, i, j) (SM_DATA_D(A)[(sunindextype)(j) * CS_NY + (i)])
+/* CVODE's matrix: the Jacobian's blocks; CVODE turns it into its Newton
+ * matrix I - gamma J by SUNMatScaleAddI(-gamma), which is only recorded */
+typedef struct {
+  csJacobian J;
+  double c;    /* the matrix is J when shifted = 0, I + c J when 1 */
+  int shifted;
+} csJacMat;
+
+static SUNMatrix jm_create(SUNContext ctx);
+
+static SUNMatrix_ID jm_id(SUNMatrix A) {
+  (void)A;
+  return SUNMATRIX_CUSTOM;
+}
+
+static SUNMatrix jm_clone(SUNMatrix A) { return jm_create(A->sunctx); }
+
+static void jm_destroy(SUNMatrix A) {
+  free(A->content);
+  A->content = NULL;
+  SUNMatFreeEmpty(A);
+}
+
+static int jm_zero(SUNMatrix A) {
+  memset(A->content, 0, sizeof(csJacMat));
+  return SUNMAT_SUCCESS;
+}
+
+static int jm_copy(SUNMatrix A, SUNMatrix B) {
+  memcpy(B->content, A->content, sizeof(csJacMat));
+  return SUNMAT_SUCCESS;
+}
+
+/* A = c A + I: recorded; CVODE does it once to a copy of J */
+static int jm_scaleaddi(realtype c, SUNMatrix A) {
+  csJacMat *a = A->content;
+  if (a->shifted) return SUNMAT_OPERATION_FAIL;
+  a->shifted = 1;
+  a->c = c;
+  return SUNMAT_SUCCESS;
+}
+
+static SUNMatrix jm_create(SUNContext ctx) {
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  if (!A) return NULL;
+  A->ops->getid = jm_id;
+  A->ops->clone = jm_clone;
+  A->ops->destroy = jm_destroy;
+  A->ops->zero = jm_zero;
+  A->ops->copy = jm_copy;
+  A->ops->scaleaddi = jm_scaleaddi;
+  A->content = calloc(1, sizeof(csJacMat));
+  if (!A->content) {
+    SUNMatFreeEmpty(A);
+    return NULL;
+  }
+  return A;
+}
 
 static SUNLinearSolver_Type bls_type(SUNLinearSolver S) {
   (void)S;
   return SUNLINEARSOLVER_DIRECT;
 }
 
-int cs_newton_factor(csNewtonLU *b, const double *M) {
-#define MC(i, j) M[(j) * CS_NY + (i)]
-  double g = -MC(0, IV);
-  for (int i = 0; i < CS_NQ; i++)
-    for (int j = 0; j < CS_NY; j++) {
-      double want = j == i ? 1.0 : (j == IV + i ? -g : 0.0);
-      if (MC(i, j) != want) return b->last = -1;
-    }
-  for (int f = 0; f < CS_NF; f++) {
-    for (int j = 0; j < CS_NQ; j++)
-      if (MC(IZ + f, j) != 0.0) return b->last = -1;
-    for (int k = 0; k < CS_NF; k++)
-      if (k != f && MC(IZ + f, IZ + k) != 0.0) return b->last = -1;
-    double dz = MC(IZ + f, IZ + f);
-    if (dz == 0.0) return b->last = -1;
-    b->Dinv[f] = 1.0 / dz;
-  }
+int cs_newton_factor(csNewtonLU *b, const csJacobian *J, double g) {
   b->gamma = g;
-  for (int i = 0; i < CS_NQ; i++) {
-    for (int j = 0; j < CS_NQ; j++) b->Mvq[i][j] = MC(IV + i, j);
-    for (int f = 0; f < CS_NF; f++) b->Mvz[i][f] = MC(IV + i, IZ + f);
+  for (int f = 0; f < CS_NF; f++) {
+    double dz = 1.0 - g * J->Jzz[f];
+    if (dz == 0.0) return b->last = IZ + f + 1;
+    b->Dinv[f] = 1.0 / dz;
+    for (int j = 0; j < CS_NQ; j++) b->Mzv[f][j] = -g * J->Jzv[f][j];
   }
-  for (int f = 0; f < CS_NF; f++)
-    for (int j = 0; j < CS_NQ; j++) b->Mzv[f][j] = MC(IZ + f, IV + j);
+  for (int i = 0; i < CS_NQ; i++) {
+    for (int j = 0; j < CS_NQ; j++) b->Mvq[i][j] = -g * J->Jv[i][IQ + j];
+    for (int f = 0; f < CS_NF; f++) b->Mvz[i][f] = -g * J->Jv[i][IZ + f];
+  }
   for (int i = 0; i < CS_NQ; i++)
     for (int j = 0; j < CS_NQ; j++) {
-      double v = MC(IV + i, IV + j) + g * b->Mvq[i][j];
+      double v = (i == j) - g * J->Jv[i][IV + j] + g * b->Mvq[i][j];
       for (int f = 0; f < CS_NF; f++) v -= b->Mvz[i][f] * b->Dinv[f] * b->Mzv[f][j];
       b->S[i * CS_NQ + j] = v;
     }
-#undef MC
   return b->last = cs_lu_factor(CS_NQ, b->S, b->piv);
 }
 
@@ -124,10 +170,12 @@ void cs_newton_solve(const csNewtonLU *b, const double *bq, double *xq) {
   }
 }
 
-/* CVODE's linear solver: the block elimination above; a matrix of another
- * form or a singular one is a recoverable failure (a smaller step) */
+/* CVODE's linear solver: the block elimination above; a singular matrix
+ * is a recoverable failure (a smaller step) */
 static int bls_setup(SUNLinearSolver S, SUNMatrix A) {
-  return cs_newton_factor(S->content, SM_DATA_D(A)) ? 1 : 0;
+  const csJacMat *a = A->content;
+  if (!a->shifted) return -1; /* CVODE always hands over I - gamma J */
+  return cs_newton_factor(S->content, &a->J, -a->c) ? 1 : 0;
 }
 
 static int bls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector rhs,
@@ -159,27 +207,65 @@ static SUNLinearSolver bls_create(csNewtonLU *b, SUNContext ctx) {
   return S;
 }
 
-/* the Jacobian: rows of q exact ([0 I 0]), the others by forward
- * differences of cs_rhs() with increments sqrt(eps) max(|y_j|, 1/w_j)
- * (w the error weights); the columns of z and qdot are cheaper
- * (cs_rhs_cached); 1 (recoverable) when a perturbed state fails */
-static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user,
+/* the Jacobian's columns of q (the structural stiffness: supports, rope,
+ * drives, inertia) change with the pose alone and cost a full right-hand
+ * side each, so they are taken again only when the chain has moved by more
+ * than JQ_MOVE (rad | m) or the rope has turned by more than JQ_TURN (rad)
+ * since they were; CVODE's Newton iteration needs the Jacobian only
+ * roughly, and its error control is untouched */
+#define JQ_MOVE 0.1
+#define JQ_TURN 0.05
+
+static void rope_direction(const csData *d, const double *y, double u[3]) {
+  double n = 0.0;
+  for (int r = 0; r < 3; r++) {
+    u[r] = d->tip[r] - y[CS_XL + r];
+    n += u[r] * u[r];
+  }
+  n = sqrt(n);
+  for (int r = 0; r < 3; r++) u[r] /= n;
+}
+
+static int jq_stale(const csCvode *c, const double *y, const double rope[3]) {
+  if (!c->Jq_valid) return 1;
+  double move = 0.0, turn = 0.0;
+  for (int i = 0; i < CS_NC; i++) move = fmax(move, fabs(y[i] - c->Jq_pose[i]));
+  for (int r = 0; r < 3; r++) turn += (rope[r] - c->Jq_rope[r]) * (rope[r] - c->Jq_rope[r]);
+  return move > JQ_MOVE || sqrt(turn) > JQ_TURN;
+}
+
+/* the Jacobian, by forward differences of the right-hand side with
+ * increments sqrt(eps) max(|y_j|, 1/w_j) (w the error weights):
+ *  - columns of z and qdot at the same q: cs_rhs_cached reuses the base
+ *    state's kinematics, A and reaction gains;
+ *  - columns of q (a full right-hand side each) when jq_stale says so,
+ *    else the kept ones;
+ * 1 (recoverable) when a perturbed state fails */
+static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *user,
                   N_Vector tmp1, N_Vector tmp2, N_Vector tmp3) {
   (void)tmp3;
   csCvode *c = user;
+  csJacobian *J = &((csJacMat *)Jm->content)->J;
   const double *y = N_VGetArrayPointer(yv), *fy = N_VGetArrayPointer(fyv);
   double *yp = N_VGetArrayPointer(tmp1), *fp = N_VGetArrayPointer(tmp2);
   const double *w = N_VGetArrayPointer(c->ewt);
   if (CVodeGetErrWeights(c->mem, c->ewt) != CV_SUCCESS) return -1;
   const double srur = 1.4901161193847656e-08; /* sqrt(DBL_EPSILON) */
   memcpy(yp, y, CS_NY * sizeof(double));
-  /* the state itself first: the columns of z and qdot (cs_rhs_cached)
-   * then reuse its kinematics, A and reactions */
+  /* the state itself first: the cached columns reuse its kinematics, A
+   * and reaction gains */
   int rc = cs_rhs(c->m, c->d, t, y, fp);
   c->jac_rhs++;
   if (rc != CS_RHS_OK) return cv_code(rc);
+  double rope[3];
+  rope_direction(c->d, y, rope);
+  int new_q = jq_stale(c, y, rope);
   for (int n = 0; n < CS_NY; n++) {
     int j = CS_NY - 1 - n; /* z, qdot (at the same q), then q */
+    if (j < IV && !new_q) {
+      for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = c->Jq[i][j];
+      continue;
+    }
     double inc = srur * fmax(fabs(y[j]), 1.0 / w[j]);
     yp[j] = y[j] + inc;
     inc = yp[j] - y[j]; /* the increment that is representable */
@@ -187,8 +273,19 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix J, void *user
     c->jac_rhs++;
     yp[j] = y[j];
     if (rc != CS_RHS_OK) return cv_code(rc);
-    for (int i = 0; i < CS_NQ; i++) MAT(J, i, j) = j == IV + i ? 1.0 : 0.0;
-    for (int i = CS_NQ; i < CS_NY; i++) MAT(J, i, j) = (fp[i] - fy[i]) / inc;
+    for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = (fp[IV + i] - fy[IV + i]) / inc;
+    /* the rows of z: a bristle rate depends on its own z and its joint's
+     * rate only (zero elsewhere, exactly) */
+    if (j >= IZ) J->Jzz[j - IZ] = (fp[j] - fy[j]) / inc;
+    else if (j >= IV)
+      for (int f = 0; f < CS_NF; f++) J->Jzv[f][j - IV] = (fp[IZ + f] - fy[IZ + f]) / inc;
+    else
+      for (int i = 0; i < CS_NQ; i++) c->Jq[i][j] = J->Jv[i][j];
+  }
+  if (new_q) {
+    memcpy(c->Jq_pose, y, sizeof c->Jq_pose);
+    memcpy(c->Jq_rope, rope, sizeof rope);
+    c->Jq_valid = 1;
   }
   return 0;
 }
@@ -207,7 +304,7 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->ewt = N_VNew_Serial(CS_NY, c->ctx);
   c->dky = N_VNew_Serial(CS_NY, c->ctx);
   c->mem = CVodeCreate(CV_BDF, c->ctx);
-  if (c->y && c->atol) c->J = SUNDenseMatrix(CS_NY, CS_NY, c->ctx);
+  if (c->y && c->atol) c->J = jm_create(c->ctx);
   if (c->J) c->ls = bls_create(&c->bls, c->ctx);
   if (!c->y || !c->atol || !c->ewt || !c->dky || !c->mem || !c->J || !c->ls) {
     cs_cvode_free(c);
@@ -223,6 +320,7 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   /* CVodeInit the first time, CVodeReInit for a later run */
   int flag = c->started ? CVodeReInit(c->mem, t0, c->y) : CVodeInit(c->mem, cv_rhs, t0, c->y);
   c->jac_rhs = 0; /* the counters of CVODE restart too */
+  c->Jq_valid = 0;
   c->started = 1;
   c->t_stop = t_stop;
   if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(c->mem, cv_error, c);

@@ -93,14 +93,16 @@ int cs_lu_factor(int n, double *a, int *piv) {
 }
 
 void cs_lu_apply(int n, const double *lu, const int *piv, double *b) {
-  for (int c = 0; c < n; c++) {
+  /* the factor swapped whole rows, multipliers included (P A = L U), so
+   * all the interchanges come first, then the two triangular solves */
+  for (int c = 0; c < n; c++)
     if (piv[c] != c) {
       double t = b[c];
       b[c] = b[piv[c]];
       b[piv[c]] = t;
     }
+  for (int c = 0; c < n; c++)
     for (int r = c + 1; r < n; r++) b[r] -= lu[r * n + c] * b[c];
-  }
   for (int r = n - 1; r >= 0; r--) {
     double s = b[r];
     for (int k = r + 1; k < n; k++) s -= lu[r * n + k] * b[k];

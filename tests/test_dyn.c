@@ -257,6 +257,39 @@ int main(void) {
                mt[1].tdr_peak[0] == mt[2].tdr_peak[0] && mt[1].max_sway == mt[2].max_sway;
     CHECK(same, "zero friction coefficients must equal friction off");
   }
+  /* the block form that CVODE's Jacobian keeps (cs_cvode.h): a bristle
+   * rate changes with its own z and its joint's rate only, and never with
+   * q, exactly (to the bit) */
+  {
+    cs_model_default(&m);
+    cs_model_finalize(&m, NULL);
+    csData *d = cs_data_create(&m);
+    CHECK(cs_initial_state(&m, d, NULL) == CS_OK, "initial state");
+    double y[CS_NY], yp[CS_NY], f0[CS_NY], f1[CS_NY], t = 2.1;
+    memcpy(y, d->y, sizeof y);
+    for (int i = CS_NQ; i < 2 * CS_NQ; i++) y[i] += 1e-3 * (i % 5 - 2);
+    for (int f = 0; f < CS_NF; f++) y[2 * CS_NQ + f] = 1e-6 * (f % 3 - 1);
+    for (int j = 0; j < CS_ND; j++) y[CS_NQ + CS_PSI2 + j] = 2e-3 * (j + 1); /* all slide */
+    CHECK(cs_rhs(&m, d, t, y, f0) == 0, "base state");
+    int wrong = 0, moved = 0;
+    for (int j = 0; j < CS_NY; j++) {
+      memcpy(yp, y, sizeof yp);
+      yp[j] += j >= 2 * CS_NQ ? 1e-8 : 1e-5 * (1.0 + fabs(y[j])); /* z is ~1e-6 m */
+      CHECK(cs_rhs(&m, d, t, yp, f1) == 0, "column %d", j);
+      for (int f = 0; f < CS_NF; f++) {
+        int joint = f < CS_F5 ? f / 3 : 3;
+        int may = j == 2 * CS_NQ + f || j == CS_NQ + CS_PSI2 + joint;
+        int changed = f1[2 * CS_NQ + f] != f0[2 * CS_NQ + f];
+        wrong += changed && !may;
+        moved += changed && may;
+      }
+    }
+    CHECK(wrong == 0, "%d bristle rates changed with a state they must not depend on", wrong);
+    CHECK(moved == 2 * CS_NF, "each bristle rate must change with its z and its joint rate (%d of %d)",
+          moved, 2 * CS_NF);
+    cs_data_free(d);
+  }
+
   /* cs_rhs_cached equals cs_rhs: for states that share q (and qdot) with
    * the last call, in any order, with friction on and off */
   for (int fr = 0; fr < 2; fr++) {

@@ -83,38 +83,46 @@ static double dist(const double *a, const double *b) {
 
 static double urand(double a, double b) { return a + (b - a) * rand() / (double)RAND_MAX; }
 
-/* CVODE's block solver: on a random matrix of the crane's Newton form it
- * gives the dense LU's answer; a matrix of another form is refused */
+/* CVODE's block solver: on a random Jacobian of the crane's block form it
+ * gives the dense LU's answer for I - gamma J; a zero pivot is reported */
 static void test_newton_block(void) {
-  static double M[CS_NY * CS_NY], D[CS_NY * CS_NY];
+  static double D[CS_NY * CS_NY];
+  static csJacobian J;
   double b[CS_NY], x[CS_NY], xd[CS_NY], g = 3e-3;
   srand(7);
-  memset(M, 0, sizeof M);
-#define MC(i, j) M[(j) * CS_NY + (i)]
-  for (int i = 0; i < CS_NQ; i++) {
-    MC(i, i) = 1.0;
-    MC(i, CS_NQ + i) = -g;
-  }
-  for (int i = CS_NQ; i < 2 * CS_NQ; i++)
-    for (int j = 0; j < CS_NY; j++) MC(i, j) = urand(-1, 1) + (i == j ? 5.0 : 0.0);
+  memset(&J, 0, sizeof J);
+  for (int i = 0; i < CS_NQ; i++)
+    for (int j = 0; j < CS_NY; j++) J.Jv[i][j] = urand(-300, 300);
+  for (int i = 0; i < CS_NQ; i++) J.Jv[i][CS_NQ + i] = -urand(0, 1000); /* damping */
   for (int f = 0; f < CS_NF; f++) {
-    for (int j = CS_NQ; j < 2 * CS_NQ; j++) MC(2 * CS_NQ + f, j) = urand(-1, 1);
-    MC(2 * CS_NQ + f, 2 * CS_NQ + f) = 1.0 + urand(0, 100);
+    for (int j = 0; j < CS_NQ; j++) J.Jzv[f][j] = urand(-1, 1);
+    J.Jzz[f] = -urand(0, 3e4);
   }
   for (int i = 0; i < CS_NY; i++) b[i] = urand(-1, 1);
+  /* the dense Newton matrix, row-major, from the blocks */
+  memset(D, 0, sizeof D);
+  for (int i = 0; i < CS_NQ; i++) {
+    D[i * CS_NY + i] = 1.0;
+    D[i * CS_NY + CS_NQ + i] = -g;
+    for (int j = 0; j < CS_NY; j++)
+      D[(CS_NQ + i) * CS_NY + j] = (CS_NQ + i == j) - g * J.Jv[i][j];
+  }
+  for (int f = 0; f < CS_NF; f++) {
+    int r = 2 * CS_NQ + f;
+    for (int j = 0; j < CS_NQ; j++) D[r * CS_NY + CS_NQ + j] = -g * J.Jzv[f][j];
+    D[r * CS_NY + r] = 1.0 - g * J.Jzz[f];
+  }
   csNewtonLU f;
-  CHECK(cs_newton_factor(&f, M) == 0, "the block form was not recognised");
+  CHECK(cs_newton_factor(&f, &J, g) == 0, "a regular Newton matrix was not factored");
   cs_newton_solve(&f, b, x);
-  for (int i = 0; i < CS_NY; i++)
-    for (int j = 0; j < CS_NY; j++) D[i * CS_NY + j] = MC(i, j);
   memcpy(xd, b, sizeof xd);
   CHECK(cs_lu_solve(CS_NY, D, xd) == 0, "dense LU");
   double w = 0.0;
   for (int i = 0; i < CS_NY; i++) w = fmax(w, fabs(x[i] - xd[i]) / (1.0 + fabs(xd[i])));
   CHECK(w < 1e-12, "block solve differs from the dense LU by %g", w);
-  MC(2 * CS_NQ, 2 * CS_NQ + 1) = 0.5; /* couples two bristle states */
-  CHECK(cs_newton_factor(&f, M) == -1, "a non-diagonal M_zz must be refused");
-#undef MC
+  J.Jzz[3] = 1.0 / g; /* 1 - gamma Jzz = 0 */
+  CHECK(cs_newton_factor(&f, &J, g) == 2 * CS_NQ + 4,
+        "the zero pivot of bristle state 3 must be reported (got %d)", f.last);
 }
 
 int main(void) {

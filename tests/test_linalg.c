@@ -53,6 +53,13 @@ int main(void) {
     cs_lu_solve(3, m2, r2);
     CHECK(fabs(r[0] - 1) < 1e-15 && fabs(r[1] - 1) < 1e-15 && fabs(r[2] - 1) < 1e-15 &&
           fabs(r2[1] - 1) < 1e-15, "tridiagonal solve gave (%g %g %g)", r[0], r[1], r[2]);
+    /* a swap in the second column, after the first stored its multipliers
+     * (the case an interleaved apply gets wrong): A (1, 2, 3) = (12, 12, 10) */
+    double a3[9] = {4, 1, 2, 2, 0.5, 3, 1, 3, 1}, b3[3] = {12, 12, 10};
+    CHECK(cs_lu_factor(3, a3, p3) == 0 && p3[0] == 0 && p3[1] == 2, "LU must swap rows 2 and 3");
+    cs_lu_apply(3, a3, p3, b3);
+    CHECK(fabs(b3[0] - 1) < 1e-14 && fabs(b3[1] - 2) < 1e-14 && fabs(b3[2] - 3) < 1e-14,
+          "LU with a late swap gave (%g %g %g), expected (1 2 3)", b3[0], b3[1], b3[2]);
   }
   return check_done("test_linalg");
 }
