@@ -155,18 +155,22 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
   for (int f = 0; f < CS_NF; f++)
     d->mu[f] = cs_lugre_eval(&m->face[f], m->sigma1_law, m->v_d, d->face_v[f],
                              z[f], &d->zdot[f]);
-  /* fixed-point iteration s <- Phi(s) from the frictionless qddot; when it
-   * diverges (a large mu in a stick transient makes its gain exceed 1) or
-   * does not settle, start again under-relaxed, s <- s + w (Phi(s) - s)
+  /* fixed-point iteration s <- Phi(s), first from the friction values of
+   * the last converged loop of this case (d->sf_warm: the states of one
+   * step or Jacobian are close, so it settles in fewer iterations; the
+   * root is the same to fp_tol); when that fails, from s = 0, and when
+   * that diverges (a large mu in a stick transient makes its gain exceed
+   * 1) or does not settle, again under-relaxed, s <- s + w (Phi(s) - s)
    * with w = 1/2, 1/4, ...: it follows the same branch from s = 0, so it
    * cannot jump to another solution, and with w = 1 it is the plain loop */
   const double *acc0 = d->acc0;
   double sf[CS_ND], next[CS_ND];
   int converged = 0, it = 0;
-  for (double w = 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
-    double prev_diff = INFINITY;
+  for (double w = d->warm_valid ? 2.0 : 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
+    double prev_diff = INFINITY, wk = w > 1.0 ? 1.0 : w;
     int growing = 0;
-    memset(sf, 0, sizeof sf);
+    if (w > 1.0) memcpy(sf, d->sf_warm, sizeof sf);
+    else memset(sf, 0, sizeof sf);
     for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
       friction_map(m, d, q, sf, next);
       double diff, size;
@@ -174,11 +178,13 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
       converged = diff <= m->fp_tol * (1.0 + size);
       growing = diff > prev_diff ? growing + 1 : 0;
       prev_diff = diff;
-      for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + w * (next[j] - sf[j]);
+      for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + wk * (next[j] - sf[j]);
     }
   }
   d->fp_iter = it;
+  d->warm_valid = converged;
   if (!converged) return CS_RHS_FRICTION;
+  memcpy(d->sf_warm, sf, sizeof sf);
   /* the accelerations of the friction found; d->sf already holds it and
    * the reactions are those of the last iterate (within fp_tol) */
   for (int i = 0; i < CS_NC; i++) {
@@ -314,6 +320,7 @@ csStatus cs_initial_state(const csModel *m, csData *d, csError *err) {
   memset(d->y, 0, sizeof d->y);
   memset(d->drive_offset, 0, sizeof d->drive_offset);
   d->t = 0.0;
+  d->warm_valid = 0; /* a case starts its friction loops from zero */
   for (int j = 0; j < CS_ND; j++) {
     double qd;
     cs_drive_eval(&m->drive[j].ref, 0.0, &q[CS_PSI2 + j], &qd);

@@ -290,6 +290,39 @@ int main(void) {
     cs_data_free(d);
   }
 
+  /* the friction loop's warm start: from a nearby state's friction values
+   * it finds the root of a loop from zero to fp_tol and takes fewer
+   * iterations; cs_initial_state forgets it, so that a case's numbers do
+   * not depend on the cases a thread ran before */
+  {
+    cs_model_default(&m);
+    cs_model_finalize(&m, NULL);
+    csData *d = cs_data_create(&m), *e = cs_data_create(&m);
+    CHECK(cs_initial_state(&m, d, NULL) == CS_OK && cs_initial_state(&m, e, NULL) == CS_OK,
+          "initial state");
+    double y[CS_NY], yn[CS_NY], f1[CS_NY], f2[CS_NY], t = 2.1;
+    memcpy(y, d->y, sizeof y);
+    for (int j = 0; j < CS_ND; j++) y[CS_NQ + CS_PSI2 + j] = 2e-3 * (j + 1);
+    for (int f = 0; f < CS_NF; f++) y[2 * CS_NQ + f] = 1e-6 * (f % 3 - 1);
+    memcpy(yn, y, sizeof yn);
+    for (int i = 0; i < CS_NY; i++) yn[i] += 1e-6 * (i < 2 * CS_NQ ? 1.0 : 1e-3);
+    CHECK(cs_rhs(&m, d, t, yn, f1) == 0 && cs_rhs(&m, d, t, y, f1) == 0, "warm");
+    int warm_it = d->fp_iter;
+    CHECK(cs_rhs(&m, e, t, y, f2) == 0, "cold");
+    int cold_it = e->fp_iter;
+    double w = 0.0;
+    for (int i = 0; i < CS_NY; i++) w = fmax(w, fabs(f1[i] - f2[i]) / (1.0 + fabs(f2[i])));
+    NOTE("friction loop: %d iterations from a nearby state, %d from zero; results %.1e apart",
+         warm_it, cold_it, w);
+    CHECK(warm_it < cold_it, "the warm start must save iterations (%d vs %d)", warm_it, cold_it);
+    CHECK(w < 1e-8, "warm and cold loops must agree to fp_tol (%g)", w);
+    CHECK(cs_initial_state(&m, d, NULL) == CS_OK && cs_rhs(&m, d, t, y, f1) == 0, "restart");
+    CHECK(memcmp(f1, f2, sizeof f1) == 0 && d->fp_iter == cold_it,
+          "after cs_initial_state the loop must start from zero again");
+    cs_data_free(d);
+    cs_data_free(e);
+  }
+
   /* cs_rhs_cached equals cs_rhs: for states that share q (and qdot) with
    * the last call, in any order, with friction on and off */
   for (int fr = 0; fr < 2; fr++) {
@@ -303,7 +336,9 @@ int main(void) {
     memcpy(y, d->y, sizeof y);
     for (int i = CS_NQ; i < 2 * CS_NQ; i++) y[i] += 1e-3 * (i % 5 - 2); /* moving */
     for (int f = 0; f < CS_NF; f++) y[2 * CS_NQ + f] = 1e-6 * (f % 3 - 1);
-    CHECK(cs_rhs(&m, d, t, y, f1) == 0, "base state");
+    /* d and e see the same states in the same order, so that their
+     * friction loops start from the same values (d->sf_warm) */
+    CHECK(cs_rhs(&m, d, t, y, f1) == 0 && cs_rhs(&m, e, t, y, f2) == 0, "base state");
     double worst = 0.0;
     int calls = 0;
     const int order[] = {30, 35, 13, 20, 33, 25, 3, 27, 17, 0, 29};
