@@ -3,7 +3,9 @@
  * without.  Accuracy = the largest distance of the load from a converged
  * reference along the whole run (sampled every millisecond); cost = the
  * wall time per simulated second on one core (the best of a few repeats,
- * no output written) and the right-hand sides per second.
+ * sampled at the default sim.output_dt as a study's run is, no output
+ * written; the error comes from a run of the same steps sampled every
+ * millisecond) and the right-hand sides per second.
  *   bench_integrators [--quick]      (make bench runs it)
  * The reference with friction is RK4 at 1e-5 s, checked against CVODE at
  * rtol 1e-10 (an independent method); without friction RK4 at 1e-4 s,
@@ -92,35 +94,57 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
     if (c->hmax > 0) m.hmax = c->hmax;
     if (c->order > 0) m.max_order = c->order;
   }
+  /* the path once, sampled every millisecond for the error; the timing
+   * then at the sampling of a study's run (sim.output_dt of the default
+   * crane, 0.01 s, or the next multiple of an RK4 step), which leaves the
+   * steps as they were (checked) */
+  double out_run = base->output_dt;
+  if (c->integ == CS_INTEG_RK4) out_run = ceil(out_run / m.dt - 1e-9) * m.dt;
   m.output_dt = c->integ == CS_INTEG_RK4 ? fmax(1e-3, m.dt) : 1e-3;
   Outcome o = {0};
   csError err;
-  if ((o.st = cs_model_finalize(&m, &err)) != CS_OK) {
-    snprintf(o.why, sizeof o.why, "%s", err.msg);
-    return o;
-  }
-  csSim *s = cs_sim_create(&m);
-  if (!s) {
-    o.st = CS_ERR_NOMEM;
-    return o;
-  }
-  o.wall = INFINITY;
-  double total = 0.0;
-  for (int rep = 0; rep < 5 && (rep == 0 || total < 1.0); rep++) {
-    path->n = 0;
-    cs_sim_set_state_sampler(s, path_sample, path);
-    double t0 = cs_wall_clock();
-    o.st = cs_sim_run(s, &err);
-    double w = cs_wall_clock() - t0;
-    total += w;
-    o.wall = fmin(o.wall, w);
-    if (o.st != CS_OK) {
+  csSim *s = NULL;
+  for (int pass = 0; pass < 2; pass++) {
+    if (pass == 1) m.output_dt = out_run;
+    if ((o.st = cs_model_finalize(&m, &err)) != CS_OK) {
       snprintf(o.why, sizeof o.why, "%s", err.msg);
-      break;
+      return o;
+    }
+    cs_sim_free(s);
+    if (!(s = cs_sim_create(&m))) {
+      o.st = CS_ERR_NOMEM;
+      return o;
+    }
+    if (pass == 0) {
+      path->n = 0;
+      cs_sim_set_state_sampler(s, path_sample, path);
+      if ((o.st = cs_sim_run(s, &err)) != CS_OK) {
+        snprintf(o.why, sizeof o.why, "%s", err.msg);
+        break;
+      }
+      o.steps = cs_sim_steps(s);
+      o.rhs = cs_sim_rhs_calls(s);
+      continue;
+    }
+    o.wall = INFINITY;
+    double total = 0.0;
+    for (int rep = 0; rep < 5 && (rep == 0 || total < 1.0); rep++) {
+      double t0 = cs_wall_clock();
+      o.st = cs_sim_run(s, &err);
+      double w = cs_wall_clock() - t0;
+      total += w;
+      o.wall = fmin(o.wall, w);
+      if (o.st != CS_OK) {
+        snprintf(o.why, sizeof o.why, "%s", err.msg);
+        break;
+      }
+    }
+    if (o.st == CS_OK && (cs_sim_steps(s) != o.steps || cs_sim_rhs_calls(s) != o.rhs)) {
+      o.st = CS_ERR_ARG;
+      snprintf(o.why, sizeof o.why, "the sampling changed the steps (%ld against %ld)",
+               cs_sim_steps(s), o.steps);
     }
   }
-  o.steps = cs_sim_steps(s);
-  o.rhs = cs_sim_rhs_calls(s);
   cs_sim_free(s);
   return o;
 }
