@@ -45,10 +45,12 @@ void cs_rnea(const csModel *m, const csData *d, const double *q,
              const double *qd, const double *qdd, const double rope[3],
              double fO[CS_ND][3], double nO[CS_ND][3]);
 
-/* the part of cs_rnea() linear in qdd (no velocity terms, gravity or rope):
+/* the part of cs_rnea() linear in qdd (no velocity terms, gravity or rope)
+ * for CS_ND vectors qdd[k] of the chain's accelerations at once (fO, nO:
+ * CS_ND sets of reactions):
  * cs_rnea() is affine in qdd, so reactions(qdd0 + dq) = reactions(qdd0) +
- * cs_rnea_accel(dq).  The friction loop uses it. */
-void cs_rnea_accel(const csModel *m, const csData *d, const double *qdd,
-                   double fO[CS_ND][3], double nO[CS_ND][3]);
+ * cs_rnea_accel(dq).  The friction loop's gains use it. */
+void cs_rnea_accel(const csModel *m, const csData *d, const double (*qdd)[CS_NC],
+                   double (*fO)[CS_ND][3], double (*nO)[CS_ND][3]);
 
 #endif

@@ -15,6 +15,11 @@ void cs_chol_solve(int n, const double *l, const double *dinv, double *x);
 void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
                         double *x);
 
+/* the nv columns first, ..., first + nv - 1 of the inverse of L L^T into
+ * x (nv rows of n, row k = column first + k), solved together */
+void cs_chol_solve_units(int n, const double *l, const double *dinv, int first,
+                         int nv, double *x);
+
 /* solve a x = b by LU with partial pivoting; a and b are overwritten, x in b;
  * returns 0, or 1 when a is singular */
 int cs_lu_solve(int n, double *a, double *b);

@@ -234,13 +234,10 @@ static int rhs_from_forces(const csModel *m, csData *d, const double *y,
   for (int r = 0; r < 3; r++) d->rope_on_tip[r] = -d->rope_force[r];
   /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
   memcpy(d->acc0, acc, sizeof d->acc0);
-  if (with_gains)
-    for (int j = 0; j < CS_ND; j++) {
-      memset(d->AinvE[j], 0, sizeof d->AinvE[j]);
-      d->AinvE[j][CS_PSI2 + j] = 1.0;
-      cs_chol_solve_from(CS_NC, &d->L[0][0], d->Ldinv, CS_PSI2 + j, d->AinvE[j]);
-      cs_rnea_accel(m, d, d->AinvE[j], d->react_fg[j], d->react_ng[j]);
-    }
+  if (with_gains) {
+    cs_chol_solve_units(CS_NC, &d->L[0][0], d->Ldinv, CS_PSI2, CS_ND, &d->AinvE[0][0]);
+    cs_rnea_accel(m, d, d->AinvE, d->react_fg, d->react_ng);
+  }
   cs_rnea(m, d, q, qd, d->acc0, d->rope_on_tip, d->react_f0, d->react_n0);
   return friction_solve(m, d, q, z);
 }

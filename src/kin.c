@@ -335,34 +335,34 @@ static void rot(const double R[4][4], const double a[3], double c[3]) {
     c[i] = R[i][0] * a[0] + R[i][1] * a[1] + R[i][2] * a[2];
 }
 
-/* inward pass: the force and moment at each joint from the inertial
- * forces F, moments N of the links (own frames) and the load f_end, n_end
- * that the telescope carries at its origin */
-static void rnea_inward(const csModel *m, const double (*Tl)[4][4], const double F[CS_NL][3],
-                        const double N[CS_NL][3], const double f_end[3], const double n_end[3],
-                        double fO[CS_ND][3], double nO[CS_ND][3]) {
-  double f[3], n[3];
-  for (int p = CS_NL - 1; p >= 1; p--) {
-    double fn[3], nn[3], cf[3];
-    if (p == CS_NL - 1) {
-      memcpy(fn, f_end, sizeof fn);
-      memcpy(nn, n_end, sizeof nn);
-    } else {
-      const double pv[3] = {Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
-      double pf[3];
-      rot(Tl[p + 1], f, fn);
-      rot(Tl[p + 1], n, nn);
-      cross(pv, fn, pf);
-      for (int i = 0; i < 3; i++) nn[i] += pf[i];
+/* inward pass for nv independent inputs at once (their chains interleave):
+ * the force and moment at each joint from the inertial forces F, moments N
+ * of the links (own frames) and the load f_end, n_end that the telescope
+ * carries at its origin */
+static void rnea_inward(const csModel *m, const double (*Tl)[4][4], int nv,
+                        const double (*F)[CS_NL][3], const double (*N)[CS_NL][3],
+                        const double (*f_end)[3], const double (*n_end)[3],
+                        double (*fO)[CS_ND][3], double (*nO)[CS_ND][3]) {
+  for (int p = CS_NL - 1; p >= 1; p--)
+    for (int k = 0; k < nv; k++) {
+      double fn[3], nn[3], cf[3];
+      if (p == CS_NL - 1) {
+        memcpy(fn, f_end[k], sizeof fn);
+        memcpy(nn, n_end[k], sizeof nn);
+      } else {
+        const double pv[3] = {Tl[p + 1][0][3], Tl[p + 1][1][3], Tl[p + 1][2][3]};
+        double pf[3];
+        rot(Tl[p + 1], fO[k][p], fn); /* the next joint's force, moment */
+        rot(Tl[p + 1], nO[k][p], nn);
+        cross(pv, fn, pf);
+        for (int i = 0; i < 3; i++) nn[i] += pf[i];
+      }
+      cross(m->link[p].c, F[k][p], cf);
+      for (int i = 0; i < 3; i++) {
+        fO[k][p - 1][i] = fn[i] + F[k][p][i];
+        nO[k][p - 1][i] = nn[i] + N[k][p][i] + cf[i];
+      }
     }
-    cross(m->link[p].c, F[p], cf);
-    for (int i = 0; i < 3; i++) {
-      f[i] = fn[i] + F[p][i];
-      n[i] = nn[i] + N[p][i] + cf[i];
-    }
-    memcpy(fO[p - 1], f, sizeof f);
-    memcpy(nO[p - 1], n, sizeof n);
-  }
 }
 
 void cs_rnea(const csModel *m, const csData *d, const double *q,
@@ -437,39 +437,45 @@ void cs_rnea(const csModel *m, const csData *d, const double *q,
     cross(m->rp, f, n);
   }
 
-  rnea_inward(m, Tl, F, N, f, n, fO, nO);
+  rnea_inward(m, Tl, 1, (const double (*)[CS_NL][3])F, (const double (*)[CS_NL][3])N,
+              (const double (*)[3])f, (const double (*)[3])n,
+              (double (*)[CS_ND][3])fO, (double (*)[CS_ND][3])nO);
 }
 
 /* the part of cs_rnea() that is linear in qdd: no velocities, no gravity,
  * no rope (cs_rnea is affine in qdd, so its reactions at qdd0 + dqdd are
- * those at qdd0 plus these at dqdd) */
-void cs_rnea_accel(const csModel *m, const csData *d, const double *qdd,
-                   double fO[CS_ND][3], double nO[CS_ND][3]) {
+ * those at qdd0 plus these at dqdd); the CS_ND inputs go through the chain
+ * together, so that their independent chains of products overlap */
+void cs_rnea_accel(const csModel *m, const csData *d, const double (*qdd)[CS_NC],
+                   double (*fO)[CS_ND][3], double (*nO)[CS_ND][3]) {
   const double (*Tl)[4][4] = d->Tloc;
-  double al[CS_NL][3], a[CS_NL][3], F[CS_NL][3], N[CS_NL][3];
-  {
-    double av[3] = {qdd[CS_PHI1], qdd[CS_THETA1], qdd[CS_PSI1]};
-    double lv[3] = {qdd[CS_X1], qdd[CS_Y1], qdd[CS_Z1]};
-    rot_t(Tl[0], av, al[0]);
-    rot_t(Tl[0], lv, a[0]);
+  double al[CS_ND][3], a[CS_ND][3], F[CS_ND][CS_NL][3], N[CS_ND][CS_NL][3];
+  for (int k = 0; k < CS_ND; k++) {
+    double av[3] = {qdd[k][CS_PHI1], qdd[k][CS_THETA1], qdd[k][CS_PSI1]};
+    double lv[3] = {qdd[k][CS_X1], qdd[k][CS_Y1], qdd[k][CS_Z1]};
+    rot_t(Tl[0], av, al[k]);
+    rot_t(Tl[0], lv, a[k]);
   }
   for (int p = 1; p < CS_NL; p++) {
     const double pv[3] = {Tl[p][0][3], Tl[p][1][3], Tl[p][2][3]};
-    double t1[3], s[3];
-    cross(al[p - 1], pv, t1);
-    for (int i = 0; i < 3; i++) s[i] = t1[i] + a[p - 1][i];
-    rot_t(Tl[p], s, a[p]);
-    rot_t(Tl[p], al[p - 1], al[p]);
-    if (p < 4) al[p][2] += qdd[5 + p];
-    else a[p][2] += qdd[5 + p];
     const csLink *L = &m->link[p];
-    double u1[3];
-    cross(al[p], L->c, u1);
-    for (int i = 0; i < 3; i++) {
-      F[p][i] = L->mass * (a[p][i] + u1[i]);
-      N[p][i] = L->inertia[i] * al[p][i];
+    for (int k = 0; k < CS_ND; k++) {
+      double t1[3], s[3], u1[3];
+      cross(al[k], pv, t1);
+      for (int i = 0; i < 3; i++) s[i] = t1[i] + a[k][i];
+      rot_t(Tl[p], s, a[k]);
+      memcpy(s, al[k], sizeof s);
+      rot_t(Tl[p], s, al[k]);
+      if (p < 4) al[k][2] += qdd[k][5 + p];
+      else a[k][2] += qdd[k][5 + p];
+      cross(al[k], L->c, u1);
+      for (int i = 0; i < 3; i++) {
+        F[k][p][i] = L->mass * (a[k][i] + u1[i]);
+        N[k][p][i] = L->inertia[i] * al[k][i];
+      }
     }
   }
-  static const double zero[3] = {0, 0, 0};
-  rnea_inward(m, Tl, F, N, zero, zero, fO, nO);
+  static const double zero[CS_ND][3];
+  rnea_inward(m, Tl, CS_ND, (const double (*)[CS_NL][3])F, (const double (*)[CS_NL][3])N,
+              zero, zero, fO, nO);
 }

@@ -25,6 +25,26 @@ void cs_chol_solve(int n, const double *l, const double *dinv, double *x) {
   cs_chol_solve_from(n, l, dinv, 0, x);
 }
 
+void cs_chol_solve_units(int n, const double *l, const double *dinv, int first,
+                         int nv, double *x) {
+  for (int k = 0; k < nv * n; k++) x[k] = 0.0;
+  for (int k = 0; k < nv; k++) x[k * n + first + k] = 1.0;
+  /* forward: rows above first + k of x_k stay zero; the nv columns go
+   * through each row together (independent chains of products) */
+  for (int i = first; i < n; i++)
+    for (int k = 0; k < nv && k <= i - first; k++) {
+      double *xk = x + k * n, s = xk[i];
+      for (int c = first + k; c < i; c++) s -= l[i * n + c] * xk[c];
+      xk[i] = s * dinv[i];
+    }
+  for (int i = n - 1; i >= 0; i--)
+    for (int k = 0; k < nv; k++) {
+      double *xk = x + k * n, s = xk[i];
+      for (int c = i + 1; c < n; c++) s -= l[c * n + i] * xk[c];
+      xk[i] = s * dinv[i];
+    }
+}
+
 void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
                         double *x) {
   for (int i = first; i < n; i++) {

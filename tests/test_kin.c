@@ -354,23 +354,28 @@ int main(void) {
   {
     double worst = 0, scale = 0;
     for (int trial = 0; trial < 10; trial++) {
-      double q[CS_NQ], qd[CS_NQ], qdd[CS_NQ], dq[CS_NQ], q2[CS_NQ];
+      double q[CS_NQ], qd[CS_NQ], qdd[CS_NQ], dq[CS_ND][CS_NC], q2[CS_NQ];
       random_state(q, qd);
       for (int i = 0; i < 6; i++) { q[i] *= 0.1; qd[i] *= 0.1; }
-      for (int i = 0; i < CS_NQ; i++) { qdd[i] = urand(-2, 2); dq[i] = urand(-2, 2); }
-      for (int i = 0; i < CS_NQ; i++) q2[i] = qdd[i] + dq[i];
+      for (int i = 0; i < CS_NQ; i++) qdd[i] = urand(-2, 2);
+      for (int k = 0; k < CS_ND; k++)
+        for (int i = 0; i < CS_NC; i++) dq[k][i] = urand(-2, 2);
       cs_kin_compute(&m, d, q, qd);
       double rope[3] = {300, -200, -9000}, f1[CS_ND][3], n1[CS_ND][3], f2[CS_ND][3],
-             n2[CS_ND][3], fl[CS_ND][3], nl[CS_ND][3];
+             n2[CS_ND][3], fl[CS_ND][CS_ND][3], nl[CS_ND][CS_ND][3];
       cs_rnea(&m, d, q, qd, qdd, rope, f1, n1);
-      cs_rnea(&m, d, q, qd, q2, rope, f2, n2);
-      cs_rnea_accel(&m, d, dq, fl, nl);
-      for (int j = 0; j < CS_ND; j++)
-        for (int r = 0; r < 3; r++) {
-          worst = fmax(worst, fabs(f2[j][r] - f1[j][r] - fl[j][r]));
-          worst = fmax(worst, fabs(n2[j][r] - n1[j][r] - nl[j][r]));
-          scale = fmax(scale, fmax(fabs(fl[j][r]), fabs(nl[j][r])));
-        }
+      cs_rnea_accel(&m, d, dq, fl, nl); /* CS_ND increments at once */
+      for (int k = 0; k < CS_ND; k++) {
+        memcpy(q2, qdd, sizeof q2);
+        for (int i = 0; i < CS_NC; i++) q2[i] += dq[k][i];
+        cs_rnea(&m, d, q, qd, q2, rope, f2, n2);
+        for (int j = 0; j < CS_ND; j++)
+          for (int r = 0; r < 3; r++) {
+            worst = fmax(worst, fabs(f2[j][r] - f1[j][r] - fl[k][j][r]));
+            worst = fmax(worst, fabs(n2[j][r] - n1[j][r] - nl[k][j][r]));
+            scale = fmax(scale, fmax(fabs(fl[k][j][r]), fabs(nl[k][j][r])));
+          }
+      }
     }
     CHECK(scale > 100 && worst < 1e-11 * scale,
           "Newton-Euler is not affine in qdd as cs_rnea_accel says: %g of %g", worst, scale);

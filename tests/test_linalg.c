@@ -28,6 +28,17 @@ int main(void) {
     cs_chol_solve_from(3, l, dinv, 2, cf);
     CHECK(fabs(c[0] - cf[0]) < 1e-16 && fabs(c[1] - cf[1]) < 1e-16 && fabs(c[2] - cf[2]) < 1e-16,
           "cs_chol_solve_from differs from the full solve");
+    /* two columns of the inverse at once: A^-1 e_1, A^-1 e_2 */
+    double two[2][3];
+    cs_chol_solve_units(3, l, dinv, 1, 2, &two[0][0]);
+    for (int k = 0; k < 2; k++) {
+      double e[3] = {0, 0, 0};
+      e[1 + k] = 1.0;
+      cs_chol_solve(3, l, dinv, e);
+      CHECK(fabs(two[k][0] - e[0]) < 1e-15 && fabs(two[k][1] - e[1]) < 1e-15 &&
+                fabs(two[k][2] - e[2]) < 1e-15,
+            "cs_chol_solve_units column %d differs from the full solve", 1 + k);
+    }
     CHECK(fabs(4 * c[0] + 2 * c[1] + 2 * c[2]) < 1e-15 && fabs(2 * c[0] + 3 * c[1] + 6 * c[2] - 1) < 1e-15,
           "A^-1 e_2 is not the third column of the inverse");
     const double indef[4] = {1, 2, 2, 1};
