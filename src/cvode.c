@@ -303,6 +303,7 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->atol = N_VNew_Serial(CS_NY, c->ctx);
   c->ewt = N_VNew_Serial(CS_NY, c->ctx);
   c->dky = N_VNew_Serial(CS_NY, c->ctx);
+  if (c->y) N_VEnableFusedOps_Serial(c->y, 1); /* CVODE's clones inherit it */
   c->mem = CVodeCreate(CV_BDF, c->ctx);
   if (c->y && c->atol) c->J = jm_create(c->ctx);
   if (c->J) c->ls = bls_create(&c->bls, c->ctx);

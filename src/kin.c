@@ -236,7 +236,10 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
   for (int i = 0; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
     double DP[CS_NL][4][4];
-    for (int o = oi; o < CS_NL; o++) m34_mul_sparse(d->Delta[i], Phi[o], DP[o]);
+    for (int o = oi; o < CS_NL; o++) {
+      if (i < 6) m34_mul_sparse(d->Delta[i], Phi[o], DP[o]); /* 1-2 rows of the chassis' */
+      else m34_mul(d->Delta[i], Phi[o], DP[o]);              /* the joints' are full */
+    }
     for (int j = i; j < CS_NC; j++) {
       int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
       d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
@@ -267,11 +270,14 @@ void cs_kin_velocity(const csModel *m, csData *d, const double *q,
   double Psi[CS_NL][4][4];  /* suffix sums of T H W^T */
 
   /* velocities and velocity-product accelerations along the chain */
-  memset(d->Tdot[0], 0, sizeof d->Tdot[0]);
-  for (int k = 0; k < 6; k++) {
-    double E[4][4];
-    cs_kin_local_deriv(m, 0, k, q, E);
-    m4_add(d->Tdot[0], E, qd[k]);
+  /* the chassis: T~1 is linear in its coordinates, so its rate is the
+   * local transform's pattern with the rates in place (zero diagonal) */
+  {
+    double (*Td)[4] = d->Tdot[0];
+    memset(Td, 0, sizeof d->Tdot[0]);
+    Td[0][1] = -qd[CS_PSI1]; Td[0][2] = qd[CS_THETA1]; Td[0][3] = qd[CS_X1];
+    Td[1][0] = qd[CS_PSI1];  Td[1][2] = -qd[CS_PHI1];  Td[1][3] = qd[CS_Y1];
+    Td[2][0] = -qd[CS_THETA1]; Td[2][1] = qd[CS_PHI1]; Td[2][3] = qd[CS_Z1];
   }
   memset(W[0], 0, sizeof W[0]);
   for (int p = 1; p < CS_NL; p++) {
