@@ -290,6 +290,38 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *use
   return 0;
 }
 
+/* Debian's SUNDIALS is compiled without optimisation: its serial vector
+ * kernels keep every partial sum in memory, and the weighted norm alone took
+ * a third of CVODE's own time.  The kernels CVODE spends most in are
+ * compiled here instead, with the same operations in the same order (the
+ * same numbers to the bit); the vectors stay SUNDIALS' serial ones. */
+static realtype vec_wsqrsum(N_Vector xv, N_Vector wv) {
+  const double *x = NV_DATA_S(xv), *w = NV_DATA_S(wv);
+  sunindextype n = NV_LENGTH_S(xv);
+  double sum = 0.0;
+  for (sunindextype i = 0; i < n; i++) {
+    double p = x[i] * w[i];
+    sum += p * p;
+  }
+  return sum;
+}
+
+static realtype vec_wrmsnorm(N_Vector x, N_Vector w) {
+  return sqrt(vec_wsqrsum(x, w) / NV_LENGTH_S(x));
+}
+
+/* Z_j = a_j x + Y_j */
+static int vec_scaleaddmulti(int nv, realtype *a, N_Vector xv, N_Vector *Y, N_Vector *Z) {
+  const double *x = NV_DATA_S(xv);
+  sunindextype n = NV_LENGTH_S(xv);
+  for (int j = 0; j < nv; j++) {
+    const double *y = NV_DATA_S(Y[j]);
+    double *z = NV_DATA_S(Z[j]), aj = a[j];
+    for (sunindextype i = 0; i < n; i++) z[i] = aj * x[i] + y[i];
+  }
+  return 0;
+}
+
 csCvode *cs_cvode_create(const csModel *m, csData *d) {
   csCvode *c = calloc(1, sizeof *c);
   if (!c) return NULL;
@@ -303,7 +335,12 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->atol = N_VNew_Serial(CS_NY, c->ctx);
   c->ewt = N_VNew_Serial(CS_NY, c->ctx);
   c->dky = N_VNew_Serial(CS_NY, c->ctx);
-  if (c->y) N_VEnableFusedOps_Serial(c->y, 1); /* CVODE's clones inherit it */
+  if (c->y) { /* CVODE's vectors are clones of y: they inherit these */
+    N_VEnableFusedOps_Serial(c->y, 1);
+    c->y->ops->nvwsqrsumlocal = vec_wsqrsum;
+    c->y->ops->nvwrmsnorm = vec_wrmsnorm;
+    c->y->ops->nvscaleaddmulti = vec_scaleaddmulti;
+  }
   c->mem = CVodeCreate(CV_BDF, c->ctx);
   if (c->y && c->atol) c->J = jm_create(c->ctx);
   if (c->J) c->ls = bls_create(&c->bls, c->ctx);
