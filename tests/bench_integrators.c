@@ -2,7 +2,8 @@
  * every integrator on the default 20 s manoeuvre, with friction and
  * without.  Accuracy = the largest distance of the load from a converged
  * reference along the whole run (sampled every millisecond); cost = the
- * wall time per simulated second on one core (the best of a few repeats,
+ * wall time per simulated second on one core (the best of a few repeats
+ * and, for the short runs, of two more passes over the table later on,
  * sampled at the default sim.output_dt as a study's run is, no output
  * written; the error comes from a run of the same steps sampled every
  * millisecond) and the right-hand sides per second.
@@ -79,7 +80,8 @@ typedef struct {
   long steps, rhs;
 } Outcome;
 
-/* run one configuration: the path once, then repeats for the timing */
+/* run one configuration: the path once (path NULL: not), then repeats for
+ * the timing */
 static Outcome run(const csModel *base, int friction, const Config *c, Path *path) {
   static csModel m;
   m = *base;
@@ -104,7 +106,7 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
   Outcome o = {0};
   csError err;
   csSim *s = NULL;
-  for (int pass = 0; pass < 2; pass++) {
+  for (int pass = path ? 0 : 1; pass < 2; pass++) {
     if (pass == 1) m.output_dt = out_run;
     if ((o.st = cs_model_finalize(&m, &err)) != CS_OK) {
       snprintf(o.why, sizeof o.why, "%s", err.msg);
@@ -138,6 +140,10 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
         snprintf(o.why, sizeof o.why, "%s", err.msg);
         break;
       }
+    }
+    if (!path) {
+      o.steps = cs_sim_steps(s);
+      o.rhs = cs_sim_rhs_calls(s);
     }
     if (o.st == CS_OK && (cs_sim_steps(s) != o.steps || cs_sim_rhs_calls(s) != o.rhs)) {
       o.st = CS_ERR_ARG;
@@ -277,17 +283,41 @@ int main(int argc, char **argv) {
     int n = fr ? (int)(sizeof on_cfg / sizeof *on_cfg) : (int)(sizeof off_cfg / sizeof *off_cfg);
     double best = INFINITY;
     const Config *bestc = NULL;
+    Outcome out[64];
+    double err[64];
+    if (n > 64) return 1;
     for (int i = 0; i < n; i++) {
       if (quick && fr && cfg[i].integ != CS_INTEG_CVODE) continue; /* the slow ones */
-      o = run(&base, fr, &cfg[i], &p);
-      double e = o.st == CS_OK ? path_distance(&ref, &p) : INFINITY;
-      row(fr ? "on" : "off", &cfg[i], &o, e, "");
-      if (o.st == CS_OK && e <= 1e-3 && o.wall / 20.0 < best) {
-        best = o.wall / 20.0;
+      out[i] = run(&base, fr, &cfg[i], &p);
+      err[i] = out[i].st == CS_OK ? path_distance(&ref, &p) : INFINITY;
+    }
+    /* this machine's speed wanders over seconds: the short runs are timed
+     * again in two more passes over the table, and the fastest counts */
+    for (int pass = 0; pass < 2; pass++)
+      for (int i = 0; i < n; i++) {
+        if ((quick && fr && cfg[i].integ != CS_INTEG_CVODE) || out[i].st != CS_OK ||
+            out[i].wall > 0.5)
+          continue;
+        Outcome again = run(&base, fr, &cfg[i], NULL);
+        if (again.st != CS_OK || again.steps != out[i].steps) {
+          out[i] = again;
+          if (again.st == CS_OK) {
+            out[i].st = CS_ERR_ARG;
+            snprintf(out[i].why, sizeof out[i].why, "a repeated run took other steps");
+          }
+          continue;
+        }
+        out[i].wall = fmin(out[i].wall, again.wall);
+      }
+    for (int i = 0; i < n; i++) {
+      if (quick && fr && cfg[i].integ != CS_INTEG_CVODE) continue;
+      row(fr ? "on" : "off", &cfg[i], &out[i], err[i], "");
+      if (out[i].st == CS_OK && err[i] <= 1e-3 && out[i].wall / 20.0 < best) {
+        best = out[i].wall / 20.0;
         bestc = &cfg[i];
       }
-      fflush(stdout);
     }
+    fflush(stdout);
     if (bestc)
       snprintf(summary[fr], sizeof summary[fr],
                "friction %s: the cheapest run within 1 mm of the reference is %s "
