@@ -166,6 +166,7 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
   const double *acc0 = d->acc0;
   double sf[CS_ND], next[CS_ND];
   int converged = 0, it = 0;
+  /* w = 2 marks the warm pass (a plain one, wk = 1) */
   for (double w = d->warm_valid ? 2.0 : 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
     double prev_diff = INFINITY, wk = w > 1.0 ? 1.0 : w;
     int growing = 0;
