@@ -154,6 +154,8 @@ typedef struct {
   double hmax;               /* s, adaptive integrators: largest step */
   int max_steps;             /* -, adaptive integrators: steps allowed per run */
   int max_order;             /* -, cvode: highest BDF order, 1..5 */
+  double nls_coef;           /* -, cvode: Newton stops at this fraction of the
+                                error tolerance (CVODE's nlscoef) */
   int initial;               /* csInitial */
 
   /* metrics settings */

@@ -391,6 +391,7 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   if (flag == CV_SUCCESS) flag = CVodeSetMaxErrTestFails(c->mem, 20);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxConvFails(c->mem, 50);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(c->mem, c->m->max_order);
+  if (flag == CV_SUCCESS) flag = CVodeSetNonlinConvCoef(c->mem, c->m->nls_coef);
   if (flag != CV_SUCCESS)
     return cs_error_set(err, CS_ERR_ARG, "sim.integrator",
                         "CVODE could not be set up (flag %d): %s", flag, c->msg);

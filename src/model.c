@@ -97,6 +97,7 @@ void cs_model_default(csModel *m) {
   m->hmax = 0.01;
   m->max_steps = 50000000;
   m->max_order = 5;
+  m->nls_coef = 0.01;
   m->initial = CS_INIT_EQUILIBRIUM;
 
   /* metrics */

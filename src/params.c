@@ -84,6 +84,7 @@ static const csParamInfo REG[] = {
     REAL("sim.hmax", "s", hmax, 0, 1, CS_LO_OPEN, "dopri5, cvode: largest step"),
     INT("sim.max_steps", max_steps, 1, 2000000000, "dopri5, cvode: steps allowed in one run before it is reported as failed"),
     INT("sim.max_order", max_order, 1, 5, "cvode: highest BDF order; 2 is cheaper with friction (stick-slip restarts the order), 5 best without"),
+    REAL("sim.nls_coef", "-", nls_coef, 0, 1, CS_LO_OPEN, "cvode: Newton stops below this fraction of the error tolerance (CVODE's nlscoef, default there 0.1: cheaper with max_order 2, rtol >= 1e-4)"),
     ENUM("sim.initial", initial, "equilibrium|unloaded", "start: static equilibrium with preloaded drives, or unloaded"),
     REAL("gravity", "m/s^2", gravity, 0, 100, 0, "gravitational acceleration along -z"),
 

@@ -71,7 +71,18 @@ typedef struct {
   double setting;    /* rk4: dt; others: rtol (atol = rtol / 10) */
   double hmax;       /* s, largest step of the adaptive ones (0: default) */
   int order;         /* cvode: highest BDF order (0: default 5) */
+  double nls;        /* cvode: sim.nls_coef (0: default) */
 } Config;
+
+/* the setting of a row: "dt 1e-05 s", "rtol 0.0001, order 2, nls 0.1" */
+static void label(const Config *c, char *set, size_t n) {
+  char ord[24] = "", nls[24] = "";
+  if (c->order > 0) snprintf(ord, sizeof ord, ", order %d", c->order);
+  if (c->nls > 0) snprintf(nls, sizeof nls, ", nls %g", c->nls);
+  if (c->integ == CS_INTEG_RK4) snprintf(set, n, "dt %g s", c->setting);
+  else if (c->hmax > 0) snprintf(set, n, "rtol %g, hmax %g s%s%s", c->setting, c->hmax, ord, nls);
+  else snprintf(set, n, "rtol %g%s%s", c->setting, ord, nls);
+}
 
 typedef struct {
   csStatus st;
@@ -95,6 +106,7 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
     m.dt = 1e-5;
     if (c->hmax > 0) m.hmax = c->hmax;
     if (c->order > 0) m.max_order = c->order;
+    if (c->nls > 0) m.nls_coef = c->nls;
   }
   /* the path once, sampled every millisecond for the error; the timing
    * then at the sampling of a study's run (sim.output_dt of the default
@@ -157,11 +169,8 @@ static Outcome run(const csModel *base, int friction, const Config *c, Path *pat
 
 static void row(const char *fr, const Config *c, const Outcome *o, double err,
                 const char *note) {
-  char set[64], ord[24] = "";
-  if (c->order > 0) snprintf(ord, sizeof ord, ", order %d", c->order);
-  if (c->integ == CS_INTEG_RK4) snprintf(set, sizeof set, "dt %g s", c->setting);
-  else if (c->hmax > 0) snprintf(set, sizeof set, "rtol %g, hmax %g s%s", c->setting, c->hmax, ord);
-  else snprintf(set, sizeof set, "rtol %g%s", c->setting, ord);
+  char set[80];
+  label(c, set, sizeof set);
   if (o->st != CS_OK) {
     printf("| %-3s | %-6s | %-11s | failed: %.90s | | | | |\n", fr, c->name, set, o->why);
     return;
@@ -227,31 +236,32 @@ int main(int argc, char **argv) {
   base.duration = 20.0;
 
   static const Config on_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 2e-5, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-2, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0},   {"cvode", CS_INTEG_CVODE, 3e-5, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 2},  {"cvode", CS_INTEG_CVODE, 2e-4, 0, 2},
-      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 2},  {"cvode", CS_INTEG_CVODE, 5e-5, 0, 2},
-      {"cvode", CS_INTEG_CVODE, 3e-5, 0, 2},  {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2},
-      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2}};
+      {"rk4", CS_INTEG_RK4, 2e-5, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-2, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 3e-5, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0, 0.1}, {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0, 0.1},
+      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 2, 0.1},  {"cvode", CS_INTEG_CVODE, 2e-4, 0, 2, 0.1},
+      {"cvode", CS_INTEG_CVODE, 1e-4, 0, 2, 0.1},  {"cvode", CS_INTEG_CVODE, 5e-5, 0, 2, 0.1},
+      {"cvode", CS_INTEG_CVODE, 3e-5, 0, 2, 0.1},  {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2, 0.1},
+      {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2, 0.1}};
   static const Config off_cfg[] = {
-      {"rk4", CS_INTEG_RK4, 4e-3, 0, 0},       {"rk4", CS_INTEG_RK4, 2e-3, 0, 0},
-      {"rk4", CS_INTEG_RK4, 1e-3, 0, 0},       {"rk4", CS_INTEG_RK4, 5e-4, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-2, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.05, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.2, 0},
-      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0.2, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0}, {"cvode", CS_INTEG_CVODE, 1e-6, 0.2, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0},
-      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2}, {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2}};
+      {"rk4", CS_INTEG_RK4, 4e-3, 0, 0, 0},       {"rk4", CS_INTEG_RK4, 2e-3, 0, 0, 0},
+      {"rk4", CS_INTEG_RK4, 1e-3, 0, 0, 0},       {"rk4", CS_INTEG_RK4, 5e-4, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-2, 0, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-3, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-5, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-7, 0, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.05, 0, 0}, {"dopri5", CS_INTEG_DOPRI5, 1e-4, 0.2, 0, 0},
+      {"dopri5", CS_INTEG_DOPRI5, 1e-6, 0.2, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0.05, 0, 0}, {"cvode", CS_INTEG_CVODE, 1e-6, 0.2, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-3, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-4, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-6, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-7, 0, 0, 0},   {"cvode", CS_INTEG_CVODE, 1e-8, 0, 0, 0},
+      {"cvode", CS_INTEG_CVODE, 1e-5, 0, 2, 0.1}, {"cvode", CS_INTEG_CVODE, 1e-6, 0, 2, 0.1}};
 
   printf("accuracy and cost of the integrators, default 20 s manoeuvre, one core\n"
          "(error = largest distance of the load from the reference, sampled "
@@ -262,10 +272,10 @@ int main(int argc, char **argv) {
   printf("|---|---|---|---:|---:|---:|---:|---:|\n");
   char summary[2][200];
   for (int fr = 1; fr >= 0; fr--) {
-    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5, 0, 0}
-                              : (Config){"rk4", CS_INTEG_RK4, 1e-4, 0, 0};
-    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10, 0, 0}
-                              : (Config){"rk4", CS_INTEG_RK4, 5e-5, 0, 0};
+    const Config ref_cfg = fr ? (Config){"rk4", CS_INTEG_RK4, 1e-5, 0, 0, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 1e-4, 0, 0, 0};
+    const Config chk_cfg = fr ? (Config){"cvode", CS_INTEG_CVODE, 1e-10, 0, 0, 0}
+                              : (Config){"rk4", CS_INTEG_RK4, 5e-5, 0, 0, 0};
     Path ref = {0}, chk = {0}, p = {0};
     Outcome o = run(&base, fr, &ref_cfg, &ref);
     if (o.st != CS_OK) {
@@ -318,13 +328,14 @@ int main(int argc, char **argv) {
       }
     }
     fflush(stdout);
-    if (bestc)
+    if (bestc) {
+      char set[80];
+      label(bestc, set, sizeof set);
       snprintf(summary[fr], sizeof summary[fr],
                "friction %s: the cheapest run within 1 mm of the reference is %s "
-               "%s %g%s%s: %.3g ms wall per simulated second", fr ? "on" : "off",
-               bestc->name, bestc->integ == CS_INTEG_RK4 ? "dt" : "rtol",
-               bestc->setting, bestc->hmax > 0 ? " (hmax set)" : "",
-               bestc->order > 0 ? " (BDF order 2)" : "", 1e3 * best);
+               "%s: %.3g ms wall per simulated second", fr ? "on" : "off",
+               bestc->name, set, 1e3 * best);
+    }
     else
       snprintf(summary[fr], sizeof summary[fr], "friction %s: no run within 1 mm",
                fr ? "on" : "off");

@@ -270,6 +270,16 @@ int main(void) {
       NOTE("cvode rtol 1e-5 with friction, BDF order <= 2: %.2e m, %ld right-hand sides "
            "(order <= 5: %.2e m, %ld)", e_ord2, rhs2, path_dist(&ref, &p), rhs);
       CHECK(e_ord2 < 2e-3 && memcmp(&p, &q, sizeof p) != 0, "order 2: error %g m", e_ord2);
+      /* sim.nls_coef reaches CVODE: CVODE's own default 0.1 stops the
+       * Newton iterations earlier, so the path differs, within tolerance */
+      a.nls_coef = 0.1;
+      long rhs_nls = 0;
+      CHECK(simulate(&a, &q, &rhs_nls, &err) == CS_OK, "nls_coef 0.1: %s", err.msg);
+      double e_nls = path_dist(&ref, &q);
+      NOTE("cvode rtol 1e-5 with friction, sim.nls_coef 0.1: %.2e m, %ld right-hand sides "
+           "(0.01: %ld)", e_nls, rhs_nls, rhs);
+      CHECK(e_nls < 2e-3 && memcmp(&p, &q, sizeof p) != 0, "nls_coef 0.1: error %g m", e_nls);
+      a.nls_coef = 0.01;
     }
     /* a run that cannot finish within its step budget is reported */
     for (int integ = CS_INTEG_DOPRI5; integ <= CS_INTEG_CVODE; integ++) {
