@@ -36,26 +36,37 @@ if [ -x "$mpiexe" ] && command -v mpirun >/dev/null; then
   have_mpi=1
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 fi
-w1=1e9; wn=1e9; wm=1e9
+# the efficiency of each pair of runs made one right after the other (the
+# machine's speed holds for minutes but not for the whole bench), and the
+# faster run of each configuration for the timings
+w1=1e9; wn=1e9; wm=1e9; pairs=""; mpairs=""
 for rep in 1 2; do
   rm -rf "$tmp/s1" "$tmp/sn" "$tmp/sm"
-  w1=$(min "$w1" "$("$exe" run "$sweep" --threads 1 --out "$tmp/s1" 2>/dev/null | secs)")
-  wn=$(min "$wn" "$("$exe" run "$sweep" --threads "$n" --out "$tmp/sn" 2>/dev/null | secs)")
+  a=$("$exe" run "$sweep" --threads 1 --out "$tmp/s1" 2>/dev/null | secs)
+  b=$("$exe" run "$sweep" --threads "$n" --out "$tmp/sn" 2>/dev/null | secs)
+  w1=$(min "$w1" "$a"); wn=$(min "$wn" "$b")
+  pairs="$pairs $(awk -v a="$a" -v b="$b" -v n="$n" 'BEGIN { printf "%.1f", 100 * a / b / n }')"
   if [ "$have_mpi" = 1 ]; then
-    wm=$(min "$wm" "$(mpirun -n "$n" "$mpiexe" run "$sweep" --threads 1 --out "$tmp/sm" 2>/dev/null | secs)")
+    m=$(mpirun -n "$n" "$mpiexe" run "$sweep" --threads 1 --out "$tmp/sm" 2>/dev/null | secs)
+    wm=$(min "$wm" "$m")
+    mpairs="$mpairs $(awk -v a="$a" -v b="$m" -v n="$n" 'BEGIN { printf "%.1f", 100 * a / b / n }')"
   fi
 done
+mean() { echo "$1" | awk '{ s = 0; for (i = 1; i <= NF; i++) s += $i; printf "%.1f", s / NF }'; }
 same() { cmp -s "$1/summary.csv" "$2/summary.csv" && cmp -s "$1/compare.csv" "$2/compare.csv" && echo identical || echo DIFFERENT; }
-awk -v a="$w1" -v b="$wn" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sn")" 'BEGIN {
+awk -v a="$w1" -v b="$wn" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sn")" \
+    -v e="$(mean "$pairs")" -v p="$pairs" 'BEGIN {
   printf "sweep of %d cases (%s, the faster of 2 runs each): %.1f s on 1 thread (%.3g cases/s), %.1f s on %d threads (%.3g cases/s)\n",
          c, "scripts/bench_sweep.ini", a, c / a, b, n, c / b;
-  printf "speed-up %.2f, parallel efficiency %.1f %%, tables %s\n", a / b, 100 * a / b / n, s }'
+  printf "speed-up %.2f, parallel efficiency %.1f %% (mean of the pairs of runs made in turn:%s %%), tables %s\n",
+         a / b, e, p, s }'
 
 # 3. across MPI ranks
 if [ "$have_mpi" = 1 ]; then
-  awk -v a="$w1" -v b="$wm" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sm")" 'BEGIN {
-    printf "the same over %d MPI ranks of 1 thread: %.1f s (%.3g cases/s), efficiency %.1f %% against 1 thread, tables %s\n",
-           n, b, c / b, 100 * a / b / n, s }'
+  awk -v a="$w1" -v b="$wm" -v n="$n" -v c="$cases" -v s="$(same "$tmp/s1" "$tmp/sm")" \
+      -v e="$(mean "$mpairs")" -v p="$mpairs" 'BEGIN {
+    printf "the same over %d MPI ranks of 1 thread: %.1f s (%.3g cases/s), efficiency %.1f %% against 1 thread (pairs:%s %%), tables %s\n",
+           n, b, c / b, e, p, s }'
 else
   echo "(no MPI build: make MPI=1 build/omp-mpi/cranesim for the MPI figure)"
 fi
