@@ -32,13 +32,14 @@ struct csCvode {
   N_Vector ewt;       /* error weights, for the Jacobian's increments */
   N_Vector dky;       /* interpolated states (no allocation per sample) */
   long jac_rhs;       /* right-hand sides of the Jacobians */
-  double Jq[CS_NQ][CS_NQ]; /* the Jacobian's columns of q (rows of qddot) */
-  double Jq_pose[CS_NC];   /* rad | m, the chain's coordinates they are for */
-  double Jq_rope[3];       /* -, the rope's direction they are for */
-  int Jq_valid;            /* 0 until they are first taken */
-  csJacobian J_last;       /* the last Jacobian taken, */
+  csJacobian J_last;       /* the last Jacobian taken (its columns of q are
+                              the kept ones), */
   double J_last_t;         /* s, at this time, */
+  int J_last_valid;        /* 0 until the run's first one */
   int J_last_kept;         /* 1 while it may be handed back once */
+  double Jq_pose[CS_NC];   /* rad | m, the chain's coordinates its columns
+                              of q were taken at */
+  double Jq_rope[3];       /* -, the rope's direction then */
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
   char msg[256];      /* CVODE's last error message */
@@ -236,7 +237,7 @@ static void rope_direction(const csData *d, const double *y, double u[3]) {
 }
 
 static int jq_stale(const csCvode *c, const double *y, const double rope[3]) {
-  if (!c->Jq_valid) return 1;
+  if (!c->J_last_valid) return 1;
   double move = 0.0, turn = 0.0;
   for (int i = 0; i < CS_NC; i++) move = fmax(move, fabs(y[i] - c->Jq_pose[i]));
   for (int r = 0; r < 3; r++) turn += (rope[r] - c->Jq_rope[r]) * (rope[r] - c->Jq_rope[r]);
@@ -277,7 +278,7 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *use
   for (int n = 0; n < CS_NY; n++) {
     int j = CS_NY - 1 - n; /* z, qdot (at the same q), then q */
     if (j < IV && !new_q) {
-      for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = c->Jq[i][j];
+      for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = c->J_last.Jv[i][j];
       continue;
     }
     double inc = srur * fmax(fabs(y[j]), 1.0 / w[j]);
@@ -293,16 +294,14 @@ static int cv_jac(realtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *use
     if (j >= IZ) J->Jzz[j - IZ] = (fp[j] - fy[j]) / inc;
     else if (j >= IV)
       for (int f = 0; f < CS_NF; f++) J->Jzv[f][j - IV] = (fp[IZ + f] - fy[IZ + f]) / inc;
-    else
-      for (int i = 0; i < CS_NQ; i++) c->Jq[i][j] = J->Jv[i][j];
   }
   c->J_last = *J;
   c->J_last_t = t;
+  c->J_last_valid = 1;
   c->J_last_kept = 1;
   if (new_q) {
     memcpy(c->Jq_pose, y, sizeof c->Jq_pose);
     memcpy(c->Jq_rope, rope, sizeof rope);
-    c->Jq_valid = 1;
   }
   return 0;
 }
@@ -375,7 +374,7 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   /* CVodeInit the first time, CVodeReInit for a later run */
   int flag = c->started ? CVodeReInit(c->mem, t0, c->y) : CVodeInit(c->mem, cv_rhs, t0, c->y);
   c->jac_rhs = 0; /* the counters of CVODE restart too */
-  c->Jq_valid = 0;
+  c->J_last_valid = 0;
   c->J_last_kept = 0;
   c->started = 1;
   c->t_stop = t_stop;
