@@ -11,9 +11,13 @@ MPI     ?= 0
 CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
-CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude
-LDLIBS  += -linih -lnlopt -lsundials_cvode \
-           -lsundials_nvecserial -lm
+# libraries: pkg-config where Debian ships a .pc file (inih, nlopt), plain
+# flags for SUNDIALS (Debian 12's 6.4 ships none)
+PKGS    ?= inih nlopt
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null || echo -linih -lnlopt)
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude $(PKG_CFLAGS) -MMD -MP
+LDLIBS  += $(PKG_LIBS) -lsundials_cvode -lsundials_nvecserial -lm
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp
@@ -36,10 +40,11 @@ endif
 
 # Debian packages the build and the tests need
 # (Open MPI: for `make MPI=1` and the test that runs a study on 2 ranks)
-DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox openmpi-bin libopenmpi-dev
+DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox openmpi-bin libopenmpi-dev \
+           clang libclang-rt-14-dev
 DEPS_OK  = $(BUILD)/.deps-ok
 
-# the commit goes into results manifests; output.o rebuilds when it changes
+# the commit goes into results manifests; sys.o rebuilds when it changes
 GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
 
 LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
@@ -48,7 +53,7 @@ LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
 
-.PHONY: all deps test sanitize bench clean run plots
+.PHONY: all deps test sanitize bench clean run plots fuzz
 all: cranesim
 
 deps: $(DEPS_OK)
@@ -62,17 +67,19 @@ $(DEPS_OK): Makefile
 	fi
 	@mkdir -p $(BUILD) && touch $@
 
-$(BUILD)/%.o: src/%.c $(wildcard include/*.h) | $(DEPS_OK)
+# every object depends on the headers it includes (-MMD -MP writes the .d files)
+$(BUILD)/%.o: src/%.c | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
+-include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d)
 
 $(BUILD)/git-$(GIT).stamp:
 	@mkdir -p $(BUILD) && rm -f $(BUILD)/git-*.stamp && touch $@
-$(BUILD)/output.o: CFLAGS += -DCS_GIT='"$(GIT)"'
-$(BUILD)/output.o: $(BUILD)/git-$(GIT).stamp
+$(BUILD)/sys.o: CFLAGS += -DCS_GIT='"$(GIT)"'
+$(BUILD)/sys.o: $(BUILD)/git-$(GIT).stamp
 
 $(LIB): $(LIB_OBJ)
-	$(AR) rcs $@ $^
+	rm -f $@ && $(AR) rcs $@ $^
 
 $(BUILD)/cranesim: $(BUILD)/main.o $(LIB)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
@@ -85,20 +92,23 @@ ifeq ($(SAN),0)
 endif
 .PHONY: cranesim
 
+# tests may include the internal headers of src/ (the block solver, ...)
 $(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -Itests $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) -Itests -Isrc $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 # run every test binary, then the command-line tests and (in the default
 # OpenMP build) the MPI test against the MPI build; one closing line
 ifeq ($(OPENMP)$(SAN)$(MPI),100)
 MPI_EXE  = build/omp-mpi/cranesim
+FUZZ_RUN = $(FUZZ_DIR)
 endif
 test: $(TEST_BIN) $(BUILD)/cranesim
 ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
+	@$(MAKE) --no-print-directory $(FUZZERS) > /dev/null
 endif
-	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim $(MPI_EXE)
+	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim "$(MPI_EXE)" "$(FUZZ_RUN)"
 
 sanitize:
 	$(MAKE) SAN=1 test
@@ -112,7 +122,7 @@ plots: cranesim
 	./scripts/plot.sh $(RESULTS) ./cranesim
 
 $(BUILD)/bench_integrators: tests/bench_integrators.c $(LIB)
-	$(CC) $(CFLAGS) $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) -Isrc $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 # figures, never timed tests: integrators' accuracy against cost, sweeps
 bench: cranesim $(BUILD)/bench_integrators
@@ -120,6 +130,25 @@ ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
 endif
 	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators
+
+# libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
+# drive-table and --set parsers, seeded from the shipped files:
+#   make fuzz FUZZ_S=600     each for 600 s (make test runs them for 3 s)
+FUZZ_S     ?= 60
+FUZZ_DIR    = build/fuzz
+FUZZ_FLAGS  = -std=c11 -D_POSIX_C_SOURCE=200809L -O1 -g -fno-omit-frame-pointer -Iinclude -Isrc \
+              $(PKG_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_OBJ    = $(LIB_SRC:src/%.c=$(FUZZ_DIR)/%.o)
+FUZZERS     = $(patsubst tests/fuzz/%.c,$(FUZZ_DIR)/%,$(wildcard tests/fuzz/fuzz_*.c))
+$(FUZZ_DIR)/%.o: src/%.c | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	clang $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
+	clang $(FUZZ_FLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ) $(PKG_LIBS) -lsundials_cvode -lsundials_nvecserial -lm -o $@
+-include $(wildcard $(FUZZ_DIR)/*.d)
+.SECONDARY: $(FUZZ_OBJ)
+fuzz: $(FUZZERS)
+	./scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_S)
 
 clean:
 	rm -rf build cranesim

@@ -32,7 +32,7 @@ typedef struct {
 } csBatchOptions;
 
 typedef struct {
-  char dir[400];               /* the results folder */
+  char dir[1024];              /* the results folder */
   int total, done, failed;     /* cases */
   int resumed;                 /* cases found finished from an earlier run */
   int threads;                 /* threads used (per rank) */
@@ -45,8 +45,5 @@ typedef struct {
  * report->failed), CS_ERR_CANCELLED when stopped, or an input/IO error */
 csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,
                       csBatchReport *rep, csError *err);
-
-/* Spearman's rank correlation of x and y (n values); NaN if one is constant */
-double cs_spearman(const double *x, const double *y, int n);
 
 #endif

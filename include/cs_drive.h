@@ -14,7 +14,8 @@ void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot);
 /* time at which the last move (or the table) has ended */
 double cs_drive_end(const csProfile *p);
 
-/* compute the table slopes after table_t, table_q, ntable are set */
-void cs_drive_table_prepare(csProfile *p);
+/* the slopes of a table of n rows (t, q, slope): column 3 from columns 1
+ * and 2 (Fritsch-Carlson; zero at the ends, where the table is at rest) */
+void cs_drive_table_slopes(int n, double *table);
 
 #endif

@@ -10,6 +10,17 @@
 /* codes of cs_dopri5_advance() beside cs_rhs()'s */
 enum { CS_STEP_TOO_SMALL = 100 };
 
+/* a system of ordinary differential equations ydot = f(t, y): returns 0,
+ * or a non-zero code that stops the step */
+typedef int (*csOdeFn)(void *ctx, double t, const double *y, double *ydot);
+
+/* one classical RK4 step of the n states y from t with step h: k[0] must
+ * already hold f(t, y) (so that the caller can use the data of the step's
+ * start); k[1..3] and ytmp are work arrays of n entries.  Returns f's
+ * first non-zero code (y unchanged then).  Crane and rig both use it. */
+int cs_rk4(csOdeFn f, void *ctx, int n, double t, double h, double *y,
+           double *const k[4], double *ytmp);
+
 /* one classical RK4 step of d->y from d->t; d->stage[0] must already hold
  * f(t, y) (the simulation loop computes it first, so the data of the step's
  * start state can be sampled for free).  Returns cs_rhs()'s code. */

@@ -32,4 +32,9 @@ int cs_lu_factor(int n, double *a, int *piv);
 /* solve with the factors of cs_lu_factor(): x in b */
 void cs_lu_apply(int n, const double *lu, const int *piv, double *b);
 
+/* eigenvalues val (n) and eigenvectors (columns of vec, row-major n x n)
+ * of the symmetric n x n matrix a, which is destroyed (Jacobi rotations:
+ * exact to rounding for the small matrices of fits) */
+void cs_sym_eigen(int n, double *a, double *vec, double *val);
+
 #endif

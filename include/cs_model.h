@@ -69,7 +69,7 @@ typedef struct {
 
 /* driving functions: q_dr(t) = q0 + the sum of up to CS_MAX_MOVES moves
  * (a sequence when they do not overlap), or a table of (t, q) points */
-enum { CS_MAX_MOVES = 4, CS_TABLE_MAX = 2048 };
+enum { CS_MAX_MOVES = 4, CS_TABLE_MAX = 1000000 };
 typedef enum { CS_MOVE_NONE = 0, CS_MOVE_QUINTIC = 1, CS_MOVE_TRAPEZOID = 2 } csMoveKind;
 
 typedef struct {
@@ -85,9 +85,10 @@ typedef struct {
   double q0;                 /* rad or m, reference before the moves */
   csMove move[CS_MAX_MOVES];
   int ntable;                /* > 0: q_dr from the table, q0 and moves unused */
-  double table_t[CS_TABLE_MAX]; /* s, strictly increasing */
-  double table_q[CS_TABLE_MAX]; /* rad or m */
-  double table_m[CS_TABLE_MAX]; /* rad/s or m/s, slopes (monotone cubic) */
+  const double *table;       /* ntable x 3, row-major: t (s, increasing), q
+                                (rad or m), slope (rad/s or m/s, monotone
+                                cubic); read-only, shared by the model's
+                                copies (see csModel.table_own) */
 } csProfile;
 
 /* one spring-damper drive with its driving function */
@@ -166,6 +167,11 @@ typedef struct {
 
   csRig rig;                 /* the LuGre single-mass rig */
 
+  /* the drive tables this model loaded: it frees them (cs_model_release);
+   * NULL for a drive whose table it shares with the model it was copied
+   * from (cs_model_copy), or that has none */
+  double *table_own[CS_ND];
+
   /* derived by cs_model_finalize(): never set these directly */
   double H[CS_NL][4][4];     /* kg m^2 | kg m | kg, pseudo-inertia matrices */
   double face_r[CS_NF];      /* m, radius turning joint rate into face speed
@@ -183,6 +189,18 @@ void cs_model_default(csModel *m);
 
 /* check cross-parameter consistency and compute the derived fields */
 csStatus cs_model_finalize(csModel *m, csError *err);
+
+/* dst = src, sharing src's drive tables (dst owns none of them); src must
+ * outlive dst.  A copy is a few KB: cheap per case and fine on the stack. */
+void cs_model_copy(csModel *dst, const csModel *src);
+
+/* free the tables m owns (its copies must not be used afterwards) */
+void cs_model_release(csModel *m);
+
+/* give drive j (0 = joint 2) the table of the n points (t[k], q[k]), t
+ * strictly increasing; the model owns the copy it makes */
+csStatus cs_model_set_table(csModel *m, int j, const double *t, const double *q,
+                            int n, csError *err);
 
 /* per-run mutable data (allocated by cs_data_create, see cs_dyn.h) */
 typedef struct csData csData;

@@ -34,7 +34,7 @@ typedef struct {
 } csOptimOptions;
 
 typedef struct {
-  char dir[400];
+  char dir[1024];
   int evals, failed;            /* evaluations (all starts and phases) */
   int threads;
   double wall;                  /* s */

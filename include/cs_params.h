@@ -58,4 +58,8 @@ void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
 /* the enum choice k of p as text, NULL past the end */
 int cs_param_choice(const csParamInfo *p, int k, char *buf, int size);
 
+/* h updated (FNV-1a) with every registry value of m and its drive tables:
+ * two models that run the same hash the same */
+unsigned long long cs_param_hash(const csModel *m, unsigned long long h);
+
 #endif

@@ -56,4 +56,26 @@ csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
  * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v */
 double cs_rig_steady(const csRig *r, double v);
 
+/* ---- the five classic experiments (cranesim friction) ----------------------- */
+
+enum { CS_RIG_LAG_N = 3, CS_RIG_BREAK_N = 9 };
+
+/* what the experiments found, for the summary a user reads */
+typedef struct {
+  double steady_worst;           /* N, largest |F - Stribeck curve| over 80 speeds */
+  double pre_xmax, pre_fpeak;    /* m, N: presliding |x| and |F| at most */
+  double pre_closure;            /* m, |x| difference of the two passes through +a */
+  double lag_omega[CS_RIG_LAG_N];/* rad/s */
+  double lag_width[CS_RIG_LAG_N];/* N, width of the lag loop */
+  int slips;                     /* stick-slip: slip events in 30 s */
+  double stick;                  /* -, fraction of the time stuck */
+  double break_rate[CS_RIG_BREAK_N];  /* N/s */
+  double break_force[CS_RIG_BREAK_N]; /* N */
+} csRigReport;
+
+/* run the experiments of the rig r and write dir/steady.csv,
+ * presliding.csv, lag.csv, stickslip.csv and breakaway.csv (samples every
+ * millisecond, or every step when rig.dt is coarser) */
+csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, csError *err);
+
 #endif

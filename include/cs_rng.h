@@ -24,4 +24,14 @@ static inline double cs_rng_gauss(unsigned long long *s) {
   return sqrt(-2.0 * log(u)) * cos(2.0 * 3.14159265358979323846 * v);
 }
 
+/* perm = a random permutation of 0 .. n-1 (Fisher-Yates from the top) */
+static inline void cs_rng_shuffle(int *perm, int n, unsigned long long *s) {
+  for (int i = 0; i < n; i++) perm[i] = i;
+  for (int i = n - 1; i > 0; i--) {
+    int j = (int)(cs_rng_next(s) % (unsigned long long)(i + 1)), t = perm[i];
+    perm[i] = perm[j];
+    perm[j] = t;
+  }
+}
+
 #endif

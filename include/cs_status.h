@@ -22,13 +22,14 @@ typedef enum {
   CS_ERR_CANCELLED,    /* stopped on request (Ctrl-C) */
   CS_ERR_EXISTS,       /* an output folder exists and may not be overwritten */
   CS_ERR_TOLERANCE,    /* an adaptive integrator could not meet its tolerance */
+  CS_ERR_BUSY,         /* another process writes the same results folder */
   CS_ERR_COUNT
 } csStatus;
 
 /* details of a failure: what, where (file:line, key) and a sentence */
 typedef struct {
   csStatus code;       /* the status that was returned */
-  char file[256];      /* input file, "" when not from a file */
+  char file[1024];     /* input file, "" when not from a file */
   int line;            /* line in file, 0 when unknown */
   char key[128];       /* parameter or key name, "" when none */
   char msg[512];       /* one human-readable sentence */

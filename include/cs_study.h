@@ -17,7 +17,7 @@
 #ifndef CS_STUDY_H
 #define CS_STUDY_H
 
-#include "cs_config.h"
+#include "cs_csv.h"
 #include "cs_model.h"
 #include "cs_params.h"
 

@@ -5,8 +5,27 @@
 # nearly zero in some cases from dominating).  For example, the same study
 # with two integrators:
 #   scripts/compare_runs.sh results/sweep_rk4 results/sweep_cvode
+# With --exact A B, A and B are folders of results folders (as
+# run_studies.sh writes them) or two results folders: every table (*.csv,
+# *.md and optimum.ini, at any depth; not the manifests, reports and logs,
+# which hold dates and wall times) must be byte-identical; it lists those
+# that differ or are missing and exits 1 when any does.
 set -eu
-[ $# -eq 2 ] || { echo "usage: compare_runs.sh RESULTS_A RESULTS_B" >&2; exit 2; }
+if [ "${1:-}" = "--exact" ]; then
+  [ $# -eq 3 ] || { echo "usage: compare_runs.sh --exact A B" >&2; exit 2; }
+  a=$2; b=$3; n=0; bad=0
+  list() { (cd "$1" && find . -type f \( -name '*.csv' -o -name '*.md' -o -name 'optimum.ini' \) \
+             ! -name report.md ! -path '*/plots/*' | sort); }
+  for f in $( (list "$a"; list "$b") | sort -u); do
+    n=$((n + 1))
+    if [ ! -f "$a/$f" ] || [ ! -f "$b/$f" ]; then echo "missing in one: $f"; bad=$((bad + 1))
+    elif ! cmp -s "$a/$f" "$b/$f"; then echo "differs: $f"; bad=$((bad + 1)); fi
+  done
+  echo "$n tables compared, $bad differ"
+  [ "$bad" -eq 0 ]
+  exit
+fi
+[ $# -eq 2 ] || { echo "usage: compare_runs.sh RESULTS_A RESULTS_B | --exact A B" >&2; exit 2; }
 for d in "$1" "$2"; do
   [ -f "$d/summary.csv" ] || { echo "compare_runs.sh: $d/summary.csv: no such file" >&2; exit 2; }
 done

@@ -43,7 +43,7 @@ static int table_find(const csProfile *p, double t) {
   int lo = 0, hi = p->ntable - 1;
   while (hi - lo > 1) {
     int mid = (lo + hi) / 2;
-    if (p->table_t[mid] <= t) lo = mid;
+    if (p->table[3 * mid] <= t) lo = mid;
     else hi = mid;
   }
   return lo;
@@ -51,21 +51,23 @@ static int table_find(const csProfile *p, double t) {
 
 void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
   if (p->ntable > 0) {
+    const double *tab = p->table;
     int n = p->ntable;
-    if (t <= p->table_t[0] || n == 1) {
-      *q = p->table_q[0];
+    if (t <= tab[0] || n == 1) {
+      *q = tab[1];
       *qdot = 0.0;
       return;
     }
-    if (t >= p->table_t[n - 1]) {
-      *q = p->table_q[n - 1];
+    if (t >= tab[3 * (n - 1)]) {
+      *q = tab[3 * (n - 1) + 1];
       *qdot = 0.0;
       return;
     }
     int k = table_find(p, t);
-    double h = p->table_t[k + 1] - p->table_t[k], s = (t - p->table_t[k]) / h;
-    double y0 = p->table_q[k], y1 = p->table_q[k + 1];
-    double m0 = p->table_m[k] * h, m1 = p->table_m[k + 1] * h;
+    const double *a = tab + 3 * k, *b = a + 3;
+    double h = b[0] - a[0], s = (t - a[0]) / h;
+    double y0 = a[1], y1 = b[1];
+    double m0 = a[2] * h, m1 = b[2] * h;
     double s2 = s * s, s3 = s2 * s;
     *q = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 +
          (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1;
@@ -85,7 +87,7 @@ void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
 }
 
 double cs_drive_end(const csProfile *p) {
-  if (p->ntable > 0) return p->table_t[p->ntable - 1];
+  if (p->ntable > 0) return p->table[3 * (p->ntable - 1)];
   double e = 0.0;
   for (int k = 0; k < CS_MAX_MOVES; k++) {
     const csMove *mv = &p->move[k];
@@ -95,22 +97,27 @@ double cs_drive_end(const csProfile *p) {
   return e;
 }
 
-void cs_drive_table_prepare(csProfile *p) {
-  int n = p->ntable;
-  double d[CS_TABLE_MAX];
-  for (int k = 0; k + 1 < n; k++)
-    d[k] = (p->table_q[k + 1] - p->table_q[k]) / (p->table_t[k + 1] - p->table_t[k]);
+/* the secant slope of interval k of a table */
+static double secant(const double *tab, int k) {
+  return (tab[3 * (k + 1) + 1] - tab[3 * k + 1]) / (tab[3 * (k + 1)] - tab[3 * k]);
+}
+
+void cs_drive_table_slopes(int n, double *tab) {
   /* Fritsch-Carlson: harmonic-mean slopes, zero at extrema, zero at the
    * ends (the table starts and ends at rest) */
   for (int k = 0; k < n; k++) {
+    double *m = &tab[3 * k + 2];
     if (k == 0 || k == n - 1) {
-      p->table_m[k] = 0.0;
-    } else if (d[k - 1] * d[k] <= 0.0) {
-      p->table_m[k] = 0.0;
+      *m = 0.0;
+      continue;
+    }
+    double d0 = secant(tab, k - 1), d1 = secant(tab, k);
+    if (d0 * d1 <= 0.0) {
+      *m = 0.0;
     } else {
-      double h0 = p->table_t[k] - p->table_t[k - 1], h1 = p->table_t[k + 1] - p->table_t[k];
+      double h0 = tab[3 * k] - tab[3 * (k - 1)], h1 = tab[3 * (k + 1)] - tab[3 * k];
       double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
-      p->table_m[k] = (w1 + w2) / (w1 / d[k - 1] + w2 / d[k]);
+      *m = (w1 + w2) / (w1 / d0 + w2 / d1);
     }
   }
 }

@@ -1,5 +1,5 @@
-/* integrate.c - classical RK4 with a fixed step and the adaptive
- * Dormand-Prince 5(4) pair with error control. */
+/* integrate.c - classical RK4 with a fixed step (any system, and the
+ * crane's) and the adaptive Dormand-Prince 5(4) pair with error control. */
 #include "cs_integrate.h"
 
 #include <math.h>
@@ -7,21 +7,36 @@
 
 #include "cs_dyn.h"
 
-int cs_rk4_advance(const csModel *m, csData *d, double dt) {
-  double *k1 = d->stage[0], *k2 = d->stage[1], *k3 = d->stage[2],
-         *k4 = d->stage[3], *yt = d->ytmp;
-  double t = d->t;
+int cs_rk4(csOdeFn f, void *ctx, int n, double t, double h, double *y,
+           double *const k[4], double *ytmp) {
   int rc;
-  for (int i = 0; i < CS_NY; i++) yt[i] = d->y[i] + 0.5 * dt * k1[i];
-  if ((rc = cs_rhs(m, d, t + 0.5 * dt, yt, k2)) != 0) return rc;
-  for (int i = 0; i < CS_NY; i++) yt[i] = d->y[i] + 0.5 * dt * k2[i];
-  if ((rc = cs_rhs(m, d, t + 0.5 * dt, yt, k3)) != 0) return rc;
-  for (int i = 0; i < CS_NY; i++) yt[i] = d->y[i] + dt * k3[i];
-  if ((rc = cs_rhs(m, d, t + dt, yt, k4)) != 0) return rc;
-  for (int i = 0; i < CS_NY; i++)
-    d->y[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-  d->t = t + dt;
+  for (int i = 0; i < n; i++) ytmp[i] = y[i] + 0.5 * h * k[0][i];
+  if ((rc = f(ctx, t + 0.5 * h, ytmp, k[1])) != 0) return rc;
+  for (int i = 0; i < n; i++) ytmp[i] = y[i] + 0.5 * h * k[1][i];
+  if ((rc = f(ctx, t + 0.5 * h, ytmp, k[2])) != 0) return rc;
+  for (int i = 0; i < n; i++) ytmp[i] = y[i] + h * k[2][i];
+  if ((rc = f(ctx, t + h, ytmp, k[3])) != 0) return rc;
+  for (int i = 0; i < n; i++) y[i] += h / 6.0 * (k[0][i] + 2.0 * (k[1][i] + k[2][i]) + k[3][i]);
   return 0;
+}
+
+/* the crane as a csOdeFn */
+typedef struct {
+  const csModel *m;
+  csData *d;
+} crane_ode;
+
+static int crane_f(void *ctx, double t, const double *y, double *ydot) {
+  crane_ode *c = ctx;
+  return cs_rhs(c->m, c->d, t, y, ydot);
+}
+
+int cs_rk4_advance(const csModel *m, csData *d, double dt) {
+  crane_ode c = {m, d};
+  double *const k[4] = {d->stage[0], d->stage[1], d->stage[2], d->stage[3]};
+  int rc = cs_rk4(crane_f, &c, CS_NY, d->t, dt, d->y, k, d->ytmp);
+  if (rc == 0) d->t += dt;
+  return rc;
 }
 
 int cs_rk4_step(const csModel *m, csData *d, double dt) {

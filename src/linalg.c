@@ -129,3 +129,36 @@ void cs_lu_apply(int n, const double *lu, const int *piv, double *b) {
     b[r] = s / lu[r * n + r];
   }
 }
+
+void cs_sym_eigen(int n, double *a, double *vec, double *val) {
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) vec[i * n + j] = i == j;
+  for (int sweep = 0; sweep < 100; sweep++) {
+    double off = 0;
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) off += a[i * n + j] * a[i * n + j];
+    if (off < 1e-30) break;
+    for (int p = 0; p < n; p++)
+      for (int q = p + 1; q < n; q++) {
+        if (fabs(a[p * n + q]) < 1e-300) continue;
+        double th = 0.5 * (a[q * n + q] - a[p * n + p]) / a[p * n + q];
+        double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1)), c = 1 / sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < n; k++) {
+          double akp = a[k * n + p], akq = a[k * n + q];
+          a[k * n + p] = c * akp - s * akq;
+          a[k * n + q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < n; k++) {
+          double apk = a[p * n + k], aqk = a[q * n + k];
+          a[p * n + k] = c * apk - s * aqk;
+          a[q * n + k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < n; k++) {
+          double vkp = vec[k * n + p], vkq = vec[k * n + q];
+          vec[k * n + p] = c * vkp - s * vkq;
+          vec[k * n + q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  for (int i = 0; i < n; i++) val[i] = a[i * n + i];
+}

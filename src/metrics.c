@@ -60,44 +60,9 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
   mt->samples++;
 }
 
-static const csMetricInfo INFO[CS_METRIC_COUNT] = {
-    {"max_sway", "rad", "largest rope angle from the vertical"},
-    {"t_max_sway", "s", "time of the largest sway"},
-    {"residual_sway", "rad", "largest sway within metrics.residual_window after the last drive stops"},
-    {"settling_time", "s", "time after the last drive stops until the sway stays below metrics.settle_threshold"},
-    {"settled", "-", "1 if the sway was below the threshold at the end, else 0"},
-    {"tdr2_peak", "N m", "peak |drive torque| of the slew (joint 2)"},
-    {"tdr3_peak", "N m", "peak |drive torque| of the boom (joint 3)"},
-    {"tdr4_peak", "N m", "peak |drive torque| of the jib (joint 4)"},
-    {"tdr5_peak", "N", "peak |drive force| of the telescope (joint 5)"},
-    {"tdr2_rms", "N m", "RMS drive torque of joint 2 over the run"},
-    {"tdr3_rms", "N m", "RMS drive torque of joint 3 over the run"},
-    {"tdr4_rms", "N m", "RMS drive torque of joint 4 over the run"},
-    {"tdr5_rms", "N", "RMS drive force of joint 5 over the run"},
-    {"tf2_peak", "N m", "peak |friction torque| of joint 2"},
-    {"tf3_peak", "N m", "peak |friction torque| of joint 3"},
-    {"tf4_peak", "N m", "peak |friction torque| of joint 4"},
-    {"ff5_peak", "N", "peak |friction force| of joint 5"},
-    {"ef2", "J", "friction energy of joint 2 (integral of t_f qdot)"},
-    {"ef3", "J", "friction energy of joint 3"},
-    {"ef4", "J", "friction energy of joint 4"},
-    {"ef5", "J", "friction energy of joint 5"},
-    {"rope_tension_peak", "N", "peak rope tension"},
-    {"slack_time", "s", "time with a slack rope"},
-    {"fsz_min", "N", "smallest vertical support force (< 0: would lift off)"},
-    {"fsz_min_support", "-", "support of the smallest force (1-4 wheels, 5-6 outriggers)"},
-    {"t_fsz_min", "s", "time of the smallest support force"},
-    {"max_tilt", "rad", "largest chassis tilt sqrt(theta1^2 + phi1^2)"},
-    {"xl_end", "m", "load x at the end"},
-    {"yl_end", "m", "load y at the end"},
-    {"zl_end", "m", "load z at the end"},
-    {"target_error", "m", "distance of the final load position to metrics.target_x/y/z (with metrics.target = on)"},
-    {"t_drive_end", "s", "when the last drive move ends"},
-    {"t_end", "s", "time reached"},
-    {"steps", "-", "integrator steps taken"},
-    {"sway_end", "rad", "sway at the end"},
-    {"tilt_end", "rad", "chassis tilt at the end"},
-};
+#define INFO_(name, unit, desc, value) {#name, unit, desc},
+static const csMetricInfo INFO[CS_METRIC_COUNT] = {CS_METRIC_LIST(INFO_)};
+#undef INFO_
 
 const csMetricInfo *cs_metric_info(int i) {
   return i >= 0 && i < CS_METRIC_COUNT ? &INFO[i] : NULL;
@@ -109,32 +74,14 @@ int cs_metric_find(const char *name) {
   return -1;
 }
 
-double cs_metric_value(const csMetrics *mt, const csModel *m, int i) {
-  (void)m;
+double cs_metric_value(const csMetrics *mt, int i) {
   double T = mt->time > 0 ? mt->time : 1.0;
+  (void)T;
+#define VALUE_(name, unit, desc, value) \
+  case CS_METRIC_##name: return (value);
   switch (i) {
-    case 0: return mt->max_sway;
-    case 1: return mt->t_max_sway;
-    case 2: return mt->residual_sway;
-    case 3: return fmax(0.0, mt->t_last_above - mt->t_drive_end);
-    case 4: return mt->t_last_above < mt->t_end ? 1.0 : 0.0;
-    case 5: case 6: case 7: case 8: return mt->tdr_peak[i - 5];
-    case 9: case 10: case 11: case 12: return sqrt(mt->tdr_sq[i - 9] / T);
-    case 13: case 14: case 15: case 16: return mt->sf_peak[i - 13];
-    case 17: case 18: case 19: case 20: return mt->friction_work[i - 17];
-    case 21: return mt->rope_peak;
-    case 22: return mt->slack_time;
-    case 23: return mt->fsz_min;
-    case 24: return mt->fsz_min_support;
-    case 25: return mt->t_fsz_min;
-    case 26: return mt->max_tilt;
-    case 27: case 28: case 29: return mt->final_load[i - 27];
-    case 30: return mt->target_error;
-    case 31: return mt->t_drive_end;
-    case 32: return mt->t_end;
-    case 33: return (double)(mt->samples > 0 ? mt->samples - 1 : 0);
-    case 34: return mt->sway_end;
-    case 35: return mt->tilt_end;
+    CS_METRIC_LIST(VALUE_)
     default: return NAN;
   }
+#undef VALUE_
 }

@@ -1,5 +1,6 @@
 /* model.c - the embedded default crane of MODEL.md and derived quantities. */
 #include "cs_data.h"
+#include "cs_drive.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -16,9 +17,8 @@ static void lugre_default(csLuGre *l) {
   l->v_s = 0.01;
 }
 
-void cs_model_default(csModel *m) {
-  memset(m, 0, sizeof *m);
-
+/* the chain, the load and the supports of MODEL.md's crane */
+static void default_structure(csModel *m) {
   /* links: mass, centre, principal inertias about the centre */
   m->link[0] = (csLink){9000, {-1.5, 0, -0.6}, {5400, 28080, 31320}};
   m->link[1] = (csLink){500, {0, 0, 1.2}, {250, 250, 60}};
@@ -49,7 +49,10 @@ void cs_model_default(csModel *m) {
     s->stiff[2] = outrigger ? 4e6 : 8e5;
     s->damp[0] = s->damp[1] = s->damp[2] = outrigger ? 2e4 : 5e3;
   }
+}
 
+/* the drives, the default manoeuvre and the joints' friction geometry */
+static void default_drives(csModel *m) {
   /* drives and the default manoeuvre: slew 90 deg, raise the boom 10 deg,
    * extend the telescope 1 m, all from t = 1 s over 8 s */
   static const double sdr[CS_ND] = {2e6, 2e7, 1e7, 5e6};
@@ -76,7 +79,10 @@ void cs_model_default(csModel *m) {
   }
   m->pad_x = 0.12;
   m->pad_y = 0.10;
+}
 
+/* friction, numerics, metrics and the rig */
+static void default_settings(csModel *m) {
   /* friction */
   m->friction = 1;
   for (int f = 0; f < CS_NF; f++) lugre_default(&m->face[f]);
@@ -113,6 +119,13 @@ void cs_model_default(csModel *m) {
   m->rig.dt = 1e-5;
 }
 
+void cs_model_default(csModel *m) {
+  memset(m, 0, sizeof *m);
+  default_structure(m);
+  default_drives(m);
+  default_settings(m);
+}
+
 /* pseudo-inertia H = [[J, m c], [m c^T, m]], J = 1/2 tr(I_O) 1 - I_O */
 static void pseudo_inertia(const csLink *L, double H[4][4]) {
   double IO[3][3], c2 = 0.0;
@@ -144,8 +157,8 @@ const char *cs_coord_name(int i) {
   return i >= 0 && i < CS_NQ ? COORD_NAMES[i] : "?";
 }
 
-csStatus cs_model_finalize(csModel *m, csError *err) {
-  /* consistency the per-parameter bounds cannot see */
+/* consistency the per-parameter bounds cannot see */
+static csStatus check_model(const csModel *m, csError *err) {
   for (int f = 0; f < CS_NF; f++)
     if (m->face[f].mu_s < m->face[f].mu_k)
       return cs_error_set(err, CS_ERR_INVALID, "lugre.mu_s",
@@ -164,10 +177,10 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
   const csProfile *tz = &m->drive[3].ref;
   double zmax = tz->q0, zmin = tz->q0;
   if (tz->ntable > 0) {
-    zmax = zmin = tz->table_q[0];
+    zmax = zmin = tz->table[1];
     for (int k = 0; k < tz->ntable; k++) {
-      zmax = fmax(zmax, tz->table_q[k]);
-      zmin = fmin(zmin, tz->table_q[k]);
+      zmax = fmax(zmax, tz->table[3 * k + 1]);
+      zmin = fmin(zmin, tz->table[3 * k + 1]);
     }
   } else {
     for (int k = 0; k < CS_MAX_MOVES; k++)
@@ -195,7 +208,12 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
     return cs_error_set(err, CS_ERR_INVALID, "sim.output_dt",
                         "sim.output_dt = %g s is not a whole multiple of "
                         "sim.dt = %g s", m->output_dt, m->dt);
+  return CS_OK;
+}
 
+csStatus cs_model_finalize(csModel *m, csError *err) {
+  csStatus s = check_model(m, err);
+  if (s != CS_OK) return s;
   /* derived quantities */
   m->total_mass = m->load_mass;
   for (int p = 0; p < CS_NL; p++) {
@@ -211,6 +229,44 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
     m->face_r[3 * j + 2] = m->thrust_k[j];
   }
   m->face_r[CS_F5] = 1.0;
+  return CS_OK;
+}
+
+void cs_model_copy(csModel *dst, const csModel *src) {
+  *dst = *src;
+  for (int j = 0; j < CS_ND; j++) dst->table_own[j] = NULL;
+}
+
+void cs_model_release(csModel *m) {
+  for (int j = 0; j < CS_ND; j++) {
+    if (m->table_own[j]) {
+      free(m->table_own[j]);
+      m->drive[j].ref.table = NULL;
+      m->drive[j].ref.ntable = 0;
+    }
+    m->table_own[j] = NULL;
+  }
+}
+
+csStatus cs_model_set_table(csModel *m, int j, const double *t, const double *q,
+                            int n, csError *err) {
+  if (n < 2) return cs_error_set(err, CS_ERR_INVALID, "", "a table needs at least 2 points");
+  if (n > CS_TABLE_MAX) return cs_error_set(err, CS_ERR_INVALID, "", "more than %d points", CS_TABLE_MAX);
+  for (int k = 0; k < n; k++)
+    if (!isfinite(t[k]) || !isfinite(q[k]) || (k > 0 && !(t[k] > t[k - 1])))
+      return cs_error_set(err, CS_ERR_INVALID, "", "times must increase (%g after %g)", t[k],
+                          k > 0 ? t[k - 1] : t[k]);
+  double *tab = malloc(sizeof(double) * 3 * (size_t)n);
+  if (!tab) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  for (int k = 0; k < n; k++) {
+    tab[3 * k] = t[k];
+    tab[3 * k + 1] = q[k];
+  }
+  cs_drive_table_slopes(n, tab);
+  free(m->table_own[j]);
+  m->table_own[j] = tab;
+  m->drive[j].ref.table = tab;
+  m->drive[j].ref.ntable = n;
   return CS_OK;
 }
 

@@ -350,3 +350,24 @@ csStatus cs_param_set(csModel *m, const char *name, const char *value,
   if (st != CS_OK) return st;
   return cs_param_set_value(m, p, v, err);
 }
+
+static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
+  const unsigned char *b = p;
+  for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 1099511628211ULL;
+  return h;
+}
+
+unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
+  for (int i = 0; i < NREG; i++) {
+    const csParamInfo *p = &REG[i];
+    if (p->type == CS_PARAM_FILE) {
+      const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
+      h = fnv(h, &pr->ntable, sizeof pr->ntable);
+      if (pr->ntable > 0) h = fnv(h, pr->table, sizeof(double) * 3 * (size_t)pr->ntable);
+      continue;
+    }
+    size_t size = p->type == CS_PARAM_REAL ? sizeof(double) : sizeof(int);
+    for (int k = 0; k < p->count; k++) h = fnv(h, (const char *)m + p->offset + (size_t)k * p->stride, size);
+  }
+  return h;
+}

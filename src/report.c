@@ -6,8 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cs_config.h"
-#include "cs_output.h"
+#include "cs_csv.h"
+#include "cs_files.h"
 
 enum { LINE_MAX = 16384 };
 
@@ -93,104 +93,98 @@ static int cmp_str(const void *a, const void *b) {
   return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-csStatus cs_report_write(const char *dir, csError *err) {
-  char path[700];
-  static _Thread_local char line[LINE_MAX];
-  snprintf(path, sizeof path, "%s/report.md", dir);
-  FILE *out = cs_file_begin(path, err);
-  if (!out) return CS_ERR_IO;
-  const char *base = strrchr(dir, '/');
-  base = base && base[1] ? base + 1 : dir;
-  fprintf(out, "# cranesim report: %s\n\n", base);
-
-  /* what was run */
+/* what was run: the manifest as a table */
+static void section_manifest(FILE *out, const char *dir, char *line, int size) {
   FILE *f = open_in(dir, "manifest.ini");
-  if (f) {
-    fprintf(out, "## What was run\n\n| | |\n|---|---|\n");
-    while (fgets(line, sizeof line, f)) {
-      char *eq = strstr(line, " = ");
-      if (!eq) continue;
-      *eq = '\0';
-      line[strcspn(line, "\n")] = '\0';
-      eq[3 + strcspn(eq + 3, "\n")] = '\0';
-      fprintf(out, "| %s | %s |\n", line, eq + 3);
+  if (!f) return;
+  fprintf(out, "## What was run\n\n| | |\n|---|---|\n");
+  while (fgets(line, size, f)) {
+    char *eq = strstr(line, " = ");
+    if (!eq) continue;
+    *eq = '\0';
+    line[strcspn(line, "\n")] = '\0';
+    eq[3 + strcspn(eq + 3, "\n")] = '\0';
+    fprintf(out, "| %s | %s |\n", line, eq + 3);
+  }
+  fclose(f);
+  fputc('\n', out);
+}
+
+/* simulate: the metrics */
+static void section_metrics(FILE *out, const char *dir, char *line, int size) {
+  FILE *f = open_in(dir, "metrics.csv");
+  if (!f) return;
+  fprintf(out, "## Metrics\n\n| metric | value | unit | description |\n|---|---:|---|---|\n");
+  int keep[4] = {0, 1, 2, 3};
+  if (fgets(line, size, f))
+    while (fgets(line, size, f)) md_row(out, line, keep, 4);
+  fclose(f);
+  fputc('\n', out);
+}
+
+/* the failed cases of summary.csv with their reasons */
+static void failed_cases(FILE *out, FILE *f, const char *header, char *line, int size) {
+  fprintf(out, "Failed cases (status `failed`, with the reason):\n\n");
+  rewind(f);
+  if (!fgets(line, size, f)) return;
+  char copy[LINE_MAX];
+  snprintf(copy, sizeof copy, "%s", header);
+  int n = 0, kr[2] = {0, 0};
+  for (char *t = strtok(copy, ",\n"); t; t = strtok(NULL, ",\n"), n++) {
+    if (strcmp(t, "case") == 0) kr[0] = n;
+    if (strcmp(t, "reason") == 0) kr[1] = n;
+  }
+  fprintf(out, "| case | reason |\n|---|---|\n");
+  while (fgets(line, size, f))
+    if (strstr(line, ",failed,")) md_row(out, line, kr, 2);
+  fputc('\n', out);
+}
+
+/* a study: counts, failures, the summary at a glance */
+static void section_cases(FILE *out, const char *dir, char *line, int size) {
+  FILE *f = open_in(dir, "summary.csv");
+  if (!f) return;
+  int keep[64], nk = 0, rows = 0, failed = 0;
+  static _Thread_local char header[LINE_MAX];
+  if (fgets(header, sizeof header, f)) {
+    char copy[LINE_MAX];
+    memcpy(copy, header, sizeof copy);
+    nk = pick_columns(copy, keep, 64);
+    while (fgets(line, size, f)) {
+      rows++;
+      failed += strstr(line, ",failed,") != NULL;
     }
-    fclose(f);
+  }
+  fprintf(out, "## Cases\n\n%d cases in summary.csv, %d ok, %d failed.\n\n", rows, rows - failed, failed);
+  if (failed) failed_cases(out, f, header, line, size);
+  rewind(f);
+  if (fgets(line, size, f) && nk > 0) {
+    fprintf(out, "Summary (the first 40 rows; all columns in summary.csv; angles in rad, torques in N m, forces in N):\n\n");
+    md_row(out, line, keep, nk);
+    fputc('|', out);
+    for (int k = 0; k < nk; k++) fprintf(out, "---|");
+    fputc('\n', out);
+    for (int r = 0; r < 40 && fgets(line, size, f); r++) md_row(out, line, keep, nk);
     fputc('\n', out);
   }
+  fclose(f);
+}
 
-  /* simulate: the metrics */
-  if ((f = open_in(dir, "metrics.csv"))) {
-    fprintf(out, "## Metrics\n\n| metric | value | unit | description |\n|---|---:|---|---|\n");
-    int keep[4] = {0, 1, 2, 3};
-    if (fgets(line, sizeof line, f))
-      while (fgets(line, sizeof line, f)) md_row(out, line, keep, 4);
-    fclose(f);
-    fputc('\n', out);
-  }
+/* friction rig: the break-away table */
+static void section_rig(FILE *out, const char *dir, char *line, int size) {
+  FILE *f = open_in(dir, "breakaway.csv");
+  if (!f) return;
+  fprintf(out, "## LuGre rig\n\nFiles: steady.csv, presliding.csv, lag.csv, stickslip.csv, breakaway.csv.\n\n"
+               "| force rate [N/s] | break-away force [N] |\n|---:|---:|\n");
+  int keep[2] = {0, 1};
+  if (fgets(line, size, f))
+    while (fgets(line, size, f)) md_row(out, line, keep, 2);
+  fclose(f);
+  fputc('\n', out);
+}
 
-  /* a study: counts, failures, the summary at a glance, comparison, sensitivity */
-  if ((f = open_in(dir, "summary.csv"))) {
-    int keep[64], nk = 0, rows = 0, failed = 0;
-    char header[LINE_MAX];
-    if (fgets(header, sizeof header, f)) {
-      char copy[LINE_MAX];
-      memcpy(copy, header, sizeof copy);
-      nk = pick_columns(copy, keep, 64);
-      while (fgets(line, sizeof line, f)) {
-        rows++;
-        failed += strstr(line, ",failed,") != NULL;
-      }
-    }
-    fprintf(out, "## Cases\n\n%d cases in summary.csv, %d ok, %d failed.\n\n", rows, rows - failed, failed);
-    if (failed) {
-      fprintf(out, "Failed cases (status `failed`, with the reason):\n\n");
-      rewind(f);
-      if (fgets(line, sizeof line, f)) {
-        int kr[2];
-        char copy[LINE_MAX];
-        memcpy(copy, header, sizeof copy);
-        int n = 0, ic = 0, ir = 0;
-        for (char *t = strtok(copy, ",\n"); t; t = strtok(NULL, ",\n"), n++) {
-          if (strcmp(t, "case") == 0) ic = n;
-          if (strcmp(t, "reason") == 0) ir = n;
-        }
-        kr[0] = ic;
-        kr[1] = ir;
-        fprintf(out, "| case | reason |\n|---|---|\n");
-        while (fgets(line, sizeof line, f))
-          if (strstr(line, ",failed,")) md_row(out, line, kr, 2);
-      }
-      fputc('\n', out);
-    }
-    rewind(f);
-    if (fgets(line, sizeof line, f) && nk > 0) {
-      fprintf(out, "Summary (the first 40 rows; all columns in summary.csv; angles in rad, torques in N m, forces in N):\n\n");
-      md_row(out, line, keep, nk);
-      fputc('|', out);
-      for (int k = 0; k < nk; k++) fprintf(out, "---|");
-      fputc('\n', out);
-      for (int r = 0; r < 40 && fgets(line, sizeof line, f); r++) md_row(out, line, keep, nk);
-      fputc('\n', out);
-    }
-    fclose(f);
-  }
-  include_md(out, dir, "fit.md");
-  include_md(out, dir, "compare.md");
-  include_md(out, dir, "sensitivity.md");
-
-  /* friction rig: the break-away table */
-  if ((f = open_in(dir, "breakaway.csv"))) {
-    fprintf(out, "## LuGre rig\n\nFiles: steady.csv, presliding.csv, lag.csv, stickslip.csv, breakaway.csv.\n\n"
-                 "| force rate [N/s] | break-away force [N] |\n|---:|---:|\n");
-    int keep[2] = {0, 1};
-    if (fgets(line, sizeof line, f))
-      while (fgets(line, sizeof line, f)) md_row(out, line, keep, 2);
-    fclose(f);
-    fputc('\n', out);
-  }
-
-  /* figures */
+/* the figures found in plots/ */
+static void section_figures(FILE *out, const char *dir) {
   char plots[700];
   snprintf(plots, sizeof plots, "%s/plots", dir);
   DIR *d = opendir(plots);
@@ -200,7 +194,7 @@ csStatus cs_report_write(const char *dir, csError *err) {
     struct dirent *e;
     while ((e = readdir(d)) && np < 256) {
       size_t n = strlen(e->d_name);
-      if (n > 4 && strcmp(e->d_name + n - 4, ".png") == 0) png[np++] = strdup(e->d_name);
+      if (n > 4 && strcmp(e->d_name + n - 4, ".png") == 0 && (png[np] = strdup(e->d_name))) np++;
     }
     closedir(d);
   }
@@ -211,5 +205,26 @@ csStatus cs_report_write(const char *dir, csError *err) {
     fprintf(out, "### %s\n\n![%s](plots/%s)\n\n", caption(png[i]), png[i], png[i]);
     free(png[i]);
   }
-  return cs_file_commit(out, path, err);
+}
+
+csStatus cs_report_write(const char *dir, csError *err) {
+  char path[1100];
+  static _Thread_local char line[LINE_MAX];
+  snprintf(path, sizeof path, "%s/report.md", dir);
+  csOut o;
+  csStatus s = cs_out_open(&o, path, err);
+  if (s != CS_OK) return s;
+  FILE *out = o.f;
+  const char *base = strrchr(dir, '/');
+  base = base && base[1] ? base + 1 : dir;
+  fprintf(out, "# cranesim report: %s\n\n", base);
+  section_manifest(out, dir, line, LINE_MAX);
+  section_metrics(out, dir, line, LINE_MAX);
+  section_cases(out, dir, line, LINE_MAX);
+  include_md(out, dir, "fit.md");
+  include_md(out, dir, "compare.md");
+  include_md(out, dir, "sensitivity.md");
+  section_rig(out, dir, line, LINE_MAX);
+  section_figures(out, dir);
+  return cs_out_commit(&o, err);
 }

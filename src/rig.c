@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "cs_friction.h"
+#include "cs_integrate.h"
 
 typedef enum { DRIVE_FORCE, DRIVE_SPRING, DRIVE_VELOCITY } drive_kind;
 
@@ -30,22 +31,23 @@ static void rig_f(const rig_system *s, double t, const double y[3],
   *u = in;
 }
 
+/* the rig as a csOdeFn */
+static int rig_ode(void *ctx, double t, const double *y, double *dy) {
+  double F, u;
+  rig_f(ctx, t, y, dy, &F, &u);
+  return 0;
+}
+
 /* one RK4 step; returns the friction force and input at the step start */
 static void rig_step(const rig_system *s, double t, double h, double y[3],
                      csRigSample *at_start) {
-  double k1[3], k2[3], k3[3], k4[3], yt[3], F, u, Fi, ui;
+  double k1[3], k2[3], k3[3], k4[3], yt[3], F, u;
+  double *const k[4] = {k1, k2, k3, k4};
   rig_f(s, t, y, k1, &F, &u);
-  for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k1[i];
-  rig_f(s, t + 0.5 * h, yt, k2, &Fi, &ui);
-  for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k2[i];
-  rig_f(s, t + 0.5 * h, yt, k3, &Fi, &ui);
-  for (int i = 0; i < 3; i++) yt[i] = y[i] + h * k3[i];
-  rig_f(s, t + h, yt, k4, &Fi, &ui);
   *at_start = (csRigSample){t, u, y[0],
                             s->kind == DRIVE_VELOCITY ? s->input(s->ctx, t) : y[1],
                             F, y[2]};
-  for (int i = 0; i < 3; i++)
-    y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+  cs_rk4(rig_ode, (void *)s, 3, t, h, y, k, yt);
 }
 
 static csStatus check_finite(const double y[3], double t, csError *err) {

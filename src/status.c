@@ -11,6 +11,7 @@ static const char *const status_names[CS_ERR_COUNT] = {
     "CS_ERR_BOUNDS",   "CS_ERR_INVALID",   "CS_ERR_NOT_SPD",
     "CS_ERR_FRICTION", "CS_ERR_DIVERGED",  "CS_ERR_EQUILIBRIUM",
     "CS_ERR_CANCELLED", "CS_ERR_EXISTS",    "CS_ERR_TOLERANCE",
+    "CS_ERR_BUSY",
 };
 
 const char *cs_status_name(csStatus s) {

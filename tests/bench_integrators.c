@@ -17,7 +17,9 @@
 #include <string.h>
 
 #include "cs_dyn.h"
-#include "cs_output.h"
+#include "cs_csv.h"
+#include "cs_sys.h"
+#include "cs_timeseries.h"
 #include "cs_sim.h"
 
 /* the load path of one run, every millisecond (RK4 with a longer step:

@@ -9,6 +9,7 @@
 
 #include "check.h"
 #include "cs_batch.h"
+#include "cs_stats.h"
 
 static char *slurp(const char *path) {
   FILE *f = fopen(path, "rb");

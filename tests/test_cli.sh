@@ -62,11 +62,10 @@ n=$("$exe" params | wc -l)
 "$exe" params --ini | cmp -s - studies/models/default_crane.ini && ok \
   || bad "studies/models/default_crane.ini is out of date: regenerate with cranesim params --ini"
 
-# the README's parameter table is the registry's
-"$exe" params --markdown > "$tmp/params.md"
-if [ -f README.md ] && grep -qxF -f "$tmp/params.md" README.md && \
-   [ "$(grep -cxF -f "$tmp/params.md" README.md)" -eq "$(wc -l < "$tmp/params.md")" ]; then ok
-else bad "README.md parameter table out of date: regenerate with cranesim params --markdown"; fi
+# the generated docs (parameters, metrics, columns) are the program's
+./scripts/update_docs.sh "$exe" --check && ok || bad "docs/reference.md or default_crane.ini out of date: scripts/update_docs.sh"
+"$exe" metrics | head -n1 | grep -q "^max_sway " && [ "$("$exe" metrics | wc -l)" -eq "$(($(wc -l < "$tmp/run/metrics.csv") - 2))" ] && ok || bad "metrics list against metrics.csv"
+[ "$("$exe" columns | wc -l)" -eq "$(head -n1 "$tmp/run/timeseries.csv" | tr ',' '\n' | wc -l)" ] && ok || bad "columns list against the time-series header"
 
 # friction rig writes its CSV files
 expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
@@ -79,7 +78,7 @@ expect 2 "rig.fs" -- "$exe" friction --set rig.fs=0.5
 expect 0 "ok, 2 s simulated" -- "$exe" simulate tests/data/table_model.ini --out "$tmp/tab"
 awk -F, 'NR > 1 && $1 == "2" { d = $NF; } END { exit !(d != "") }' "$tmp/tab/timeseries.csv" && ok || bad "table run rows"
 expect 2 "bad_table_unit.ini:2: drive2.table: table unit 'm' does not fit a revolute drive" -- "$exe" simulate tests/data/bad_table_unit.ini
-expect 2 "bad_table_missing.ini:2: drive2.table: cannot open the table" -- "$exe" simulate tests/data/bad_table_missing.ini
+expect 2 "bad_table_missing.ini:2: drive2.table: cannot open the drive table" -- "$exe" simulate tests/data/bad_table_missing.ini
 expect 2 "drive2.table: a table is read from a file" -- "$exe" simulate --set drive2.table=x.csv
 
 # studies: check, run, the results folder, interruption and resume

@@ -61,16 +61,18 @@ int main(void) {
   FILE *f = fopen("/tmp/cs_test_table.csv", "w");
   fprintf(f, "t,psi2\n# a comment\n0, 0\n1, 10\n2, 60\n3, 90\n4, 90\n");
   fclose(f);
-  memset(&p, 0, sizeof p);
+  csModel tm;
+  cs_model_default(&tm);
   csError err;
-  CHECK(cs_config_load_table(&p, "/tmp/cs_test_table.csv", "deg", 0, &err) == CS_OK, "table: %s", err.msg);
+  CHECK(cs_config_load_table(&tm, 0, "/tmp/cs_test_table.csv", "deg", &err) == CS_OK, "table: %s", err.msg);
+  p = tm.drive[0].ref;
   CHECK(p.ntable == 5, "points %d", p.ntable);
   double rad = 3.14159265358979323846 / 180;
   int through = 1, mono = 1;
   double prev = -1;
   for (int k = 0; k < 5; k++) {
     cs_drive_eval(&p, (double)k, &q, &qd);
-    through &= fabs(q - p.table_q[k]) < 1e-14;
+    through &= fabs(q - p.table[3 * k + 1]) < 1e-14;
   }
   for (double t = 0; t <= 4; t += 0.001) {
     cs_drive_eval(&p, t, &q, &qd);
@@ -90,16 +92,17 @@ int main(void) {
   f = fopen("/tmp/cs_test_table.csv", "w");
   fprintf(f, "t,q\n0,0\n1,1\n1,2\n");
   fclose(f);
-  CHECK(cs_config_load_table(&p, "/tmp/cs_test_table.csv", "rad", 0, &err) == CS_ERR_PARSE &&
+  CHECK(cs_config_load_table(&tm, 0, "/tmp/cs_test_table.csv", "rad", &err) == CS_ERR_PARSE &&
         err.line == 4 && strstr(err.msg, "increase"), "non-increasing times: line %d %s", err.line, err.msg);
   f = fopen("/tmp/cs_test_table.csv", "w");
   fprintf(f, "0,0\n1,abc\n");
   fclose(f);
-  CHECK(cs_config_load_table(&p, "/tmp/cs_test_table.csv", "rad", 0, &err) == CS_ERR_PARSE && err.line == 2,
+  CHECK(cs_config_load_table(&tm, 0, "/tmp/cs_test_table.csv", "rad", &err) == CS_ERR_PARSE && err.line == 2,
         "malformed value: line %d", err.line);
-  CHECK(cs_config_load_table(&p, "/tmp/cs_test_table.csv", "deg", 1, &err) == CS_ERR_PARSE,
+  CHECK(cs_config_load_table(&tm, 3, "/tmp/cs_test_table.csv", "deg", &err) == CS_ERR_PARSE,
         "degrees for the telescope refused");
-  CHECK(cs_config_load_table(&p, "/tmp/no_such_table.csv", "rad", 0, &err) == CS_ERR_IO, "missing table");
+  CHECK(cs_config_load_table(&tm, 0, "/tmp/no_such_table.csv", "rad", &err) == CS_ERR_IO, "missing table");
   remove("/tmp/cs_test_table.csv");
+  cs_model_release(&tm);
   return check_done("test_drive");
 }

@@ -12,7 +12,7 @@
 
 #include "check.h"
 #include "cs_dyn.h"
-#include "cs_cvode.h"
+#include "cvode_impl.h"
 #include "cs_integrate.h"
 #include "cs_linalg.h"
 #include "cs_sim.h"

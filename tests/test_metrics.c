@@ -53,13 +53,13 @@ int main(void) {
   /* settling: the last state with sway >= 0.01 after 0.5 s */
   double tl = 0;
   for (int k = 0; k <= 10; k++) if (atan2(fabs(0.05 * sin(k)), 3) >= 0.01) tl = 0.1 * k;
-  CHECK(fabs(cs_metric_value(&mt, &m, cs_metric_find("settling_time")) - (tl - 0.5)) < 1e-12,
-        "settling time %g, expected %g", cs_metric_value(&mt, &m, cs_metric_find("settling_time")), tl - 0.5);
-  CHECK(cs_metric_value(&mt, &m, cs_metric_find("settled")) == (tl < 1.0 - 1e-9 ? 1.0 : 0.0), "settled flag");
+  CHECK(fabs(cs_metric_value(&mt, cs_metric_find("settling_time")) - (tl - 0.5)) < 1e-12,
+        "settling time %g, expected %g", cs_metric_value(&mt, cs_metric_find("settling_time")), tl - 0.5);
+  CHECK(cs_metric_value(&mt, cs_metric_find("settled")) == (tl < 1.0 - 1e-9 ? 1.0 : 0.0), "settled flag");
   /* RMS over 1 s of 300 cos k (weights 0.1 for k = 0..9) */
   double sq = 0;
   for (int k = 0; k < 10; k++) sq += 0.1 * 300 * cos(k) * 300 * cos(k);
-  CHECK(fabs(cs_metric_value(&mt, &m, cs_metric_find("tdr4_rms")) - sqrt(sq)) < 1e-9, "RMS");
+  CHECK(fabs(cs_metric_value(&mt, cs_metric_find("tdr4_rms")) - sqrt(sq)) < 1e-9, "RMS");
   /* friction energy: sum of 0.1 s_f qdot: joint 2 sf = -k, qd = 2 */
   double ef = 0;
   for (int k = 0; k < 10; k++) ef += 0.1 * (-k) * 2.0;
@@ -76,16 +76,16 @@ int main(void) {
   for (int i = 0; i < CS_METRIC_COUNT; i++) {
     const csMetricInfo *in = cs_metric_info(i);
     CHECK(in && in->name && in->unit && in->desc, "metric %d described", i);
-    CHECK(isfinite(cs_metric_value(&mt, &m, i)), "metric %s finite", in->name);
+    CHECK(isfinite(cs_metric_value(&mt, i)), "metric %s finite", in->name);
     CHECK(cs_metric_find(in->name) == i, "metric %s found", in->name);
   }
-  CHECK(cs_metric_value(&mt, &m, cs_metric_find("tdr5_peak")) == mt.tdr_peak[3], "tdr5");
+  CHECK(cs_metric_value(&mt, cs_metric_find("tdr5_peak")) == mt.tdr_peak[3], "tdr5");
   CHECK(cs_metric_find("no_such_metric") == -1, "unknown metric");
   csMetrics none;
   m.use_target = 0;
   cs_metrics_init(&none, &m);
   cs_metrics_update(&none, &m, &d, 0.0);
-  CHECK(isnan(cs_metric_value(&none, &m, cs_metric_find("target_error"))), "no target: does not apply");
+  CHECK(isnan(cs_metric_value(&none, cs_metric_find("target_error"))), "no target: does not apply");
   CHECK(cs_metric_info(CS_METRIC_COUNT) == NULL, "end of the table");
   return check_done("test_metrics");
 }

@@ -10,7 +10,9 @@
 #include "check.h"
 #include "cs_friction.h"
 #include "cs_optim.h"
-#include "cs_output.h"
+#include "cs_csv.h"
+#include "cs_sys.h"
+#include "cs_timeseries.h"
 #include "cs_rig.h"
 #include "cs_rng.h"
 #include "cs_sim.h"
@@ -69,7 +71,8 @@ static void reference_run(const csModel *m, const char *name, csTable *t) {
   CHECK(cs_sim_run(sim, &err) == CS_OK, "reference run %s: %s", name, err.msg);
   cs_ts_close(w, 1, &err);
   cs_sim_free(sim);
-  CHECK(cs_table_read(path, t, &err) == CS_OK, "read back %s", name);
+  csCsvOptions co = {0, 0, 0, 2, "the series"};
+  CHECK(cs_csv_read(path, 1 << 30, &co, t, &err) == CS_OK, "read back %s", name);
 }
 
 static void expect_bad(const char *file, csStatus code, int line, const char *key) {

@@ -1,12 +1,15 @@
-/* test_output.c - the CSV writers: required columns, one row per sample, no
- * non-finite value, atomic files, failure recorded in metrics.csv. */
+/* test_timeseries.c - the time series and metrics writers: required
+ * columns, one row per sample, no non-finite value, atomic files, failure
+ * recorded in metrics.csv. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "check.h"
-#include "cs_output.h"
+#include "cs_files.h"
+#include "cs_results.h"
+#include "cs_timeseries.h"
 #include "cs_sim.h"
 
 int main(void) {
@@ -55,7 +58,7 @@ int main(void) {
     int cols = 0;
     for (tok = strtok_r(line, ",\n", &save); tok; tok = strtok_r(NULL, ",\n", &save), cols++)
       finite &= isfinite(strtod(tok, NULL)) != 0;
-    ncol_ok &= cols == cs_ts_columns();
+    ncol_ok &= cols == CS_TS_COUNT;
     rows++;
   }
   fclose(f);
@@ -66,7 +69,7 @@ int main(void) {
   csError run;
   cs_error_set(&run, CS_ERR_DIVERGED, "sim.dt", "diverged at t = 1 s");
   snprintf(path, sizeof path, "%s/metrics.csv", sub);
-  CHECK(cs_write_metrics(path, &m, cs_sim_metrics(s), &run, &err) == CS_OK, "metrics written");
+  CHECK(cs_write_metrics(path, cs_sim_metrics(s), &run, &err) == CS_OK, "metrics written");
   f = fopen(path, "r");
   int status_failed = 0, reason = 0;
   while (fgets(line, sizeof line, f)) {
@@ -80,5 +83,5 @@ int main(void) {
   char cmd[300];
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   CHECK(system(cmd) == 0, "cleanup");
-  return check_done("test_output");
+  return check_done("test_timeseries");
 }

@@ -1,0 +1,96 @@
+/* evaluate.c - one evaluation of a tune or fit at a point: the model
+ * there, the simulation and its metrics (a tune) or the residuals (a fit),
+ * the objective and the constraints. */
+#include "optim_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_sim.h"
+#include "cs_timeseries.h"
+
+double cs_var_u(const csVariable *v, double x) { return v->log ? log10(x) : x; }
+
+double cs_var_x(const csVariable *v, double u) {
+  double x = v->log ? pow(10.0, u) : u;
+  return fmin(fmax(x, v->lo), v->hi); /* rounding at the bounds */
+}
+
+int cs_eval_init(csEvaluator *e, const csStudy *st, const volatile int *cancel) {
+  memset(e, 0, sizeof *e);
+  e->st = st;
+  e->cancel = cancel;
+  if (st->kindc != CS_KIND_FIT) return 1;
+  e->nres = cs_fit_count(&st->fit);
+  e->res = malloc(sizeof(double) * (size_t)(e->nres + 1));
+  e->raw = malloc(sizeof(double) * (size_t)(e->nres + 1));
+  return e->res && e->raw && cs_fit_buffers(e);
+}
+
+void cs_eval_free(csEvaluator *e) {
+  free(e->ser.t);
+  free(e->ser.v);
+  free(e->res);
+  free(e->raw);
+  memset(e, 0, sizeof *e);
+}
+
+/* a simulation of e->m: its metrics, and its time series into ts_path */
+static csStatus simulate(csEvaluator *e, csOutcome *o, const char *ts_path, csError *err) {
+  csSim *sim = cs_sim_create(&e->m);
+  if (!sim) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  csTsWriter *w = ts_path ? cs_ts_open(ts_path, err) : NULL;
+  if (w) cs_sim_set_sampler(sim, cs_ts_sample, w);
+  cs_sim_set_cancel(sim, e->cancel);
+  csStatus s = cs_sim_run(sim, err);
+  const csMetrics *mt = cs_sim_metrics(sim);
+  for (int i = 0; i < CS_METRIC_COUNT; i++) o->metric[i] = cs_metric_value(mt, i);
+  if (w) cs_ts_close(w, 1, NULL);
+  cs_sim_free(sim);
+  return s;
+}
+
+/* the weighted sum of metrics and the scaled constraint values of a tune */
+static csStatus tune_objective(const csStudy *st, csOutcome *o, csError *err) {
+  for (int k = 0; k < st->nterms; k++) o->f += st->term[k].weight * o->metric[st->term[k].metric];
+  for (int k = 0; k < st->ncons; k++) {
+    const csConstraint *c = &st->con[k];
+    double v = o->metric[c->metric], scale = fabs(c->limit) > 0 ? fabs(c->limit) : 1.0;
+    o->c[k] = (c->upper ? v - c->limit : c->limit - v) / scale;
+  }
+  if (!isfinite(o->f)) return cs_error_set(err, CS_ERR_INVALID, "", "a metric of the objective does not apply");
+  return CS_OK;
+}
+
+/* the mean of the squared weighted residuals of a fit */
+static csStatus fit_objective(csEvaluator *e, csOutcome *o, csError *err) {
+  csStatus s = cs_fit_residuals(e, err);
+  if (s != CS_OK) return s;
+  double ss = 0;
+  for (int k = 0; k < e->nres; k++) ss += e->res[k] * e->res[k];
+  o->f = e->nres ? ss / e->nres : 0.0;
+  return CS_OK;
+}
+
+void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const char *ts_path) {
+  const csStudy *st = e->st;
+  csError err;
+  cs_error_clear(&err);
+  memset(o, 0, sizeof *o);
+  csStatus s = cs_study_point_model(st, x, &e->m, &err);
+  if (s == CS_OK && st->kindc == CS_KIND_FIT && !plain) {
+    s = fit_objective(e, o, &err);
+  } else if (s == CS_OK) {
+    s = simulate(e, o, ts_path, &err);
+    if (s == CS_OK && !plain) s = tune_objective(st, o, &err);
+  }
+  o->ok = s == CS_OK;
+  if (!o->ok) {
+    cs_error_format(&err, o->reason, sizeof o->reason);
+    for (char *p = o->reason; *p; p++)
+      if (*p == '"' || *p == '\n') *p = '\'';
+    o->f = CS_OPTIM_PENALTY;
+    for (int k = 0; k < st->ncons; k++) o->c[k] = CS_OPTIM_PENALTY;
+  }
+}

@@ -1,0 +1,116 @@
+/* rig_experiments.c - the five classic LuGre experiments of the single-
+ * mass rig (cranesim friction) written to a folder: steady state, presliding
+ * hysteresis, frictional lag, stick-slip and break-away. */
+#include "cs_rig.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "cs_files.h"
+#include "cs_friction.h"
+
+/* a sample writer: one CSV line per sample, optionally after a constant */
+typedef struct {
+  FILE *f;
+  double extra;                  /* a column that stays constant through a run */
+  int with_extra;
+} rig_writer;
+
+static int rig_sample(void *user, const csRigSample *s) {
+  rig_writer *w = user;
+  if (w->with_extra) fprintf(w->f, "%.10g,", w->extra);
+  fprintf(w->f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", s->t, s->u, s->x, s->v, s->F, s->z);
+  return ferror(w->f) ? 1 : 0;
+}
+
+/* open dir/name with its header */
+static csStatus open_csv(csOut *o, const char *dir, const char *name, const char *header, csError *err) {
+  csStatus s = cs_out_open_in(o, dir, name, err);
+  if (s == CS_OK) fprintf(o->f, "%s\n", header);
+  return s;
+}
+
+/* finish an experiment's file: kept when the experiment succeeded */
+static csStatus close_csv(csOut *o, csStatus s, csError *err) {
+  if (s != CS_OK) {
+    cs_out_abort(o);
+    return s;
+  }
+  return cs_out_commit(o, err);
+}
+
+/* steady state at 80 speeds against the Stribeck curve g(v) sgn v + sigma2 v */
+static csStatus steady(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "steady.csv", "v,F_sim,F_stribeck", err);
+  if (s != CS_OK) return s;
+  rep->steady_worst = 0.0;
+  for (int i = -40; i <= 40; i++) {
+    if (i == 0) continue;
+    double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0);
+    double fs = cs_rig_steady(r, v), fe = cs_lugre_steady(&r->lugre, v);
+    rep->steady_worst = fmax(rep->steady_worst, fabs(fs - fe));
+    fprintf(o.f, "%.10g,%.10g,%.10g\n", v, fs, fe);
+  }
+  return close_csv(&o, s, err);
+}
+
+static csStatus presliding(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "presliding.csv", "t,u,x,v,F,z", err);
+  if (s != CS_OK) return s;
+  rig_writer w = {o.f, 0, 0};
+  s = cs_rig_presliding(r, 0.95, 2.0, rig_sample, &w, every, &rep->pre_xmax, &rep->pre_closure, &rep->pre_fpeak, err);
+  return close_csv(&o, s, err);
+}
+
+static csStatus lag(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "lag.csv", "omega,t,u,x,v,F,z", err);
+  if (s != CS_OK) return s;
+  static const double W[CS_RIG_LAG_N] = {1, 10, 25};
+  for (int k = 0; s == CS_OK && k < CS_RIG_LAG_N; k++) {
+    double area;
+    rig_writer w = {o.f, W[k], 1};
+    rep->lag_omega[k] = W[k];
+    s = cs_rig_lag(r, 1e-3, W[k], 3, rig_sample, &w, every / 10 ? every / 10 : 1, &area, &rep->lag_width[k], err);
+  }
+  return close_csv(&o, s, err);
+}
+
+static csStatus stickslip(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "stickslip.csv", "t,u,x,v,F,z", err);
+  if (s != CS_OK) return s;
+  rig_writer w = {o.f, 0, 0};
+  s = cs_rig_stickslip(r, 30.0, rig_sample, &w, every, &rep->stick, &rep->slips, err);
+  return close_csv(&o, s, err);
+}
+
+/* break-away against the force rate, up to ~50 N/s: beyond that the
+ * sigma1 zdot spike of the fast ramp, not the bristle lag, sets the peak */
+static csStatus breakaway(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "breakaway.csv", "rate,F_breakaway", err);
+  if (s != CS_OK) return s;
+  for (int k = 0; s == CS_OK && k < CS_RIG_BREAK_N; k++) {
+    double rate = 0.1 * pow(10.0, k / 3.0);
+    rep->break_rate[k] = rate;
+    s = cs_rig_breakaway(r, rate, &rep->break_force[k], err);
+    if (s == CS_OK) fprintf(o.f, "%.10g,%.10g\n", rate, rep->break_force[k]);
+  }
+  return close_csv(&o, s, err);
+}
+
+csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+  int every = (int)lround(1e-3 / r->dt);
+  if (every < 1) every = 1;
+  csStatus s = cs_mkdir_p(dir, err);
+  if (s == CS_OK) s = steady(r, dir, rep, err);
+  if (s == CS_OK) s = presliding(r, dir, every, rep, err);
+  if (s == CS_OK) s = lag(r, dir, every, rep, err);
+  if (s == CS_OK) s = stickslip(r, dir, every, rep, err);
+  if (s == CS_OK) s = breakaway(r, dir, rep, err);
+  return s;
+}

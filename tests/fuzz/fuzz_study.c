@@ -1,0 +1,22 @@
+/* fuzz_study.c - libFuzzer harness: a study file, read from a temporary
+ * file as `cranesim check` reads it (sections, sweeps, optimisation,
+ * measured records). */
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include "cs_study.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  static char path[64];
+  if (!path[0]) snprintf(path, sizeof path, "/tmp/cs_fuzz_study_%d.ini", (int)getpid());
+  FILE *f = fopen(path, "wb");
+  if (!f) return 0;
+  fwrite(data, 1, size, f);
+  fclose(f);
+  csStudy *st;
+  csError err;
+  if (cs_study_load(path, &st, &err) == CS_OK) cs_study_free(st);
+  return 0;
+}
