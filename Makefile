@@ -13,11 +13,12 @@ WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 OPT     ?= -O2 -march=x86-64-v2
 # libraries: pkg-config where Debian ships a .pc file (inih, nlopt), plain
 # flags for SUNDIALS (Debian 12's 6.4 ships none)
-PKGS    ?= inih nlopt
+PKGS    ?= inih nlopt gsl
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null || echo -linih -lnlopt)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude $(PKG_CFLAGS) -MMD -MP
-LDLIBS  += $(PKG_LIBS) -lsundials_cvode -lsundials_nvecserial -lm
+LDLIBS  += $(PKG_LIBS) -lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrixdense \
+           -lsundials_nvecserial -lm
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp
@@ -40,7 +41,7 @@ endif
 
 # Debian packages the build and the tests need
 # (Open MPI: for `make MPI=1` and the test that runs a study on 2 ranks)
-DEBS     = libinih-dev libnlopt-dev libsundials-dev gnuplot-nox openmpi-bin libopenmpi-dev \
+DEBS     = libinih-dev libnlopt-dev libsundials-dev libgsl-dev gnuplot-nox openmpi-bin libopenmpi-dev \
            clang libclang-rt-14-dev
 DEPS_OK  = $(BUILD)/.deps-ok
 
@@ -144,7 +145,7 @@ $(FUZZ_DIR)/%.o: src/%.c | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	clang $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
-	clang $(FUZZ_FLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ) $(PKG_LIBS) -lsundials_cvode -lsundials_nvecserial -lm -o $@
+	clang $(FUZZ_FLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ) $(filter-out -fopenmp,$(LDLIBS)) -o $@
 -include $(wildcard $(FUZZ_DIR)/*.d)
 .SECONDARY: $(FUZZ_OBJ)
 fuzz: $(FUZZERS)

@@ -1,8 +1,9 @@
 /* cs_cvode.h - the stiff integrator: SUNDIALS CVODE (variable-order BDF with
  * Newton iterations on the crane's own Jacobian and block solver) around
  * cs_rhs().
- *   csCvode *c = cs_cvode_create(m, d);      tolerances from m (cs_integ_atol)
- *   cs_cvode_init(c, t0, y0, t_stop);
+ *   csCvode *c = cs_cvode_create(m, d);
+ *   cs_cvode_init(c, t0, y0, t_stop);       tolerances from m (cs_integ_atol), again
+ *                                            at every run
  *   cs_cvode_step(c, &t, y, &err);           one internal step, never past t_stop
  *   cs_cvode_state(c, t, y);                 the interpolated state at t in the
  *                                            last step

@@ -41,6 +41,7 @@ typedef enum { CS_INTEG_RK4 = 0, CS_INTEG_DOPRI5 = 1, CS_INTEG_CVODE = 2 } csInt
 typedef enum { CS_INIT_EQUILIBRIUM = 0, CS_INIT_UNLOADED = 1 } csInitial;
 typedef enum { CS_THRUST_UNIFORM = 0, CS_THRUST_PRINTED = 1 } csThrustFace;
 typedef enum { CS_SIGMA1_CONSTANT = 0, CS_SIGMA1_EXPONENTIAL = 1 } csSigma1Law;
+typedef enum { CS_RIG_CVODE = 0, CS_RIG_RK4 = 1 } csRigIntegrator;
 
 /* one rigid link of the chain */
 typedef struct {
@@ -104,7 +105,11 @@ typedef struct {
   csLuGre lugre;             /* friction law, here in N (normal force 1) */
   double spring;             /* N/m, pulling spring of the stick-slip test */
   double pull_speed;         /* m/s, speed of the spring's far end */
-  double dt;                 /* s, RK4 step of the rig */
+  double dt;                 /* s, RK4 step of the rig (and of its samples) */
+  int integrator;            /* csRigIntegrator of the fits' rig records */
+  double rtol;               /* -, CVODE: relative tolerance */
+  double atol;               /* m | m/s, CVODE: absolute tolerance of x and v
+                                (z: rtol F_s / sigma0) */
 } csRig;
 
 typedef struct {

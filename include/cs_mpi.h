@@ -55,6 +55,11 @@ void cs_mpi_serve_cases(const csCaseWork *w, const int *pending, int np, int thr
 /* any other rank: run the cases rank 0 hands out on `threads` threads */
 csStatus cs_mpi_work_cases(const csCaseWork *w, int threads, csError *err);
 
+/* ---- jobs computed on every rank ----------------------------------------------------
+ * Job i of n ran on rank i mod ranks; its bytes (len[i] at base + off[i])
+ * go from there to every rank, so that all ranks hold all results. */
+void cs_mpi_share_jobs(void *base, const size_t *off, const size_t *len, int n);
+
 /* ---- an optimisation's starts -----------------------------------------------------
  * Start k ran on rank k mod ranks (all on rank 0 when serial).  Its record
  * (size bytes at recs + k size) and its history file (the printf pattern

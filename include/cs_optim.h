@@ -1,6 +1,7 @@
-/* cs_optim.h - optimisation with NLopt: kind = tune (driving functions or any
- * parameters against a weighted sum of metrics, with metric constraints) and
- * kind = fit (parameters against measured data, crane or friction rig).
+/* cs_optim.h - optimisation: kind = tune (driving functions or any
+ * parameters against a weighted sum of metrics, with metric constraints,
+ * NLopt) and kind = fit (parameters against measured records of the crane
+ * or the friction rig: least squares by default, or NLopt).
  *
  * Variables are searched in [lo, hi] (log10 for `log` ones).  Each start is
  * an independent NLopt run; several starts run in parallel and the result is
@@ -33,6 +34,37 @@ typedef struct {
   const volatile int *cancel;
 } csOptimOptions;
 
+/* what a fit found besides the values */
+typedef struct {
+  /* the residuals of every record at the optimum */
+  int ok[CS_MAX_RECORDS];                        /* the record ran there */
+  char reason[CS_MAX_RECORDS][200];              /* why not */
+  double rms[CS_MAX_RECORDS][CS_MAX_CHANNELS];   /* RMS of simulated - measured, the channel's unit */
+  double noise[CS_MAX_RECORDS][CS_MAX_CHANNELS]; /* the noise the residuals were divided by */
+  int source[CS_MAX_RECORDS][CS_MAX_CHANNELS];   /* csNoiseSource */
+  double chi2[CS_MAX_RECORDS];                   /* mean rho^2 of each record (1: at its noise) */
+  int reweighted;                                /* searches again with the noise from the residuals */
+  /* the uncertainty at the optimum */
+  int have_jacobian;         /* the Jacobian could be taken */
+  int converged;             /* a Gauss-Newton step from the optimum moves no
+                                parameter by more than 0.25 standard errors */
+  double step;               /* the largest such step, in standard errors */
+  double gn[CS_MAX_VARS];    /* that step in the search space (log10 for log
+                                variables) */
+  int step_var;              /* of this variable (-1: none) */
+  int flat;                  /* the objective did not decrease along that step:
+                                the simulation's accuracy limits the search */
+  double s2;                 /* mean rho^2 of the fit records per degree of freedom */
+  int nres, dof;             /* residuals of the fit records, nres - variables */
+  double std[CS_MAX_VARS];   /* standard error in the parameter's unit; INFINITY:
+                                not determined, NAN: not computed */
+  double corr[CS_MAX_VARS][CS_MAX_VARS]; /* correlations of the estimates */
+  int determined[CS_MAX_VARS];/* 1: the data determine the parameter */
+  int at_bound[CS_MAX_VARS]; /* 1: it ended on a bound of its range */
+  int ncombo;
+  char combo[4][300];        /* what the data do determine of the others */
+} csFitReport;
+
 typedef struct {
   char dir[1024];
   int evals, failed;            /* evaluations (all starts and phases) */
@@ -43,10 +75,7 @@ typedef struct {
   int feasible;                 /* the optimum meets every constraint */
   int best_start;
   int nlopt_result;             /* of the best start's last phase */
-  /* fit */
-  double rms[CS_MAX_CHANNELS];  /* RMS residual per channel (channel unit) */
-  double std[CS_MAX_VARS];      /* standard error (parameter unit), NaN: none */
-  int determined[CS_MAX_VARS];  /* 1: the data determine the parameter */
+  csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,

@@ -56,6 +56,41 @@ csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
  * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v */
 double cs_rig_steady(const csRig *r, double v);
 
+/* ---- the rig driven as a measured record (fits) ---------------------------------
+ * Four experiments: the velocity or the displacement imposed as measured
+ * (linear between samples; a displacement's velocity by central
+ * differences), the mass pulled through the spring rig.spring whose far end
+ * moves at rig.pull_speed from t = 0 (the classic stick-slip test), or the
+ * mass driven by a measured force (linear between samples).  The mass
+ * starts at rest with z = 0 (at t = 0 for the spring, else at the first
+ * sample).  Integrated with rig.integrator: CVODE (BDF, error-controlled to
+ * rig.rtol) or RK4 at rig.dt. */
+
+typedef enum { CS_RIG_IMPOSED_V, CS_RIG_IMPOSED_X, CS_RIG_PULLED, CS_RIG_FORCED } csRigExperiment;
+
+/* what a run gives at each sample: friction force, position, velocity and
+ * the applied force (the spring's, or the measured one) */
+enum { CS_RIG_F, CS_RIG_X, CS_RIG_V, CS_RIG_U, CS_RIG_NOUT };
+
+typedef struct {
+  int experiment;            /* csRigExperiment */
+  int n;                     /* samples, >= 1 */
+  const double *t;           /* s, increasing */
+  const double *in;          /* v (m/s), x (m) or u (N) at the samples; NULL
+                                for the spring pull */
+} csRigDrive;
+
+/* the integrator memory of rig runs, reused from run to run */
+typedef struct csRigSim csRigSim;
+csRigSim *cs_rig_sim_create(void);
+void cs_rig_sim_free(csRigSim *s);
+
+/* run the rig r as d says; out[k][CS_RIG_F ..] at sample k.  A state that
+ * diverges (non-finite, or z beyond twice F_s / sigma0) is CS_ERR_DIVERGED
+ * naming rig.dt or rig.rtol; CVODE giving up is CS_ERR_TOLERANCE */
+csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*out)[CS_RIG_NOUT],
+                    csError *err);
+
 /* ---- the five classic experiments (cranesim friction) ----------------------- */
 
 enum { CS_RIG_LAG_N = 3, CS_RIG_BREAK_N = 9 };

@@ -17,11 +17,11 @@
 #ifndef CS_STUDY_H
 #define CS_STUDY_H
 
-#include "cs_csv.h"
 #include "cs_model.h"
 #include "cs_params.h"
+#include "cs_record.h"
 
-enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16, CS_MAX_CHANNELS = 16 };
+enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16 };
 
 typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT } csStudyKind;
 
@@ -37,30 +37,17 @@ typedef struct {
 typedef struct { int metric; double weight; } csTerm;
 typedef struct { int metric; int upper; double limit; int line; } csConstraint;
 
-/* [optimize]: NLopt settings */
+/* [optimize]: the search */
 typedef struct {
-  int algorithm;             /* nlopt_algorithm */
+  int lsq;                   /* 1: least squares (GSL trust-region
+                                Levenberg-Marquardt), the default of a fit */
+  int algorithm;             /* nlopt_algorithm, when not lsq */
   int local;                 /* polish after a global algorithm, -1: none */
   int maxeval;               /* per start (and per phase) */
   double maxtime;            /* s per start, 0: no limit */
   double xtol_rel, ftol_rel;
   int starts;                /* local searches from several starts, in parallel */
 } csOptimSpec;
-
-/* [data]: what a fit compares with */
-typedef enum { CS_FIT_CRANE, CS_FIT_RIG_STEADY, CS_FIT_RIG_VELOCITY,
-               CS_FIT_RIG_DISPLACEMENT } csFitTarget;
-typedef struct {
-  int target;                /* csFitTarget */
-  csTable data;              /* the measurements */
-  int nch;                   /* channels */
-  char ch_name[CS_MAX_CHANNELS][48];
-  int ch_data[CS_MAX_CHANNELS];  /* column in data */
-  int ch_sim[CS_MAX_CHANNELS];   /* column of the simulated time series */
-  double weight[CS_MAX_CHANNELS];/* 1/unit of the channel */
-  int t_col, v_col, x_col;   /* data columns of t, v, x (rig), -1 if absent */
-  double t_start, t_end;     /* window, s */
-} csFitSpec;
 
 typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;
 
@@ -98,7 +85,8 @@ typedef struct {
   csTerm term[CS_MAX_TERMS];
   csConstraint con[CS_MAX_TERMS];
   csOptimSpec opt;
-  csFitSpec fit;
+  int nrecords;              /* fit: the measured records */
+  csRecord *record;
   char *text;                /* the study file's bytes */
   long text_len;
 } csStudy;
@@ -116,6 +104,10 @@ csStatus cs_study_case_model(const csStudy *s, int k, csModel *m, csError *err);
  * in the parameters' units) */
 csStatus cs_study_point_model(const csStudy *s, const double *x, csModel *m,
                               csError *err);
+
+/* fit: the finalized model of record r with the variables at x */
+csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csModel *m,
+                               csError *err);
 
 /* a 64-bit fingerprint of everything that determines the cases' results */
 unsigned long long cs_study_fingerprint(const csStudy *s);

@@ -173,18 +173,24 @@ optim_figures() {
         plot '$a' using 't':'tdr2' with lines lw 1.5 dt 2 title 'start', '$b' using 't':'tdr2' with lines lw 2 title 'optimum';
         unset multiplot"
   fi
-  # a fit: each channel measured against fitted, with its residual
+  # a fit: each record's channels measured against fitted, with the
+  # residuals (residuals.csv: record,role,channel,t,data,fit,residual,...)
   if [ -s "$dir/residuals.csv" ]; then
-    local x; x=$(head -n1 "$dir/residuals.csv" | cut -d, -f1)
-    for chd in $(head -n1 "$dir/residuals.csv" | tr ',' '\n' | grep '_data$'); do
-      local ch=${chd%_data}
-      SIZE=1000,800 gp "set output '$out/fit_$ch.png'; set multiplot layout 2,1 title '$name: $ch measured and fitted';
+    awk -F, 'NR > 1 && !seen[$1 "," $3]++ { print $1 "," $2 "," $3 }' "$dir/residuals.csv" > "$tmp/pairs.dat"
+    while IFS=, read -r rec role ch; do
+      local f="$tmp/res_${rec}_$ch.csv" png="fit_${rec}_$ch.png" x=t
+      [ "$rec" = data ] && png="fit_$ch.png"
+      awk -F, -v r="$rec" -v c="$ch" 'NR == 1 { print "t,data,fit,residual" } NR > 1 && $1 == r && $3 == c { print $4 "," $5 "," $6 "," $7 }' \
+          "$dir/residuals.csv" > "$f"
+      # a steady record's rows are speeds
+      grep -q "^| $rec | [a-z]* | steady |" "$dir/fit.md" 2>/dev/null && x=v
+      SIZE=1000,800 gp "set output '$out/$png'; set multiplot layout 2,1 title '$name: record $rec ($role), $ch measured and fitted';
           set xlabel '$x'; $( [ "$x" = v ] && echo "set logscale x;" )
-          set ylabel '$ch'; plot '$dir/residuals.csv' using '$x':'${ch}_data' with points pt 7 ps 0.4 title 'measured',
-                                 '$dir/residuals.csv' using '$x':'${ch}_fit' with lines lw 2 title 'fitted';
-          set ylabel 'residual'; unset key; plot '$dir/residuals.csv' using '$x':'${ch}_residual' with points pt 7 ps 0.4;
+          set ylabel '$ch'; plot '$f' using 't':'data' with points pt 7 ps 0.4 title 'measured',
+                                 '$f' using 't':'fit' with lines lw 2 title 'fitted';
+          set ylabel 'residual'; unset key; plot '$f' using 't':'residual' with points pt 7 ps 0.4;
           unset multiplot"
-    done
+    done < "$tmp/pairs.dat"
     # estimates with one-standard-error bars, relative to the estimate
     awk -F, 'NR > 1 { n++; rel = ($5 == "" ? -1 : $5); print n "," $1 "," (rel < 0 ? 0 : rel) "," ($6 == "yes" ? 1 : 0) }' "$dir/fit.csv" > "$tmp/est.dat"
     gp "set datafile nocolumnheaders; set output '$out/fit_estimates.png'; set title '$name: estimates +- one standard error (relative)';

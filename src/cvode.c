@@ -107,13 +107,13 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
     cs_cvode_free(c);
     return NULL;
   }
-  cs_integ_atol(m, N_VGetArrayPointer(c->atol));
   return c;
 }
 
 csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
                        csError *err) {
   memcpy(N_VGetArrayPointer(c->y), y0, CS_NY * sizeof(double));
+  cs_integ_atol(c->m, N_VGetArrayPointer(c->atol)); /* the model may have changed since the last run */
   /* CVodeInit the first time, CVodeReInit for a later run */
   int flag = c->started ? CVodeReInit(c->mem, t0, c->y) : CVodeInit(c->mem, cv_rhs, t0, c->y);
   c->jac_rhs = 0; /* the counters of CVODE restart too */

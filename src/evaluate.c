@@ -17,22 +17,17 @@ double cs_var_x(const csVariable *v, double u) {
   return fmin(fmax(x, v->lo), v->hi); /* rounding at the bounds */
 }
 
-int cs_eval_init(csEvaluator *e, const csStudy *st, const volatile int *cancel) {
+int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, const volatile int *cancel) {
   memset(e, 0, sizeof *e);
   e->st = st;
   e->cancel = cancel;
   if (st->kindc != CS_KIND_FIT) return 1;
-  e->nres = cs_fit_count(&st->fit);
-  e->res = malloc(sizeof(double) * (size_t)(e->nres + 1));
-  e->raw = malloc(sizeof(double) * (size_t)(e->nres + 1));
-  return e->res && e->raw && cs_fit_buffers(e);
+  e->fit = cs_fit_work_create(st, noise, cancel);
+  return e->fit != NULL;
 }
 
 void cs_eval_free(csEvaluator *e) {
-  free(e->ser.t);
-  free(e->ser.v);
-  free(e->res);
-  free(e->raw);
+  cs_fit_work_free(e->fit);
   memset(e, 0, sizeof *e);
 }
 
@@ -63,14 +58,17 @@ static csStatus tune_objective(const csStudy *st, csOutcome *o, csError *err) {
   return CS_OK;
 }
 
-/* the mean of the squared weighted residuals of a fit */
-static csStatus fit_objective(csEvaluator *e, csOutcome *o, csError *err) {
-  csStatus s = cs_fit_residuals(e, err);
-  if (s != CS_OK) return s;
+/* a fit's objective: the squared norm of its fit vector */
+static csStatus fit_objective(csEvaluator *e, const double *x, csOutcome *o, csError *err) {
+  int N = cs_fit_size(e->st);
+  double *R = malloc(sizeof(double) * (size_t)(N ? N : 1));
+  if (!R) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  csStatus s = cs_fit_vector(e->fit, x, R, err);
   double ss = 0;
-  for (int k = 0; k < e->nres; k++) ss += e->res[k] * e->res[k];
-  o->f = e->nres ? ss / e->nres : 0.0;
-  return CS_OK;
+  for (int k = 0; s == CS_OK && k < N; k++) ss += R[k] * R[k];
+  o->f = ss;
+  free(R);
+  return s;
 }
 
 void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const char *ts_path) {
@@ -78,10 +76,10 @@ void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const 
   csError err;
   cs_error_clear(&err);
   memset(o, 0, sizeof *o);
-  csStatus s = cs_study_point_model(st, x, &e->m, &err);
-  if (s == CS_OK && st->kindc == CS_KIND_FIT && !plain) {
-    s = fit_objective(e, o, &err);
-  } else if (s == CS_OK) {
+  csStatus s = CS_OK;
+  if (st->kindc == CS_KIND_FIT && !plain) {
+    s = fit_objective(e, x, o, &err);
+  } else if ((s = cs_study_point_model(st, x, &e->m, &err)) == CS_OK) {
     s = simulate(e, o, ts_path, &err);
     if (s == CS_OK && !plain) s = tune_objective(st, o, &err);
   }

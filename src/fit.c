@@ -1,44 +1,121 @@
-/* fit.c - the residuals of a fit: the measured record simulated (the crane
- * sampled and interpolated onto the measurement times, or the friction rig
- * driven as measured) and compared with its data. */
-#include "optim_impl.h"
+/* fit.c - the residuals of a fit's measured records at a point: each
+ * record's model with the variables, the crane simulated and interpolated
+ * onto the measurement times, or the rig driven as measured; the fit
+ * vector; many points at once over threads and MPI ranks. */
+#include "cs_fit.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "cs_friction.h"
+#include "cs_mpi.h"
 #include "cs_rig.h"
 #include "cs_sim.h"
 #include "cs_timeseries.h"
 
-int cs_fit_in_window(const csFitSpec *f, int r) {
-  if (f->t_col < 0) return 1;
-  double t = cs_table_at(&f->data, r, f->t_col);
-  return t >= f->t_start && t <= f->t_end;
+/* ---- the layout ---------------------------------------------------------------- */
+
+void cs_fit_noise_init(csFitNoise *n, const csStudy *st) {
+  memset(n, 0, sizeof *n);
+  for (int r = 0; r < st->nrecords; r++)
+    for (int c = 0; c < st->record[r].nch; c++) n->sigma[r][c] = st->record[r].ch[c].noise;
 }
 
-int cs_fit_count(const csFitSpec *f) {
+static int fitted(const csRecord *r) { return r->role == CS_ROLE_FIT; }
+
+int cs_fit_size(const csStudy *st) {
   int n = 0;
-  for (int r = 0; r < f->data.nrows; r++) n += cs_fit_in_window(f, r);
-  return n * f->nch;
+  for (int r = 0; r < st->nrecords; r++)
+    if (fitted(&st->record[r])) n += st->record[r].nres;
+  return n;
 }
 
-int cs_fit_buffers(csEvaluator *e) {
-  const csFitSpec *f = &e->st->fit;
-  if (f->target != CS_FIT_CRANE) return 1;
-  e->ser.cap = (int)(e->st->base->duration / e->st->base->output_dt) + 8;
-  e->ser.nch = f->nch;
-  e->ser.col = f->ch_sim;
-  e->ser.t = malloc(sizeof(double) * (size_t)e->ser.cap);
-  e->ser.v = malloc(sizeof(double) * (size_t)e->ser.cap * (size_t)f->nch);
-  return e->ser.t && e->ser.v;
+int cs_fit_offset(const csStudy *st, int r) {
+  if (!fitted(&st->record[r])) return -1;
+  int n = 0;
+  for (int k = 0; k < r; k++)
+    if (fitted(&st->record[k])) n += st->record[k].nres;
+  return n;
 }
 
-/* the sampler of a crane fit: the channels of every sample */
+double cs_fit_scale(const csStudy *st, int r) {
+  const csRecord *rec = &st->record[r];
+  return sqrt(rec->weight / rec->nres);
+}
+
+/* ---- one thread's work ---------------------------------------------------------- */
+
+/* a simulated time series of a crane record's channels */
+typedef struct {
+  double *t;                 /* s, sample times */
+  double *v;                 /* samples x channels */
+  int n, cap, nch;
+  const int *col;            /* the time-series column of each channel */
+} series;
+
+struct csFitWork {
+  const csStudy *st;
+  const csFitNoise *noise;
+  const volatile int *cancel;
+  csModel m;                 /* the model of the record evaluated */
+  csSim *sim;                /* crane runs, on m (made by the first) */
+  csRigSim *rig;             /* rig runs (made by the first) */
+  series ser;
+  int col[CS_MAX_CHANNELS];
+  double *t, *in;            /* a rig record's times and input, every row */
+  double (*out)[CS_RIG_NOUT];/* its outputs at every row */
+  int nrow_cap;
+};
+
+csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise, const volatile int *cancel) {
+  csFitWork *w = calloc(1, sizeof *w);
+  if (!w) return NULL;
+  w->st = st;
+  w->noise = noise;
+  w->cancel = cancel;
+  for (int r = 0; r < st->nrecords; r++)
+    if (st->record[r].data.nrows > w->nrow_cap) w->nrow_cap = st->record[r].data.nrows;
+  w->t = malloc(sizeof(double) * (size_t)w->nrow_cap);
+  w->in = malloc(sizeof(double) * (size_t)w->nrow_cap);
+  w->out = malloc(sizeof *w->out * (size_t)w->nrow_cap);
+  if (!w->t || !w->in || !w->out) {
+    cs_fit_work_free(w);
+    return NULL;
+  }
+  return w;
+}
+
+void cs_fit_work_free(csFitWork *w) {
+  if (!w) return;
+  cs_sim_free(w->sim);
+  cs_rig_sim_free(w->rig);
+  free(w->ser.t);
+  free(w->ser.v);
+  free(w->t);
+  free(w->in);
+  free(w->out);
+  free(w);
+}
+
+/* ---- the crane ------------------------------------------------------------------- */
+
+/* the sampler of a crane record: its channels at every sample */
 static int collect(void *user, const csModel *m, const csData *d) {
-  csSeries *s = user;
-  if (s->n == s->cap) return 1;
+  series *s = user;
+  if (s->n == s->cap) {
+    int cap = s->cap ? 2 * s->cap : 1024;
+    double *t = realloc(s->t, sizeof(double) * (size_t)cap);
+    if (t) s->t = t;
+    double *v = t ? realloc(s->v, sizeof(double) * (size_t)cap * CS_MAX_CHANNELS) : NULL;
+    if (!v) return 1;
+    s->v = v;
+    s->cap = cap;
+  }
   double all[CS_TS_COUNT];
   cs_ts_values(m, d, all);
   s->t[s->n] = d->t;
@@ -48,7 +125,7 @@ static int collect(void *user, const csModel *m, const csData *d) {
 }
 
 /* linear interpolation of channel c of a series at t */
-static double interp(const csSeries *s, int c, double t) {
+static double interp(const series *s, int c, double t) {
   if (t <= s->t[0]) return s->v[c];
   if (t >= s->t[s->n - 1]) return s->v[(s->n - 1) * s->nch + c];
   int lo = 0, hi = s->n - 1;
@@ -61,75 +138,149 @@ static double interp(const csSeries *s, int c, double t) {
   return s->v[lo * s->nch + c] * (1 - a) + s->v[hi * s->nch + c] * a;
 }
 
-/* the crane: simulate, then channel by channel at the measurement times */
-static csStatus crane_residuals(csEvaluator *e, csError *err) {
-  const csFitSpec *f = &e->st->fit;
-  const csTable *D = &f->data;
-  csSim *sim = cs_sim_create(&e->m);
-  if (!sim) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  e->ser.n = 0;
-  cs_sim_set_sampler(sim, collect, &e->ser);
-  cs_sim_set_cancel(sim, e->cancel);
-  csStatus s = cs_sim_run(sim, err);
-  cs_sim_free(sim);
+/* the crane record rec on w->m: the simulated channels at every window row
+ * into sim (row-major, NaN where the data are missing) */
+static csStatus crane_values(csFitWork *w, const csRecord *rec, double *sim, csError *err) {
+  if (!w->sim && !(w->sim = cs_sim_create(&w->m))) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  for (int c = 0; c < rec->nch; c++) w->col[c] = rec->ch[c].sim;
+  w->ser.n = 0; /* the buffers grow to the longest record, once */
+  w->ser.nch = rec->nch;
+  w->ser.col = w->col;
+  cs_sim_set_sampler(w->sim, collect, &w->ser);
+  cs_sim_set_cancel(w->sim, w->cancel);
+  csStatus s = cs_sim_run(w->sim, err);
   if (s != CS_OK) return s;
-  for (int r = 0, k = 0; r < D->nrows; r++) {
-    if (!cs_fit_in_window(f, r)) continue;
-    double t = cs_table_at(D, r, f->t_col);
-    for (int c = 0; c < f->nch; c++, k++) {
-      e->raw[k] = interp(&e->ser, c, t) - cs_table_at(D, r, f->ch_data[c]);
-      e->res[k] = f->weight[c] * e->raw[k];
+  for (int i = 0, k = 0; i < rec->nrows; i++)
+    for (int c = 0; c < rec->nch; c++, k++) sim[k] = interp(&w->ser, c, rec->t[i]);
+  return CS_OK;
+}
+
+/* ---- the rig ---------------------------------------------------------------------- */
+
+static const int EXPERIMENT[] = {-1, -1, CS_RIG_IMPOSED_V, CS_RIG_IMPOSED_X, CS_RIG_PULLED, CS_RIG_FORCED};
+
+/* the rig record rec on w->m.rig: its channels at every window row */
+static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csError *err) {
+  const csRig *rig = &w->m.rig;
+  if (rec->kind == CS_REC_RIG_STEADY) { /* in closed form */
+    for (int i = 0; i < rec->nrows; i++) sim[i] = cs_lugre_steady(&rig->lugre, rec->t[i]);
+    return CS_OK;
+  }
+  if (!w->rig && !(w->rig = cs_rig_sim_create())) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  const csTable *D = &rec->data;
+  for (int i = 0; i < D->nrows; i++) {
+    w->t[i] = cs_table_at(D, i, rec->t_col) + rec->t_shift;
+    w->in[i] = rec->in_col >= 0 ? cs_table_at(D, i, rec->in_col) : 0.0;
+  }
+  csRigDrive d = {EXPERIMENT[rec->kind], D->nrows, w->t, rec->in_col >= 0 ? w->in : NULL};
+  csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
+  if (s != CS_OK) return s;
+  for (int i = 0, k = 0; i < rec->nrows; i++)
+    for (int c = 0; c < rec->nch; c++, k++) sim[k] = w->out[rec->row[i]][rec->ch[c].sim];
+  return CS_OK;
+}
+
+/* ---- residuals --------------------------------------------------------------------- */
+
+csStatus cs_fit_record(csFitWork *w, int r, const double *x, double *rho, double *sim, csError *err) {
+  const csRecord *rec = &w->st->record[r];
+  csStatus s = cs_study_record_model(w->st, r, x, &w->m, err);
+  if (s != CS_OK) return s;
+  double *all = malloc(sizeof(double) * (size_t)rec->nrows * (size_t)rec->nch);
+  if (!all) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  s = rec->kind == CS_REC_CRANE ? crane_values(w, rec, all, err) : rig_values(w, rec, all, err);
+  for (int i = 0, k = 0, j = 0; s == CS_OK && i < rec->nrows; i++)
+    for (int c = 0; c < rec->nch; c++, k++) {
+      double data = cs_record_value(rec, c, i);
+      if (isnan(data)) continue; /* a missing sample counts for nothing */
+      double sigma = w->noise->sigma[r][c];
+      if (!isfinite(all[k])) {
+        s = cs_error_set(err, CS_ERR_DIVERGED, "", "record %s: the simulated %s is not finite at t = %g s", rec->name,
+                         rec->ch[c].name, rec->t[i]);
+        break;
+      }
+      rho[j] = isfinite(sigma) ? (all[k] - data) / sigma : 0.0;
+      if (sim) sim[j] = all[k];
+      j++;
     }
+  free(all);
+  if (s != CS_OK && err && err->msg[0] && !strstr(err->msg, "record ")) {
+    char msg[sizeof err->msg];
+    snprintf(msg, sizeof msg, "%s", err->msg);
+    snprintf(err->msg, sizeof err->msg, "record %.40s: %.400s", rec->name, msg);
+  }
+  return s;
+}
+
+csStatus cs_fit_vector(csFitWork *w, const double *x, double *R, csError *err) {
+  const csStudy *st = w->st;
+  for (int r = 0; r < st->nrecords; r++) {
+    int off = cs_fit_offset(st, r);
+    if (off < 0) continue;
+    csStatus s = cs_fit_record(w, r, x, R + off, NULL, err);
+    if (s != CS_OK) return s;
+    double a = cs_fit_scale(st, r);
+    for (int k = 0; k < st->record[r].nres; k++) R[off + k] *= a;
   }
   return CS_OK;
 }
 
-/* the rig's velocity at the data rows: measured, or from the displacement
- * by central differences */
-static void rig_velocity(const csFitSpec *f, double *t, double *v) {
-  const csTable *D = &f->data;
-  int n = D->nrows;
-  for (int r = 0; r < n; r++) {
-    t[r] = cs_table_at(D, r, f->t_col);
-    if (f->target == CS_FIT_RIG_VELOCITY) {
-      v[r] = cs_table_at(D, r, f->v_col);
+/* ---- many points at once ------------------------------------------------------------- */
+
+void cs_fit_batch(csFitWork *const *works, int threads, int P, const double (*x)[CS_MAX_VARS], double *R, int *ok,
+                  char (*reason)[300]) {
+  const csStudy *st = works[0]->st;
+  int nfit = 0, fit[CS_MAX_RECORDS], N = cs_fit_size(st);
+  for (int r = 0; r < st->nrecords; r++)
+    if (fitted(&st->record[r])) fit[nfit++] = r;
+  int jobs = P * nfit, rank = cs_mpi_rank(), ranks = cs_mpi_size();
+  int *jok = calloc((size_t)(jobs ? jobs : 1), sizeof(int));
+  char (*why)[300] = calloc((size_t)(jobs ? jobs : 1), sizeof *why);
+  size_t *off = malloc(sizeof(size_t) * (size_t)(jobs ? jobs : 1)), *len = malloc(sizeof(size_t) * (size_t)(jobs ? jobs : 1));
+  if (!jok || !why || !off || !len) {
+    for (int p = 0; p < P; p++) ok[p] = 0;
+    free(jok), free(why), free(off), free(len);
+    return;
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int j = 0; j < jobs; j++) {
+    if (j % ranks != rank) continue;
+#ifdef _OPENMP
+    csFitWork *w = works[omp_get_thread_num()];
+#else
+    csFitWork *w = works[0];
+#endif
+    int p = j / nfit, r = fit[j % nfit], o = cs_fit_offset(st, r);
+    csError e;
+    cs_error_clear(&e);
+    double *Rr = R + (size_t)p * (size_t)N + (size_t)o;
+    jok[j] = cs_fit_record(w, r, x[p], Rr, NULL, &e) == CS_OK;
+    if (jok[j]) {
+      double a = cs_fit_scale(st, r);
+      for (int k = 0; k < st->record[r].nres; k++) Rr[k] *= a;
     } else {
-      int a = r > 0 ? r - 1 : r, b = r + 1 < n ? r + 1 : r;
-      v[r] = (cs_table_at(D, b, f->x_col) - cs_table_at(D, a, f->x_col)) /
-             (cs_table_at(D, b, f->t_col) - cs_table_at(D, a, f->t_col));
+      cs_error_format(&e, why[j], sizeof why[j]);
     }
   }
-}
-
-/* the rig: the steady state in closed form, a series by integration */
-static csStatus rig_residuals(csEvaluator *e, csError *err) {
-  const csFitSpec *f = &e->st->fit;
-  const csTable *D = &f->data;
-  const csRig *rig = &e->m.rig;
-  int n = D->nrows;
-  double *F = malloc(sizeof(double) * (size_t)n), *t = NULL, *v = NULL;
-  csStatus s = F ? CS_OK : cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  if (s == CS_OK && f->target == CS_FIT_RIG_STEADY) {
-    for (int r = 0; r < n; r++) F[r] = cs_lugre_steady(&rig->lugre, cs_table_at(D, r, f->v_col));
-  } else if (s == CS_OK) {
-    t = malloc(sizeof(double) * (size_t)n);
-    v = malloc(sizeof(double) * (size_t)n);
-    if (!t || !v) s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-    if (s == CS_OK) rig_velocity(f, t, v);
-    if (s == CS_OK) s = cs_rig_imposed(rig, n, t, v, F, err);
+  if (ranks > 1) { /* every rank gets every job's results */
+    for (int j = 0; j < jobs; j++) {
+      int p = j / nfit, r = fit[j % nfit];
+      off[j] = sizeof(double) * ((size_t)p * (size_t)N + (size_t)cs_fit_offset(st, r));
+      len[j] = sizeof(double) * (size_t)st->record[r].nres;
+    }
+    cs_mpi_share_jobs(R, off, len, jobs);
+    for (int j = 0; j < jobs; j++) off[j] = sizeof(int) * (size_t)j, len[j] = sizeof(int);
+    cs_mpi_share_jobs(jok, off, len, jobs);
+    for (int j = 0; j < jobs; j++) off[j] = sizeof why[0] * (size_t)j, len[j] = sizeof why[0];
+    cs_mpi_share_jobs(why, off, len, jobs);
   }
-  for (int r = 0, k = 0; s == CS_OK && r < n; r++) {
-    if (!cs_fit_in_window(f, r)) continue;
-    e->raw[k] = F[r] - cs_table_at(D, r, f->ch_data[0]);
-    e->res[k] = f->weight[0] * e->raw[k];
-    k++;
+  for (int p = 0; p < P; p++) {
+    ok[p] = 1;
+    for (int k = 0; k < nfit && ok[p]; k++)
+      if (!jok[p * nfit + k]) {
+        ok[p] = 0;
+        if (reason) snprintf(reason[p], sizeof reason[p], "%s", why[p * nfit + k]);
+      }
   }
-  free(F);
-  free(t);
-  free(v);
-  return s;
-}
-
-csStatus cs_fit_residuals(csEvaluator *e, csError *err) {
-  return e->st->fit.target == CS_FIT_CRANE ? crane_residuals(e, err) : rig_residuals(e, err);
+  free(jok), free(why), free(off), free(len);
 }

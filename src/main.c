@@ -492,24 +492,47 @@ static void optim_progress(void *user, int evals, int failed, double best, doubl
   fflush(stderr);
 }
 
+/* a fit's verdict, each parameter's standard error, each record's residuals */
+static void fit_summary(const csStudy *st, const csOptimReport *rep) {
+  const csFitReport *fr = &rep->fit;
+  if (!fr->have_jacobian) printf("  no standard errors: the Jacobian at the optimum could not be taken\n");
+  else if (!fr->converged)
+    printf("  NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors;\n"
+           "  no standard errors are given (%s)\n",
+           fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
+           fr->flat ? "the objective does not decrease along the step: tighten sim.rtol or rig.rtol"
+                    : "search further: more starts, a larger maxeval");
+  else printf("  converged (the Gauss-Newton step left is %.2g standard errors); s^2 = %.3g\n", fr->step, fr->s2);
+  for (int k = 0; k < fr->ncombo; k++) printf("  %s\n", fr->combo[k]);
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    printf("  record %-14s %-8s", rec->name, rec->role == CS_ROLE_FIT ? "fit" : "validate");
+    if (!fr->ok[r]) {
+      printf(" failed: %s\n", fr->reason[r]);
+      continue;
+    }
+    printf(" mean squared residual %.3g; RMS", fr->chi2[r]);
+    for (int c = 0; c < rec->nch; c++) printf(" %s %.3g", rec->ch[c].name, fr->rms[r][c]);
+    printf("\n");
+  }
+}
+
 static void optim_summary(const csStudy *st, const csOptimReport *rep) {
   printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n", rep->dir, rep->evals,
          rep->failed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
          rep->feasible ? "" : " (constraints NOT met)");
+  const csFitReport *fr = &rep->fit;
+  int fit = st->kindc == CS_KIND_FIT, shown = fit && fr->have_jacobian && fr->converged;
   for (int k = 0; k < st->nvars; k++) {
     const csVariable *v = &st->var[k];
     printf("  %-28s %12.6g -> %12.6g %s", v->param->name, rep->x_start[k], rep->x_best[k], v->param->unit);
-    if (st->kindc == CS_KIND_FIT) {
-      if (isfinite(rep->std[k])) printf("  +- %.3g%s", rep->std[k], rep->determined[k] ? "" : "  (not determined)");
-      else printf("  (not determined by the data)");
-    }
+    if (shown && fr->determined[k]) printf("  +- %.3g", fr->std[k]);
+    else if (fit && fr->have_jacobian && !fr->determined[k]) printf("  (not determined by the data)");
     printf("\n");
   }
-  if (st->kindc == CS_KIND_FIT)
-    for (int c = 0; c < st->fit.nch; c++) printf("  RMS residual %-10s %.4g\n", st->fit.ch_name[c], rep->rms[c]);
-  printf("  written: history.csv, best.csv, optimum.ini%s%s, report.md\n",
-         st->kindc == CS_KIND_FIT ? ", fit.csv, fit.md, residuals.csv" : "",
-         st->kindc == CS_KIND_FIT && st->fit.target != CS_FIT_CRANE ? "" : ", compare.md");
+  if (fit) fit_summary(st, rep);
+  printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
+         fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
 }
 
 static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
@@ -546,16 +569,21 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
 
 static void describe_optim(const csStudy *st) {
   printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
-         nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
+         st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
   printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
          st->opt.starts > 1 ? "s" : "");
   for (int k = 0; k < st->nvars; k++)
     printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
-  if (st->kindc == CS_KIND_FIT)
-    printf("  data: %s, %d rows, %d channel%s\n", st->fit.data.file, st->fit.data.nrows, st->fit.nch,
-           st->fit.nch > 1 ? "s" : "");
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    printf("  record %s (%s, %s): %s, %d rows in the window, channel%s", rec->name,
+           rec->role == CS_ROLE_FIT ? "fit" : "validate", cs_record_kind_name(rec->kind), rec->data.file, rec->nrows,
+           rec->nch > 1 ? "s" : "");
+    for (int c = 0; c < rec->nch; c++) printf(" %s", rec->ch[c].name);
+    printf("\n");
+  }
 }
 
 static void describe_study(const csStudy *st) {

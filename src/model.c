@@ -117,6 +117,9 @@ static void default_settings(csModel *m) {
   m->rig.spring = 2.0;
   m->rig.pull_speed = 0.1;
   m->rig.dt = 1e-5;
+  m->rig.integrator = CS_RIG_CVODE;
+  m->rig.rtol = 1e-9;
+  m->rig.atol = 1e-10;
 }
 
 void cs_model_default(csModel *m) {

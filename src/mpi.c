@@ -267,6 +267,14 @@ csStatus cs_mpi_work_cases(const csCaseWork *w, int threads, csError *err) {
   return CS_OK;
 }
 
+/* ---- jobs computed on every rank --------------------------------------------------- */
+
+void cs_mpi_share_jobs(void *base, const size_t *off, const size_t *len, int n) {
+  int ranks = cs_mpi_size();
+  for (int i = 0; i < n; i++)
+    MPI_Bcast((char *)base + off[i], (int)len[i], MPI_BYTE, i % ranks, MPI_COMM_WORLD);
+}
+
 /* ---- an optimisation's starts ------------------------------------------------------ */
 
 int cs_mpi_gather_starts(void *recs, size_t size, int starts, int serial, const char *dir, const char *part) {
@@ -303,6 +311,10 @@ csStatus cs_mpi_work_cases(const csCaseWork *w, int threads, csError *err) {
 int cs_mpi_gather_starts(void *recs, size_t size, int starts, int serial, const char *dir, const char *part) {
   (void)recs, (void)size, (void)starts, (void)serial, (void)dir, (void)part;
   return 0;
+}
+
+void cs_mpi_share_jobs(void *base, const size_t *off, const size_t *len, int n) {
+  (void)base, (void)off, (void)len, (void)n;
 }
 
 #endif

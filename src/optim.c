@@ -1,6 +1,7 @@
-/* optim.c - tune and fit studies with NLopt: the start points, one NLopt
- * run per start (in parallel over threads and MPI ranks), the choice of the
- * best start, and the run that ties them to the files. */
+/* optim.c - tune and fit studies: the start points, one search per start
+ * (NLopt, in parallel over threads and MPI ranks; or least squares, whose
+ * Jacobian columns are the parallel work), the choice of the best start,
+ * and the run that ties them to the files. */
 #include "optim_impl.h"
 
 #include <math.h>
@@ -16,29 +17,9 @@
 #include "cs_rng.h"
 #include "cs_sys.h"
 
-/* ---- one start: NLopt with a cache shared by objective and constraints ---- */
-
-/* the evaluations of all starts together, for the progress line
- * (changed inside critical(cs_optim_progress) only) */
-typedef struct {
-  int evals, failed;
-  double best;
-  double t0;
-} tally;
-
-typedef struct {
-  csEvaluator ev;
-  csStartOutcome out;        /* what rank 0 needs of this start */
-  int start, phase;
-  double cache_u[CS_MAX_VARS];
-  int cached;
-  csOutcome last;
-  FILE *hist;
-  const csOptimOptions *opt;
-  tally *all;
-} run_ctx;
-
 #define FEASIBLE 1e-6 /* largest scaled constraint violation counted as met */
+
+/* ---- every evaluation: the start's best, its history line, the progress ---- */
 
 static double violation(const csStudy *st, const csOutcome *o) {
   double v = 0;
@@ -48,31 +29,50 @@ static double violation(const csStudy *st, const csOutcome *o) {
 
 /* keep u when it is this start's best: feasible first, then the smaller
  * objective (or the smaller violation) */
-static void keep_best(run_ctx *r, const double *u, const csOutcome *o, double viol) {
-  csStartOutcome *b = &r->out;
+static void keep_best(csStartOutcome *b, int n, const double *u, const csOutcome *o, double viol) {
   int better = !b->have_best || (viol <= FEASIBLE && (b->best_viol > FEASIBLE || o->f < b->best_f)) ||
                (viol > FEASIBLE && b->best_viol > FEASIBLE && viol < b->best_viol);
   if (!o->ok || !better) return;
   b->have_best = 1;
   b->best_f = o->f;
   b->best_viol = viol;
-  memcpy(b->best_u, u, sizeof(double) * (size_t)r->ev.st->nvars);
+  memcpy(b->best_u, u, sizeof(double) * (size_t)n);
 }
 
-static void count(run_ctx *r, const csOutcome *o, double viol) {
+void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome *o) {
+  const csStudy *st = lg->st;
+  double viol = violation(st, o);
+  lg->out->evals++;
+  if (!o->ok) lg->out->failed++;
+  keep_best(lg->out, st->nvars, u, o, viol);
+  if (lg->hist) {
+    cs_history_line(lg->hist, st, lg->start, lg->phase, lg->out->evals, x, o, viol <= FEASIBLE);
+    fflush(lg->hist);
+  }
 #pragma omp critical(cs_optim_progress)
   {
-    tally *a = r->all;
+    csTally *a = lg->all;
     a->evals++;
     if (!o->ok) a->failed++;
     if (o->ok && viol <= FEASIBLE && o->f < a->best) a->best = o->f;
-    if (r->opt->progress)
-      r->opt->progress(r->opt->progress_user, a->evals, a->failed, a->best, cs_wall_clock() - a->t0);
+    const csOptimOptions *opt = lg->opt;
+    if (opt->progress && cs_mpi_rank() == 0)
+      opt->progress(opt->progress_user, a->evals, a->failed, a->best, cs_wall_clock() - a->t0);
   }
 }
 
+/* ---- NLopt: one start, with a cache shared by objective and constraints ---- */
+
+typedef struct {
+  csEvaluator ev;
+  csLogger log;
+  double cache_u[CS_MAX_VARS];
+  int cached;
+  csOutcome last;
+} nl_ctx;
+
 /* the outcome at u (the search space), evaluated once per point */
-static const csOutcome *at_u(run_ctx *r, const double *u) {
+static const csOutcome *at_u(nl_ctx *r, const double *u) {
   const csStudy *st = r->ev.st;
   int n = st->nvars;
   if (r->cached && memcmp(u, r->cache_u, sizeof(double) * (size_t)n) == 0) return &r->last;
@@ -81,26 +81,19 @@ static const csOutcome *at_u(run_ctx *r, const double *u) {
   cs_eval_at(&r->ev, x, 0, &r->last, NULL);
   memcpy(r->cache_u, u, sizeof(double) * (size_t)n);
   r->cached = 1;
-  r->out.evals++;
-  const csOutcome *o = &r->last;
-  if (!o->ok) r->out.failed++;
-  double viol = violation(st, o);
-  keep_best(r, u, o, viol);
-  cs_history_line(r->hist, st, r->start, r->phase, r->out.evals, x, o, viol <= FEASIBLE);
-  fflush(r->hist);
-  count(r, o, viol);
-  return o;
+  cs_log_eval(&r->log, u, x, &r->last);
+  return &r->last;
 }
 
 static double nl_objective(unsigned n, const double *u, double *grad, void *data) {
   (void)n;
   (void)grad;
-  run_ctx *r = data;
-  if (r->opt->cancel && *r->opt->cancel) return CS_OPTIM_PENALTY;
+  nl_ctx *r = data;
+  if (r->log.opt->cancel && *r->log.opt->cancel) return CS_OPTIM_PENALTY;
   return at_u(r, u)->f;
 }
 
-typedef struct { run_ctx *r; int k; } con_ref;
+typedef struct { nl_ctx *r; int k; } con_ref;
 
 static double nl_constraint(unsigned n, const double *u, double *grad, void *data) {
   (void)n;
@@ -110,12 +103,12 @@ static double nl_constraint(unsigned n, const double *u, double *grad, void *dat
 }
 
 /* one NLopt run of `algorithm` from u; returns NLopt's result */
-static int phase(run_ctx *r, int algorithm, double *u, double *fval) {
+static int nl_phase(nl_ctx *r, int algorithm, double *u) {
   const csStudy *st = r->ev.st;
   int n = st->nvars;
   nlopt_opt o = nlopt_create((nlopt_algorithm)algorithm, (unsigned)n);
   if (!o) return NLOPT_FAILURE;
-  double lo[CS_MAX_VARS], hi[CS_MAX_VARS];
+  double lo[CS_MAX_VARS], hi[CS_MAX_VARS], fval;
   for (int k = 0; k < n; k++) {
     lo[k] = cs_var_u(&st->var[k], st->var[k].lo);
     hi[k] = cs_var_u(&st->var[k], st->var[k].hi);
@@ -136,38 +129,28 @@ static int phase(run_ctx *r, int algorithm, double *u, double *fval) {
   double dx[CS_MAX_VARS];
   for (int k = 0; k < n; k++) dx[k] = 0.1 * (hi[k] - lo[k]);
   nlopt_set_initial_step(o, dx);
-  int res = nlopt_optimize(o, u, fval);
+  int res = nlopt_optimize(o, u, &fval);
   nlopt_destroy(o);
   return res;
 }
 
-/* start k from u0: the algorithm, then the local polish from its best;
- * 0 when its history could not be written */
-static int run_start(run_ctx *r, const csStudy *st, int k, const double *u0, const char *dir) {
-  char hp[1100];
-  cs_history_part(dir, k, hp, sizeof hp);
-  r->start = k;
-  r->hist = fopen(hp, "w");
-  if (!r->hist || !cs_eval_init(&r->ev, st, r->opt->cancel)) {
-    if (r->hist) fclose(r->hist);
-    r->hist = NULL;
-    return 0;
-  }
-  cs_history_header(r->hist, st);
-  double u[CS_MAX_VARS], fval;
+void cs_nlopt_search(csLogger *lg, const double *u0, int phase0, const csFitNoise *noise) {
+  const csStudy *st = lg->st;
+  nl_ctx r;
+  memset(&r, 0, sizeof r);
+  r.log = *lg;
+  if (!cs_eval_init(&r.ev, st, noise, lg->opt->cancel)) return;
+  double u[CS_MAX_VARS];
   memcpy(u, u0, sizeof u);
-  r->phase = 1;
-  r->out.result = phase(r, st->opt.algorithm, u, &fval);
-  if (st->opt.local >= 0 && r->out.have_best) {
-    memcpy(u, r->out.best_u, sizeof u);
-    r->phase = 2;
-    r->cached = 0;
-    r->out.result = phase(r, st->opt.local, u, &fval);
+  r.log.phase = phase0;
+  lg->out->result = nl_phase(&r, st->opt.algorithm, u);
+  if (st->opt.local >= 0 && lg->out->have_best) {
+    memcpy(u, lg->out->best_u, sizeof u);
+    r.log.phase = phase0 + 1;
+    r.cached = 0;
+    lg->out->result = nl_phase(&r, st->opt.local, u);
   }
-  int ok = !ferror(r->hist);
-  fclose(r->hist);
-  r->hist = NULL;
-  return ok;
+  cs_eval_free(&r.ev);
 }
 
 /* ---- the start points and the best start ------------------------------------ */
@@ -186,16 +169,16 @@ static void start_points(const csStudy *st, int K, double (*u0)[CS_MAX_VARS], in
 
 /* the best start: feasible, then the smallest objective, then the lowest
  * index; -1 when no start has a point */
-static int best_start(const run_ctx *ctx, int K) {
+static int best_start(const csStartOutcome *outs, int K) {
   int best = -1;
   for (int k = 0; k < K; k++) {
-    const csStartOutcome *r = &ctx[k].out;
+    const csStartOutcome *r = &outs[k];
     if (!r->have_best) continue;
     if (best < 0) {
       best = k;
       continue;
     }
-    const csStartOutcome *b = &ctx[best].out;
+    const csStartOutcome *b = &outs[best];
     int rf = r->best_viol <= FEASIBLE, bf = b->best_viol <= FEASIBLE;
     if ((rf && !bf) || (rf == bf && (rf ? r->best_f < b->best_f : r->best_viol < b->best_viol))) best = k;
   }
@@ -205,20 +188,59 @@ static int best_start(const run_ctx *ctx, int K) {
 /* stochastic NLopt algorithms (the global ones) share NLopt's one random
  * generator: their starts run one after the other, on rank 0 */
 static int stochastic(const csStudy *st) {
+  if (st->opt.lsq) return 0;
   const char *aname = nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm);
   return aname && aname[0] == 'G';
 }
 
-/* every start this rank owns (start k on rank k mod ranks), on its threads;
- * 0 when a start could not write its history */
-static int run_starts(const csStudy *st, const csOptimOptions *opt, run_ctx *ctx, const double (*u0)[CS_MAX_VARS],
-                      int threads, const char *dir) {
+/* the start's part of the history (rank 0 writes it; a worker rank its own
+ * copy in its scratch folder for NLopt, none for least squares) */
+static FILE *open_part(const csStudy *st, const char *dir, int k) {
+  if (st->opt.lsq && cs_mpi_rank() > 0) return NULL;
+  char hp[1100];
+  cs_history_part(dir, k, hp, sizeof hp);
+  FILE *f = fopen(hp, "w");
+  if (f) cs_history_header(f, st);
+  return f;
+}
+
+/* NLopt: every start this rank owns (start k on rank k mod ranks) on its
+ * threads; 0 when a start could not write its history */
+static int nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
+                        const double (*u0)[CS_MAX_VARS], int threads, const csFitNoise *noise, const char *dir) {
   int K = st->opt.starts, rank = cs_mpi_rank(), nranks = cs_mpi_size(), ok = 1;
   int serial = stochastic(st);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(serial ? 1 : threads)
   for (int k = 0; k < K; k++) {
     if ((serial ? 0 : k % nranks) != rank) continue;
-    if (!run_start(&ctx[k], st, k, u0[k], dir)) ok = 0;
+    csLogger lg = {st, opt, open_part(st, dir, k), k, 1, &outs[k], all};
+    if (!lg.hist) {
+      ok = 0;
+      continue;
+    }
+    cs_nlopt_search(&lg, u0[k], 1, noise);
+    if (ferror(lg.hist)) ok = 0;
+    fclose(lg.hist);
+  }
+  return ok;
+}
+
+/* least squares: the starts one after another on every rank (the same
+ * numbers everywhere), the work of each spread over threads and ranks */
+static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
+                      const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir) {
+  int ok = 1;
+  for (int k = 0; k < st->opt.starts; k++) {
+    if (opt->cancel && *opt->cancel) break;
+    csLogger lg = {st, opt, open_part(st, dir, k), k, 1, &outs[k], all};
+    if (!lg.hist && cs_mpi_rank() == 0) ok = 0;
+    double u[CS_MAX_VARS], f;
+    memcpy(u, u0[k], sizeof u);
+    outs[k].result = cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
+    if (lg.hist) {
+      if (ferror(lg.hist)) ok = 0;
+      fclose(lg.hist);
+    }
   }
   return ok;
 }
@@ -246,60 +268,65 @@ static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csO
   return CS_OK;
 }
 
-/* ---- after the search: rank 0 alone ------------------------------------------------ */
+/* ---- after the search ------------------------------------------------------------ */
 
-/* the start and the optimum once more (their time series, metrics and the
- * comparison), best.csv, optimum.ini, and for a fit the uncertainty and its
- * files */
-static csStatus finish(const csStudy *st, const csOptimOptions *opt, const run_ctx *best, csOptimReport *rep,
-                       csError *err) {
-  const char *dir = rep->dir;
-  int n = st->nvars;
-  for (int k = 0; k < n; k++) rep->x_best[k] = cs_var_x(&st->var[k], best->out.best_u[k]);
-  rep->f_best = best->out.best_f;
-  rep->feasible = best->out.best_viol <= FEASIBLE;
+/* the start and the optimum of a tune once more (their time series,
+ * metrics and the comparison); best.csv, optimum.ini (rank 0) */
+static csStatus tune_files(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
   csEvaluator e;
-  if (!cs_eval_init(&e, st, opt->cancel)) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  if (!cs_eval_init(&e, st, NULL, opt->cancel)) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   csOutcome a, b;
+  char pa[1100], pb[1100];
+  snprintf(pa, sizeof pa, "%s/start_timeseries.csv", rep->dir);
+  snprintf(pb, sizeof pb, "%s/best_timeseries.csv", rep->dir);
   cs_eval_at(&e, rep->x_start, 0, &a, NULL);
   rep->f_start = a.f;
-  csStatus s = CS_OK;
-  if (!(st->kindc == CS_KIND_FIT && st->fit.target != CS_FIT_CRANE)) {
-    char pa[1100], pb[1100];
-    snprintf(pa, sizeof pa, "%s/start_timeseries.csv", dir);
-    snprintf(pb, sizeof pb, "%s/best_timeseries.csv", dir);
-    cs_eval_at(&e, rep->x_start, 1, &a, pa);
-    cs_eval_at(&e, rep->x_best, 1, &b, pb);
-    a.f = rep->f_start;
-    b.f = rep->f_best;
-    s = cs_write_compare(st, &a, &b, dir, err);
-  }
-  if (s == CS_OK) s = cs_write_best(st, rep, dir, err);
-  if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, dir, err);
-  if (s == CS_OK && st->kindc == CS_KIND_FIT) {
-    s = cs_uncertainty(st, best->out.best_u, rep->threads, opt->cancel, rep, err);
-    if (s == CS_OK) s = cs_write_fit(st, &e, rep->x_best, rep, dir, err);
-  }
+  cs_eval_at(&e, rep->x_start, 1, &a, pa);
+  cs_eval_at(&e, rep->x_best, 1, &b, pb);
+  a.f = rep->f_start;
+  b.f = rep->f_best;
   cs_eval_free(&e);
+  csStatus s = cs_write_compare(st, &a, &b, rep->dir, err);
+  if (s == CS_OK) s = cs_write_best(st, rep, rep->dir, err);
+  if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
   return s;
 }
 
-/* the counts of the starts, and the outcome of the whole search */
-static csStatus conclude(const csStudy *st, const run_ctx *ctx, int io_ok, csOptimReport *rep, csError *err) {
+/* the counts of the starts and the best one (rank 0 has every start's) */
+static int conclude_starts(const csStudy *st, const csStartOutcome *outs, csOptimReport *rep) {
   int K = st->opt.starts;
   rep->evals = rep->failed = 0;
   for (int k = 0; k < K; k++) {
-    rep->evals += ctx[k].out.evals;
-    rep->failed += ctx[k].out.failed;
+    rep->evals += outs[k].evals;
+    rep->failed += outs[k].failed;
   }
-  int best = best_start(ctx, K);
+  int best = best_start(outs, K);
   rep->best_start = best;
-  rep->nlopt_result = best >= 0 ? ctx[best].out.result : 0;
+  rep->nlopt_result = best >= 0 ? outs[best].result : 0;
   for (int k = 0; k < st->nvars; k++) rep->x_start[k] = st->var[k].start;
-  csStatus s = cs_history_merge(st, rep->dir, K, err);
-  if (s == CS_OK && best < 0) s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed: see history.csv");
-  if (s == CS_OK && !io_ok) s = cs_error_set(err, CS_ERR_IO, "", "a start could not write its history");
-  return s;
+  if (best >= 0) {
+    for (int k = 0; k < st->nvars; k++) rep->x_best[k] = cs_var_x(&st->var[k], outs[best].best_u[k]);
+    rep->f_best = outs[best].best_f;
+    rep->feasible = outs[best].best_viol <= FEASIBLE;
+  }
+  return best;
+}
+
+/* the threads' fit works (a fit only) */
+static csFitWork **make_works(const csStudy *st, int threads, const csFitNoise *noise, const volatile int *cancel) {
+  csFitWork **w = calloc((size_t)threads, sizeof *w);
+  for (int t = 0; w && t < threads; t++)
+    if (!(w[t] = cs_fit_work_create(st, noise, cancel))) {
+      for (int q = 0; q < t; q++) cs_fit_work_free(w[q]);
+      free(w);
+      return NULL;
+    }
+  return w;
+}
+
+static void free_works(csFitWork **w, int threads) {
+  for (int t = 0; w && t < threads; t++) cs_fit_work_free(w[t]);
+  free(w);
 }
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
@@ -309,42 +336,47 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     if (cs_mpi_rank() > 0) memset(rep, 0, sizeof *rep);
     return cs_mpi_rank() > 0 && s == CS_ERR_CANCELLED ? CS_OK : s;
   }
-  int K = st->opt.starts;
+  int K = st->opt.starts, fit = st->kindc == CS_KIND_FIT;
+  rep->threads = cs_thread_count(opt->threads);
   double (*u0)[CS_MAX_VARS] = malloc(sizeof *u0 * (size_t)K);
   int *perm = malloc(sizeof(int) * (size_t)K);
-  run_ctx *ctx = calloc((size_t)K, sizeof *ctx);
-  if (!u0 || !perm || !ctx) {
-    free(u0);
-    free(perm);
-    free(ctx);
+  csStartOutcome *outs = calloc((size_t)K, sizeof *outs);
+  csFitNoise *noise = malloc(sizeof *noise);
+  csFitWork **works = fit && noise ? (cs_fit_noise_init(noise, st), make_works(st, rep->threads, noise, opt->cancel))
+                                   : NULL;
+  if (!u0 || !perm || !outs || !noise || (fit && !works)) {
+    free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
   start_points(st, K, u0, perm);
-  rep->threads = cs_thread_count(opt->threads);
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
-  tally all = {0, 0, INFINITY, cs_wall_clock()};
-  for (int k = 0; k < K; k++) {
-    ctx[k].opt = opt;
-    ctx[k].all = &all;
-  }
-  int io_ok = run_starts(st, opt, ctx, (const double (*)[CS_MAX_VARS])u0, rep->threads, rep->dir);
-  if (cs_mpi_size() > 1) {
-    /* the starts of the other ranks go to rank 0, which carries on alone */
-    csStartOutcome *outs = malloc(sizeof *outs * (size_t)K);
-    for (int k = 0; outs && k < K; k++) outs[k] = ctx[k].out;
-    int lost = outs ? cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv") : K;
-    for (int k = 0; outs && k < K; k++) ctx[k].out = outs[k];
-    free(outs);
-    if (lost) io_ok = 0;
+  csTally all = {0, 0, INFINITY, cs_wall_clock()};
+  const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;
+  int io_ok = st->opt.lsq ? lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir)
+                          : nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
+  if (cs_mpi_size() > 1 && !st->opt.lsq) /* the starts of the other ranks go to rank 0 */
+    if (cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv")) io_ok = 0;
+  int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = K;
+  int start_evals = rep->evals, local_evals = all.evals;
+  if (cs_mpi_rank() == 0 && best < 0) s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed: see history.csv");
+  if (fit) { /* every rank: the noise, the uncertainty (shared work), the files (rank 0) */
+    char dir[sizeof rep->dir];
+    memcpy(dir, rep->dir, sizeof dir);
+    size_t off = 0, len = sizeof *rep;
+    cs_mpi_share_jobs(rep, &off, &len, 1); /* rank 0's outcome, its folder name kept */
+    memcpy(rep->dir, dir, sizeof dir);
+    if (cs_mpi_go(s == CS_OK)) s = cs_fit_conclude(st, opt, works, rep->threads, noise, &all, rep, &parts, err);
+  } else if (s == CS_OK && cs_mpi_rank() == 0) {
+    s = tune_files(st, opt, rep, err);
   }
   if (cs_mpi_rank() == 0) {
-    s = conclude(st, ctx, io_ok, rep, err);
-    if (s == CS_OK) s = finish(st, opt, &ctx[rep->best_start], rep, err);
+    csStatus hs = cs_history_merge(st, rep->dir, parts, err);
+    if (s == CS_OK) s = hs;
+    if (s == CS_OK && !io_ok) s = cs_error_set(err, CS_ERR_IO, "", "a start could not write its history");
   }
-  for (int k = 0; k < K; k++) cs_eval_free(&ctx[k].ev);
-  free(ctx);
-  free(u0);
-  free(perm);
+  rep->evals = start_evals + all.evals - local_evals; /* the starts of all ranks, and the conclusion */
+  free(u0), free(perm), free(outs), free(noise);
+  free_works(works, rep->threads);
   if (cs_mpi_rank() > 0) { /* done: rank 0 reports */
     rmdir(rep->dir);
     memset(rep, 0, sizeof *rep);

@@ -1,12 +1,13 @@
 /* optim_impl.h - what the parts of the optimiser share (optim.c: the
- * starts and NLopt; evaluate.c: one evaluation; fit.c: the residuals of the
- * measured records; uncert.c: the standard errors; optim_out.c: the
- * files).  Not a public header. */
+ * starts, NLopt and the run; evaluate.c: one evaluation; lsq.c: least
+ * squares; uncert.c: the uncertainty; optim_out.c: the files).  The fit's
+ * residuals are cs_fit.h's.  Not a public header. */
 #ifndef CS_OPTIM_IMPL_H
 #define CS_OPTIM_IMPL_H
 
 #include <stdio.h>
 
+#include "cs_fit.h"
 #include "cs_metrics.h"
 #include "cs_optim.h"
 
@@ -18,22 +19,11 @@ double cs_var_x(const csVariable *v, double u);
 
 /* ---- one evaluation ----------------------------------------------------------- */
 
-/* a simulated time series of the fit channels */
-typedef struct {
-  double *t;                 /* s, sample times */
-  double *v;                 /* samples x channels */
-  int n, cap, nch;
-  const int *col;            /* the time-series column of each channel */
-} csSeries;
-
 /* what one thread needs to evaluate points: its own model and buffers */
 typedef struct {
   const csStudy *st;
-  csModel m;                 /* the model of the point evaluated */
-  csSeries ser;              /* crane fits: the simulated channels */
-  int nres;                  /* residuals of a fit */
-  double *res;               /* weighted residuals w (sim - data) */
-  double *raw;               /* sim - data */
+  csModel m;                 /* the model of the point evaluated (tune) */
+  csFitWork *fit;            /* a fit's records (fit) */
   const volatile int *cancel;
 } csEvaluator;
 
@@ -52,8 +42,34 @@ typedef struct {
   double best_f, best_viol, best_u[CS_MAX_VARS];
 } csStartOutcome;
 
-/* 1 on success, 0 when out of memory */
-int cs_eval_init(csEvaluator *e, const csStudy *st, const volatile int *cancel);
+/* the evaluations of all starts together, for the progress line (changed
+ * inside critical(cs_optim_progress) only) */
+typedef struct {
+  int evals, failed;
+  double best;
+  double t0;                 /* s, wall clock at the start */
+} csTally;
+
+/* where an evaluation is recorded: its start's outcome and history, and
+ * the tally */
+typedef struct {
+  const csStudy *st;
+  const csOptimOptions *opt;
+  FILE *hist;                /* this search's part of the history, or NULL */
+  int start, phase;
+  csStartOutcome *out;
+  csTally *all;
+} csLogger;
+
+/* record one evaluation at u (the search space) = x (the units) */
+void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome *o);
+
+/* an NLopt search from u0 (the algorithm, then its polish), phases phase0
+ * and phase0 + 1, the outcome into lg->out (optim.c) */
+void cs_nlopt_search(csLogger *lg, const double *u0, int phase0, const csFitNoise *noise);
+
+/* 1 on success, 0 when out of memory; a fit's residuals divide by noise */
+int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, const volatile int *cancel);
 void cs_eval_free(csEvaluator *e);
 
 /* evaluate at x (the parameters' units); a tune (or a fit with plain =
@@ -62,24 +78,55 @@ void cs_eval_free(csEvaluator *e);
  * CS_OPTIM_PENALTY and violates every constraint. */
 void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const char *ts_path);
 
-/* ---- the fit's residuals (fit.c) ------------------------------------------------ */
+/* ---- least squares (lsq.c) ------------------------------------------------------- */
 
-/* the residuals of a fit in the data window */
-int cs_fit_count(const csFitSpec *f);
-/* 1 when row r of the data is inside the window */
-int cs_fit_in_window(const csFitSpec *f, int r);
-/* buffers for the simulated series of a crane fit; 1 on success */
-int cs_fit_buffers(csEvaluator *e);
-/* the residuals of the model in e->m into e->res and e->raw */
-csStatus cs_fit_residuals(csEvaluator *e, csError *err);
+typedef struct {
+  const csStudy *st;
+  csFitWork *const *works;   /* one per thread */
+  int threads;
+  int maxeval;               /* evaluations allowed (iterations x (n + 1)) */
+  double xtol, ftol;         /* GSL's step and objective tests */
+  int phase;                 /* logged with every evaluation of the search */
+  /* every evaluation (a point with all its fit records), as it happens */
+  void (*log)(void *ctx, int phase, const double *x, double f, int ok, const char *reason);
+  void *log_ctx;
+  const volatile int *cancel;
+  int iterations;            /* out: GSL's iterations */
+} csLsq;
 
-/* ---- the standard errors (uncert.c) --------------------------------------------- */
+/* one least-squares search from u (the search space, overwritten by the
+ * end point, *f its objective); returns GSL's status, its text in why */
+int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy);
 
-/* standard errors and what the data determine at the optimum ubest (the
- * search space), from central differences of the residuals computed on
- * `threads` threads, into rep->std and rep->determined */
-csStatus cs_uncertainty(const csStudy *st, const double *ubest, int threads,
-                        const volatile int *cancel, csOptimReport *rep, csError *err);
+/* ---- a fit's search and conclusion (optim_fit.c) --------------------------------- */
+
+/* one least-squares search from u (overwritten by the best point, *f its
+ * objective), logged with phase; returns GSL's status */
+int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
+               double *u, double *f);
+
+/* after the starts (every rank, rep shared): the noise of the channels
+ * estimated from the data re-estimated from the residuals and the search
+ * repeated from the optimum while it changes by more than 30 % (twice at
+ * most), then the residuals of every record and the uncertainty; rank 0
+ * writes best.csv, optimum.ini, residuals.csv, fit.csv, fit.md.  *parts
+ * is the number of history parts (the re-searches add theirs). */
+csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
+                         csFitNoise *noise, csTally *all, csOptimReport *rep, int *parts, csError *err);
+
+/* ---- the uncertainty and the residuals at the optimum (uncert.c) ---------------- */
+
+/* the residuals of every record (fit and validate) at x into rep->fit:
+ * RMS per channel, mean rho^2 per record; 1 when every fit record ran */
+int cs_fit_residual_report(const csStudy *st, csFitWork *w, const csFitNoise *noise, const double *x,
+                           csOptimReport *rep);
+
+/* the Jacobian at the optimum ubest (the search space; central
+ * differences, all columns as one batch), the standard errors, the
+ * correlations, what the data do not determine, and whether a
+ * Gauss-Newton step is left, into rep->fit */
+csStatus cs_uncertainty(const csStudy *st, csFitWork *const *works, int threads, const double *ubest,
+                        csOptimReport *rep, csError *err);
 
 /* ---- the files (optim_out.c) ---------------------------------------------------- */
 
@@ -98,8 +145,8 @@ csStatus cs_write_best(const csStudy *st, const csOptimReport *rep, const char *
 csStatus cs_write_optimum(const csStudy *st, const double *x, const char *dir, csError *err);
 csStatus cs_write_compare(const csStudy *st, const csOutcome *a, const csOutcome *b, const char *dir,
                           csError *err);
-/* residuals.csv, fit.csv and fit.md at the optimum (rep->rms is filled) */
-csStatus cs_write_fit(const csStudy *st, csEvaluator *e, const double *xbest, csOptimReport *rep,
+/* residuals.csv (every record at the optimum), fit.csv and fit.md */
+csStatus cs_write_fit(const csStudy *st, csFitWork *w, const double *xbest, const csOptimReport *rep,
                       const char *dir, csError *err);
 /* manifest.ini of an optimisation */
 csStatus cs_write_optim_manifest(const csStudy *st, const csOptimReport *rep, csStatus s, const char *dir,

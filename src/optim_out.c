@@ -143,88 +143,168 @@ csStatus cs_write_compare(const csStudy *st, const csOutcome *a, const csOutcome
 
 /* ---- residuals.csv, fit.csv, fit.md --------------------------------------------------- */
 
-/* residuals.csv: data, fit and residual of every channel over time (or
- * velocity), and the RMS residual of each channel */
-static csStatus write_residuals(const csStudy *st, const csEvaluator *e, const csOutcome *o, const char *dir,
-                                csOptimReport *rep, int *rows, csError *err) {
-  const csFitSpec *fs = &st->fit;
+/* residuals.csv: every record at the optimum, one row per sample of a
+ * channel (t is the speed of a steady record's row) */
+static csStatus write_residuals(const csStudy *st, csFitWork *w, const double *x, const char *dir, csError *err) {
   csOut out;
   csStatus s = cs_out_open_in(&out, dir, "residuals.csv", err);
   if (s != CS_OK) return s;
   FILE *f = out.f;
-  fprintf(f, "%s", fs->t_col >= 0 ? "t" : "v");
-  for (int c = 0; c < fs->nch; c++) fprintf(f, ",%s_data,%s_fit,%s_residual", fs->ch_name[c], fs->ch_name[c], fs->ch_name[c]);
-  fprintf(f, "\n");
-  int k = 0;
-  double sq[CS_MAX_CHANNELS] = {0};
-  const csTable *D = &fs->data;
-  *rows = 0;
-  for (int r = 0; o->ok && r < D->nrows; r++) {
-    if (!cs_fit_in_window(fs, r)) continue;
-    fprintf(f, "%.10g", cs_table_at(D, r, fs->t_col >= 0 ? fs->t_col : fs->v_col));
-    for (int c = 0; c < fs->nch; c++, k++) {
-      double d = cs_table_at(D, r, fs->ch_data[c]);
-      fprintf(f, ",%.10g,%.10g,%.10g", d, d + e->raw[k], e->raw[k]);
-      sq[c] += e->raw[k] * e->raw[k];
-    }
-    fprintf(f, "\n");
-    (*rows)++;
+  fprintf(f, "record,role,channel,t,data,fit,residual,weighted\n");
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    double *rho = malloc(sizeof(double) * (size_t)rec->nres), *sim = malloc(sizeof(double) * (size_t)rec->nres);
+    csError e;
+    if (rho && sim && cs_fit_record(w, r, x, rho, sim, &e) == CS_OK)
+      for (int i = 0, k = 0; i < rec->nrows; i++)
+        for (int c = 0; c < rec->nch; c++) {
+          double d = cs_record_value(rec, c, i);
+          if (isnan(d)) continue;
+          fprintf(f, "%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%.6g\n", rec->name, rec->role == CS_ROLE_FIT ? "fit" : "validate",
+                  rec->ch[c].name, rec->t[i], d, sim[k], sim[k] - d, rho[k]);
+          k++;
+        }
+    free(rho);
+    free(sim);
   }
-  for (int c = 0; c < fs->nch; c++) rep->rms[c] = *rows ? sqrt(sq[c] / *rows) : NAN;
   return cs_out_commit(&out, err);
 }
 
-/* fit.csv: value, standard error, determined, start and bounds */
+/* fit.csv: value, standard error, determined, at a bound, start and bounds,
+ * and the correlations with every variable */
 static csStatus write_fit_csv(const csStudy *st, const double *xbest, const csOptimReport *rep, const char *dir,
                               csError *err) {
+  const csFitReport *fr = &rep->fit;
   csOut out;
   csStatus s = cs_out_open_in(&out, dir, "fit.csv", err);
   if (s != CS_OK) return s;
   FILE *f = out.f;
-  fprintf(f, "parameter,unit,value,std_error,rel_std_error,determined,start,lo,hi,log\n");
+  int shown = fr->have_jacobian && fr->converged;
+  fprintf(f, "parameter,unit,value,std_error,rel_std_error,determined,at_bound,start,lo,hi,log");
+  for (int q = 0; q < st->nvars; q++) fprintf(f, ",corr_%s", st->var[q].param->name);
+  fprintf(f, "\n");
   for (int j = 0; j < st->nvars; j++) {
     const csVariable *v = &st->var[j];
     fprintf(f, "%s,%s,%.10g,", v->param->name, v->param->unit, xbest[j]);
-    if (isfinite(rep->std[j])) fprintf(f, "%.6g,%.6g,", rep->std[j], xbest[j] != 0 ? rep->std[j] / fabs(xbest[j]) : 0);
+    if (shown && isfinite(fr->std[j])) fprintf(f, "%.6g,%.6g,", fr->std[j], xbest[j] != 0 ? fr->std[j] / fabs(xbest[j]) : 0);
     else fprintf(f, ",,");
-    fprintf(f, "%s,%.10g,%.10g,%.10g,%d\n", rep->determined[j] ? "yes" : "no", v->start, v->lo, v->hi, v->log);
+    fprintf(f, "%s,%s,%.10g,%.10g,%.10g,%d", !fr->have_jacobian ? "unknown" : fr->determined[j] ? "yes" : "no",
+            fr->at_bound[j] ? "yes" : "no", v->start, v->lo, v->hi, v->log);
+    for (int q = 0; q < st->nvars; q++) {
+      if (shown && isfinite(fr->corr[j][q])) fprintf(f, ",%.4f", fr->corr[j][q]);
+      else fprintf(f, ",");
+    }
+    fprintf(f, "\n");
   }
   return cs_out_commit(&out, err);
 }
 
-/* fit.md: the same for a reader, with the channels' residuals */
-static csStatus write_fit_md(const csStudy *st, const double *xbest, const csOptimReport *rep, int rows,
-                             const char *dir, csError *err) {
-  const csFitSpec *fs = &st->fit;
+/* the verdict a reader acts on: converged, or why the standard errors are
+ * not shown */
+static void fit_verdict(FILE *md, const csStudy *st, const csFitReport *fr) {
+  if (!fr->have_jacobian) {
+    fprintf(md, "**No standard errors**: the Jacobian at the optimum could not be taken%s.\n\n",
+            fr->dof <= 0 ? " (no more residuals than parameters)" : " (a simulation there failed)");
+  } else if (!fr->converged) {
+    fprintf(md, "**NOT converged**: a Gauss-Newton step from the end point would move %s by %.3g standard errors; "
+                "the search stopped short of the optimum, so no standard errors are given. %s\n\n",
+            fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
+            fr->flat ? "The objective does not decrease along that step: the simulation is not accurate enough for "
+                       "the search to go closer (tighten sim.rtol, or rig.rtol for a rig)."
+                     : "Search further (more starts, a larger maxeval, a tighter xtol_rel) or check the model against "
+                       "the data.");
+  } else {
+    fprintf(md, "Converged: a Gauss-Newton step from the optimum would move no parameter by more than %.2g of its "
+                "standard error. Standard errors from the Jacobian of the residuals at the optimum (central "
+                "differences), s^2 H^+ M H^+ with s^2 = %.4g (the mean squared residual per degree of freedom, %d "
+                "residuals, %d parameters: 1 when the residuals are as large as the noise).\n\n",
+            fr->step, fr->s2, fr->nres, st->nvars);
+  }
+  for (int k = 0; k < fr->ncombo; k++) fprintf(md, "- %s.\n", fr->combo[k]);
+  if (fr->ncombo) fprintf(md, "\n");
+}
+
+static void fit_parameters(FILE *md, const csStudy *st, const double *xbest, const csFitReport *fr) {
+  int shown = fr->have_jacobian && fr->converged;
+  fprintf(md, "| parameter | unit | fitted | std. error | relative | determined by the data |\n|---|---|---:|---:|---:|---|\n");
+  for (int j = 0; j < st->nvars; j++) {
+    fprintf(md, "| %s | %s | %.6g | ", st->var[j].param->name, st->var[j].param->unit, xbest[j]);
+    if (shown && isfinite(fr->std[j]))
+      fprintf(md, "%.3g | %.2g %% | ", fr->std[j], xbest[j] != 0 ? 100 * fr->std[j] / fabs(xbest[j]) : 0);
+    else fprintf(md, "– | – | ");
+    fprintf(md, "%s%s |\n", !fr->have_jacobian ? "unknown" : fr->determined[j] ? "yes" : "**no**: the data cannot determine it",
+            fr->at_bound[j] ? " (on a bound of its range)" : "");
+  }
+  fprintf(md, "\n");
+  int nd = 0;
+  for (int j = 0; j < st->nvars; j++) nd += fr->determined[j];
+  if (!shown || nd < 2) return;
+  fprintf(md, "Correlations of the estimates:\n\n|   |");
+  for (int q = 0; q < st->nvars; q++) fprintf(md, " %s |", st->var[q].param->name);
+  fprintf(md, "\n|---|");
+  for (int q = 0; q < st->nvars; q++) fprintf(md, "---:|");
+  fprintf(md, "\n");
+  for (int p = 0; p < st->nvars; p++) {
+    fprintf(md, "| %s |", st->var[p].param->name);
+    for (int q = 0; q < st->nvars; q++) {
+      if (isfinite(fr->corr[p][q])) fprintf(md, " %+.2f |", fr->corr[p][q]);
+      else fprintf(md, " – |");
+    }
+    fprintf(md, "\n");
+  }
+  fprintf(md, "\n");
+}
+
+static const char *const SOURCE[] = {"given (noise =)", "given (weights =)", "estimated from the data",
+                                     "estimated from the residuals"};
+
+static void fit_records(FILE *md, const csStudy *st, const csFitReport *fr) {
+  fprintf(md, "Records (the objective is the sum over the fit records of weight x the mean squared residual; "
+              "a validate record is only compared):\n\n");
+  fprintf(md, "| record | role | kind | data | rows in the window | weight | mean squared residual |\n"
+              "|---|---|---|---|---:|---:|---:|\n");
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    fprintf(md, "| %s | %s | %s | %s | %d | %g | ", rec->name, rec->role == CS_ROLE_FIT ? "fit" : "validate",
+            cs_record_kind_name(rec->kind), rec->data.file, rec->nrows, rec->weight);
+    if (fr->ok[r]) fprintf(md, "%.4g |\n", fr->chi2[r]);
+    else fprintf(md, "failed: %s |\n", fr->reason[r]);
+  }
+  fprintf(md, "\n| record | channel | noise | noise from | RMS residual | missing samples |\n|---|---|---:|---|---:|---:|\n");
+  for (int r = 0; r < st->nrecords; r++)
+    for (int c = 0; c < st->record[r].nch; c++) {
+      const csChannel *ch = &st->record[r].ch[c];
+      fprintf(md, "| %s | %s | %.4g | %s | ", st->record[r].name, ch->name, fr->noise[r][c], SOURCE[fr->source[r][c]]);
+      if (isfinite(fr->rms[r][c])) fprintf(md, "%.4g | %d |\n", fr->rms[r][c], ch->missing);
+      else fprintf(md, "– | %d |\n", ch->missing);
+    }
+  if (fr->reweighted)
+    fprintf(md, "\nThe noise of the channels estimated from the data was re-estimated from the residuals and the "
+                "search repeated from the optimum %d time%s.\n", fr->reweighted, fr->reweighted > 1 ? "s" : "");
+}
+
+/* fit.md: the same for a reader, with the verdict, the records and their channels */
+static csStatus write_fit_md(const csStudy *st, const double *xbest, const csOptimReport *rep, const char *dir,
+                             csError *err) {
   csOut out;
   csStatus s = cs_out_open_in(&out, dir, "fit.md", err);
   if (s != CS_OK) return s;
   FILE *md = out.f;
-  fprintf(md, "# %s: fitted parameters\n\nData: %s (%d rows in the window, channels:", st->name,
-          fs->data.file, rows);
-  for (int c = 0; c < fs->nch; c++) fprintf(md, " %s", fs->ch_name[c]);
-  fprintf(md, "). Standard errors from the Jacobian of the weighted residuals at the optimum, "
-              "s^2 (J^T J)^-1 with s^2 = SSR / (N - p).\n\n");
-  fprintf(md, "| parameter | unit | fitted | std. error | relative | determined by the data |\n|---|---|---:|---:|---:|---|\n");
-  for (int j = 0; j < st->nvars; j++) {
-    fprintf(md, "| %s | %s | %.6g | ", st->var[j].param->name, st->var[j].param->unit, xbest[j]);
-    if (isfinite(rep->std[j])) fprintf(md, "%.3g | %.2g %% | ", rep->std[j], xbest[j] != 0 ? 100 * rep->std[j] / fabs(xbest[j]) : 0);
-    else fprintf(md, "– | – | ");
-    fprintf(md, "%s |\n", rep->determined[j] ? "yes" : "**no**: the data cannot determine it");
-  }
-  fprintf(md, "\n| channel | RMS residual | weight |\n|---|---:|---:|\n");
-  for (int c = 0; c < fs->nch; c++) fprintf(md, "| %s | %.4g | %.4g |\n", fs->ch_name[c], rep->rms[c], fs->weight[c]);
+  fprintf(md, "# %s: fitted parameters\n\n", st->name);
+  fprintf(md, "%s from %d start%s, %d evaluations; objective %.6g at the start, %.6g at the optimum.\n\n",
+          st->opt.lsq ? "Least squares (GSL trust-region Levenberg-Marquardt)" : "NLopt", st->opt.starts,
+          st->opt.starts > 1 ? "s" : "", rep->evals, rep->f_start, rep->f_best);
+  fit_verdict(md, st, &rep->fit);
+  fit_parameters(md, st, xbest, &rep->fit);
+  fit_records(md, st, &rep->fit);
   return cs_out_commit(&out, err);
 }
 
-csStatus cs_write_fit(const csStudy *st, csEvaluator *e, const double *xbest, csOptimReport *rep,
+csStatus cs_write_fit(const csStudy *st, csFitWork *w, const double *xbest, const csOptimReport *rep,
                       const char *dir, csError *err) {
-  csOutcome o;
-  cs_eval_at(e, xbest, 0, &o, NULL); /* the residuals at the optimum */
-  int rows = 0;
-  csStatus s = write_residuals(st, e, &o, dir, rep, &rows, err);
+  csStatus s = write_residuals(st, w, xbest, dir, err);
   if (s == CS_OK) s = write_fit_csv(st, xbest, rep, dir, err);
-  if (s == CS_OK) s = write_fit_md(st, xbest, rep, rows, dir, err);
+  if (s == CS_OK) s = write_fit_md(st, xbest, rep, dir, err);
   return s;
 }
 

@@ -401,6 +401,14 @@ static csStatus check_models(const csStudy *st, csError *err) {
     double x[CS_MAX_VARS];
     for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
     s = cs_study_point_model(st, x, &m, err);
+    for (int r = 0; s == CS_OK && r < st->nrecords; r++) {
+      s = cs_study_record_model(st, r, x, &m, err);
+      if (s != CS_OK && err) {
+        char msg[600];
+        snprintf(msg, sizeof msg, "%s (record %s at the start)", err->msg, st->record[r].name);
+        snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+      }
+    }
     if (s != CS_OK && err) snprintf(err->file, sizeof err->file, "%s", st->file);
     return s;
   }
@@ -466,7 +474,8 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
 
 void cs_study_free(csStudy *st) {
   if (!st) return;
-  cs_table_free(&st->fit.data);
+  for (int r = 0; r < st->nrecords; r++) cs_record_free(&st->record[r]);
+  free(st->record);
   for (int a = 0; a < st->naxes; a++) free(st->axis[a].values);
   free(st->point);
   if (st->base) cs_model_release(st->base);
@@ -491,13 +500,22 @@ csStatus cs_study_case_model(const csStudy *st, int k, csModel *m, csError *err)
   return cs_model_finalize(m, err);
 }
 
-csStatus cs_study_point_model(const csStudy *st, const double *x, csModel *m, csError *err) {
-  cs_model_copy(m, st->base);
+/* m = base with the variables at x, finalized */
+static csStatus with_variables(const csStudy *st, const csModel *base, const double *x, csModel *m, csError *err) {
+  cs_model_copy(m, base);
   for (int k = 0; k < st->nvars; k++) {
     csStatus s = cs_param_set_value(m, st->var[k].param, x[k], err);
     if (s != CS_OK) return s;
   }
   return cs_model_finalize(m, err);
+}
+
+csStatus cs_study_point_model(const csStudy *st, const double *x, csModel *m, csError *err) {
+  return with_variables(st, st->base, x, m, err);
+}
+
+csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csModel *m, csError *err) {
+  return with_variables(st, st->record[r].model, x, m, err);
 }
 
 unsigned long long cs_study_fingerprint(const csStudy *st) {

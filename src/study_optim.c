@@ -112,16 +112,23 @@ static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
 
 /* ---- [optimize] ---------------------------------------------------------------- */
 
-/* algorithm = NAME or local = NAME */
+/* algorithm = NAME or local = NAME (lsq, or an NLopt name) */
 static csStatus parse_algorithm(csStudy *st, const csIniEntry *e, const char *full, int local, csError *err) {
   const char *name = strncmp(e->value, "NLOPT_", 6) == 0 ? e->value + 6 : e->value;
+  if (strcmp(name, "lsq") == 0) {
+    if (local || st->kindc != CS_KIND_FIT)
+      return cs_study_fail(err, st, e->line, full, CS_ERR_INVALID,
+                           "lsq (least squares) is the algorithm of a fit, not a polish or a tune");
+    st->opt.lsq = 1;
+    return CS_OK;
+  }
   int a = (int)nlopt_algorithm_from_string(name);
   if (a < 0 || a >= NLOPT_NUM_ALGORITHMS)
     return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE,
-                         "unknown NLopt algorithm (for example LN_COBYLA, LN_BOBYQA, LN_SBPLX, "
-                         "LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L)");
+                         "unknown algorithm: lsq (a fit's least squares) or an NLopt name (LN_COBYLA, LN_BOBYQA, "
+                         "LN_SBPLX, LN_NELDERMEAD, GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, ...)");
   if (local) st->opt.local = a;
-  else st->opt.algorithm = a;
+  else st->opt.algorithm = a, st->opt.lsq = 0;
   if (local && name[0] == 'G')
     return cs_study_fail(err, st, e->line, full, CS_ERR_INVALID, "the polish must be a local (L...) algorithm");
   if (name[1] == 'D')
@@ -192,7 +199,13 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
     csStatus s = parse_optimize_key(st, &ini->e[i], err);
     if (s != CS_OK) return s;
   }
-  if (o->algorithm < 0) o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
+  if (o->algorithm < 0 && !o->lsq) { /* the defaults: a fit least squares, a tune BOBYQA (COBYLA with constraints) */
+    o->lsq = st->kindc == CS_KIND_FIT && st->ncons == 0;
+    o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
+  }
+  if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
+  if (o->lsq && st->ncons > 0)
+    return cs_study_fail(err, st, 0, "optimize.algorithm", CS_ERR_INVALID, "a fit has no constraints");
   return st->ncons > 0 ? check_constrained(st, err) : CS_OK;
 }
 

@@ -1,88 +1,305 @@
-/* uncert.c - what the data say about the fitted parameters: the Jacobian
- * of the weighted residuals at the optimum (central differences, in
- * parallel), the standard errors s^2 (J^T J)^-1 and the parameters the
- * data do not determine. */
+/* uncert.c - what the data say about the fitted parameters: the residuals
+ * of every record at the optimum; the Jacobian there (central differences
+ * of whole simulations, in parallel); standard errors and correlations;
+ * the directions the data do not see, with the combination they do
+ * determine; and whether the search ended at the optimum at all.
+ *
+ * The estimate minimises sum_r a_r |rho_r|^2 (a_r = weight_r / n_r), so its
+ * covariance is the sandwich s^2 H^+ M H^+ with H = sum_r a_r J_r^T J_r,
+ * M = sum_r a_r^2 J_r^T J_r and s^2 = sum rho^2 / (n - p): s^2 (J^T J)^-1
+ * for one record.  It is computed in relative coordinates (a change of
+ * d x / x of each parameter), where a direction whose standard error
+ * exceeds 50 % counts as one the data do not determine. */
 #include "optim_impl.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cs_linalg.h"
 
-csStatus cs_uncertainty(const csStudy *st, const double *ubest, int threads,
-                            const volatile int *cancel, csOptimReport *rep, csError *err) {
-  int n = st->nvars, N = cs_fit_count(&st->fit);
-  double *J = calloc((size_t)N * (size_t)n, sizeof(double)), *r0 = malloc(sizeof(double) * (size_t)(N + 1));
-  int bad = 0;
-  if (!J || !r0) {
-    free(J);
-    free(r0);
-    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  }
-  /* central differences, a step of 1e-4 of each (scaled) range, in parallel */
-#pragma omp parallel num_threads(threads)
-  {
-    csEvaluator e;
-    int ok = cs_eval_init(&e, st, cancel);
-#pragma omp for schedule(dynamic, 1)
-    for (int k = 0; k < 2 * n + 1; k++) {
-      if (!ok) { bad = 1; continue; }
-      double u[CS_MAX_VARS], x[CS_MAX_VARS];
-      memcpy(u, ubest, sizeof(double) * (size_t)n);
-      int j = k / 2, sign = k % 2 ? 1 : -1;
-      double h = 1e-4 * (cs_var_u(&st->var[j], st->var[j].hi) - cs_var_u(&st->var[j], st->var[j].lo));
-      if (k < 2 * n) u[j] += sign * h;
-      for (int i = 0; i < n; i++) x[i] = cs_var_x(&st->var[i], u[i]);
-      csOutcome o;
-      cs_eval_at(&e, x, 0, &o, NULL);
-      if (!o.ok) { bad = 1; continue; }
-      if (k == 2 * n) memcpy(r0, e.res, sizeof(double) * (size_t)N);
-      else
-        for (int i = 0; i < N; i++) {
-#pragma omp atomic
-          J[(size_t)i * (size_t)n + (size_t)j] += sign * e.res[i] / (2 * h);
-        }
-    }
-    cs_eval_free(&e);
-  }
-  for (int j = 0; j < n; j++) {
-    rep->std[j] = NAN;
-    rep->determined[j] = 0;
-  }
-  if (!bad && N > n) {
-    double JtJ[CS_MAX_VARS * CS_MAX_VARS], V[CS_MAX_VARS * CS_MAX_VARS], lam[CS_MAX_VARS];
-    double ss = 0;
-    for (int i = 0; i < N; i++) ss += r0[i] * r0[i];
-    double s2 = ss / (N - n);
-    for (int a = 0; a < n; a++)
-      for (int b = 0; b < n; b++) {
-        double sum = 0;
-        for (int i = 0; i < N; i++) sum += J[(size_t)i * n + a] * J[(size_t)i * n + b];
-        JtJ[a * n + b] = sum;
+#define UNC_STEP 1e-4      /* central differences: this fraction of the range */
+#define UNC_UNSEEN 0.5     /* relative standard error of an undetermined direction */
+#define UNC_CONVERGED 0.25 /* a Gauss-Newton step below this many standard errors */
+
+/* ---- the residuals at the optimum ---------------------------------------------------- */
+
+int cs_fit_residual_report(const csStudy *st, csFitWork *w, const csFitNoise *noise, const double *x,
+                           csOptimReport *rep) {
+  csFitReport *fr = &rep->fit;
+  int all = 1;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    double *rho = malloc(sizeof(double) * (size_t)rec->nres), *sim = malloc(sizeof(double) * (size_t)rec->nres);
+    csError e;
+    cs_error_clear(&e);
+    fr->ok[r] = rho && sim && cs_fit_record(w, r, x, rho, sim, &e) == CS_OK;
+    if (!fr->ok[r]) cs_error_format(&e, fr->reason[r], sizeof fr->reason[r]);
+    double sq[CS_MAX_CHANNELS] = {0}, chi = 0;
+    int cnt[CS_MAX_CHANNELS] = {0};
+    for (int i = 0, k = 0; fr->ok[r] && i < rec->nrows; i++)
+      for (int c = 0; c < rec->nch; c++) {
+        double d = cs_record_value(rec, c, i);
+        if (isnan(d)) continue;
+        sq[c] += (sim[k] - d) * (sim[k] - d);
+        cnt[c]++;
+        chi += rho[k] * rho[k];
+        k++;
       }
-    cs_sym_eigen(n, JtJ, V, lam);
-    double lmax = 0;
-    for (int i = 0; i < n; i++) lmax = fmax(lmax, lam[i]);
-    /* the covariance from the well-determined directions; a parameter that
-     * loads on a direction the data do not see is not determined */
-    for (int j = 0; j < n; j++) {
-      double var = 0, unseen = 0;
-      for (int i = 0; i < n; i++) {
-        double w = V[j * n + i] * V[j * n + i];
-        if (lam[i] > 1e-10 * lmax && lam[i] > 0) var += w / lam[i];
-        else unseen += w;
-      }
-      double su = sqrt(s2 * var), x = cs_var_x(&st->var[j], ubest[j]);
-      double sx = st->var[j].log ? x * log(10.0) * su : su;
-      if (unseen > 1e-3) sx = INFINITY;
-      rep->std[j] = sx;
-      double scale = fabs(x) > 0 ? fabs(x) : st->var[j].hi - st->var[j].lo;
-      rep->determined[j] = isfinite(sx) && sx < 0.5 * scale;
+    for (int c = 0; c < rec->nch; c++) {
+      fr->rms[r][c] = fr->ok[r] && cnt[c] ? sqrt(sq[c] / cnt[c]) : NAN;
+      fr->noise[r][c] = noise->sigma[r][c];
     }
+    fr->chi2[r] = fr->ok[r] ? chi / rec->nres : NAN;
+    if (!fr->ok[r] && rec->role == CS_ROLE_FIT) all = 0;
+    free(rho);
+    free(sim);
   }
-  free(J);
-  free(r0);
-  return CS_OK;
+  return all;
 }
 
+/* ---- the Jacobian -------------------------------------------------------------------- */
+
+/* a parameter's unit of relative change: its value (a log variable), or
+ * its value but at least a hundredth of its range (a linear one, which may
+ * sit at zero) */
+static double rel_scale(const csVariable *v, double u) {
+  double x = cs_var_x(v, u);
+  return v->log ? fabs(x) : fmax(fabs(x), 0.01 * (v->hi - v->lo));
+}
+
+/* the fit vector at ubest (R0) and the Jacobian dR/d(relative change)
+ * (N x n, row-major) by central differences in the search space */
+static csStatus jacobian(const csStudy *st, csFitWork *const *works, int threads, const double *ubest, double *R0,
+                         double *J, csError *err) {
+  int n = st->nvars, N = cs_fit_size(st), P = 2 * n + 1;
+  double (*x)[CS_MAX_VARS] = malloc(sizeof *x * (size_t)P), *R = malloc(sizeof(double) * (size_t)P * (size_t)N);
+  double up[CS_MAX_VARS], um[CS_MAX_VARS];
+  int *ok = malloc(sizeof(int) * (size_t)P);
+  char (*why)[300] = malloc(sizeof *why * (size_t)P);
+  if (!x || !R || !ok || !why) {
+    free(x), free(R), free(ok), free(why);
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+  for (int p = 0; p < P; p++)
+    for (int j = 0; j < n; j++) x[p][j] = cs_var_x(&st->var[j], ubest[j]);
+  for (int j = 0; j < n; j++) {
+    const csVariable *v = &st->var[j];
+    double lo = cs_var_u(v, v->lo), hi = cs_var_u(v, v->hi), h = UNC_STEP * (hi - lo);
+    up[j] = fmin(ubest[j] + h, hi);
+    um[j] = fmax(ubest[j] - h, lo);
+    x[1 + 2 * j][j] = cs_var_x(v, up[j]);
+    x[2 + 2 * j][j] = cs_var_x(v, um[j]);
+  }
+  cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R, ok, why);
+  csStatus s = CS_OK;
+  for (int p = 0; p < P && s == CS_OK; p++)
+    if (!ok[p]) s = cs_error_set(err, CS_ERR_INVALID, "", "the Jacobian at the optimum failed: %.400s", why[p]);
+  if (s == CS_OK) {
+    memcpy(R0, R, sizeof(double) * (size_t)N);
+    for (int j = 0; j < n; j++) {
+      const csVariable *v = &st->var[j];
+      /* d u / d (relative change): 1 / ln 10 for a log variable, its scale for a linear one */
+      double rel = v->log ? 1.0 / log(10.0) : rel_scale(v, ubest[j]);
+      const double *Rp = R + (size_t)(1 + 2 * j) * N, *Rm = R + (size_t)(2 + 2 * j) * N;
+      for (int i = 0; i < N; i++) J[(size_t)i * n + j] = (Rp[i] - Rm[i]) / (up[j] - um[j]) * rel;
+    }
+  }
+  free(x), free(R), free(ok), free(why);
+  return s;
+}
+
+/* ---- the covariance ------------------------------------------------------------------- */
+
+/* H = J^T J and M = sum_r a_r (J_r^T J_r) of the scaled vector (a_r = weight_r / n_r) */
+static void normal_matrices(const csStudy *st, const double *J, int n, double *H, double *M) {
+  memset(H, 0, sizeof(double) * (size_t)n * n);
+  memset(M, 0, sizeof(double) * (size_t)n * n);
+  for (int r = 0; r < st->nrecords; r++) {
+    int off = cs_fit_offset(st, r);
+    if (off < 0) continue;
+    double a = st->record[r].weight / st->record[r].nres;
+    for (int i = off; i < off + st->record[r].nres; i++)
+      for (int p = 0; p < n; p++)
+        for (int q = 0; q < n; q++) {
+          double v = J[(size_t)i * n + p] * J[(size_t)i * n + q];
+          H[p * n + q] += v;
+          M[p * n + q] += a * v;
+        }
+  }
+}
+
+/* the sum of squared unscaled residuals of the fit records */
+static double sum_rho2(const csStudy *st, const double *R0) {
+  double ss = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    int off = cs_fit_offset(st, r);
+    if (off < 0) continue;
+    double a = st->record[r].weight / st->record[r].nres;
+    for (int i = off; i < off + st->record[r].nres; i++) ss += a > 0 ? R0[i] * R0[i] / a : 0;
+  }
+  return ss;
+}
+
+typedef struct {
+  int n;
+  double V[CS_MAX_VARS * CS_MAX_VARS], lam[CS_MAX_VARS]; /* eigenvectors (columns) and values of H */
+  int seen[CS_MAX_VARS];                                 /* direction k is determined */
+  double Hp[CS_MAX_VARS * CS_MAX_VARS];                  /* H^+ over the determined directions */
+  double C[CS_MAX_VARS * CS_MAX_VARS];                   /* the covariance, relative */
+} decomposition;
+
+static void decompose(const double *H, const double *M, double s2, int n, decomposition *d) {
+  double A[CS_MAX_VARS * CS_MAX_VARS];
+  memcpy(A, H, sizeof(double) * (size_t)n * n);
+  d->n = n;
+  cs_sym_eigen(n, A, d->V, d->lam);
+  double lmax = 0;
+  for (int k = 0; k < n; k++) lmax = fmax(lmax, d->lam[k]);
+  for (int k = 0; k < n; k++) {
+    /* the standard error along direction k: s sqrt(v^T M v) / lambda */
+    double vm = 0;
+    for (int p = 0; p < n; p++)
+      for (int q = 0; q < n; q++) vm += d->V[p * n + k] * M[p * n + q] * d->V[q * n + k];
+    double sd = d->lam[k] > 1e-12 * lmax && d->lam[k] > 0 ? sqrt(s2 * fmax(vm, 0)) / d->lam[k] : INFINITY;
+    d->seen[k] = sd <= UNC_UNSEEN;
+  }
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double v = 0;
+      for (int k = 0; k < n; k++)
+        if (d->seen[k]) v += d->V[p * n + k] * d->V[q * n + k] / d->lam[k];
+      d->Hp[p * n + q] = v;
+    }
+  double T[CS_MAX_VARS * CS_MAX_VARS];
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double v = 0;
+      for (int k = 0; k < n; k++) v += d->Hp[p * n + k] * M[k * n + q];
+      T[p * n + q] = v;
+    }
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double v = 0;
+      for (int k = 0; k < n; k++) v += T[p * n + k] * d->Hp[k * n + q];
+      d->C[p * n + q] = s2 * v;
+    }
+}
+
+/* ---- what is reported ----------------------------------------------------------------- */
+
+/* an exponent for a reader: 1, 2, 1/2, or the number */
+static void exponent(char *buf, size_t n, double e) {
+  double a = fabs(e);
+  if (fabs(a - 1) < 0.15) buf[0] = '\0';
+  else if (fabs(a - 2) < 0.2) snprintf(buf, n, "^2");
+  else if (fabs(a - 0.5) < 0.08) snprintf(buf, n, "^(1/2)");
+  else snprintf(buf, n, "^%.2g", a);
+}
+
+/* the direction k the data do not see: in words */
+static void describe_unseen(const csStudy *st, const decomposition *d, int k, char *buf, size_t size) {
+  int n = d->n, idx[CS_MAX_VARS], m = 0;
+  for (int j = 0; j < n; j++)
+    if (fabs(d->V[j * n + k]) > 0.25) idx[m++] = j;
+  if (m == 1) {
+    snprintf(buf, size, "%s is not determined by the data", st->var[idx[0]].param->name);
+  } else if (m == 2) {
+    /* x_i^a x_j^b stays along the direction v: a = v_j, b = -v_i */
+    int i = idx[0], j = idx[1];
+    double a = d->V[j * n + k], b = -d->V[i * n + k], s = fmax(fabs(a), fabs(b));
+    a /= s, b /= s;
+    if (a < 0) a = -a, b = -b;
+    char ea[16], eb[16];
+    exponent(ea, sizeof ea, a);
+    exponent(eb, sizeof eb, b);
+    snprintf(buf, size, "%s and %s are not determined apart: only %s%s%s%s%s is", st->var[i].param->name,
+             st->var[j].param->name, st->var[i].param->name, ea, b < 0 ? "/" : "*", st->var[j].param->name, eb);
+  } else {
+    int len = snprintf(buf, size, "only a combination of");
+    for (int q = 0; q < m && len < (int)size; q++)
+      len += snprintf(buf + len, size - (size_t)len, "%s %s", q ? (q + 1 == m ? " and" : ",") : "", st->var[idx[q]].param->name);
+    if (len < (int)size) snprintf(buf + len, size - (size_t)len, " is determined (they move together along a direction the data do not see)");
+  }
+}
+
+/* per parameter: standard error, determined, correlations, at a bound */
+static void per_parameter(const csStudy *st, const decomposition *d, const double *ubest, csFitReport *fr) {
+  int n = d->n;
+  for (int j = 0; j < n; j++) {
+    const csVariable *v = &st->var[j];
+    double unseen = 0;
+    for (int k = 0; k < n; k++)
+      if (!d->seen[k]) unseen += d->V[j * n + k] * d->V[j * n + k];
+    double scale = rel_scale(v, ubest[j]), xj = fabs(cs_var_x(v, ubest[j]));
+    double sx = unseen > 0.1 ? INFINITY : scale * sqrt(fmax(d->C[j * n + j], 0));
+    fr->std[j] = sx;
+    fr->determined[j] = isfinite(sx) && sx < 0.5 * fmax(xj, scale);
+    double lo = cs_var_u(v, v->lo), hi = cs_var_u(v, v->hi);
+    fr->at_bound[j] = ubest[j] - lo < 1e-6 * (hi - lo) || hi - ubest[j] < 1e-6 * (hi - lo);
+  }
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double a = d->C[p * n + p], b = d->C[q * n + q];
+      fr->corr[p][q] = fr->determined[p] && fr->determined[q] && a > 0 && b > 0 ? d->C[p * n + q] / sqrt(a * b) : NAN;
+    }
+}
+
+/* the Gauss-Newton step from the optimum, in standard errors: the search
+ * has converged when no determined parameter would move by 0.25 of its own
+ * (a parameter on a bound that the step pushes outward does not count) */
+static void convergence(const csStudy *st, const double *ubest, const decomposition *d, const double *J,
+                        const double *R0, int N, csFitReport *fr) {
+  int n = d->n;
+  double g[CS_MAX_VARS] = {0}, step[CS_MAX_VARS];
+  for (int i = 0; i < N; i++)
+    for (int j = 0; j < n; j++) g[j] += J[(size_t)i * n + j] * R0[i];
+  for (int p = 0; p < n; p++) {
+    step[p] = 0;
+    for (int q = 0; q < n; q++) step[p] -= d->Hp[p * n + q] * g[q];
+  }
+  fr->step = 0;
+  fr->step_var = -1;
+  for (int j = 0; j < n; j++) /* relative change -> the search space */
+    fr->gn[j] = st->var[j].log ? step[j] / log(10.0) : step[j] * rel_scale(&st->var[j], ubest[j]);
+  for (int j = 0; j < n; j++) {
+    double se = sqrt(fmax(d->C[j * n + j], 0));
+    if (!fr->determined[j] || !(se > 0)) continue;
+    if (fr->at_bound[j]) continue; /* a constrained optimum */
+    double r = fabs(step[j]) / se;
+    if (r > fr->step) fr->step = r, fr->step_var = j;
+  }
+  fr->converged = fr->step <= UNC_CONVERGED;
+}
+
+csStatus cs_uncertainty(const csStudy *st, csFitWork *const *works, int threads, const double *ubest,
+                        csOptimReport *rep, csError *err) {
+  csFitReport *fr = &rep->fit;
+  int n = st->nvars, N = cs_fit_size(st);
+  for (int j = 0; j < n; j++) fr->std[j] = NAN, fr->determined[j] = 0;
+  fr->nres = N;
+  fr->dof = N - n;
+  if (fr->dof <= 0) return CS_OK; /* as many parameters as residuals: nothing to say */
+  double *J = malloc(sizeof(double) * (size_t)N * n), *R0 = malloc(sizeof(double) * (size_t)N);
+  if (!J || !R0) {
+    free(J), free(R0);
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+  csStatus s = jacobian(st, works, threads, ubest, R0, J, err);
+  if (s == CS_OK) {
+    double H[CS_MAX_VARS * CS_MAX_VARS], M[CS_MAX_VARS * CS_MAX_VARS];
+    normal_matrices(st, J, n, H, M);
+    fr->s2 = sum_rho2(st, R0) / fr->dof;
+    decomposition d;
+    decompose(H, M, fr->s2, n, &d);
+    per_parameter(st, &d, ubest, fr);
+    convergence(st, ubest, &d, J, R0, N, fr);
+    fr->ncombo = 0;
+    for (int k = 0; k < n && fr->ncombo < 4; k++)
+      if (!d.seen[k]) describe_unseen(st, &d, k, fr->combo[fr->ncombo++], sizeof fr->combo[0]);
+    fr->have_jacobian = 1;
+  }
+  free(J), free(R0);
+  return s;
+}

@@ -121,7 +121,7 @@ for f in history.csv best.csv optimum.ini fit.csv fit.md residuals.csv manifest.
 done
 grep -q "^rig.fs,N,1.49" "$tmp/fit/fit.csv" && grep -q "^rig.sigma0,.*,no," "$tmp/fit/fit.csv" && ok || bad "fit.csv content"
 expect 2 "holds an optimisation already" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
-expect 2 "bad_algorithm.ini:10: optimize.algorithm: unknown NLopt algorithm" -- "$exe" check tests/data/optim/bad_algorithm.ini
+expect 2 "bad_algorithm.ini:10: optimize.algorithm: unknown algorithm" -- "$exe" check tests/data/optim/bad_algorithm.ini
 expect 2 "cannot open the data file" -- "$exe" run tests/data/optim/bad_missing.ini --out "$tmp/nofit"
 expect 2 "--resume is for sweeps" -- "$exe" run studies/fit_rig_steady.ini --resume --out "$tmp/fit2"
 expect 2 "usage: cranesim synth" -- "$exe" synth

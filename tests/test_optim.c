@@ -11,6 +11,7 @@
 #include "cs_friction.h"
 #include "cs_optim.h"
 #include "cs_csv.h"
+#include "cs_record.h"
 #include "cs_sys.h"
 #include "cs_timeseries.h"
 #include "cs_rig.h"
@@ -124,16 +125,16 @@ int main(void) {
     if (st) {
       double fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs"), vs = value_of(st, &r, "rig.vs");
       NOTE("steady fit: F_c %.4f (1), F_s %.4f (1.5), v_s %.3e (1e-3), %d evaluations; sigma0 %s, sigma1 %s",
-           fc, fs, vs, r.evals, r.determined[index_of(st, "rig.sigma0")] ? "determined" : "not determined",
-           r.determined[index_of(st, "rig.sigma1")] ? "determined" : "not determined");
+           fc, fs, vs, r.evals, r.fit.determined[index_of(st, "rig.sigma0")] ? "determined" : "not determined",
+           r.fit.determined[index_of(st, "rig.sigma1")] ? "determined" : "not determined");
       CHECK(fabs(fc - 1) < 0.01 && fabs(fs - 1.5) < 0.01 && fabs(vs / 1e-3 - 1) < 0.05, "steady recovery");
-      CHECK(!r.determined[index_of(st, "rig.sigma0")] && !r.determined[index_of(st, "rig.sigma1")],
+      CHECK(!r.fit.determined[index_of(st, "rig.sigma0")] && !r.fit.determined[index_of(st, "rig.sigma1")],
             "sigma0 and sigma1 must be reported as not determined by steady data");
-      CHECK(r.determined[index_of(st, "rig.fc")] && r.determined[index_of(st, "rig.fs")] &&
-            r.determined[index_of(st, "rig.vs")], "F_c, F_s, v_s determined");
+      CHECK(r.fit.determined[index_of(st, "rig.fc")] && r.fit.determined[index_of(st, "rig.fs")] &&
+            r.fit.determined[index_of(st, "rig.vs")], "F_c, F_s, v_s determined");
       int k = index_of(st, "rig.fs");
-      CHECK(fabs(fs - 1.5) < 4 * r.std[k], "F_s within 4 standard errors (%g +- %g)", fs, r.std[k]);
-      CHECK(fabs(r.rms[0] - 0.005) < 0.002, "RMS residual at the noise level (%g)", r.rms[0]);
+      CHECK(fabs(fs - 1.5) < 4 * r.fit.std[k], "F_s within 4 standard errors (%g +- %g)", fs, r.fit.std[k]);
+      CHECK(fabs(r.fit.rms[0][0] - 0.005) < 0.002, "RMS residual at the noise level (%g)", r.fit.rms[0][0]);
       snprintf(path, sizeof path, "%s/fit.md", out);
       FILE *fm = fopen(path, "r");
       CHECK(fm != NULL, "fit.md written");
@@ -175,7 +176,7 @@ int main(void) {
     if (st) {
       double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
       NOTE("stick-slip fit: sigma0 %.4g (1e5), F_c %.4f (1), F_s %.4f (1.5), %d evaluations, RMS %.4f N",
-           s0, fc, fs, r.evals, r.rms[0]);
+           s0, fc, fs, r.evals, r.fit.rms[0][0]);
       CHECK(fabs(s0 / 1e5 - 1) < 0.03 && fabs(fc - 1) < 0.02 && fabs(fs - 1.5) < 0.02, "stick-slip recovery");
       cs_study_free(st);
     }
@@ -189,7 +190,7 @@ int main(void) {
     st = load(study);
     snprintf(out, sizeof out, "%s/o_slipx", root);
     o.out = out;
-    CHECK(st && st->fit.target == CS_FIT_RIG_DISPLACEMENT, "(t, x, F) data are a displacement record");
+    CHECK(st && st->record[0].kind == CS_REC_RIG_DISPLACEMENT, "(t, x, F) data are a displacement record");
     CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "slip fit from x: %s", err.msg);
     if (st) {
       double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
@@ -259,9 +260,9 @@ int main(void) {
       char a[1200], b[700];
       snprintf(a, sizeof a, "cmp -s %s/history.csv %s/history.csv", out, out2);
       CHECK(system(a) == 0, "history.csv identical for 1 and 2 threads");
-      snprintf(b, sizeof b, "%s/compare.md", out);
+      snprintf(b, sizeof b, "%s/fit.md", out);
       FILE *fc = fopen(b, "r");
-      CHECK(fc != NULL, "before/after table");
+      CHECK(fc != NULL, "fit.md written");
       if (fc) fclose(fc);
       cs_study_free(st);
     }

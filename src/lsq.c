@@ -1,0 +1,177 @@
+/* lsq.c - least squares for fits: GSL's trust-region Levenberg-Marquardt
+ * (gsl_multifit_nlinear) on the fit vector, in the search space u (log10
+ * for log variables) with the bounds kept by u = lo + (hi - lo)(1 + sin p)/2,
+ * and the Jacobian by forward differences of whole simulations, its columns
+ * computed in parallel (cs_fit_batch). */
+#include "optim_impl.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_fit.h"
+
+/* the step of a difference quotient: this fraction of the variable's range
+ * in the search space */
+#define LSQ_STEP 1e-4
+
+/* a residual that stands for a failed simulation: large, so that the step
+ * that led there is refused */
+#define LSQ_FAILED 1e3
+
+typedef struct {
+  csLsq *l;
+  int n, N;
+  double lo[CS_MAX_VARS], hi[CS_MAX_VARS];
+  double last_p[CS_MAX_VARS];  /* the point of the last residuals computed */
+  double *last_R;
+  int have_last;
+  double (*pts)[CS_MAX_VARS];  /* points of a batch */
+  double *R;                   /* their fit vectors */
+  int *ok;
+  char (*why)[300];
+} lsq_ctx;
+
+/* u from p, and du/dp */
+static double u_of(const lsq_ctx *c, int j, double p) {
+  return c->lo[j] + (c->hi[j] - c->lo[j]) * 0.5 * (1.0 + sin(p));
+}
+static double du_dp(const lsq_ctx *c, int j, double p) { return (c->hi[j] - c->lo[j]) * 0.5 * cos(p); }
+
+static void to_x(const lsq_ctx *c, const double *u, double *x) {
+  for (int j = 0; j < c->n; j++) x[j] = cs_var_x(&c->l->st->var[j], u[j]);
+}
+
+/* the fit vectors at the points u (P of them) into c->R, logged */
+static void evaluate(lsq_ctx *c, int P, const double (*u)[CS_MAX_VARS], int phase) {
+  csLsq *l = c->l;
+  for (int k = 0; k < P; k++) to_x(c, u[k], c->pts[k]);
+  cs_fit_batch(l->works, l->threads, P, (const double (*)[CS_MAX_VARS])c->pts, c->R, c->ok, c->why);
+  for (int k = 0; k < P; k++) {
+    double *R = c->R + (size_t)k * (size_t)c->N, f = 0;
+    if (c->ok[k])
+      for (int i = 0; i < c->N; i++) f += R[i] * R[i];
+    else
+      for (int i = 0; i < c->N; i++) R[i] = LSQ_FAILED;
+    if (l->log) l->log(l->log_ctx, phase, c->pts[k], c->ok[k] ? f : CS_OPTIM_PENALTY, c->ok[k], c->ok[k] ? "" : c->why[k]);
+  }
+}
+
+static int cancelled(const csLsq *l) { return l->cancel && *l->cancel; }
+
+static int gsl_f(const gsl_vector *pv, void *data, gsl_vector *fv) {
+  lsq_ctx *c = data;
+  if (cancelled(c->l)) return GSL_EBADFUNC;
+  double u[1][CS_MAX_VARS];
+  for (int j = 0; j < c->n; j++) u[0][j] = u_of(c, j, gsl_vector_get(pv, (size_t)j));
+  evaluate(c, 1, (const double (*)[CS_MAX_VARS])u, c->l->phase);
+  for (int i = 0; i < c->N; i++) gsl_vector_set(fv, (size_t)i, c->R[i]);
+  memcpy(c->last_R, c->R, sizeof(double) * (size_t)c->N);
+  for (int j = 0; j < c->n; j++) c->last_p[j] = gsl_vector_get(pv, (size_t)j);
+  c->have_last = 1;
+  return GSL_SUCCESS;
+}
+
+/* the residuals at p: the last ones when p is where they were computed */
+static const double *base_residuals(lsq_ctx *c, const gsl_vector *pv) {
+  int same = c->have_last;
+  for (int j = 0; same && j < c->n; j++) same = c->last_p[j] == gsl_vector_get(pv, (size_t)j);
+  if (!same) {
+    gsl_vector *f = gsl_vector_alloc((size_t)c->N);
+    if (!f) return NULL;
+    gsl_f(pv, c, f);
+    gsl_vector_free(f);
+  }
+  return c->last_R;
+}
+
+/* the Jacobian d R / d p: forward differences in u (backward at the upper
+ * end of the range), the n columns as one batch */
+static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
+  lsq_ctx *c = data;
+  if (cancelled(c->l)) return GSL_EBADFUNC;
+  const double *R0 = base_residuals(c, pv);
+  if (!R0) return GSL_ENOMEM;
+  double u0[CS_MAX_VARS], h[CS_MAX_VARS], (*u)[CS_MAX_VARS] = malloc(sizeof *u * (size_t)c->n);
+  if (!u) return GSL_ENOMEM;
+  for (int j = 0; j < c->n; j++) u0[j] = u_of(c, j, gsl_vector_get(pv, (size_t)j));
+  for (int j = 0; j < c->n; j++) {
+    memcpy(u[j], u0, sizeof u0);
+    h[j] = LSQ_STEP * (c->hi[j] - c->lo[j]);
+    if (u0[j] + h[j] > c->hi[j]) h[j] = -h[j];
+    u[j][j] = u0[j] + h[j];
+  }
+  double *R0c = malloc(sizeof(double) * (size_t)c->N);
+  if (R0c) memcpy(R0c, R0, sizeof(double) * (size_t)c->N); /* the batch reuses the buffers */
+  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, 3);
+  for (int j = 0; R0c && j < c->n; j++) {
+    const double *Rj = c->R + (size_t)j * (size_t)c->N;
+    double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];
+    for (int i = 0; i < c->N; i++) gsl_matrix_set(J, (size_t)i, (size_t)j, c->ok[j] ? (Rj[i] - R0c[i]) * s : 0.0);
+  }
+  free(R0c);
+  free(u);
+  return GSL_SUCCESS;
+}
+
+int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
+  const csStudy *st = l->st;
+  lsq_ctx c;
+  memset(&c, 0, sizeof c);
+  c.l = l;
+  c.n = st->nvars;
+  c.N = cs_fit_size(st);
+  gsl_set_error_handler_off(); /* GSL reports by status codes, never aborts */
+  for (int j = 0; j < c.n; j++) {
+    c.lo[j] = cs_var_u(&st->var[j], st->var[j].lo);
+    c.hi[j] = cs_var_u(&st->var[j], st->var[j].hi);
+  }
+  c.last_R = malloc(sizeof(double) * (size_t)c.N);
+  c.pts = malloc(sizeof *c.pts * (size_t)c.n);
+  c.R = malloc(sizeof(double) * (size_t)c.N * (size_t)c.n);
+  c.ok = malloc(sizeof(int) * (size_t)c.n);
+  c.why = malloc(sizeof *c.why * (size_t)c.n);
+  gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
+  par.trs = gsl_multifit_nlinear_trs_lm;
+  par.scale = gsl_multifit_nlinear_scale_more;
+  par.solver = gsl_multifit_nlinear_solver_qr;
+  gsl_multifit_nlinear_workspace *w =
+      c.N >= c.n ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)c.N, (size_t)c.n) : NULL;
+  gsl_vector *p0 = gsl_vector_alloc((size_t)c.n);
+  int status = GSL_ENOMEM;
+  if (c.last_R && c.pts && c.R && c.ok && c.why && w && p0) {
+    for (int j = 0; j < c.n; j++) { /* strictly inside the bounds: sin p has a slope there */
+      double s = (u[j] - c.lo[j]) / (c.hi[j] - c.lo[j]);
+      s = fmin(fmax(s, 1e-6), 1 - 1e-6);
+      gsl_vector_set(p0, (size_t)j, asin(2 * s - 1));
+    }
+    gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, (size_t)c.N, (size_t)c.n, &c, 0, 0, 0};
+    int info = 0, maxiter = l->maxeval / (c.n + 1) > 10 ? l->maxeval / (c.n + 1) : 10;
+    status = gsl_multifit_nlinear_init(p0, &fdf, w);
+    if (status == GSL_SUCCESS && !c.ok[0]) status = GSL_EDOM; /* no simulation at the start: nothing to descend from */
+    if (status == GSL_SUCCESS)
+      status = gsl_multifit_nlinear_driver((size_t)maxiter, l->xtol, 1e-10, l->ftol, NULL, NULL, &info, w);
+    const gsl_vector *p = gsl_multifit_nlinear_position(w);
+    const gsl_vector *r = gsl_multifit_nlinear_residual(w);
+    for (int j = 0; j < c.n; j++) u[j] = u_of(&c, j, gsl_vector_get(p, (size_t)j));
+    double ss;
+    gsl_blas_ddot(r, r, &ss);
+    *f = ss;
+    l->iterations = (int)gsl_multifit_nlinear_niter(w);
+  }
+  if (why)
+    snprintf(why, nwhy, "%s", status == GSL_SUCCESS ? "converged by GSL's tests"
+                              : status == GSL_EDOM  ? "the start point does not simulate"
+                                                    : gsl_strerror(status));
+  if (w) gsl_multifit_nlinear_free(w);
+  if (p0) gsl_vector_free(p0);
+  free(c.last_R);
+  free(c.pts);
+  free(c.R);
+  free(c.ok);
+  free(c.why);
+  return status;
+}

@@ -1,0 +1,193 @@
+/* optim_fit.c - a fit's search and its conclusion: least squares logged
+ * like any search; after the starts the noise of the channels estimated
+ * from the data is re-estimated from the residuals (and the search repeated
+ * from the optimum while it moves), then the residuals of every record, the
+ * uncertainty, and the files. */
+#include "optim_impl.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cs_mpi.h"
+
+/* a re-estimated noise that differs by more than this factor triggers a
+ * search again, at most REWEIGHTS times */
+#define NOISE_FACTOR 1.3
+#define REWEIGHTS 2
+
+/* ---- least squares, logged ------------------------------------------------------ */
+
+typedef struct {
+  csLogger *lg;
+} lsq_log;
+
+static void log_point(void *ctx, int phase, const double *x, double f, int ok, const char *reason) {
+  csLogger *lg = ((lsq_log *)ctx)->lg;
+  const csStudy *st = lg->st;
+  double u[CS_MAX_VARS];
+  for (int j = 0; j < st->nvars; j++) u[j] = cs_var_u(&st->var[j], x[j]);
+  csOutcome o;
+  memset(&o, 0, sizeof o);
+  o.f = f;
+  o.ok = ok;
+  snprintf(o.reason, sizeof o.reason, "%s", reason);
+  for (char *p = o.reason; *p; p++)
+    if (*p == '"' || *p == '\n') *p = '\'';
+  int keep = lg->phase;
+  lg->phase = phase;
+  if (phase == 3) { /* a Jacobian column: logged, never a candidate for the best */
+    csStartOutcome save = *lg->out;
+    cs_log_eval(lg, u, x, &o);
+    save.evals = lg->out->evals, save.failed = lg->out->failed;
+    *lg->out = save;
+  } else {
+    cs_log_eval(lg, u, x, &o);
+  }
+  lg->phase = keep;
+}
+
+int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
+               double *u, double *f) {
+  lsq_log ctx = {lg};
+  csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase,
+             log_point, &ctx, opt->cancel, 0};
+  char why[200];
+  int status = cs_lsq_search(&l, u, f, why, sizeof why);
+  /* the end point is the best point of the search (LM never accepts a worse one) */
+  return status;
+}
+
+/* ---- the noise from the residuals ------------------------------------------------- */
+
+/* channels whose noise came from the data and whose residuals show another
+ * one get it (sigma x RMS of rho); 1 when one changed by more than the
+ * factor */
+static int reestimate(const csStudy *st, const csFitReport *fr, csFitNoise *noise, int source[][CS_MAX_CHANNELS]) {
+  int changed = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    if (rec->role != CS_ROLE_FIT || !fr->ok[r]) continue;
+    for (int c = 0; c < rec->nch; c++) {
+      if (source[r][c] != CS_NOISE_DATA && source[r][c] != CS_NOISE_RESIDUALS) continue;
+      double rms = fr->rms[r][c], sigma = noise->sigma[r][c];
+      if (!(rms > 0) || !isfinite(rms) || !(sigma > 0)) continue;
+      double ratio = rms / sigma;
+      if (ratio > NOISE_FACTOR || ratio < 1 / NOISE_FACTOR) changed = 1;
+      noise->sigma[r][c] = rms;
+      source[r][c] = CS_NOISE_RESIDUALS;
+    }
+  }
+  return changed;
+}
+
+/* the search again from the optimum with the new noise: a part of its own
+ * in the history (rank 0) */
+static void search_again(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
+                         const csFitNoise *noise, csTally *all, csOptimReport *rep, int part) {
+  double u[CS_MAX_VARS], f;
+  for (int j = 0; j < st->nvars; j++) u[j] = cs_var_u(&st->var[j], rep->x_best[j]);
+  csStartOutcome out;
+  memset(&out, 0, sizeof out);
+  FILE *hist = NULL;
+  if (cs_mpi_rank() == 0) {
+    char hp[1100];
+    cs_history_part(rep->dir, part, hp, sizeof hp);
+    if ((hist = fopen(hp, "w"))) cs_history_header(hist, st);
+  }
+  csLogger lg = {st, opt, hist, part, 4, &out, all};
+  if (st->opt.lsq) cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
+  else cs_nlopt_search(&lg, u, 4, noise);
+  if (hist) fclose(hist);
+  if (out.have_best) {
+    for (int j = 0; j < st->nvars; j++) rep->x_best[j] = cs_var_x(&st->var[j], out.best_u[j]);
+    rep->f_best = out.best_f;
+  }
+}
+
+/* the objective at u, or +inf when a record fails there */
+static double objective_at(const csStudy *st, csFitWork *w, const double *u) {
+  double x[CS_MAX_VARS];
+  for (int j = 0; j < st->nvars; j++) x[j] = cs_var_x(&st->var[j], u[j]);
+  int N = cs_fit_size(st);
+  double *R = malloc(sizeof(double) * (size_t)N), f = INFINITY;
+  csError e;
+  if (R && cs_fit_vector(w, x, R, &e) == CS_OK) {
+    f = 0;
+    for (int i = 0; i < N; i++) f += R[i] * R[i];
+  }
+  free(R);
+  return f;
+}
+
+/* the uncertainty at ubest; while it finds a Gauss-Newton step left (on
+ * the central-difference Jacobian, more accurate than the search's), take
+ * it when it lowers the objective (halved up to three times), at most
+ * POLISH times: the verdict "converged" is then that of the final point */
+#define POLISH 4
+static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, const csFitNoise *noise, csTally *all,
+                       const csOptimOptions *opt, csOptimReport *rep, double *ubest, csError *err) {
+  (void)noise, (void)all;
+  csFitReport *fr = &rep->fit;
+  csStatus s = cs_uncertainty(st, works, threads, ubest, rep, err);
+  double f0 = objective_at(st, works[0], ubest);
+  for (int it = 0; it < POLISH && s == CS_OK && !fr->converged && !(opt->cancel && *opt->cancel); it++) {
+    double u[CS_MAX_VARS], f = INFINITY, a = 1;
+    for (int h = 0; h < 4 && !(f < f0); h++, a *= 0.5)
+      for (int j = 0; j < st->nvars; j++) {
+        const csVariable *v = &st->var[j];
+        u[j] = fmin(fmax(ubest[j] + a * fr->gn[j], cs_var_u(v, v->lo)), cs_var_u(v, v->hi));
+        if (j == st->nvars - 1) f = objective_at(st, works[0], u);
+      }
+    if (!(f < f0)) { /* no better point along the step: the verdict stands */
+      fr->flat = 1;
+      break;
+    }
+    memcpy(ubest, u, sizeof u);
+    f0 = f;
+    for (int j = 0; j < st->nvars; j++) rep->x_best[j] = cs_var_x(&st->var[j], ubest[j]);
+    rep->f_best = f;
+    s = cs_uncertainty(st, works, threads, ubest, rep, err);
+  }
+  return s;
+}
+
+csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
+                         csFitNoise *noise, csTally *all, csOptimReport *rep, int *parts, csError *err) {
+  csFitReport *fr = &rep->fit;
+  int source[CS_MAX_RECORDS][CS_MAX_CHANNELS];
+  for (int r = 0; r < st->nrecords; r++)
+    for (int c = 0; c < st->record[r].nch; c++) source[r][c] = st->record[r].ch[c].source;
+  for (int k = 0; k <= REWEIGHTS; k++) {
+    cs_fit_residual_report(st, works[0], noise, rep->x_best, rep);
+    if (!reestimate(st, fr, noise, source) || k == REWEIGHTS || (opt->cancel && *opt->cancel)) break;
+    search_again(st, opt, works, threads, noise, all, rep, (*parts)++);
+    fr->reweighted++;
+  }
+  cs_fit_residual_report(st, works[0], noise, rep->x_best, rep);
+  for (int r = 0; r < st->nrecords; r++)
+    for (int c = 0; c < st->record[r].nch; c++) fr->source[r][c] = source[r][c];
+  /* the objective at the start, with the final noise */
+  csEvaluator e;
+  if (!cs_eval_init(&e, st, noise, opt->cancel)) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  csOutcome a;
+  cs_eval_at(&e, rep->x_start, 0, &a, NULL);
+  rep->f_start = a.f;
+  cs_eval_at(&e, rep->x_best, 0, &a, NULL);
+  if (a.ok) rep->f_best = a.f;
+  cs_eval_free(&e);
+  double ubest[CS_MAX_VARS];
+  for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
+  csStatus s = polish(st, works, threads, noise, all, opt, rep, ubest, err);
+  if (cs_mpi_rank() > 0) return CS_OK;
+  if (s != CS_OK) { /* no standard errors, but the values stand */
+    fr->have_jacobian = 0;
+    cs_error_clear(err);
+    s = CS_OK;
+  }
+  s = cs_write_best(st, rep, rep->dir, err);
+  if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
+  if (s == CS_OK) s = cs_write_fit(st, works[0], rep->x_best, rep, rep->dir, err);
+  return s;
+}

@@ -1,0 +1,273 @@
+/* rig_sim.c - the single-mass rig driven as a measured record (fits): the
+ * velocity or displacement imposed, the mass pulled through a spring or
+ * driven by a measured force; integrated by CVODE (BDF with a dense 3 x 3
+ * Newton matrix, error-controlled) or by RK4, outputs at the samples. */
+#include "cs_rig.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_config.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "cs_friction.h"
+#include "cs_integrate.h"
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define RIG_COMM_NULL SUN_COMM_NULL
+#else
+#define RIG_COMM_NULL NULL
+#endif
+
+/* the state y = (x, v, z); v is an input (not a state) when imposed */
+enum { RX, RV, RZ, NSTATE };
+
+struct csRigSim {
+  SUNContext ctx;
+  void *mem;                 /* CVODE memory (created by the first CVODE run) */
+  N_Vector y, atol;
+  SUNMatrix A;
+  SUNLinearSolver ls;
+  /* the run in progress */
+  const csRig *r;
+  const csRigDrive *d;
+  const double *vin;         /* the imposed velocity at the samples */
+  double *vbuf;              /* its buffer for a displacement drive */
+  int nvbuf;
+  int k;                     /* the sample interval last used */
+  char msg[256];             /* CVODE's last error message */
+};
+
+csRigSim *cs_rig_sim_create(void) { return calloc(1, sizeof(csRigSim)); }
+
+void cs_rig_sim_free(csRigSim *s) {
+  if (!s) return;
+  if (s->mem) CVodeFree(&s->mem);
+  if (s->ls) SUNLinSolFree(s->ls);
+  if (s->A) SUNMatDestroy(s->A);
+  if (s->y) N_VDestroy(s->y);
+  if (s->atol) N_VDestroy(s->atol);
+  if (s->ctx) SUNContext_Free(&s->ctx);
+  free(s->vbuf);
+  free(s);
+}
+
+/* ---- the drive -------------------------------------------------------------------- */
+
+/* the value of samples f at t: linear between them, held outside */
+static double sampled(csRigSim *s, const double *f, double t) {
+  const csRigDrive *d = s->d;
+  int n = d->n;
+  if (n == 1 || t <= d->t[0]) return f[0];
+  if (t >= d->t[n - 1]) return f[n - 1];
+  int k = s->k;
+  while (k > 0 && d->t[k] > t) k--;
+  while (k + 2 < n && d->t[k + 1] <= t) k++;
+  s->k = k;
+  double a = (t - d->t[k]) / (d->t[k + 1] - d->t[k]);
+  return f[k] + (f[k + 1] - f[k]) * a;
+}
+
+static int imposed(const csRigDrive *d) { return d->experiment == CS_RIG_IMPOSED_V || d->experiment == CS_RIG_IMPOSED_X; }
+
+/* the applied force at t (spring or measured) and the velocity */
+static void inputs(csRigSim *s, double t, const double *y, double *u, double *v) {
+  const csRig *r = s->r;
+  const csRigDrive *d = s->d;
+  *v = imposed(d) ? sampled(s, s->vin, t) : y[RV];
+  if (d->experiment == CS_RIG_PULLED) *u = r->spring * (r->pull_speed * t - y[RX]);
+  else if (d->experiment == CS_RIG_FORCED) *u = sampled(s, d->in, t);
+  else *u = 0.0;
+}
+
+/* dy/dt; the friction force into *F */
+static void rig_rates(csRigSim *s, double t, const double *y, double *dy, double *F, double *u) {
+  const csRig *r = s->r;
+  double v, zd;
+  inputs(s, t, y, u, &v);
+  *F = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v, y[RZ], &zd);
+  dy[RX] = v;
+  dy[RV] = imposed(s->d) ? 0.0 : (*u - *F) / r->mass;
+  dy[RZ] = zd;
+}
+
+/* the outputs of the state y at t */
+static void outputs(csRigSim *s, double t, const double *y, double *out) {
+  double dy[NSTATE], F, u, v, uu;
+  rig_rates(s, t, y, dy, &F, &u);
+  inputs(s, t, y, &uu, &v);
+  out[CS_RIG_F] = F;
+  out[CS_RIG_X] = y[RX];
+  out[CS_RIG_V] = v;
+  out[CS_RIG_U] = u;
+}
+
+static csStatus check_state(const csRig *r, const double *y, double t, const char *key, csError *err) {
+  double bound = 2.0 * r->lugre.mu_s / r->lugre.sigma0;
+  for (int i = 0; i < NSTATE; i++)
+    if (!isfinite(y[i]))
+      return cs_error_set(err, CS_ERR_DIVERGED, key, "the rig diverged at t = %g s: a non-finite state", t);
+  if (fabs(y[RZ]) > bound)
+    return cs_error_set(err, CS_ERR_DIVERGED, key,
+                        "the rig diverged at t = %g s: its bristle state z = %.3g m is beyond twice its bound "
+                        "F_s/sigma0 = %.3g m", t, y[RZ], bound / 2);
+  return CS_OK;
+}
+
+/* ---- RK4 at rig.dt, several steps per sample interval ------------------------------ */
+
+static int rk4_f(void *ctx, double t, const double *y, double *dy) {
+  double F, u;
+  rig_rates(ctx, t, y, dy, &F, &u);
+  return 0;
+}
+
+static csStatus run_rk4(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_NOUT], csError *err) {
+  const csRigDrive *d = s->d;
+  const csRig *r = s->r;
+  double t = t0;
+  for (int k = 0; k < d->n; k++) {
+    double span = d->t[k] - t;
+    long steps = (long)ceil(span / r->dt - 1e-9);
+    if (steps < 1) steps = span > 0 ? 1 : 0;
+    double h = steps ? span / (double)steps : 0.0;
+    for (long i = 0; i < steps; i++) {
+      double k1[NSTATE], k2[NSTATE], k3[NSTATE], k4[NSTATE], yt[NSTATE];
+      double *const kk[4] = {k1, k2, k3, k4};
+      rk4_f(s, t + (double)i * h, y, k1);
+      cs_rk4(rk4_f, s, NSTATE, t + (double)i * h, h, y, kk, yt);
+    }
+    t = d->t[k];
+    csStatus st = check_state(r, y, t, "rig.dt", err);
+    if (st != CS_OK) return st;
+    outputs(s, t, y, out[k]);
+  }
+  return CS_OK;
+}
+
+/* ---- CVODE --------------------------------------------------------------------------- */
+
+static int cv_f(sunrealtype t, N_Vector yv, N_Vector dyv, void *user) {
+  double F, u;
+  const double *y = N_VGetArrayPointer(yv);
+  double *dy = N_VGetArrayPointer(dyv);
+  rig_rates(user, t, y, dy, &F, &u);
+  for (int i = 0; i < NSTATE; i++)
+    if (!isfinite(dy[i])) return 1; /* recoverable: a smaller step */
+  return 0;
+}
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+static void cv_err(int line, const char *fn, const char *file, const char *msg, SUNErrCode code, void *user,
+                   SUNContext ctx) {
+  (void)line, (void)file, (void)code, (void)ctx;
+  snprintf(((csRigSim *)user)->msg, sizeof ((csRigSim *)user)->msg, "%s: %s", fn, msg);
+}
+#else
+static void cv_err(int code, const char *module, const char *fn, char *msg, void *user) {
+  (void)code, (void)module;
+  snprintf(((csRigSim *)user)->msg, sizeof ((csRigSim *)user)->msg, "%s: %s", fn, msg);
+}
+#endif
+
+/* CVODE's memory, made the first time */
+static int cv_create(csRigSim *s) {
+  if (s->mem) return 0;
+  if (SUNContext_Create(RIG_COMM_NULL, &s->ctx) != 0) return -1;
+#if SUNDIALS_VERSION_MAJOR >= 7
+  SUNContext_ClearErrHandlers(s->ctx);
+  SUNContext_PushErrHandler(s->ctx, cv_err, s);
+#endif
+  s->y = N_VNew_Serial(NSTATE, s->ctx);
+  s->atol = N_VNew_Serial(NSTATE, s->ctx);
+  s->A = s->y ? SUNDenseMatrix(NSTATE, NSTATE, s->ctx) : NULL;
+  s->ls = s->A ? SUNLinSol_Dense(s->y, s->A, s->ctx) : NULL;
+  s->mem = CVodeCreate(CV_BDF, s->ctx);
+  if (!s->y || !s->atol || !s->ls || !s->mem) return -1;
+  N_VConst(0.0, s->y);
+  int f = CVodeInit(s->mem, cv_f, 0.0, s->y);
+  if (f == CV_SUCCESS) f = CVodeSetLinearSolver(s->mem, s->ls, s->A);
+#if SUNDIALS_VERSION_MAJOR < 7
+  if (f == CV_SUCCESS) f = CVodeSetErrHandlerFn(s->mem, cv_err, s);
+#endif
+  return f == CV_SUCCESS ? 0 : -1;
+}
+
+static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_NOUT], csError *err) {
+  const csRig *r = s->r;
+  const csRigDrive *d = s->d;
+  if (cv_create(s) != 0) return cs_error_set(err, CS_ERR_NOMEM, "rig.integrator", "CVODE could not be set up");
+  double *a = N_VGetArrayPointer(s->atol), *yy = N_VGetArrayPointer(s->y);
+  a[RX] = a[RV] = r->atol;
+  a[RZ] = r->rtol * (r->lugre.mu_s > 0 ? r->lugre.mu_s / r->lugre.sigma0 : 1.0);
+  memcpy(yy, y, sizeof(double) * NSTATE);
+  double tmax = d->t[d->n - 1], span = tmax - t0;
+  int f = CVodeReInit(s->mem, t0, s->y);
+  if (f == CV_SUCCESS) f = CVodeSetUserData(s->mem, s);
+  if (f == CV_SUCCESS) f = CVodeSVtolerances(s->mem, r->rtol, s->atol);
+  if (f == CV_SUCCESS) f = CVodeSetMaxNumSteps(s->mem, 100000000);
+  if (f == CV_SUCCESS) f = CVodeSetMaxStep(s->mem, span > 0 ? span / 20 : 1.0);
+  if (f == CV_SUCCESS && span > 0) f = CVodeSetStopTime(s->mem, tmax);
+  if (f != CV_SUCCESS) return cs_error_set(err, CS_ERR_ARG, "rig.integrator", "CVODE could not be set up (flag %d)", f);
+  double t = t0;
+  for (int k = 0; k < d->n; k++) {
+    if (d->t[k] > t) {
+      sunrealtype tr;
+      f = CVode(s->mem, d->t[k], s->y, &tr, CV_NORMAL);
+      if (f < 0)
+        return cs_error_set(err, CS_ERR_TOLERANCE, "rig.rtol",
+                            "CVODE gave up on the rig at t = %g s (flag %d: %s): rig.rtol = %g, rig.atol = %g cannot be "
+                            "met", (double)tr, f, s->msg[0] ? s->msg : "no message", r->rtol, r->atol);
+      t = d->t[k];
+    }
+    csStatus st = check_state(r, yy, t, "rig.rtol", err);
+    if (st != CS_OK) return st;
+    outputs(s, t, yy, out[k]);
+  }
+  return CS_OK;
+}
+
+/* ---- a run ---------------------------------------------------------------------------- */
+
+/* the imposed velocity at the samples: given, or from the displacement by
+ * central differences */
+static csStatus imposed_velocity(csRigSim *s, csError *err) {
+  const csRigDrive *d = s->d;
+  if (d->experiment == CS_RIG_IMPOSED_V) {
+    s->vin = d->in;
+    return CS_OK;
+  }
+  if (d->experiment != CS_RIG_IMPOSED_X) return CS_OK;
+  if (s->nvbuf < d->n) {
+    double *b = realloc(s->vbuf, sizeof(double) * (size_t)d->n);
+    if (!b) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+    s->vbuf = b;
+    s->nvbuf = d->n;
+  }
+  for (int k = 0; k < d->n; k++) {
+    int a = k > 0 ? k - 1 : k, b = k + 1 < d->n ? k + 1 : k;
+    s->vbuf[k] = a == b ? 0.0 : (d->in[b] - d->in[a]) / (d->t[b] - d->t[a]);
+  }
+  s->vin = s->vbuf;
+  return CS_OK;
+}
+
+csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*out)[CS_RIG_NOUT], csError *err) {
+  if (d->n < 1) return cs_error_set(err, CS_ERR_ARG, "", "a rig run needs samples");
+  s->r = r;
+  s->d = d;
+  s->k = 0;
+  s->msg[0] = '\0';
+  csStatus st = imposed_velocity(s, err);
+  if (st != CS_OK) return st;
+  /* at rest with relaxed bristles: from t = 0 for the spring pull, else at
+   * the first sample */
+  double t0 = d->experiment == CS_RIG_PULLED ? fmin(0.0, d->t[0]) : d->t[0];
+  double y[NSTATE] = {d->experiment == CS_RIG_IMPOSED_X ? d->in[0] : 0.0, 0.0, 0.0};
+  return r->integrator == CS_RIG_RK4 ? run_rk4(s, t0, y, out, err) : run_cvode(s, t0, y, out, err);
+}

@@ -1,0 +1,387 @@
+/* test_fit.c - identification from measured records: every kind of record
+ * recovers the parameters that made its noise-free data; the objective of
+ * several records is the weighted sum of theirs; a validate record never
+ * moves the fit; least squares and BOBYQA agree on a smooth problem; the
+ * spring-pulled rig integrated by CVODE has the stick-slip period of the
+ * classic RK4 experiment; the rig's CVODE against RK4. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "cs_fit.h"
+#include "cs_friction.h"
+#include "cs_optim.h"
+#include "cs_rig.h"
+#include "cs_rng.h"
+#include "cs_config.h"
+#include "cs_sim.h"
+#include "cs_timeseries.h"
+
+#define M_PI 3.14159265358979323846
+
+static char root[] = "/tmp/cs_test_fitXXXXXX";
+
+static void write_file(const char *name, const char *text) {
+  char path[600];
+  snprintf(path, sizeof path, "%s/%s", root, name);
+  FILE *f = fopen(path, "w");
+  fputs(text, f);
+  fclose(f);
+}
+
+static csStudy *load(const char *name) {
+  char path[600];
+  snprintf(path, sizeof path, "%s/%s", root, name);
+  csStudy *st;
+  csError err;
+  if (cs_study_load(path, &st, &err) != CS_OK) {
+    char msg[1200];
+    cs_error_format(&err, msg, sizeof msg);
+    CHECK(0, "load %s: %s", name, msg);
+    return NULL;
+  }
+  return st;
+}
+
+static double value_of(const csStudy *st, const csOptimReport *r, const char *name) {
+  for (int k = 0; k < st->nvars; k++)
+    if (strcmp(st->var[k].param->name, name) == 0) return r->x_best[k];
+  return NAN;
+}
+
+/* run a fit study into root/out */
+static int fit(csStudy *st, const char *out, csOptimReport *r) {
+  char dir[600];
+  snprintf(dir, sizeof dir, "%s/%s", root, out);
+  csOptimOptions o = {0};
+  o.out = dir;
+  o.overwrite = 1;
+  csError err;
+  csStatus s = cs_optim_run(st, &o, r, &err);
+  CHECK(s == CS_OK, "fit %s: %s", out, err.msg);
+  return s == CS_OK;
+}
+
+/* the rig of the classic paper, integrated tightly: the truth */
+static csRig truth(void) {
+  csModel m;
+  cs_model_default(&m);
+  csRig r = m.rig;
+  r.integrator = CS_RIG_CVODE;
+  r.rtol = 1e-11;
+  r.atol = 1e-13;
+  return r;
+}
+
+/* run the truth and write columns of its outputs (names and the CS_RIG_
+ * outputs) to a CSV; with `noise` > 0 Gaussian noise on the last column */
+static void rig_record(const char *name, const csRigDrive *d, const char *incol, const char *cols,
+                       const int *outs, int nout, double noise) {
+  csRig r = truth();
+  double (*o)[CS_RIG_NOUT] = malloc(sizeof *o * (size_t)d->n);
+  csRigSim *s = cs_rig_sim_create();
+  csError err;
+  CHECK(cs_rig_run(s, &r, d, o, &err) == CS_OK, "truth of %s: %s", name, err.msg);
+  char path[600];
+  snprintf(path, sizeof path, "%s/%s", root, name);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "# %s: made by test_fit\nt%s%s,%s\n", name, incol ? "," : "", incol ? incol : "", cols);
+  unsigned long long rng = 5;
+  for (int k = 0; k < d->n; k++) {
+    fprintf(f, "%.12g", d->t[k]);
+    if (incol) fprintf(f, ",%.12g", d->in[k]);
+    for (int c = 0; c < nout; c++)
+      fprintf(f, ",%.12g", o[k][outs[c]] + (c == nout - 1 && noise > 0 ? noise * cs_rng_gauss(&rng) : 0.0));
+    fprintf(f, "\n");
+  }
+  fclose(f);
+  cs_rig_sim_free(s);
+  free(o);
+}
+
+static const char *RIG_VARS = "[variables]\nrig.sigma0 = 5e4, 1e4, 1e6, log\nrig.sigma1 = 200, 10, 3000, log\n"
+                              "rig.sigma2 = 0.8, 0, 5\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.3, 0.1, 3\n"
+                              "rig.vs = 2e-3, 1e-4, 1e-1, log\n";
+
+/* 1. every rig record kind from noise-free data */
+static void rig_kinds(void) {
+  int n = 6001;
+  double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n), *x = malloc(sizeof(double) * n);
+  double *u = malloc(sizeof(double) * n);
+  for (int k = 0; k < n; k++) { /* 6 s: a chirp of the velocity, its displacement, a force */
+    t[k] = 1e-3 * k;
+    double ph = 2 * M_PI * (0.3 * t[k] + 0.25 * t[k] * t[k]);
+    v[k] = 5e-3 * sin(ph) + 1e-3;
+    x[k] = k ? x[k - 1] + 0.5e-3 * (v[k] + v[k - 1]) : 0.0;
+    u[k] = 1.4 * sin(2 * M_PI * 0.5 * t[k]) + 0.4 * sin(2 * M_PI * 1.7 * t[k]);
+  }
+  static const int F[] = {CS_RIG_F}, XV[] = {CS_RIG_X, CS_RIG_V}, X[] = {CS_RIG_X};
+  csRigDrive dv = {CS_RIG_IMPOSED_V, n, t, v}, df = {CS_RIG_FORCED, n, t, u};
+  rig_record("vel.csv", &dv, "v", "F", F, 1, 0);
+  rig_record("force.csv", &df, "u", "x,v", XV, 2, 0);
+  int ns = 12001;
+  double *ts = malloc(sizeof(double) * ns);
+  for (int k = 0; k < ns; k++) ts[k] = 1e-3 * k;
+  csRigDrive ds = {CS_RIG_PULLED, ns, ts, NULL};
+  rig_record("spring.csv", &ds, NULL, "x", X, 1, 0);
+  /* a displacement record: the velocity of its x by central differences is
+   * what the fit imposes, so the truth is made from those velocities */
+  for (int k = 0; k < n; k++) {
+    int a = k ? k - 1 : k, b = k + 1 < n ? k + 1 : k;
+    v[k] = (x[b] - x[a]) / (t[b] - t[a]);
+  }
+  rig_record("velx.csv", &dv, "v", "F", F, 1, 0);
+  { /* the same rows as (t, x, F) */
+    char p1[600], p2[600], line[256];
+    snprintf(p1, sizeof p1, "%s/velx.csv", root);
+    snprintf(p2, sizeof p2, "%s/disp.csv", root);
+    FILE *in = fopen(p1, "r"), *out = fopen(p2, "w");
+    int k = -2;
+    while (fgets(line, sizeof line, in)) {
+      if (k == -1) fprintf(out, "t,x,F\n");
+      else if (k >= 0) {
+        double tt, vv, FF;
+        sscanf(line, "%lf,%lf,%lf", &tt, &vv, &FF);
+        fprintf(out, "%.12g,%.12g,%.12g\n", tt, x[k], FF);
+      } else fputs(line, out);
+      k++;
+    }
+    fclose(in);
+    fclose(out);
+  }
+  struct { const char *name, *data, *input, *vars; double tol; } K[] = {
+      {"velocity", "vel.csv", "", NULL, 2e-3},
+      {"displacement", "disp.csv", "", NULL, 2e-3},
+      {"force", "force.csv", "input = force\nchannels = x, v\n",
+       "[variables]\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.3, 0.1, 3\nrig.vs = 2e-3, 1e-4, 1e-1, log\n", 1e-3},
+      {"spring", "spring.csv", "input = spring\nchannels = x\n",
+       "[variables]\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.3, 0.1, 3\n", 1e-3},
+  };
+  for (size_t i = 0; i < sizeof K / sizeof *K; i++) {
+    char text[2000], name[64];
+    snprintf(text, sizeof text, "[study]\nname = k\nkind = fit\n[data]\ntarget = rig\nfile = %s\n%s%s"
+             "[optimize]\nmaxeval = 400\nxtol_rel = 1e-10\nftol_rel = 1e-14\n", K[i].data, K[i].input,
+             K[i].vars ? K[i].vars : RIG_VARS);
+    snprintf(name, sizeof name, "kind_%s.ini", K[i].name);
+    write_file(name, text);
+    csStudy *st = load(name);
+    csOptimReport r;
+    snprintf(name, sizeof name, "o_%s", K[i].name);
+    if (!st || !fit(st, name, &r)) continue;
+    double fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs"), s0 = value_of(st, &r, "rig.sigma0");
+    NOTE("%s record: F_c %.6f, F_s %.6f, sigma0 %.6g, v_s %.6g, %d evaluations, %.2f s", K[i].name, fc, fs, s0,
+         value_of(st, &r, "rig.vs"), r.evals, r.wall);
+    CHECK(fabs(fc - 1) < K[i].tol && fabs(fs / 1.5 - 1) < K[i].tol, "%s record recovers F_c, F_s: %g %g", K[i].name, fc, fs);
+    if (!K[i].vars)
+      CHECK(fabs(s0 / 1e5 - 1) < 50 * K[i].tol && fabs(value_of(st, &r, "rig.vs") / 1e-3 - 1) < 10 * K[i].tol,
+            "%s record recovers sigma0 and v_s: %g %g", K[i].name, s0, value_of(st, &r, "rig.vs"));
+    cs_study_free(st);
+  }
+  free(t), free(v), free(x), free(u), free(ts);
+}
+
+/* 2. a crane record: mu_k, mu_s of the slew bearing from psi2 and tdr2 of a
+ * slew made by RK4 at 1e-5 s, fitted with CVODE */
+static void crane_kind(void) {
+  write_file("slew_model.ini", "[sim]\nduration = 1.5\noutput_dt = 0.01\n[drive2]\nt0 = 0.2\nduration = 1\n"
+                               "delta = 20 deg\n[drive3]\ndelta = 0\n[drive4]\ndelta = 0\n[drive5]\ndelta = 0\n");
+  csModel m;
+  cs_model_default(&m);
+  char path[600];
+  snprintf(path, sizeof path, "%s/slew_model.ini", root);
+  csError err;
+  CHECK(cs_config_load(&m, path, &err) == CS_OK && cs_model_finalize(&m, &err) == CS_OK, "slew model");
+  csSim *sim = cs_sim_create(&m);
+  snprintf(path, sizeof path, "%s/slew_ts.csv", root);
+  csTsWriter *w = cs_ts_open(path, &err);
+  cs_sim_set_sampler(sim, cs_ts_sample, w);
+  CHECK(cs_sim_run(sim, &err) == CS_OK, "the truth of the slew");
+  cs_ts_close(w, 1, &err);
+  cs_sim_free(sim);
+  write_file("fit_slew.ini", "[study]\nname = slew\nkind = fit\nmodel = slew_model.ini\n"
+                             "[sim]\nintegrator = cvode\nrtol = 1e-7\natol = 1e-8\n"
+                             "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
+                             "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n");
+  csStudy *st = load("fit_slew.ini");
+  csOptimReport r;
+  if (st && fit(st, "o_slew", &r)) {
+    double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+    NOTE("crane record: mu_k %.6f (0.10), mu_s %.6f (0.15), %d evaluations, %.1f s; %s, step %.3g SE", mk, ms, r.evals,
+         r.wall, r.fit.converged ? "converged" : "NOT converged", r.fit.step);
+    CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "crane record recovers mu_k, mu_s: %g %g", mk, ms);
+  }
+  cs_study_free(st);
+}
+
+/* 3. the objective of several records is the weighted sum of theirs; a
+ * validate record changes nothing */
+static void several_records(void) {
+  int n = 3001;
+  double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n);
+  static const int F[] = {CS_RIG_F};
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k, v[k] = 4e-3 * sin(2 * M_PI * 1.5 * t[k]);
+  csRigDrive d = {CS_RIG_IMPOSED_V, n, t, v};
+  rig_record("a.csv", &d, "v", "F", F, 1, 0.01);
+  for (int k = 0; k < n; k++) v[k] = 2e-2 * sin(2 * M_PI * 0.4 * t[k]) - 3e-3;
+  rig_record("b.csv", &d, "v", "F", F, 1, 0.02);
+  rig_record("c.csv", &d, "v", "F", F, 1, 0.03);
+  const char *head = "[study]\nname = m\nkind = fit\n";
+  const char *vars = "[variables]\nrig.fc = 0.9, 0.1, 3\nrig.fs = 1.4, 0.1, 3\nrig.vs = 2e-3, 1e-4, 1e-1, log\n"
+                     "[optimize]\nmaxeval = 300\nxtol_rel = 1e-10\n";
+  char text[2000];
+  snprintf(text, sizeof text, "%s[data.a]\ntarget = rig\nfile = a.csv\nnoise = 0.01\nweight = 2\n"
+           "[data.b]\ntarget = rig\nfile = b.csv\nnoise = 0.02\n%s", head, vars);
+  write_file("ab.ini", text);
+  snprintf(text, sizeof text, "%s[data.a]\ntarget = rig\nfile = a.csv\nnoise = 0.01\n%s", head, vars);
+  write_file("a.ini", text);
+  snprintf(text, sizeof text, "%s[data.b]\ntarget = rig\nfile = b.csv\nnoise = 0.02\n%s", head, vars);
+  write_file("b.ini", text);
+  csStudy *ab = load("ab.ini"), *a = load("a.ini"), *b = load("b.ini");
+  if (ab && a && b) {
+    double x[CS_MAX_VARS] = {1.05, 1.45, 1.2e-3};
+    double f[3];
+    csStudy *sts[3] = {ab, a, b};
+    for (int i = 0; i < 3; i++) {
+      csFitNoise noise;
+      cs_fit_noise_init(&noise, sts[i]);
+      csFitWork *w = cs_fit_work_create(sts[i], &noise, NULL);
+      int N = cs_fit_size(sts[i]);
+      double *R = malloc(sizeof(double) * N);
+      csError err;
+      CHECK(cs_fit_vector(w, x, R, &err) == CS_OK, "fit vector %d: %s", i, err.msg);
+      f[i] = 0;
+      for (int k = 0; k < N; k++) f[i] += R[k] * R[k];
+      free(R);
+      cs_fit_work_free(w);
+    }
+    NOTE("objective of a and b: %.12g = 2 x %.12g + %.12g (%.3g apart)", f[0], f[1], f[2], f[0] - (2 * f[1] + f[2]));
+    CHECK(fabs(f[0] - (2 * f[1] + f[2])) < 1e-12 * f[0], "the objective of two records is the weighted sum");
+  }
+  cs_study_free(ab), cs_study_free(a), cs_study_free(b);
+
+  /* a validate record: its data do not move the fit by a bit */
+  double xb[2][CS_MAX_VARS];
+  for (int pass = 0; pass < 2; pass++) {
+    snprintf(text, sizeof text, "%s[data.a]\ntarget = rig\nfile = a.csv\n[data.check]\ntarget = rig\nrole = validate\n"
+             "file = %s\n%s", head, pass ? "c.csv" : "b.csv", vars);
+    write_file("val.ini", text);
+    csStudy *st = load("val.ini");
+    csOptimReport r;
+    if (st && fit(st, pass ? "o_val2" : "o_val1", &r)) {
+      memcpy(xb[pass], r.x_best, sizeof xb[pass]);
+      NOTE("with the validate record %s: F_c %.8f, its mean squared residual %.4g", pass ? "c" : "b", r.x_best[0],
+           r.fit.chi2[1]);
+      CHECK(r.fit.ok[1] && isfinite(r.fit.chi2[1]), "the validate record is reported");
+    }
+    cs_study_free(st);
+  }
+  CHECK(memcmp(xb[0], xb[1], sizeof xb[0]) == 0, "changing a validate record leaves the fit bit-identical");
+  free(t), free(v);
+}
+
+/* 4. least squares and BOBYQA on a smooth problem (the steady curve, in
+ * closed form) */
+static void lsq_and_bobyqa(void) {
+  char path[600];
+  snprintf(path, sizeof path, "%s/steady.csv", root);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "v,F\n");
+  csRig r = truth();
+  unsigned long long rng = 9;
+  for (int i = -30; i <= 30; i++) {
+    if (!i) continue;
+    double v = (i > 0 ? 1 : -1) * 1e-5 * pow(10, abs(i) / 8.0);
+    fprintf(f, "%.12g,%.12g\n", v, cs_lugre_steady(&r.lugre, v) + 0.005 * cs_rng_gauss(&rng));
+  }
+  fclose(f);
+  double xs[2][CS_MAX_VARS], se[CS_MAX_VARS] = {0};
+  const char *alg[2] = {"lsq", "LN_BOBYQA"};
+  for (int k = 0; k < 2; k++) {
+    char text[1000], name[64];
+    snprintf(text, sizeof text, "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\nnoise = 0.005\n"
+             "[variables]\nrig.sigma2 = 1.0, 0, 5\nrig.fc = 0.7, 0.1, 3\nrig.fs = 1.1, 0.1, 3\n"
+             "rig.vs = 4e-3, 1e-4, 1e-1, log\n[optimize]\nalgorithm = %s\nmaxeval = 2000\nxtol_rel = 1e-12\n"
+             "ftol_rel = 1e-15\n", alg[k]);
+    snprintf(name, sizeof name, "steady_%d.ini", k);
+    write_file(name, text);
+    csStudy *st = load(name);
+    csOptimReport rep;
+    snprintf(name, sizeof name, "o_steady_%d", k);
+    if (st && fit(st, name, &rep)) {
+      memcpy(xs[k], rep.x_best, sizeof xs[k]);
+      if (k == 0) memcpy(se, rep.fit.std, sizeof se);
+      NOTE("%s: sigma2 %.8f, F_c %.8f, F_s %.8f, v_s %.8g in %d evaluations", alg[k], xs[k][0], xs[k][1], xs[k][2],
+           xs[k][3], rep.evals);
+    }
+    cs_study_free(st);
+  }
+  double worst = 0;
+  for (int j = 0; j < 4; j++) worst = fmax(worst, fabs(xs[0][j] - xs[1][j]) / se[j]);
+  CHECK(worst < 0.01, "least squares and BOBYQA reach the same optimum (%.3g standard errors apart)", worst);
+}
+
+/* 5. the spring-pulled mass: CVODE reproduces the classic experiment's
+ * stick-slip period (RK4 at 1e-5 s), and the rig's CVODE against RK4 */
+static int on_sample(void *user, const csRigSample *s) {
+  double *prev = user; /* prev[0]: v of the last sample; prev[1..]: slip times */
+  if (s->v > 0.1 && prev[0] <= 0.1 && prev[1] < 60) prev[2 + (int)prev[1]++] = s->t;
+  prev[0] = s->v;
+  return 0;
+}
+
+static double period(const double *slips, int n) { return n >= 3 ? (slips[n - 1] - slips[1]) / (n - 2) : NAN; }
+
+static void spring_period(void) {
+  csModel m;
+  cs_model_default(&m);
+  double rk[64] = {0};
+  double stick;
+  int nslip;
+  csError err;
+  CHECK(cs_rig_stickslip(&m.rig, 30.0, on_sample, rk, 1, &stick, &nslip, &err) == CS_OK, "the classic experiment");
+  int n = 30001;
+  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
+  csRigDrive d = {CS_RIG_PULLED, n, t, NULL};
+  csRigSim *s = cs_rig_sim_create();
+  CHECK(cs_rig_run(s, &m.rig, &d, o, &err) == CS_OK, "the pull with CVODE: %s", err.msg);
+  double cv[64] = {0};
+  for (int k = 0; k < n; k++) {
+    csRigSample smp = {t[k], o[k][CS_RIG_U], o[k][CS_RIG_X], o[k][CS_RIG_V], o[k][CS_RIG_F], 0};
+    on_sample(cv, &smp);
+  }
+  double p1 = period(rk + 2, (int)rk[1]), p2 = period(cv + 2, (int)cv[1]);
+  NOTE("stick-slip period: RK4 %.5f s (%d slips), CVODE %.5f s (%d slips)", p1, (int)rk[1], p2, (int)cv[1]);
+  CHECK((int)rk[1] == (int)cv[1] && fabs(p2 / p1 - 1) < 2e-3, "the same stick-slip period");
+  /* CVODE at the default rig.rtol against RK4 at 1e-6 s on an imposed chirp */
+  for (int k = 0; k < 10001; k++) t[k] = 1e-3 * k;
+  double *v = malloc(sizeof(double) * 10001), (*ref)[CS_RIG_NOUT] = malloc(sizeof *ref * 10001);
+  for (int k = 0; k < 10001; k++) v[k] = 5e-3 * sin(2 * M_PI * (0.2 * t[k] + 0.12 * t[k] * t[k]));
+  csRigDrive dv = {CS_RIG_IMPOSED_V, 10001, t, v};
+  csRig rr = m.rig;
+  rr.integrator = CS_RIG_RK4;
+  rr.dt = 1e-6;
+  CHECK(cs_rig_run(s, &rr, &dv, ref, &err) == CS_OK, "RK4 reference");
+  CHECK(cs_rig_run(s, &m.rig, &dv, o, &err) == CS_OK, "CVODE");
+  double e = 0;
+  for (int k = 0; k < 10001; k++) e = fmax(e, fabs(o[k][CS_RIG_F] - ref[k][CS_RIG_F]));
+  NOTE("rig CVODE at rig.rtol = %g against RK4 at 1e-6 s: largest |F difference| %.3g N over 10 s", m.rig.rtol, e);
+  CHECK(e < 1e-5, "CVODE within 1e-5 N of RK4 (%.3g)", e);
+  cs_rig_sim_free(s);
+  free(t), free(o), free(v), free(ref);
+}
+
+int main(void) {
+  CHECK(mkdtemp(root) != NULL, "temp dir");
+  rig_kinds();
+  crane_kind();
+  several_records();
+  lsq_and_bobyqa();
+  spring_period();
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", root);
+  CHECK(system(cmd) == 0, "cleanup");
+  return check_done("test_fit");
+}
