@@ -42,6 +42,12 @@ csStatus cs_rig_stickslip(const csRig *r, double duration, csRigSampleFn fn,
                           void *user, int every, double *stick_fraction,
                           int *slips, csError *err);
 
+/* a chirp: the velocity v = a(t) sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T)))
+ * imposed for T = duration seconds, the frequency swept from f0 to f1 and
+ * the amplitude a(t) from a0 to a1 (slow sliding first, fast at the end) */
+csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, double f0, double f1,
+                      csRigSampleFn fn, void *user, int every, csError *err);
+
 /* break-away: force u = rate t from rest; the break-away force is the peak
  * of the friction force F before the mass slides (v > 10 v_s) */
 csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
@@ -109,8 +115,10 @@ typedef struct {
 } csRigReport;
 
 /* run the experiments of the rig r and write dir/steady.csv,
- * presliding.csv, lag.csv, stickslip.csv and breakaway.csv (samples every
- * millisecond, or every step when rig.dt is coarser) */
+ * presliding.csv, lag.csv, stickslip.csv, breakaway.csv and chirp.csv (the
+ * velocity a sin(...) from 0.2 to 5 Hz in 20 s, a from 2 v_s to 100 v_s: a
+ * record to fit);
+ * samples every millisecond, or every step when rig.dt is coarser */
 csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, csError *err);
 
 #endif

@@ -31,6 +31,7 @@ typedef struct {
   int have_last;
   double (*pts)[CS_MAX_VARS];  /* points of a batch */
   double *R;                   /* their fit vectors */
+  double *scale;               /* N: each residual's record scale sqrt(a_r) */
   int *ok;
   char (*why)[300];
 } lsq_ctx;
@@ -56,6 +57,11 @@ static void evaluate(lsq_ctx *c, int P, const double (*u)[CS_MAX_VARS], int phas
       for (int i = 0; i < c->N; i++) f += R[i] * R[i];
     else
       for (int i = 0; i < c->N; i++) R[i] = LSQ_FAILED;
+    if (c->ok[k] && l->robust) /* soft L1: rho -> sign(rho) sqrt(2 (sqrt(1 + rho^2) - 1)) */
+      for (int i = 0; i < c->N; i++) {
+        double a = c->scale[i], rho = R[i] / a;
+        R[i] = a * copysign(sqrt(2.0 * (sqrt(1.0 + rho * rho) - 1.0)), rho);
+      }
     if (l->log) l->log(l->log_ctx, phase, c->pts[k], c->ok[k] ? f : CS_OPTIM_PENALTY, c->ok[k], c->ok[k] ? "" : c->why[k]);
   }
 }
@@ -134,6 +140,11 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   c.R = malloc(sizeof(double) * (size_t)c.N * (size_t)c.n);
   c.ok = malloc(sizeof(int) * (size_t)c.n);
   c.why = malloc(sizeof *c.why * (size_t)c.n);
+  c.scale = malloc(sizeof(double) * (size_t)c.N);
+  for (int r = 0; c.scale && r < st->nrecords; r++) {
+    int off = cs_fit_offset(st, r);
+    for (int i = 0; off >= 0 && i < st->record[r].nres; i++) c.scale[off + i] = cs_fit_scale(st, r);
+  }
   gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
   par.trs = gsl_multifit_nlinear_trs_lm;
   par.scale = gsl_multifit_nlinear_scale_more;
@@ -142,7 +153,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
       c.N >= c.n ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)c.N, (size_t)c.n) : NULL;
   gsl_vector *p0 = gsl_vector_alloc((size_t)c.n);
   int status = GSL_ENOMEM;
-  if (c.last_R && c.pts && c.R && c.ok && c.why && w && p0) {
+  if (c.last_R && c.pts && c.R && c.ok && c.why && c.scale && w && p0) {
     for (int j = 0; j < c.n; j++) { /* strictly inside the bounds: sin p has a slope there */
       double s = (u[j] - c.lo[j]) / (c.hi[j] - c.lo[j]);
       s = fmin(fmax(s, 1e-6), 1 - 1e-6);
@@ -159,7 +170,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
     for (int j = 0; j < c.n; j++) u[j] = u_of(&c, j, gsl_vector_get(p, (size_t)j));
     double ss;
     gsl_blas_ddot(r, r, &ss);
-    *f = ss;
+    *f = ss; /* (of the robust residuals in a robust search) */
     l->iterations = (int)gsl_multifit_nlinear_niter(w);
   }
   if (why)
@@ -173,5 +184,6 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   free(c.R);
   free(c.ok);
   free(c.why);
+  free(c.scale);
   return status;
 }

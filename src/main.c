@@ -187,6 +187,7 @@ static int load_model(const options *o, csModel *m) {
   for (int i = 0; s == CS_OK && i < o->nset; i++) s = cs_config_set_arg(m, o->set[i], &err);
   if (s == CS_OK) s = cs_model_finalize(m, &err);
   if (s == CS_OK) return 0;
+  cs_model_release(m);
   print_error(&err);
   return EXIT_BAD_INPUT;
 }
@@ -247,12 +248,24 @@ static void simulate_summary(const char *dir, const csSim *sim, csStatus st, dou
   printf("  written: %s/timeseries.csv, metrics.csv, report.md\n", dir);
 }
 
+static int simulate(const options *po, csModel *pm);
+
 static int cmd_simulate(int argc, char **argv) {
   static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_END};
   options o;
   csModel m;
   int rc = model_command(argc, argv, opts, &o, &m);
   if (rc) return rc;
+  rc = simulate(&o, &m);
+  cs_model_release(&m);
+  return rc;
+}
+
+/* simulate m into its folder and print what happened */
+static int simulate(const options *po, csModel *pm) {
+  const options o = *po;
+  csModel m;
+  cs_model_copy(&m, pm);
   char dir[1024], path[1100];
   simulate_dir(&o, dir, sizeof dir);
   csError err;
@@ -360,6 +373,7 @@ static int cmd_params(int argc, char **argv) {
   if (rc) return rc;
   if (o.ini) params_ini(&m);
   else params_table(&m, o.markdown);
+  cs_model_release(&m);
   return 0;
 }
 
@@ -416,6 +430,7 @@ static void friction_summary(const csRig *r, const csRigReport *rep) {
   printf("  break-away:   ");
   for (int k = 0; k < CS_RIG_BREAK_N; k += 3) printf(" %g N/s: %.4g N;", rep->break_rate[k], rep->break_force[k]);
   printf("   -> breakaway.csv\n");
+  printf("  chirp:         the velocity a sin(...) swept from 0.2 to 5 Hz in 20 s, a from 2 to 100 v_s   -> chirp.csv\n");
 }
 
 static int cmd_friction(int argc, char **argv) {
@@ -433,7 +448,9 @@ static int cmd_friction(int argc, char **argv) {
   cs_error_clear(&err);
   char dir[1024];
   cs_results_dir(dir, sizeof dir, o.out, "friction");
-  if (cs_rig_experiments(r, dir, &rep, &err) != CS_OK) {
+  csStatus s = cs_rig_experiments(r, dir, &rep, &err);
+  cs_model_release(&m);
+  if (s != CS_OK) {
     print_error(&err);
     return exit_of(&err);
   }

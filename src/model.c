@@ -118,7 +118,7 @@ static void default_settings(csModel *m) {
   m->rig.pull_speed = 0.1;
   m->rig.dt = 1e-5;
   m->rig.integrator = CS_RIG_CVODE;
-  m->rig.rtol = 1e-9;
+  m->rig.rtol = 1e-10;
   m->rig.atol = 1e-10;
 }
 

@@ -51,9 +51,19 @@ static void log_point(void *ctx, int phase, const double *x, double f, int ok, c
 int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
                double *u, double *f) {
   lsq_log ctx = {lg};
-  csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase,
+  csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase, 0,
              log_point, &ctx, opt->cancel, 0};
   char why[200];
+  /* first on soft-L1 residuals: a record far off (a stick-slip record whose
+   * slips come at other times, say) then weighs like |rho|, not rho^2, and
+   * does not drown the others; then plain least squares from there */
+  int nfit = 0;
+  for (int r = 0; r < st->nrecords; r++) nfit += st->record[r].role == CS_ROLE_FIT;
+  if (nfit > 1 && lg->phase == 1) { /* a start of a search over several records */
+    l.robust = 1;
+    cs_lsq_search(&l, u, f, why, sizeof why);
+    l.robust = 0;
+  }
   int status = cs_lsq_search(&l, u, f, why, sizeof why);
   /* the end point is the best point of the search (LM never accepts a worse one) */
   return status;
@@ -61,9 +71,10 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
 
 /* ---- the noise from the residuals ------------------------------------------------- */
 
-/* channels whose noise came from the data and whose residuals show another
- * one get it (sigma x RMS of rho); 1 when one changed by more than the
- * factor */
+/* channels whose noise came from the data get the noise their residuals
+ * show (their RMS), when it is within a factor 2 of the data's estimate: a
+ * larger misfit is the model's or the search's, not noise, and is left to
+ * show in s^2; 1 when a noise changed by more than NOISE_FACTOR */
 static int reestimate(const csStudy *st, const csFitReport *fr, csFitNoise *noise, int source[][CS_MAX_CHANNELS]) {
   int changed = 0;
   for (int r = 0; r < st->nrecords; r++) {
@@ -71,8 +82,8 @@ static int reestimate(const csStudy *st, const csFitReport *fr, csFitNoise *nois
     if (rec->role != CS_ROLE_FIT || !fr->ok[r]) continue;
     for (int c = 0; c < rec->nch; c++) {
       if (source[r][c] != CS_NOISE_DATA && source[r][c] != CS_NOISE_RESIDUALS) continue;
-      double rms = fr->rms[r][c], sigma = noise->sigma[r][c];
-      if (!(rms > 0) || !isfinite(rms) || !(sigma > 0)) continue;
+      double rms = fr->rms[r][c], sigma = noise->sigma[r][c], data = rec->ch[c].noise;
+      if (!(rms > 0) || !isfinite(rms) || !(sigma > 0) || rms > 2 * data || rms < 0.5 * data) continue;
       double ratio = rms / sigma;
       if (ratio > NOISE_FACTOR || ratio < 1 / NOISE_FACTOR) changed = 1;
       noise->sigma[r][c] = rms;

@@ -87,6 +87,7 @@ typedef struct {
   int maxeval;               /* evaluations allowed (iterations x (n + 1)) */
   double xtol, ftol;         /* GSL's step and objective tests */
   int phase;                 /* logged with every evaluation of the search */
+  int robust;                /* 1: soft-L1 residuals (the start-up phase) */
   /* every evaluation (a point with all its fit records), as it happens */
   void (*log)(void *ctx, int phase, const double *x, double f, int ok, const char *reason);
   void *log_ctx;

@@ -14,8 +14,8 @@
 
 /* the keys of a record's section as written (the rest are settings) */
 typedef struct {
-  char file[300], channels[256], weights[256], noise[256], input[32];
-  int fline, cline, wline, nline, iline;
+  char file[300], channels[256], weights[256], noise[256], input[32], model[300];
+  int fline, cline, wline, nline, iline, mline;
   int rig;
   int nset;
   const csIniEntry *set[128];  /* registry settings of this record */
@@ -58,6 +58,7 @@ static csStatus parse_key(csStudy *st, csRecord *r, const csIniEntry *e, record_
   if (strcmp(e->key, "weights") == 0) return text_key(k->weights, sizeof k->weights, &k->wline, e);
   if (strcmp(e->key, "noise") == 0) return text_key(k->noise, sizeof k->noise, &k->nline, e);
   if (strcmp(e->key, "input") == 0) return text_key(k->input, sizeof k->input, &k->iline, e);
+  if (strcmp(e->key, "model") == 0) return text_key(k->model, sizeof k->model, &k->mline, e);
   if (strcmp(e->key, "t_start") == 0) return cs_study_number(st, e, &r->t_start, err);
   if (strcmp(e->key, "t_end") == 0) return cs_study_number(st, e, &r->t_end, err);
   if (strcmp(e->key, "t_shift") == 0) return cs_study_number(st, e, &r->t_shift, err);
@@ -86,7 +87,7 @@ static csStatus parse_key(csStudy *st, csRecord *r, const csIniEntry *e, record_
   const char *sug = cs_param_suggest(e->key);
   return cs_study_fail(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
                        "neither a data key (target, input, file, channels, noise, weights, t_start, t_end, "
-                       "t_shift, role, weight) nor a parameter%s%s%s",
+                       "t_shift, role, weight, model) nor a parameter%s%s%s",
                        sug ? " (did you mean '" : "", sug ? sug : "", sug ? "'?)" : "");
 }
 
@@ -324,6 +325,12 @@ static csStatus record_model(csStudy *st, csRecord *r, const csIni *ini, const r
   r->model = malloc(sizeof *r->model);
   if (!r->model) return cs_study_fail(err, st, r->line, r->name, CS_ERR_NOMEM, "out of memory");
   cs_model_copy(r->model, st->base);
+  if (k->model[0]) { /* a model file of this record's own, then its settings */
+    char path[600];
+    cs_study_path(st, k->model, path, sizeof path);
+    csStatus s = cs_config_load(r->model, path, err);
+    if (s != CS_OK) return s;
+  }
   for (int i = 0; i < k->nset; i++) {
     const csIniEntry *e = k->set[i];
     const csParamInfo *p = cs_param_find(e->key);

@@ -177,6 +177,32 @@ csStatus cs_rig_stickslip(const csRig *r, double duration, csRigSampleFn fn,
   return CS_OK;
 }
 
+/* ---- a chirp of the imposed velocity ------------------------------------------- */
+
+typedef struct { double a0, a1, f0, f1, T; } chirp_ctx;
+
+static double chirp_velocity(const void *ctx, double t) {
+  const chirp_ctx *c = ctx;
+  double a = c->a0 + (c->a1 - c->a0) * t / c->T;
+  return a * sin(2.0 * 3.14159265358979323846 * (c->f0 * t + (c->f1 - c->f0) * t * t / (2.0 * c->T)));
+}
+
+csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, double f0, double f1,
+                      csRigSampleFn fn, void *user, int every, csError *err) {
+  chirp_ctx c = {a0, a1, f0, f1, duration};
+  rig_system s = {r, DRIVE_VELOCITY, chirp_velocity, &c};
+  double y[3] = {0, 0, 0};
+  long n = lround(duration / r->dt);
+  for (long i = 0; i <= n; i++) {
+    csRigSample smp;
+    double t = (double)i * r->dt;
+    rig_step(&s, t, r->dt, y, &smp);
+    if (fn && i % every == 0 && fn(user, &smp)) return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+  }
+  return CS_OK;
+}
+
 /* ---- break-away ------------------------------------------------------------- */
 
 typedef struct { double rate; } ramp_ctx;

@@ -1,6 +1,7 @@
 /* rig_experiments.c - the five classic LuGre experiments of the single-
  * mass rig (cranesim friction) written to a folder: steady state, presliding
- * hysteresis, frictional lag, stick-slip and break-away. */
+ * hysteresis, frictional lag, stick-slip and break-away; and a chirp of the
+ * velocity, a record to fit. */
 #include "cs_rig.h"
 
 #include <math.h>
@@ -88,6 +89,17 @@ static csStatus stickslip(const csRig *r, const char *dir, int every, csRigRepor
   return close_csv(&o, s, err);
 }
 
+/* the chirp record: 20 s of the velocity swept from 0.2 to 5 Hz, its
+ * amplitude from 2 v_s to 100 v_s */
+static csStatus chirp(const csRig *r, const char *dir, int every, csError *err) {
+  csOut o;
+  csStatus s = open_csv(&o, dir, "chirp.csv", "t,u,x,v,F,z", err);
+  if (s != CS_OK) return s;
+  rig_writer w = {o.f, 0, 0};
+  s = cs_rig_chirp(r, 20.0, 2.0 * r->lugre.v_s, 100.0 * r->lugre.v_s, 0.2, 5.0, rig_sample, &w, every, err);
+  return close_csv(&o, s, err);
+}
+
 /* break-away against the force rate, up to ~50 N/s: beyond that the
  * sigma1 zdot spike of the fast ramp, not the bristle lag, sets the peak */
 static csStatus breakaway(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
@@ -112,5 +124,6 @@ csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, c
   if (s == CS_OK) s = lag(r, dir, every, rep, err);
   if (s == CS_OK) s = stickslip(r, dir, every, rep, err);
   if (s == CS_OK) s = breakaway(r, dir, rep, err);
+  if (s == CS_OK) s = chirp(r, dir, every, err);
   return s;
 }

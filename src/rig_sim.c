@@ -59,7 +59,13 @@ void cs_rig_sim_free(csRigSim *s) {
 
 /* ---- the drive -------------------------------------------------------------------- */
 
-/* the value of samples f at t: linear between them, held outside */
+/* the value of samples f at t: a cubic through them (Hermite, with the
+ * slopes of the neighbours: continuous with its rate), held outside */
+static double slope(const csRigDrive *d, const double *f, int k) {
+  int a = k > 0 ? k - 1 : k, b = k + 1 < d->n ? k + 1 : k;
+  return (f[b] - f[a]) / (d->t[b] - d->t[a]);
+}
+
 static double sampled(csRigSim *s, const double *f, double t) {
   const csRigDrive *d = s->d;
   int n = d->n;
@@ -69,8 +75,9 @@ static double sampled(csRigSim *s, const double *f, double t) {
   while (k > 0 && d->t[k] > t) k--;
   while (k + 2 < n && d->t[k + 1] <= t) k++;
   s->k = k;
-  double a = (t - d->t[k]) / (d->t[k + 1] - d->t[k]);
-  return f[k] + (f[k + 1] - f[k]) * a;
+  double h = d->t[k + 1] - d->t[k], a = (t - d->t[k]) / h, a2 = a * a, a3 = a2 * a;
+  return (2 * a3 - 3 * a2 + 1) * f[k] + (a3 - 2 * a2 + a) * h * slope(d, f, k) + (-2 * a3 + 3 * a2) * f[k + 1] +
+         (a3 - a2) * h * slope(d, f, k + 1);
 }
 
 static int imposed(const csRigDrive *d) { return d->experiment == CS_RIG_IMPOSED_V || d->experiment == CS_RIG_IMPOSED_X; }
