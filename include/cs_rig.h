@@ -60,7 +60,7 @@ csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
 
 /* steady state: the friction force after holding v constant until z
  * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v */
-double cs_rig_steady(const csRig *r, double v);
+csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err);
 
 /* ---- the rig driven as a measured record (fits) ---------------------------------
  * Four experiments: the velocity or the displacement imposed as measured

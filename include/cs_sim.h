@@ -30,6 +30,10 @@ void cs_sim_set_sampler(csSim *s, csSampleFn fn, void *user);
 void cs_sim_set_state_sampler(csSim *s, csSampleFn fn, void *user);
 /* stop with CS_ERR_CANCELLED soon after *flag becomes non-zero */
 void cs_sim_set_cancel(csSim *s, const volatile int *flag);
+/* called every few thousand steps with the time reached (s); for a
+ * progress line */
+typedef void (*csProgressTimeFn)(void *user, double t, double duration);
+void cs_sim_set_progress(csSim *s, csProgressTimeFn fn, void *user);
 csStatus cs_sim_run(csSim *s, csError *err);
 const csMetrics *cs_sim_metrics(const csSim *s);
 const csData *cs_sim_data(const csSim *s);

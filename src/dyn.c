@@ -365,7 +365,18 @@ csStatus cs_initial_state(const csModel *m, csData *d, csError *err) {
                         "Newton steps", rnorm);
   /* drive preloads: the static torque that holds each joint in place */
   cs_static_residual(m, d, 0.0, q, res);
-  for (int j = 0; j < CS_ND; j++)
+  for (int j = 0; j < CS_ND; j++) {
+    if (!(m->drive[j].stiff > 0) && fabs(res[CS_PSI2 + j]) <= 1e-6) { /* nothing to hold */
+      d->drive_offset[j] = 0.0;
+      continue;
+    }
+    if (!(m->drive[j].stiff > 0))
+      return cs_error_set(err, CS_ERR_EQUILIBRIUM, j == 0 ? "drive2.stiffness" : j == 1 ? "drive3.stiffness"
+                                                   : j == 2 ? "drive4.stiffness" : "drive5.stiffness",
+                          "drive %d has no stiffness, so it cannot hold its joint against the static load of %.4g %s "
+                          "that sim.initial = equilibrium asks it to carry: give it a stiffness, or start unloaded",
+                          j + 2, -res[CS_PSI2 + j], j == 3 ? "N" : "N m");
     d->drive_offset[j] = -res[CS_PSI2 + j] / m->drive[j].stiff;
+  }
   return CS_OK;
 }

@@ -259,6 +259,10 @@ csStatus cs_model_set_table(csModel *m, int j, const double *t, const double *q,
     if (!isfinite(t[k]) || !isfinite(q[k]) || (k > 0 && !(t[k] > t[k - 1])))
       return cs_error_set(err, CS_ERR_INVALID, "", "times must increase (%g after %g)", t[k],
                           k > 0 ? t[k - 1] : t[k]);
+  for (int k = 0; k + 1 < n; k++) /* a table too steep for doubles: its rates overflow */
+    if (!isfinite((q[k + 1] - q[k]) / (t[k + 1] - t[k])))
+      return cs_error_set(err, CS_ERR_INVALID, "", "the rate between t = %g s and t = %g s is not finite (a step of %g in %g s)",
+                          t[k], t[k + 1], q[k + 1] - q[k], t[k + 1] - t[k]);
   double *tab = malloc(sizeof(double) * 3 * (size_t)n);
   if (!tab) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   for (int k = 0; k < n; k++) {
@@ -266,6 +270,7 @@ csStatus cs_model_set_table(csModel *m, int j, const double *t, const double *q,
     tab[3 * k + 1] = q[k];
   }
   cs_drive_table_slopes(n, tab);
+
   free(m->table_own[j]);
   m->table_own[j] = tab;
   m->drive[j].ref.table = tab;

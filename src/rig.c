@@ -50,12 +50,24 @@ static void rig_step(const rig_system *s, double t, double h, double y[3],
   cs_rk4(rig_ode, (void *)s, 3, t, h, y, k, yt);
 }
 
-static csStatus check_finite(const double y[3], double t, csError *err) {
-  for (int i = 0; i < 3; i++)
-    if (!isfinite(y[i]))
-      return cs_error_set(err, CS_ERR_DIVERGED, "rig.dt",
-                          "the rig diverged at t = %g s: reduce rig.dt", t);
-  return CS_OK;
+/* the state of a run that has left what the rig can do: not finite, or a
+ * bristle beyond twice its bound F_s / sigma0 (RK4 at a step too large for
+ * the bristle dynamics does that first) */
+static csStatus check_finite(const csRig *r, const double y[3], double t, csError *err) {
+  double bound = 2.0 * r->lugre.mu_s / r->lugre.sigma0;
+  int bad = 0;
+  for (int i = 0; i < 3; i++) bad |= !isfinite(y[i]);
+  if (!bad && !(fabs(y[2]) <= bound)) bad = 2;
+  if (!bad) return CS_OK;
+  /* the bristle's fastest rate while sliding is sigma0 |v| / F_c, RK4 is
+   * stable to a step of about 2.8 over it */
+  double vmax = fmax(fabs(y[1]), r->pull_speed), rate = r->lugre.sigma0 * fmax(vmax, r->lugre.v_s) /
+                                                       fmax(r->lugre.mu_k, 1e-300);
+  return cs_error_set(err, CS_ERR_DIVERGED, "rig.dt",
+                      "the rig diverged at t = %g s (%s): rig.dt = %g s is too large for its bristle dynamics "
+                      "(rig.sigma0 = %g N/m makes them as fast as %.3g 1/s here: RK4 needs rig.dt below about %.2g s)",
+                      t, bad == 2 ? "its bristle state ran beyond twice F_s/sigma0" : "a non-finite state", r->dt,
+                      r->lugre.sigma0, rate, 2.8 / rate);
 }
 
 /* ---- presliding ---------------------------------------------------------- */
@@ -93,7 +105,7 @@ csStatus cs_rig_presliding(const csRig *r, double ratio, double tq,
     *fpeak = fmax(*fpeak, fabs(smp.F));
     if (fn && i % every == 0 && fn(user, &smp))
       return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
-    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *closure = fabs(x_at[1] - x_at[0]);
   return CS_OK;
@@ -137,7 +149,7 @@ csStatus cs_rig_lag(const csRig *r, double v0, double w, int periods,
     prevv = smp.v;
     if (fn && i % every == 0 && fn(user, &smp))
       return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
-    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *area = fabs(*area);
   *width = 0.0;
@@ -171,7 +183,7 @@ csStatus cs_rig_stickslip(const csRig *r, double duration, csRigSampleFn fn,
     prevv = smp.v;
     if (fn && i % every == 0 && fn(user, &smp))
       return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
-    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *stick_fraction = after ? (double)stuck / (double)after : 0.0;
   return CS_OK;
@@ -198,7 +210,7 @@ csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, dou
     double t = (double)i * r->dt;
     rig_step(&s, t, r->dt, y, &smp);
     if (fn && i % every == 0 && fn(user, &smp)) return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
-    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   return CS_OK;
 }
@@ -225,7 +237,7 @@ csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
     rig_step(&s, t, r->dt, y, &smp);
     *f_break = fmax(*f_break, smp.F);
     if (smp.v > 10.0 * r->lugre.v_s) return CS_OK;
-    if (check_finite(y, t, err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   return cs_error_set(err, CS_ERR_INVALID, "rig", "no break-away within %g s",
                       tmax);
@@ -240,7 +252,7 @@ static double const_velocity(const void *ctx, double t) {
   return ((const const_ctx *)ctx)->v;
 }
 
-double cs_rig_steady(const csRig *r, double v) {
+csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err) {
   const_ctx c = {v};
   rig_system s = {r, DRIVE_VELOCITY, const_velocity, &c};
   double y[3] = {0, 0, 0};
@@ -248,8 +260,12 @@ double cs_rig_steady(const csRig *r, double v) {
   double rate = r->lugre.sigma0 * fabs(v) / cs_lugre_g(&r->lugre, v);
   long n = lround(40.0 / rate / r->dt) + 10;
   csRigSample smp = {0};
-  for (long i = 0; i <= n; i++) rig_step(&s, (double)i * r->dt, r->dt, y, &smp);
-  return smp.F;
+  for (long i = 0; i <= n; i++) {
+    rig_step(&s, (double)i * r->dt, r->dt, y, &smp);
+    if (check_finite(r, y, (double)i * r->dt, err)) return CS_ERR_DIVERGED;
+  }
+  *F = smp.F;
+  return isfinite(*F) ? CS_OK : cs_error_set(err, CS_ERR_DIVERGED, "rig.dt", "the steady friction at v = %g m/s is not finite", v);
 }
 
 /* ---- imposed velocity series ------------------------------------------------ */
@@ -274,7 +290,7 @@ csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
     double h = (t[k + 1] - t[k]) / (double)steps;
     csRigSample smp;
     for (long i = 0; i < steps; i++) rig_step(&s, t[k] + (double)i * h, h, y, &smp);
-    if (check_finite(y, t[k + 1], err)) return CS_ERR_DIVERGED;
+    if (check_finite(r, y, t[k + 1], err)) return CS_ERR_DIVERGED;
     F[k + 1] = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v[k + 1], y[2], &zd);
   }
   return CS_OK;

@@ -47,10 +47,11 @@ static csStatus steady(const csRig *r, const char *dir, csRigReport *rep, csErro
   csStatus s = open_csv(&o, dir, "steady.csv", "v,F_sim,F_stribeck", err);
   if (s != CS_OK) return s;
   rep->steady_worst = 0.0;
-  for (int i = -40; i <= 40; i++) {
+  for (int i = -40; i <= 40 && s == CS_OK; i++) {
     if (i == 0) continue;
-    double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0);
-    double fs = cs_rig_steady(r, v), fe = cs_lugre_steady(&r->lugre, v);
+    double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0), fs;
+    if ((s = cs_rig_steady(r, v, &fs, err)) != CS_OK) break;
+    double fe = cs_lugre_steady(&r->lugre, v);
     rep->steady_worst = fmax(rep->steady_worst, fabs(fs - fe));
     fprintf(o.f, "%.10g,%.10g,%.10g\n", v, fs, fe);
   }

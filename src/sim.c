@@ -3,6 +3,7 @@
 #include "cs_sim.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include <string.h>
@@ -18,10 +19,17 @@ struct csSim {
   csSampleFn sampler;
   void *user;
   const volatile int *cancel;
+  csProgressTimeFn progress;
+  void *progress_user;
   int state_only;     /* the sampler reads only d->t and d->y */
   csCvode *cv;        /* CVODE memory, created by the first cvode run */
   long rhs_calls;     /* right-hand sides of the last run */
   long steps;         /* integrator steps of the last run */
+  /* the fastest spring or damper of the model at the start (friction
+   * aside): what an explicit step too large fails on first */
+  double fast_rate;   /* 1/s */
+  char fast_key[48];  /* its parameter */
+  char fast_what[160];/* in words */
 };
 
 csSim *cs_sim_create(const csModel *m) {
@@ -49,6 +57,11 @@ void cs_sim_set_state_sampler(csSim *s, csSampleFn fn, void *user) {
 }
 
 void cs_sim_set_cancel(csSim *s, const volatile int *flag) { s->cancel = flag; }
+
+void cs_sim_set_progress(csSim *s, csProgressTimeFn fn, void *user) {
+  s->progress = fn;
+  s->progress_user = user;
+}
 
 const csMetrics *cs_sim_metrics(const csSim *s) { return &s->metrics; }
 const csData *cs_sim_data(const csSim *s) { return s->d; }
@@ -109,26 +122,89 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
   return CS_OK;
 }
 
-static csStatus rhs_error(const csModel *m, const csData *d, int rc, double t,
-                          csError *err) {
+/* the fastest spring or damper at the start: damping d over the inertia
+ * it acts on, or sqrt(stiffness / inertia); d must describe the initial
+ * state (its A) */
+static void fastest_element(csSim *s) {
+  const csModel *m = s->m;
+  const csData *d = s->d;
+  s->fast_rate = 0;
+  s->fast_key[0] = s->fast_what[0] = '\0';
+#define CONSIDER(rate, key, ...)                                          \
+  do {                                                                    \
+    double r_ = (rate);                                                   \
+    if (r_ > s->fast_rate) {                                              \
+      s->fast_rate = r_;                                                  \
+      snprintf(s->fast_key, sizeof s->fast_key, "%s", key);               \
+      snprintf(s->fast_what, sizeof s->fast_what, __VA_ARGS__);           \
+    }                                                                     \
+  } while (0)
+  CONSIDER(m->rope_damp / m->load_mass, "rope.damping", "rope.damping = %g N s/m on load.mass = %g kg", m->rope_damp,
+           m->load_mass);
+  CONSIDER(sqrt(m->rope_stiff / m->load_mass), "rope.stiffness", "rope.stiffness = %g N/m on load.mass = %g kg",
+           m->rope_stiff, m->load_mass);
+  for (int j = 0; j < CS_ND; j++) {
+    double I = d->A[CS_PSI2 + j][CS_PSI2 + j];
+    char key[32];
+    if (!(I > 0)) continue;
+    snprintf(key, sizeof key, "drive%d.damping", j + 2);
+    CONSIDER(m->drive[j].damp / I, key, "%s = %g on an inertia of %g", key, m->drive[j].damp, I);
+    snprintf(key, sizeof key, "drive%d.stiffness", j + 2);
+    CONSIDER(sqrt(m->drive[j].stiff / I), key, "%s = %g on an inertia of %g", key, m->drive[j].stiff, I);
+  }
+  for (int i = 0; i < CS_NS; i++)
+    for (int r = 0; r < 3; r++) {
+      double M = d->A[r][r];
+      char key[32];
+      if (!(M > 0)) continue;
+      snprintf(key, sizeof key, "support%d.d%c", i + 1, "xyz"[r]);
+      CONSIDER(m->support[i].damp[r] / M, key, "%s = %g N s/m on the chassis' %g kg", key, m->support[i].damp[r], M);
+      snprintf(key, sizeof key, "support%d.s%c", i + 1, "xyz"[r]);
+      CONSIDER(sqrt(m->support[i].stiff[r] / M), key, "%s = %g N/m on the chassis' %g kg", key, m->support[i].stiff[r], M);
+    }
+#undef CONSIDER
+}
+
+/* RK4 at sim.dt too coarse for the fastest element: the error names it */
+static int step_too_coarse(const csSim *s) {
+  return s->m->integrator == CS_INTEG_RK4 && s->fast_rate * s->m->dt > 2.0;
+}
+
+static csStatus coarse_error(const csSim *s, csStatus code, double t, const char *seen, csError *err) {
+  const csModel *m = s->m;
+  return cs_error_set(err, code, "sim.dt",
+                      "%s at t = %.6g s: the step sim.dt = %g s is too large for %s, a mode of %.3g 1/s (RK4 needs "
+                      "sim.dt below %.2g s; sim.integrator = cvode takes stiff modes in its stride)",
+                      seen, t, m->dt, s->fast_what, s->fast_rate, 2.8 / s->fast_rate);
+}
+
+static csStatus rhs_error(const csSim *s, int rc, double t, csError *err) {
+  const csModel *m = s->m;
+  const csData *d = s->d;
   if (rc == CS_RHS_FRICTION) {
+    if (step_too_coarse(s)) return coarse_error(s, CS_ERR_FRICTION, t, "the friction loop did not converge", err);
     int fm = 0;
     for (int f = 1; f < CS_NF; f++)
       if (fabs(d->mu[f]) > fabs(d->mu[fm])) fm = f;
-    return cs_error_set(err, CS_ERR_FRICTION, step_key(m),
-                        "the friction loop did not converge at t = %.6g s "
-                        "(LuGre state of face %s gives mu = %.3g): the step "
-                        "sim.dt = %g s is most likely too large for the "
-                        "bristle dynamics (RK4 with friction needs about "
-                        "1e-5 s), or friction.fp_maxit = %d too small", t,
-                        cs_face_name(fm), d->mu[fm], m->dt, m->fp_maxit);
+    if (m->integrator == CS_INTEG_RK4)
+      return cs_error_set(err, CS_ERR_FRICTION, "sim.dt",
+                          "the friction loop did not converge at t = %.6g s (LuGre state of face %s gives mu = %.3g): the "
+                          "step sim.dt = %g s is most likely too large for the bristle dynamics (RK4 with friction "
+                          "needs about 1e-5 s), or friction.fp_maxit = %d too small", t, cs_face_name(fm), d->mu[fm],
+                          m->dt, m->fp_maxit);
+    return cs_error_set(err, CS_ERR_FRICTION, "friction.fp_maxit",
+                        "the friction loop did not converge at t = %.6g s (LuGre state of face %s gives mu = %.3g) "
+                        "within friction.fp_maxit = %d iterations", t, cs_face_name(fm), d->mu[fm], m->fp_maxit);
   }
-  if (rc == CS_RHS_NOT_SPD)
-    return cs_error_set(err, CS_ERR_NOT_SPD, "",
-                        "the mass matrix is not positive definite at t = %.6g s",
-                        t);
-  return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
-                      "diverged at t = %.6g s: a non-finite acceleration", t);
+  if (step_too_coarse(s))
+    return coarse_error(s, CS_ERR_DIVERGED, t, rc == CS_RHS_NOT_SPD ? "diverged" : "diverged (a non-finite acceleration)",
+                        err);
+  if (rc == CS_RHS_NOT_SPD) {
+    csStatus st = cs_sim_check_state(m, d->y, t, err); /* a state gone wild says more than its mass matrix */
+    if (st != CS_OK) return st;
+    return cs_error_set(err, CS_ERR_NOT_SPD, "", "the mass matrix is not positive definite at t = %.6g s", t);
+  }
+  return cs_error_set(err, CS_ERR_DIVERGED, step_key(m), "diverged at t = %.6g s: a non-finite acceleration", t);
 }
 
 /* one visited state (d describes it): metrics with time weight w, the
@@ -138,7 +214,8 @@ static csStatus visit(csSim *s, double w, int sample, long n, csError *err) {
   if (sample && s->sampler && s->sampler(s->user, s->m, s->d) != 0)
     return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
   if (s->cancel && n % 256 == 0 && *s->cancel)
-    return cs_error_set(err, CS_ERR_CANCELLED, "", "cancelled at t = %g s", s->d->t);
+    return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted at t = %g s", s->d->t);
+  if (s->progress && n % 4096 == 0) s->progress(s->progress_user, s->d->t, s->m->duration);
   return CS_OK;
 }
 
@@ -155,7 +232,7 @@ static csStatus run_rk4(csSim *s, csError *err) {
   for (long n = 0;; n++) {
     int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
     s->rhs_calls++;
-    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+    if (rc != 0) return rhs_error(s, rc, d->t, err);
     st = visit(s, n < nsteps ? m->dt : 0.0, n % every == 0 || n == nsteps, n, err);
     if (st != CS_OK) return st;
     if (n == nsteps) break;
@@ -163,8 +240,9 @@ static csStatus run_rk4(csSim *s, csError *err) {
     s->rhs_calls += 3;
     s->steps++;
     d->t = (double)(n + 1) * m->dt; /* no drift of the clock */
-    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
-    if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
+    if (rc != 0) return rhs_error(s, rc, d->t, err);
+    if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK)
+      return step_too_coarse(s) ? coarse_error(s, st, d->t, "diverged", err) : st;
   }
   return CS_OK;
 }
@@ -175,6 +253,11 @@ static double sample_time(const csModel *m, long k) {
 }
 
 static csStatus too_many_steps(const csSim *s, csError *err) {
+  if (s->m->integrator == CS_INTEG_DOPRI5 && s->fast_rate > 1e5) /* stability, not accuracy, sets its step */
+    return cs_error_set(err, CS_ERR_TOLERANCE, "sim.max_steps",
+                        "%ld steps reached at t = %.6g s before the end: Dormand-Prince is held to steps below about "
+                        "%.2g s by %s, a mode of %.3g 1/s, whatever sim.rtol; sim.integrator = cvode takes it in its "
+                        "stride", s->steps, s->d->t, 3.3 / s->fast_rate, s->fast_what, s->fast_rate);
   return cs_error_set(err, CS_ERR_TOLERANCE, "sim.max_steps",
                       "%ld steps reached at t = %.6g s before the end: "
                       "sim.max_steps = %d is too small for sim.rtol = %g",
@@ -199,7 +282,7 @@ static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
     if (!s->state_only) {
       int rc = cs_rhs(m, d, ts, d->y, d->stage[1]);
       s->rhs_calls++;
-      if (rc != 0) return rhs_error(m, d, rc, ts, err);
+      if (rc != 0) return rhs_error(s, rc, ts, err);
     }
     if (s->sampler(s->user, m, d) != 0)
       return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
@@ -217,7 +300,7 @@ static csStatus run_dopri5(csSim *s, csError *err) {
   cs_integ_atol(m, atol);
   int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
   s->rhs_calls++;
-  if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+  if (rc != 0) return rhs_error(s, rc, d->t, err);
   csStatus st = visit(s, 0.0, 1, 0, err);
   while (st == CS_OK && d->t < m->duration) {
     double t_old = d->t;
@@ -227,7 +310,7 @@ static csStatus run_dopri5(csSim *s, csError *err) {
                           "the Dormand-Prince step fell below 1e-14 s at t = "
                           "%.6g s: sim.rtol = %g, sim.atol = %g cannot be met",
                           d->t, m->rtol, m->atol);
-    if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+    if (rc != 0) return rhs_error(s, rc, d->t, err);
     if (++s->steps > m->max_steps) return too_many_steps(s, err);
     if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
     if ((st = visit(s, d->t - t_old, 0, s->steps, err)) != CS_OK) return st;
@@ -250,7 +333,7 @@ static csStatus run_cvode(csSim *s, csError *err) {
   if (st != CS_OK) return st;
   int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
   s->rhs_calls++;
-  if (rc != 0) return rhs_error(m, d, rc, d->t, err);
+  if (rc != 0) return rhs_error(s, rc, d->t, err);
   if ((st = visit(s, 0.0, 1, 0, err)) != CS_OK) return st;
   double *y = d->ynew, t_sampled = 0.0;
   long k = 1;
@@ -277,6 +360,7 @@ csStatus cs_sim_run(csSim *s, csError *err) {
   const csModel *m = s->m;
   csStatus st = cs_initial_state(m, s->d, err);
   if (st != CS_OK) return st;
+  fastest_element(s);
   cs_metrics_init(&s->metrics, m);
   s->rhs_calls = s->steps = 0;
   switch (m->integrator) {

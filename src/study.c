@@ -326,10 +326,11 @@ static csStatus parse_study_key(csStudy *st, const csIniEntry *e, int *have_name
   cs_ini_name(e, full, sizeof full);
   const char *v = e->value;
   if (strcmp(e->key, "name") == 0) {
-    int okname = v[0] != '\0' && strlen(v) < sizeof st->name;
+    int okname = v[0] != '\0' && strlen(v) < sizeof st->name && strcmp(v, ".") != 0 && strcmp(v, "..") != 0;
     for (const char *c = v; *c; c++) okname &= isalnum((unsigned char)*c) || *c == '_' || *c == '-' || *c == '.';
     if (!okname)
-      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "a name of letters, digits, '_', '-', '.' (a folder name)");
+      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE,
+                           "a name of letters, digits, '_', '-', '.', but not . or .. (the folder results/<name>)");
     snprintf(st->name, sizeof st->name, "%.63s", v);
     *have_name = 1;
   } else if (strcmp(e->key, "kind") == 0) {

@@ -28,7 +28,8 @@ int main(void) {
     double worst = 0;
     for (double v = 1e-4; v < 1.0; v *= 3) {
       for (int s = -1; s <= 1; s += 2) {
-        double f = cs_rig_steady(&r, s * v);
+        double f = 0;
+        cs_rig_steady(&r, s * v, &f, NULL);
         worst = fmax(worst, fabs(f - cs_lugre_steady(&r.lugre, s * v)));
       }
     }
