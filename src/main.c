@@ -355,9 +355,13 @@ static void params_table(const csModel *m, int markdown) {
     else if (p->type == CS_PARAM_FILE) snprintf(bounds, sizeof bounds, "FILE.csv [unit]");
     else snprintf(bounds, sizeof bounds, "%s%g, %g]", (p->flags & CS_LO_OPEN) ? "(" : "[", p->lo, p->hi);
     if (markdown) {
-      printf("| `%s` | %s | %s | ", p->name, p->unit, val);
+      printf("| `%s` | ", p->name);
+      md_cell(p->unit);
+      printf(" | %s | ", val);
       md_cell(bounds);
-      printf(" | %s |\n", p->desc);
+      printf(" | ");
+      md_cell(p->desc);
+      printf(" |\n");
     } else {
       printf("%-24s %-10s %-14s %-26s %s\n", p->name, p->unit, val, bounds, p->desc);
     }
