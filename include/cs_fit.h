@@ -36,6 +36,9 @@ typedef struct csFitWork csFitWork;
 csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise,
                               const volatile int *cancel);
 void cs_fit_work_free(csFitWork *w);
+/* evaluate st's records from now on: a study of the same records and
+ * variables with fewer rows (a fit's horizon stage) */
+void cs_fit_work_bind(csFitWork *w, const csStudy *st);
 
 /* record r at x: rho (its n_r residuals) and, when not NULL, sim (the
  * simulated values at the same places) */

@@ -47,6 +47,10 @@ typedef struct {
   double maxtime;            /* s per start, 0: no limit */
   double xtol_rel, ftol_rel;
   int starts;                /* local searches from several starts, in parallel */
+  int nhorizons;             /* fit, least squares: the stages before the whole
+                                records (0: none) */
+  double horizon[8];         /* their spans: fractions in (0, 1) of each
+                                record's window, increasing */
 } csOptimSpec;
 
 typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;

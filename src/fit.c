@@ -90,6 +90,8 @@ csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise, const 
   return w;
 }
 
+void cs_fit_work_bind(csFitWork *w, const csStudy *st) { w->st = st; }
+
 void cs_fit_work_free(csFitWork *w) {
   if (!w) return;
   cs_sim_free(w->sim);

@@ -112,7 +112,7 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   }
   double *R0c = malloc(sizeof(double) * (size_t)c->N);
   if (R0c) memcpy(R0c, R0, sizeof(double) * (size_t)c->N); /* the batch reuses the buffers */
-  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, 3);
+  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, c->l->phase == CS_PHASE_HORIZON ? CS_PHASE_HORIZON : CS_PHASE_JACOBIAN);
   for (int j = 0; R0c && j < c->n; j++) {
     const double *Rj = c->R + (size_t)j * (size_t)c->N;
     double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];

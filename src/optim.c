@@ -54,7 +54,7 @@ void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome
     csTally *a = lg->all;
     a->evals++;
     if (!o->ok) a->failed++;
-    if (o->ok && viol <= FEASIBLE && o->f < a->best) a->best = o->f;
+    if (o->ok && viol <= FEASIBLE && o->f < a->best && lg->phase != CS_PHASE_HORIZON) a->best = o->f;
     const csOptimOptions *opt = lg->opt;
     if (opt->progress && cs_mpi_rank() == 0)
       opt->progress(opt->progress_user, a->evals, a->failed, a->best, cs_wall_clock() - a->t0);
@@ -213,7 +213,7 @@ static int nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOut
 #pragma omp parallel for schedule(dynamic, 1) num_threads(serial ? 1 : threads)
   for (int k = 0; k < K; k++) {
     if ((serial ? 0 : k % nranks) != rank) continue;
-    csLogger lg = {st, opt, open_part(st, dir, k), k, 1, &outs[k], all};
+    csLogger lg = {st, opt, open_part(st, dir, k), k, CS_PHASE_SEARCH, &outs[k], all};
     if (!lg.hist) {
       ok = 0;
       continue;
@@ -232,7 +232,7 @@ static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutco
   int ok = 1;
   for (int k = 0; k < st->opt.starts; k++) {
     if (opt->cancel && *opt->cancel) break;
-    csLogger lg = {st, opt, open_part(st, dir, k), k, 1, &outs[k], all};
+    csLogger lg = {st, opt, open_part(st, dir, k), k, CS_PHASE_SEARCH, &outs[k], all};
     if (!lg.hist && cs_mpi_rank() == 0) ok = 0;
     double u[CS_MAX_VARS], f;
     memcpy(u, u0[k], sizeof u);

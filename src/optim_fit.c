@@ -37,7 +37,7 @@ static void log_point(void *ctx, int phase, const double *x, double f, int ok, c
     if (*p == '"' || *p == '\n') *p = '\'';
   int keep = lg->phase;
   lg->phase = phase;
-  if (phase == 3) { /* a Jacobian column: logged, never a candidate for the best */
+  if (phase == CS_PHASE_JACOBIAN || phase == CS_PHASE_HORIZON) { /* logged, never a candidate for the best */
     csStartOutcome save = *lg->out;
     cs_log_eval(lg, u, x, &o);
     save.evals = lg->out->evals, save.failed = lg->out->failed;
@@ -48,25 +48,82 @@ static void log_point(void *ctx, int phase, const double *x, double f, int ok, c
   lg->phase = keep;
 }
 
+/* ---- horizons: the first part of every record ------------------------------------- */
+
+/* the study st with every timed record cut to the first frac of its window
+ * (at least one sample kept) and a crane record simulated
+ * only that far: its objective is that of the first part of the records */
+typedef struct {
+  csStudy st;
+  csRecord rec[CS_MAX_RECORDS];
+  csModel model[CS_MAX_RECORDS];
+} horizon_study;
+
+static void horizon_cut(horizon_study *h, const csStudy *st, double frac) {
+  h->st = *st;
+  h->st.record = h->rec;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *full = &st->record[r];
+    csRecord *rec = &h->rec[r];
+    *rec = *full;
+    if (full->kind == CS_REC_RIG_STEADY) continue; /* no clock: the whole table */
+    double cut = full->t[0] + frac * (full->t[full->nrows - 1] - full->t[0]);
+    rec->nrows = rec->nres = 0;
+    for (int c = 0; c < rec->nch; c++) rec->ch[c].missing = 0;
+    do { /* the rows to the cut, and on while no sample is kept */
+      for (int c = 0; c < rec->nch; c++) {
+        int gone = isnan(cs_record_value(rec, c, rec->nrows));
+        rec->ch[c].missing += gone;
+        rec->nres += !gone;
+      }
+      rec->nrows++;
+    } while (rec->nrows < full->nrows && (full->t[rec->nrows] <= cut || rec->nres == 0));
+    if (full->kind != CS_REC_CRANE) continue; /* the rig runs the whole record: it is cheap */
+    cs_model_copy(&h->model[r], full->model);
+    double end = full->t[rec->nrows - 1] + full->model->output_dt;
+    h->model[r].duration = rec->duration = fmin(full->duration, end);
+    rec->model = &h->model[r];
+  }
+}
+
+/* ---- least squares, in stages ----------------------------------------------------- */
+
+/* the searches of one stage from u on study st (robust first when asked) */
+static int lsq_stage(const csStudy *st, csLsq *l, int robust, double *u, double *f) {
+  char why[200];
+  l->st = st;
+  if (robust) { /* soft-L1 residuals: a record far off (a stick-slip record
+                 * whose slips come at other times, say) then weighs like |rho|,
+                 * not rho^2, and does not drown the others */
+    l->robust = 1;
+    cs_lsq_search(l, u, f, why, sizeof why);
+    l->robust = 0;
+  }
+  return cs_lsq_search(l, u, f, why, sizeof why);
+}
+
 int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
                double *u, double *f) {
   lsq_log ctx = {lg};
   csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase, 0,
              log_point, &ctx, opt->cancel, 0};
-  char why[200];
-  /* first on soft-L1 residuals: a record far off (a stick-slip record whose
-   * slips come at other times, say) then weighs like |rho|, not rho^2, and
-   * does not drown the others; then plain least squares from there */
   int nfit = 0;
   for (int r = 0; r < st->nrecords; r++) nfit += st->record[r].role == CS_ROLE_FIT;
-  if (nfit > 1 && lg->phase == 1) { /* a start of a search over several records */
-    l.robust = 1;
-    cs_lsq_search(&l, u, f, why, sizeof why);
-    l.robust = 0;
+  int start = lg->phase == CS_PHASE_SEARCH, robust = nfit > 1 && start;
+  /* a start's horizons: the fit over the first part of the records, where
+   * the model has had less time to drift from the data, then longer */
+  horizon_study *h = start && st->opt.nhorizons > 0 ? malloc(sizeof *h) : NULL;
+  for (int k = 0; h && k < st->opt.nhorizons && !(opt->cancel && *opt->cancel); k++, robust = 0) {
+    horizon_cut(h, st, st->opt.horizon[k]);
+    for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
+    l.phase = CS_PHASE_HORIZON;
+    lsq_stage(&h->st, &l, robust, u, f);
   }
-  int status = cs_lsq_search(&l, u, f, why, sizeof why);
+  for (int t = 0; h && t < threads; t++) cs_fit_work_bind(works[t], st);
+  free(h);
+  l.phase = lg->phase;
   /* the end point is the best point of the search (LM never accepts a worse one) */
-  return status;
+  return lsq_stage(st, &l, robust, u, f);
 }
 
 /* ---- the noise from the residuals ------------------------------------------------- */
@@ -107,9 +164,9 @@ static void search_again(const csStudy *st, const csOptimOptions *opt, csFitWork
     cs_history_part(rep->dir, part, hp, sizeof hp);
     if ((hist = fopen(hp, "w"))) cs_history_header(hist, st);
   }
-  csLogger lg = {st, opt, hist, part, 4, &out, all};
+  csLogger lg = {st, opt, hist, part, CS_PHASE_AGAIN, &out, all};
   if (st->opt.lsq) cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
-  else cs_nlopt_search(&lg, u, 4, noise);
+  else cs_nlopt_search(&lg, u, CS_PHASE_AGAIN, noise);
   if (hist) fclose(hist);
   if (out.have_best) {
     for (int j = 0; j < st->nvars; j++) rep->x_best[j] = cs_var_x(&st->var[j], out.best_u[j]);

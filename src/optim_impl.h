@@ -50,6 +50,17 @@ typedef struct {
   double t0;                 /* s, wall clock at the start */
 } csTally;
 
+/* the phase of an evaluation, in history.csv */
+enum {
+  CS_PHASE_SEARCH = 1,       /* a start's search */
+  CS_PHASE_POLISH = 2,       /* the local polish after a global algorithm */
+  CS_PHASE_JACOBIAN = 3,     /* a column of a Jacobian (least squares) */
+  CS_PHASE_AGAIN = 4,        /* the search again after the noise changed */
+  CS_PHASE_AGAIN_POLISH = 5, /* its polish */
+  CS_PHASE_HORIZON = 6       /* a fit over the first part of the records
+                                (optimize.horizons): not the whole objective */
+};
+
 /* where an evaluation is recorded: its start's outcome and history, and
  * the tally */
 typedef struct {

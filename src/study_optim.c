@@ -137,6 +137,37 @@ static csStatus parse_algorithm(csStudy *st, const csIniEntry *e, const char *fu
   return CS_OK;
 }
 
+/* horizons = f1, f2, ...: a fit first over the first f1 of each record's
+ * window, then f2, ..., then the whole (1 may end the list) */
+static csStatus parse_horizons(csStudy *st, const csIniEntry *e, const char *full, csError *err) {
+  csOptimSpec *o = &st->opt;
+  o->nhorizons = 0;
+  const char *p = e->value;
+  for (;;) {
+    char *end;
+    while (isspace((unsigned char)*p)) p++;
+    double f = strtod(p, &end);
+    if (end == p)
+      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "expected fractions of the records' windows: 0.3, 1");
+    p = end;
+    while (isspace((unsigned char)*p)) p++;
+    int last = *p == '\0';
+    if (!(f > 0 && f <= 1) || (f == 1 && !last))
+      return cs_study_fail(err, st, e->line, full, CS_ERR_BOUNDS, "each fraction in (0, 1], 1 only at the end");
+    if (o->nhorizons > 0 && !(f > o->horizon[o->nhorizons - 1]))
+      return cs_study_fail(err, st, e->line, full, CS_ERR_INVALID, "the fractions must increase");
+    if (f < 1) {
+      if (o->nhorizons == (int)(sizeof o->horizon / sizeof o->horizon[0]))
+        return cs_study_fail(err, st, e->line, full, CS_ERR_BOUNDS, "at most 8 stages");
+      o->horizon[o->nhorizons++] = f;
+    }
+    if (last) break;
+    if (*p != ',') return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "fractions are separated by commas");
+    p++;
+  }
+  return CS_OK;
+}
+
 static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *err) {
   csOptimSpec *o = &st->opt;
   char full[200];
@@ -162,6 +193,7 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
     else o->ftol_rel = v;
     return CS_OK;
   }
+  if (strcmp(k, "horizons") == 0) return parse_horizons(st, e, full, err);
   if (strcmp(k, "seed") == 0) {
     char *end;
     st->seed = strtoull(e->value, &end, 10);
@@ -170,7 +202,7 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
     return CS_OK;
   }
   return cs_study_fail(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
-                       "unknown optimize key (algorithm, local, maxeval, maxtime, xtol_rel, ftol_rel, starts, seed)");
+                       "unknown optimize key (algorithm, local, maxeval, maxtime, xtol_rel, ftol_rel, starts, horizons, seed)");
 }
 
 /* constraints need an algorithm that handles them */
@@ -206,6 +238,9 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
   if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
   if (o->lsq && st->ncons > 0)
     return cs_study_fail(err, st, 0, "optimize.algorithm", CS_ERR_INVALID, "a fit has no constraints");
+  if (o->nhorizons > 0 && !o->lsq)
+    return cs_study_fail(err, st, 0, "optimize.horizons", CS_ERR_INVALID,
+                         "horizons are stages of a least-squares fit (algorithm = lsq)");
   return st->ncons > 0 ? check_constrained(st, err) : CS_OK;
 }
 

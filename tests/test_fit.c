@@ -213,6 +213,33 @@ static void crane_kind(void) {
     CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "crane record recovers mu_k, mu_s: %g %g", mk, ms);
   }
   cs_study_free(st);
+  /* the same in two stages: the first 40 % of the record, then all of it */
+  write_file("fit_slew_h.ini", "[study]\nname = slew_h\nkind = fit\nmodel = slew_model.ini\n"
+                               "[sim]\nintegrator = cvode\nrtol = 1e-7\natol = 1e-8\n"
+                               "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
+                               "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n"
+                               "[optimize]\nhorizons = 0.4, 1\n");
+  st = load("fit_slew_h.ini");
+  if (st && fit(st, "o_slew_h", &r)) {
+    double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+    NOTE("in two horizons: mu_k %.6f, mu_s %.6f, %d evaluations", mk, ms, r.evals);
+    CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "horizons: mu_k, mu_s recovered: %g %g", mk, ms);
+    /* the first stage is in the history as phase 6, and simulated only its part */
+    char hp[700], line[2000];
+    snprintf(hp, sizeof hp, "%s/o_slew_h/history.csv", root);
+    FILE *h = fopen(hp, "r");
+    int staged = 0, whole = 0;
+    while (h && fgets(line, sizeof line, h)) {
+      int start, phase;
+      if (sscanf(line, "%d,%d,", &start, &phase) != 2) continue;
+      staged += phase == 6;
+      whole += phase == 1;
+    }
+    if (h) fclose(h);
+    NOTE("history: %d evaluations of the first stage, %d of the whole records' search", staged, whole);
+    CHECK(staged > 0 && whole > 0, "both stages in the history");
+  }
+  cs_study_free(st);
 }
 
 /* 3. the objective of several records is the weighted sum of theirs; a

@@ -398,6 +398,11 @@ int main(void) {
   expect_bad("tests/data/optim/bad_metric.ini", CS_ERR_UNKNOWN_KEY, 7, "residual_swing");
   expect_bad("tests/data/optim/bad_noobjective.ini", CS_ERR_INVALID, 0, "objective");
   expect_bad("tests/data/optim/bad_constraint_syntax.ini", CS_ERR_PARSE, 9, "tdr2_peak");
+  expect_bad("tests/data/optim/bad_horizons_order.ini", CS_ERR_INVALID, 10, "optimize.horizons");
+  expect_bad("tests/data/optim/bad_horizons_one.ini", CS_ERR_BOUNDS, 10, "optimize.horizons");
+  expect_bad("tests/data/optim/bad_horizons_range.ini", CS_ERR_BOUNDS, 10, "optimize.horizons");
+  expect_bad("tests/data/optim/bad_horizons_text.ini", CS_ERR_PARSE, 10, "optimize.horizons");
+  expect_bad("tests/data/optim/bad_horizons_nlopt.ini", CS_ERR_INVALID, 0, "optimize.horizons");
 
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);
