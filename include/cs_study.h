@@ -22,6 +22,7 @@
 #include "cs_record.h"
 
 enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16 };
+#define CS_HORIZON_DEFAULT 0.3
 
 typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT } csStudyKind;
 
@@ -51,6 +52,9 @@ typedef struct {
                                 records (0: none) */
   double horizon[8];         /* their spans: fractions in (0, 1) of each
                                 record's window, increasing */
+  int horizons_given;        /* 1: horizons = ... in the study; else the
+                                default (CS_HORIZON_DEFAULT when a fit record
+                                simulates a mass: crane, spring, force) */
 } csOptimSpec;
 
 typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;

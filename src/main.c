@@ -602,8 +602,16 @@ static void describe_optim(const csStudy *st) {
     printf("  record %s (%s, %s): %s, %d rows in the window, channel%s", rec->name,
            rec->role == CS_ROLE_FIT ? "fit" : "validate", cs_record_kind_name(rec->kind), rec->data.file, rec->nrows,
            rec->nch > 1 ? "s" : "");
-    for (int c = 0; c < rec->nch; c++) printf(" %s", rec->ch[c].name);
+    for (int c = 0; c < rec->nch; c++) {
+      printf(" %s", rec->ch[c].name);
+      if (rec->ch[c].missing) printf(" (%d missing)", rec->ch[c].missing);
+    }
     printf("\n");
+  }
+  if (st->opt.nhorizons > 0) {
+    printf("  horizons: the first");
+    for (int k = 0; k < st->opt.nhorizons; k++) printf("%s %g", k ? "," : "", st->opt.horizon[k]);
+    printf(" of every record's window, then all of it\n");
   }
 }
 

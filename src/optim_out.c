@@ -170,6 +170,14 @@ static csStatus write_residuals(const csStudy *st, csFitWork *w, const double *x
   return cs_out_commit(&out, err);
 }
 
+/* whether the data determine parameter j: "no" (a direction the data do
+ * not see) holds wherever the Jacobian was taken; "yes" only at a
+ * converged optimum, where the standard errors hold; else "unknown" */
+static const char *determined_word(const csFitReport *fr, int j) {
+  if (fr->have_jacobian && !fr->determined[j]) return "no";
+  return fr->have_jacobian && fr->converged ? "yes" : "unknown";
+}
+
 /* fit.csv: value, standard error, determined, at a bound, start and bounds,
  * and the correlations with every variable */
 static csStatus write_fit_csv(const csStudy *st, const double *xbest, const csOptimReport *rep, const char *dir,
@@ -188,7 +196,7 @@ static csStatus write_fit_csv(const csStudy *st, const double *xbest, const csOp
     fprintf(f, "%s,%s,%.10g,", v->param->name, v->param->unit, xbest[j]);
     if (shown && isfinite(fr->std[j])) fprintf(f, "%.6g,%.6g,", fr->std[j], xbest[j] != 0 ? fr->std[j] / fabs(xbest[j]) : 0);
     else fprintf(f, ",,");
-    fprintf(f, "%s,%s,%.10g,%.10g,%.10g,%d", !fr->have_jacobian ? "unknown" : fr->determined[j] ? "yes" : "no",
+    fprintf(f, "%s,%s,%.10g,%.10g,%.10g,%d", determined_word(fr, j),
             fr->at_bound[j] ? "yes" : "no", v->start, v->lo, v->hi, v->log);
     for (int q = 0; q < st->nvars; q++) {
       if (shown && isfinite(fr->corr[j][q])) fprintf(f, ",%.4f", fr->corr[j][q]);
@@ -232,7 +240,10 @@ static void fit_parameters(FILE *md, const csStudy *st, const double *xbest, con
     if (shown && isfinite(fr->std[j]))
       fprintf(md, "%.3g | %.2g %% | ", fr->std[j], xbest[j] != 0 ? 100 * fr->std[j] / fabs(xbest[j]) : 0);
     else fprintf(md, "– | – | ");
-    fprintf(md, "%s%s |\n", !fr->have_jacobian ? "unknown" : fr->determined[j] ? "yes" : "**no**: the data cannot determine it",
+    fprintf(md, "%s%s |\n", fr->have_jacobian && !fr->determined[j] ? "**no**: the data cannot determine it"
+                            : !fr->have_jacobian ? "unknown"
+                            : fr->converged      ? "yes"
+                                                 : "not assessed (not converged)",
             fr->at_bound[j] ? " (on a bound of its range)" : "");
   }
   fprintf(md, "\n");

@@ -15,7 +15,7 @@
 /* the keys of a record's section as written (the rest are settings) */
 typedef struct {
   char file[300], channels[256], weights[256], noise[256], input[32], model[300];
-  int fline, cline, wline, nline, iline, mline;
+  int fline, cline, wline, nline, iline, mline, sline, eline;
   int rig;
   int nset;
   const csIniEntry *set[128];  /* registry settings of this record */
@@ -59,8 +59,8 @@ static csStatus parse_key(csStudy *st, csRecord *r, const csIniEntry *e, record_
   if (strcmp(e->key, "noise") == 0) return text_key(k->noise, sizeof k->noise, &k->nline, e);
   if (strcmp(e->key, "input") == 0) return text_key(k->input, sizeof k->input, &k->iline, e);
   if (strcmp(e->key, "model") == 0) return text_key(k->model, sizeof k->model, &k->mline, e);
-  if (strcmp(e->key, "t_start") == 0) return cs_study_number(st, e, &r->t_start, err);
-  if (strcmp(e->key, "t_end") == 0) return cs_study_number(st, e, &r->t_end, err);
+  if (strcmp(e->key, "t_start") == 0) return k->sline = e->line, cs_study_number(st, e, &r->t_start, err);
+  if (strcmp(e->key, "t_end") == 0) return k->eline = e->line, cs_study_number(st, e, &r->t_end, err);
   if (strcmp(e->key, "t_shift") == 0) return cs_study_number(st, e, &r->t_shift, err);
   if (strcmp(e->key, "weight") == 0) {
     csStatus s = cs_study_number(st, e, &r->weight, err);
@@ -281,11 +281,12 @@ static csStatus check_rows(csStudy *st, csRecord *r, const char *path, csError *
   return CS_OK;
 }
 
-static csStatus select_window(csStudy *st, csRecord *r, csError *err) {
+static csStatus select_window(csStudy *st, csRecord *r, const record_keys *k, csError *err) {
   char full[200];
-  key_name(r, "t_start", full, sizeof full);
+  int line = k->sline ? k->sline : k->eline ? k->eline : r->line; /* the window's line */
+  key_name(r, k->sline || !k->eline ? "t_start" : "t_end", full, sizeof full);
   if (!(r->t_start <= r->t_end))
-    return cs_study_fail(err, st, r->line, full, CS_ERR_INVALID, "the window is reversed: t_start = %g > t_end = %g",
+    return cs_study_fail(err, st, line, full, CS_ERR_INVALID, "the window is reversed: t_start = %g > t_end = %g",
                          r->t_start, r->t_end);
   const csTable *D = &r->data;
   r->row = malloc(sizeof(int) * (size_t)D->nrows);
@@ -298,7 +299,7 @@ static csStatus select_window(csStudy *st, csRecord *r, csError *err) {
     r->t[r->nrows++] = t;
   }
   if (r->nrows == 0)
-    return cs_study_fail(err, st, r->line, full, CS_ERR_INVALID, "record %s: no sample in the window [%g, %g] s", r->name,
+    return cs_study_fail(err, st, line, full, CS_ERR_INVALID, "record %s: no sample in the window [%g, %g] s", r->name,
                          r->t_start, r->t_end);
   r->nres = 0;
   for (int c = 0; c < r->nch; c++) {
@@ -399,7 +400,7 @@ static csStatus parse_record(csStudy *st, const csIni *ini, const char *section,
   if (s == CS_OK) s = kind_columns(st, r, &k, path, err);
   if (s == CS_OK) s = check_rows(st, r, path, err);
   if (s == CS_OK) s = parse_channels(st, r, &k, path, err);
-  if (s == CS_OK) s = select_window(st, r, err);
+  if (s == CS_OK) s = select_window(st, r, &k, err);
   if (s == CS_OK) s = channel_noise(st, r, &k, err);
   if (s == CS_OK) s = record_model(st, r, ini, &k, err);
   if (s == CS_OK) s = record_span(st, r, err);

@@ -222,10 +222,15 @@ static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RI
   if (f == CV_SUCCESS && span > 0) f = CVodeSetStopTime(s->mem, tmax);
   if (f != CV_SUCCESS) return cs_error_set(err, CS_ERR_ARG, "rig.integrator", "CVODE could not be set up (flag %d)", f);
   double t = t0;
+  int sampled_input = imposed(d) || d->experiment == CS_RIG_FORCED;
   for (int k = 0; k < d->n; k++) {
     if (d->t[k] > t) {
       sunrealtype tr;
-      f = CVode(s->mem, d->t[k], s->y, &tr, CV_NORMAL);
+      /* a sampled input is one cubic per interval: no step spans two (an
+       * implicit step sees its input only at its end, and a step across a
+       * sample sees no kink of the cubics either) */
+      f = sampled_input ? CVodeSetStopTime(s->mem, d->t[k]) : CV_SUCCESS;
+      if (f == CV_SUCCESS) f = CVode(s->mem, d->t[k], s->y, &tr, CV_NORMAL);
       if (f < 0)
         return cs_error_set(err, CS_ERR_TOLERANCE, "rig.rtol",
                             "CVODE gave up on the rig at t = %g s (flag %d: %s): rig.rtol = %g, rig.atol = %g cannot be "

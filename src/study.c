@@ -427,6 +427,24 @@ static csStatus check_models(const csStudy *st, csError *err) {
 
 /* ---- loading ---------------------------------------------------------------------- */
 
+/* a least-squares fit of a record whose mass is simulated (the crane, a
+ * spring pull, a measured force) starts over the first part of the
+ * records: the longer a simulation runs from other parameters, the further
+ * its slips and swings drift from the data's, and the rougher the objective */
+static void default_horizons(csStudy *st) {
+  csOptimSpec *o = &st->opt;
+  if (o->horizons_given || !o->lsq) return;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    int drifts = rec->kind == CS_REC_CRANE || rec->kind == CS_REC_RIG_SPRING || rec->kind == CS_REC_RIG_FORCE;
+    if (rec->role == CS_ROLE_FIT && drifts) {
+      o->nhorizons = 1;
+      o->horizon[0] = CS_HORIZON_DEFAULT;
+      return;
+    }
+  }
+}
+
 static csStatus parse_all(csStudy *st, const csIni *ini, csError *err) {
   csStatus s = parse_study(st, ini, err);
   /* the base model: the model file, then the study's own sections */
@@ -436,6 +454,7 @@ static csStatus parse_all(csStudy *st, const csIni *ini, csError *err) {
     s = cs_study_fail(err, st, 0, "study.compare", CS_ERR_INVALID, "compare = friction is for sweeps");
   if (s == CS_OK && st->kindc != CS_KIND_SWEEP) s = cs_study_parse_optim(st, ini, err);
   if (s == CS_OK && st->kindc == CS_KIND_FIT) s = cs_study_parse_data(st, ini, err);
+  if (s == CS_OK && st->kindc == CS_KIND_FIT) default_horizons(st);
   if (s == CS_OK) s = check_sections(st, ini, err);
   int sweep_line = 0;
   if (s == CS_OK) s = parse_sweep(st, ini, &sweep_line, err);

@@ -142,6 +142,7 @@ static csStatus parse_algorithm(csStudy *st, const csIniEntry *e, const char *fu
 static csStatus parse_horizons(csStudy *st, const csIniEntry *e, const char *full, csError *err) {
   csOptimSpec *o = &st->opt;
   o->nhorizons = 0;
+  o->horizons_given = 1;
   const char *p = e->value;
   for (;;) {
     char *end;

@@ -128,6 +128,39 @@ expect 2 "usage: cranesim synth" -- "$exe" synth
 expect 0 "written" -- "$exe" synth "$tmp/run/timeseries.csv" "$tmp/syn.csv" --columns t,angle=psi2 --every 2 --noise angle=0.01 --seed 3
 [ "$(sed -n 2p "$tmp/syn.csv")" = "t,angle" ] && [ "$(wc -l < "$tmp/syn.csv")" -eq 5 ] && ok || bad "synth output"
 
+# measured data: what cannot be used is refused with file, line and reason
+# (exit 2); what people have (BOM, comments, CRLF, extra columns, missing
+# cells) is read, the missing samples counted
+d=$tmp/data; mkdir -p "$d"
+rigfit() { # rigfit NAME DATAFILE [extra study lines]
+  printf '[study]\nname = %s\nkind = fit\n[data]\ntarget = rig\nfile = %s\n%s\n[variables]\nrig.fc = 1, 0.5, 2\n' \
+    "$1" "$2" "${3:-}" > "$d/$1.ini"
+}
+printf 't,v,F\n0,0.001,1\n0.001,0.001,1\n0.001,0.001,1\n' > "$d/still.csv"
+rigfit still still.csv
+expect 2 "still.csv:4: t: the times t must increase \(0.001 after 0.001\)" -- "$exe" check "$d/still.ini"
+printf 't,v,F\n0,0.001,1\n0.001,0.001,1\n0.002,0.001,1\n' > "$d/ok.csv"
+rigfit nowin ok.csv "t_start = 5
+t_end = 6"
+expect 2 "nowin.ini:7: data.t_start: record data: no sample in the window \[5, 6\] s" -- "$exe" check "$d/nowin.ini"
+rigfit rev ok.csv "t_start = 0.002
+t_end = 0.001"
+expect 2 "rev.ini:7: data.t_start: the window is reversed" -- "$exe" check "$d/rev.ini"
+rigfit nochan ok.csv "channels = G"
+expect 2 "nochan.ini.*channels.*G" -- "$exe" check "$d/nochan.ini"
+printf 't,v,F\n0,0.001,1\n0.001,,1\n0.002,0.001,1\n' > "$d/gap.csv"
+rigfit gap gap.csv
+expect 2 "gap.csv:3: v: the input v is missing" -- "$exe" check "$d/gap.ini"
+printf 't,v,F\n0,0.001,1\n0.001,0.001x,1\n' > "$d/junk.csv"
+rigfit junk junk.csv
+expect 2 "junk.csv:3.*column 2" -- "$exe" check "$d/junk.ini"
+printf 't,psi2\n0,0\n1,0\n3,0\n' > "$d/long.csv"
+printf '[study]\nname = long\nkind = fit\n[sim]\nduration = 2\n[data]\nfile = long.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$d/long.ini"
+expect 2 "long.ini.*sim.duration: record data runs to t = 3 s, beyond its simulation" -- "$exe" check "$d/long.ini"
+printf '\xef\xbb\xbf# a comment\r\n# another\r\nF,extra,t,v\r\n1,9,0,0.001\r\nnan,9,0.001,0.001\r\n1,9,0.002,0.001\r\n' > "$d/people.csv"
+rigfit people people.csv
+expect 0 "F \(1 missing\)|1 missing" -- "$exe" check "$d/people.ini"
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }

@@ -408,7 +408,7 @@ int main(void) {
   lsq_and_bobyqa();
   spring_period();
   char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", root);
+  snprintf(cmd, sizeof cmd, getenv("CS_KEEP") ? "true %s" : "rm -rf %s", root);
   CHECK(system(cmd) == 0, "cleanup");
   return check_done("test_fit");
 }

@@ -55,6 +55,16 @@ for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
   check "fit over 2 ranks: $f identical" 'cmp -s "$tmp/fit1/$f" "$tmp/fit2/$f"'
 done
 
+# a least-squares fit of a simulated rig record: the Jacobian's columns
+# spread over 2 ranks give the files of a one-process fit
+fit=$here/../studies/fit_rig.ini
+"$exe" run "$fit" --threads 2 --out "$tmp/lsq1" >/dev/null 2>&1
+out=$(mpirun -n 2 "$mpiexe" run "$fit" --threads 1 --out "$tmp/lsq2" 2>&1); rc=$?
+check "least-squares fit under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
+  check "least-squares fit over 2 ranks: $f identical" 'cmp -s "$tmp/lsq1/$f" "$tmp/lsq2/$f"'
+done
+
 # the MPI build without mpirun is a one-process run
 out=$("$mpiexe" run "$study" --threads 2 --out "$tmp/alone" 2>&1); rc=$?
 check "MPI build without mpirun exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/alone"'
