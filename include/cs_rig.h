@@ -118,7 +118,10 @@ typedef struct {
  * presliding.csv, lag.csv, stickslip.csv, breakaway.csv and chirp.csv (the
  * velocity a sin(...) from 0.2 to 5 Hz in 20 s, a from 2 v_s to 100 v_s: a
  * record to fit);
- * samples every millisecond, or every step when rig.dt is coarser */
-csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, csError *err);
+ * samples every millisecond, or every step when rig.dt is coarser.  When
+ * *cancel becomes non-zero it stops after the experiment running
+ * (CS_ERR_CANCELLED, the files finished so far kept and named) */
+csStatus cs_rig_experiments(const csRig *r, const char *dir, const volatile int *cancel, csRigReport *rep,
+                            csError *err);
 
 #endif

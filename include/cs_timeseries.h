@@ -78,6 +78,9 @@ void cs_ts_values(const csModel *m, const csData *d, double *v);
 typedef struct csTsWriter csTsWriter;
 csTsWriter *cs_ts_open(const char *path, csError *err);
 int cs_ts_sample(void *writer, const csModel *m, const csData *d);
+/* why the writer stopped (a full disk, say): CS_ERR_IO naming the file
+ * and the system's reason; CS_OK when it did not */
+csStatus cs_ts_failure(csTsWriter *w, csError *err);
 /* close; keep = 1 puts the file in place, 0 throws it away */
 csStatus cs_ts_close(csTsWriter *w, int keep, csError *err);
 

@@ -7,7 +7,8 @@
 #  2. a 200-case sweep (scripts/bench_sweep.ini) on 1 thread and on all
 #     cores: cases per second and the parallel efficiency, tables compared;
 #  3. with an MPI build (build/omp-mpi/cranesim), the same sweep over 2
-#     ranks of one thread each, tables compared with the one-process run.
+#     ranks of one thread each, tables compared with the one-process run;
+#  4. identification (bench_fit.sh): fits of rig and crane records.
 #   bench.sh CRANESIM BENCH_INTEGRATORS [--quick]
 set -eu
 exe=${1:-./cranesim}
@@ -70,3 +71,8 @@ if [ "$have_mpi" = 1 ]; then
 else
   echo "(no MPI build: make MPI=1 build/omp-mpi/cranesim for the MPI figure)"
 fi
+echo
+
+# 4. identification: rig and crane fits, least squares against BOBYQA, the
+# coverage of the stated standard errors
+"$here/bench_fit.sh" "$exe" $quick

@@ -34,22 +34,22 @@ static int dir_is_empty(const char *p) {
 
 /* ---- one case --------------------------------------------------------------- */
 
-/* the case file: header and row, stored atomically; 0 when it failed */
+/* the case file: header and row, stored atomically; 0 when it failed
+ * (why in werr) */
 static int store_case(const csStudy *st, const char *dir, int k, const csModel *m, const csMetrics *mt,
-                      const csError *run) {
+                      const csError *run, csError *werr) {
   char path[1100];
-  csError werr;
   cs_case_path(dir, k, ".csv", path, sizeof path);
   csOut o;
-  if (cs_out_open(&o, path, &werr) != CS_OK) return 0;
+  if (cs_out_open(&o, path, werr) != CS_OK) return 0;
   cs_case_header(o.f, st);
   cs_case_row(o.f, st, k, m, mt, run);
-  return cs_out_commit(&o, &werr) == CS_OK;
+  return cs_out_commit(&o, werr) == CS_OK;
 }
 
 /* run case k into dir and store it; 0 done, 1 failed, -1 cancelled or not
- * stored (it runs again on --resume) */
-static int run_case(const csStudy *st, const char *dir, int k, const volatile int *cancel) {
+ * stored (it runs again on --resume; why says why it was not stored) */
+static int run_case(const csStudy *st, const char *dir, int k, const volatile int *cancel, csError *why) {
   csModel m;
   csError run;
   cs_error_clear(&run);
@@ -66,6 +66,7 @@ static int run_case(const csStudy *st, const char *dir, int k, const volatile in
     cs_case_path(dir, k, "_timeseries.csv", tp, sizeof tp);
     if (!(ts = cs_ts_open(tp, &werr))) {
       cs_sim_free(sim);
+      *why = werr;
       return -1;
     }
     cs_sim_set_sampler(sim, cs_ts_sample, ts);
@@ -77,9 +78,11 @@ static int run_case(const csStudy *st, const char *dir, int k, const volatile in
   }
   int result = s == CS_OK ? 0 : 1;
   if (s == CS_ERR_CANCELLED || s == CS_ERR_IO) result = -1; /* not a result: rerun on resume */
+  if (s == CS_ERR_IO && !(ts && cs_ts_failure(ts, why) != CS_OK)) *why = run;
   csError werr;
-  if (ts && cs_ts_close(ts, result >= 0, &werr) != CS_OK) result = -1;
-  if (result >= 0 && !store_case(st, dir, k, &m, mt, &run)) result = -1;
+  cs_error_clear(&werr);
+  if (ts && cs_ts_close(ts, result >= 0, &werr) != CS_OK) result = -1, *why = werr;
+  if (result >= 0 && !store_case(st, dir, k, &m, mt, &run, &werr)) result = -1, *why = werr;
   cs_sim_free(sim);
   return result;
 }
@@ -92,6 +95,7 @@ typedef struct {
   csBatchReport *rep;
   int done, failed, lost;      /* cases finished in this run (under
                                   critical(cs_progress)) */
+  char lost_why[600];          /* why the first lost case was not stored */
   double start;                /* s, wall clock at the start */
 } run_state;
 
@@ -106,7 +110,9 @@ static void case_done(void *ctx, int r) {
 
 static int case_run(void *ctx, int k, const char *dir) {
   run_state *t = ctx;
-  return run_case(t->st, dir, k, t->opt->cancel);
+  csError why;
+  cs_error_clear(&why);
+  return run_case(t->st, dir, k, t->opt->cancel, &why);
 }
 
 /* one process: the pending cases over the threads, dynamically */
@@ -115,9 +121,14 @@ static void local_cases(run_state *t, const int *pending, int np) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(t->rep->threads)
   for (int i = 0; i < np; i++) {
     if (opt->cancel && *opt->cancel) continue;
-    int r = run_case(t->st, t->rep->dir, pending[i], opt->cancel);
+    csError why;
+    cs_error_clear(&why);
+    int r = run_case(t->st, t->rep->dir, pending[i], opt->cancel, &why);
 #pragma omp critical(cs_progress)
-    case_done(t, r);
+    {
+      if (r < 0 && why.msg[0] && !t->lost_why[0]) cs_error_format(&why, t->lost_why, sizeof t->lost_why);
+      case_done(t, r);
+    }
   }
 }
 
@@ -218,12 +229,15 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
 }
 
 /* the tables, then the manifest that says what is in the folder */
-static csStatus conclude(const csStudy *st, csBatchReport *rep, csLock *lock, int lost, const char *started,
-                         csError *err) {
+static csStatus conclude(const csStudy *st, csBatchReport *rep, csLock *lock, int lost, const char *lost_why,
+                         const char *started, csError *err) {
   csStatus s = cs_tables_write(st, rep->dir, &rep->done, &rep->failed, err);
-  const char *state = s != CS_OK ? "failed: the tables could not be written"
-                      : rep->done == rep->total ? "complete"
-                                                : "incomplete";
+  char state[800];
+  if (s != CS_OK) snprintf(state, sizeof state, "failed: the tables could not be written");
+  else if (lost && !rep->cancelled)
+    snprintf(state, sizeof state, "incomplete: %d cases could not be stored (%.600s)", lost,
+             lost_why[0] ? lost_why : "an I/O error");
+  else snprintf(state, sizeof state, "%s", rep->done == rep->total ? "complete" : "incomplete");
   csError merr;
   cs_lock_free_reserve(lock); /* room for the manifest on a full disk */
   csStatus ms = write_manifest(st, rep, state, started, s == CS_OK ? err : &merr);
@@ -231,7 +245,9 @@ static csStatus conclude(const csStudy *st, csBatchReport *rep, csLock *lock, in
   if (s != CS_OK) return s;
   if (rep->cancelled)
     return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted: %d of %d cases done", rep->done, rep->total);
-  if (lost) return cs_error_set(err, CS_ERR_IO, "", "%d cases could not be stored", lost);
+  if (lost)
+    return cs_error_set(err, CS_ERR_IO, "", "%d cases could not be stored (the first: %.600s); --resume runs them again",
+                        lost, lost_why[0] ? lost_why : "an I/O error on another rank");
   return CS_OK;
 }
 
@@ -245,7 +261,7 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   rep->total = cs_study_cases(st);
   rep->ranks = cs_mpi_size();
   rep->threads = cs_thread_count(opt->threads);
-  run_state t = {st, opt, rep, 0, 0, 0, 0.0};
+  run_state t = {st, opt, rep, 0, 0, 0, "", 0.0};
   csCaseWork work = {case_run, case_done, &t, CASE_FILES, opt->cancel};
   if (cs_mpi_rank() > 0) /* the other ranks hear rank 0's go, then run what it hands out */
     return cs_mpi_go(0) ? cs_mpi_work_cases(&work, rep->threads, err) : CS_OK;
@@ -265,7 +281,7 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   free(pending);
   rep->wall = cs_wall_clock() - t.start;
   rep->cancelled = opt->cancel && *opt->cancel;
-  s = conclude(st, rep, &lock, t.lost, started, err);
+  s = conclude(st, rep, &lock, t.lost, t.lost_why, started, err);
   cs_lock_release(&lock);
   return s;
 }

@@ -31,6 +31,15 @@
 
 enum { EXIT_RUN_FAILED = 1, EXIT_BAD_INPUT = 2, EXIT_IO = 3, EXIT_INTERRUPTED = 130 };
 
+/* SIGINT and SIGTERM set this; every long command stops soon after, with
+ * the valid part of its output written and marked interrupted */
+static volatile sig_atomic_t interrupted = 0;
+
+static void on_signal(int sig) {
+  (void)sig;
+  interrupted = 1;
+}
+
 static const double RAD2DEG = 180.0 / 3.14159265358979323846;
 
 static void usage(FILE *f) {
@@ -224,17 +233,18 @@ static csStatus simulate_manifest(const char *dir, const options *o, const csMod
   cs_manifest_set(&mf, "friction", "%s", m->friction ? "on" : "off");
   cs_manifest_set(&mf, "initial", "%s", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
   cs_manifest_set(&mf, "wall_time_s", "%.3f", wall);
-  cs_manifest_set(&mf, "state", "%s", st == CS_OK ? "ok" : "failed");
+  cs_manifest_set(&mf, "state", "%s", st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "interrupted" : "failed");
   csStatus s = cs_manifest_write(&mf, dir, err);
   return s == CS_OK ? cs_report_write(dir, err) : s;
 }
 
-static void simulate_summary(const char *dir, const csSim *sim, csStatus st, double wall, const char *integ) {
+static void simulate_summary(const char *dir, const csSim *sim, csStatus st, double wall, const char *integ,
+                             int written) {
   const csMetrics *mt = cs_sim_metrics(sim);
   printf("cranesim simulate: %s, %g s simulated in %.2f s wall (%.3g s per "
          "simulated second), %s, %ld steps, %ld right-hand sides\n",
-         st == CS_OK ? "ok" : "FAILED", mt->t_end, wall, mt->t_end > 0 ? wall / mt->t_end : 0.0, integ,
-         cs_sim_steps(sim), cs_sim_rhs_calls(sim));
+         st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "INTERRUPTED" : "FAILED", mt->t_end, wall,
+         mt->t_end > 0 ? wall / mt->t_end : 0.0, integ, cs_sim_steps(sim), cs_sim_rhs_calls(sim));
   printf("  max sway            %8.3f deg at t = %.2f s\n", mt->max_sway * RAD2DEG, mt->t_max_sway);
   printf("  peak drive torque   %10.4g %10.4g %10.4g N m (joints 2, 3, 4)\n", mt->tdr_peak[0], mt->tdr_peak[1],
          mt->tdr_peak[2]);
@@ -245,7 +255,73 @@ static void simulate_summary(const char *dir, const csSim *sim, csStatus st, dou
   printf("  min support force   %10.4g N at support %d, t = %.2f s%s\n", mt->fsz_min, mt->fsz_min_support,
          mt->t_fsz_min, mt->fsz_min < 0 ? " (would lift off)" : "");
   printf("  load at the end     (%.4f, %.4f, %.4f) m\n", mt->final_load[0], mt->final_load[1], mt->final_load[2]);
-  printf("  written: %s/timeseries.csv, metrics.csv, report.md\n", dir);
+  if (written) printf("  written: %s/timeseries.csv, metrics.csv, manifest.ini, report.md\n", dir);
+}
+
+/* the wall time of an RK4 run, said before it starts when it is over a
+ * minute: from the measured cost of a step of the default crane (about 14
+ * us with friction, 9 us without, docs/benchmarks.md); an adaptive run's
+ * cost is not known in advance, its progress line says it */
+static void simulate_estimate(const csModel *m) {
+  if (m->integrator != CS_INTEG_RK4 || !(m->dt > 0)) return;
+  double steps = m->duration / m->dt, secs = steps * (m->friction ? 14e-6 : 9e-6);
+  if (secs < 60) return;
+  char el[32];
+  long t = lround(secs);
+  if (t >= 86400) snprintf(el, sizeof el, "%.1f days", secs / 86400);
+  else if (t >= 3600) snprintf(el, sizeof el, "%.1f hours", secs / 3600);
+  else snprintf(el, sizeof el, "%ld minutes", (t + 30) / 60);
+  fprintf(stderr, "cranesim: this run will take about %s (%.3g RK4 steps of %g s at about %.0f us each); "
+          "Ctrl-C stops it with the valid part written. CVODE is much faster: --set sim.integrator=cvode\n",
+          el, steps, m->dt, m->friction ? 14.0 : 9.0);
+}
+
+/* the progress line of a long simulate: after 3 s, then every 10 s (or in
+ * place on a terminal) */
+typedef struct {
+  double t0, last;
+  int tty, shown;
+} sim_progress;
+
+static void clock_text(double s, char *buf, int n);
+
+static void on_sim_progress(void *user, double t, double duration) {
+  sim_progress *p = user;
+  double el = cs_wall_clock() - p->t0;
+  if (el < 3.0 || t <= 0 || (!p->tty && p->shown && el - p->last < 10.0)) return;
+  char a[32], b[32];
+  clock_text(el, a, sizeof a);
+  clock_text(el / t * (duration - t), b, sizeof b);
+  fprintf(stderr, p->tty ? "\r  simulated %.4g of %g s, elapsed %s, left ~%s   " : "  simulated %.4g of %g s, elapsed %s, left ~%s\n",
+          t, duration, a, b);
+  fflush(stderr);
+  p->last = el;
+  p->shown = 1;
+}
+
+/* the files of a finished (or failed, or interrupted) run: the time series
+ * up to where it stopped, every row valid; the metrics saying how it ended.
+ * When the time series cannot be written (a full disk), the folder's
+ * reserve is given up so that metrics.csv and manifest.ini can still say
+ * that the run failed and why. */
+static csStatus simulate_files(const char *dir, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
+                               csLock *lock, const char *integ, double wall, csStatus st, const csError *run,
+                               csError *err) {
+  char path[1100];
+  csStatus ws = cs_ts_close(w, 1, err);
+  const csError *why = run;
+  if (ws != CS_OK) {
+    cs_lock_free_reserve(lock);
+    why = err;
+    st = ws;
+  }
+  csError e2;
+  cs_error_clear(&e2);
+  snprintf(path, sizeof path, "%s/metrics.csv", dir);
+  csStatus ms = cs_write_metrics(path, cs_sim_metrics(sim), st == CS_OK ? run : why, &e2);
+  if (ms == CS_OK) ms = simulate_manifest(dir, o, m, integ, wall, st, &e2);
+  if (ws == CS_OK && ms != CS_OK) *err = e2, ws = ms;
+  return ws;
 }
 
 static int simulate(const options *po, csModel *pm);
@@ -261,7 +337,7 @@ static int cmd_simulate(int argc, char **argv) {
   return rc;
 }
 
-/* simulate m into its folder and print what happened */
+/* simulate m into its folder (one writer at a time) and print what happened */
 static int simulate(const options *po, csModel *pm) {
   const options o = *po;
   csModel m;
@@ -273,40 +349,47 @@ static int simulate(const options *po, csModel *pm) {
   snprintf(path, sizeof path, "%s/timeseries.csv", dir);
   csTsWriter *w = NULL;
   csSim *sim = NULL;
-  if (cs_mkdir_p(dir, &err) != CS_OK || !(w = cs_ts_open(path, &err)) || !(sim = cs_sim_create(&m))) {
+  csLock lock = {-1, ""};
+  if (cs_mkdir_p(dir, &err) != CS_OK || cs_lock_take(&lock, dir, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
+      !(sim = cs_sim_create(&m))) {
     if (w) cs_ts_close(w, 0, NULL);
+    cs_lock_release(&lock);
     print_error(&err);
     return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
   }
   cs_sim_set_sampler(sim, cs_ts_sample, w);
+  cs_sim_set_cancel(sim, (const volatile int *)&interrupted);
+  sim_progress prog = {cs_wall_clock(), 0, isatty(2), 0};
+  cs_sim_set_progress(sim, on_sim_progress, &prog);
   char integ[128];
   integrator_desc(&m, integ, sizeof integ);
   fprintf(stderr, "cranesim: simulating %g s, %s, friction %s, start %s\n", m.duration, integ,
           m.friction ? "on" : "off", m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
+  simulate_estimate(&m);
   double t0 = cs_wall_clock();
   csError run;
   cs_error_clear(&run);
   csStatus st = cs_sim_run(sim, &run);
   double wall = cs_wall_clock() - t0;
-  /* the time series up to the failure is kept: every row in it is valid */
+  if (prog.shown && prog.tty) fputc('\n', stderr);
   csError werr;
   cs_error_clear(&werr);
-  csStatus ws = cs_ts_close(w, 1, &werr);
-  snprintf(path, sizeof path, "%s/metrics.csv", dir);
-  if (ws == CS_OK) ws = cs_write_metrics(path, cs_sim_metrics(sim), &run, &werr);
-  if (ws == CS_OK) ws = simulate_manifest(dir, &o, &m, integ, wall, st, &werr);
-  if (st != CS_OK) {
-    print_error(&run);
-    fprintf(stderr, "cranesim: the run FAILED (%s); %s/metrics.csv says so, timeseries.csv holds the valid part "
-            "up to t = %g s\n", cs_status_name(st), dir, cs_sim_metrics(sim)->t_end);
-  }
-  simulate_summary(dir, sim, st, wall, integ);
+  csStatus ws = simulate_files(dir, &o, &m, sim, w, &lock, integ, wall, st, &run, &werr);
+  cs_lock_release(&lock);
+  if (st != CS_OK && run.code != CS_ERR_IO) print_error(&run); /* an I/O failure is werr's, below */
+  if (st != CS_OK && ws == CS_OK)
+    fprintf(stderr, "cranesim: the run %s (%s); %s/metrics.csv says so, timeseries.csv holds the valid part "
+            "up to t = %g s\n", st == CS_ERR_CANCELLED ? "was INTERRUPTED" : "FAILED", cs_status_name(st), dir,
+            cs_sim_metrics(sim)->t_end);
+  simulate_summary(dir, sim, st, wall, integ, ws == CS_OK);
   cs_sim_free(sim);
   if (ws != CS_OK) {
     print_error(&werr);
+    fprintf(stderr, "cranesim: %s holds no time series; metrics.csv and manifest.ini say why where there was room\n",
+            dir);
     return EXIT_IO;
   }
-  return st == CS_OK ? 0 : EXIT_RUN_FAILED;
+  return st == CS_OK ? 0 : exit_of(&run);
 }
 
 /* ---- params, metrics, columns --------------------------------------------------- */
@@ -452,7 +535,11 @@ static int cmd_friction(int argc, char **argv) {
   cs_error_clear(&err);
   char dir[1024];
   cs_results_dir(dir, sizeof dir, o.out, "friction");
-  csStatus s = cs_rig_experiments(r, dir, &rep, &err);
+  csLock lock = {-1, ""};
+  csStatus s = cs_mkdir_p(dir, &err);
+  if (s == CS_OK) s = cs_lock_take(&lock, dir, &err); /* one writer at a time */
+  if (s == CS_OK) s = cs_rig_experiments(r, dir, (const volatile int *)&interrupted, &rep, &err);
+  cs_lock_release(&lock);
   cs_model_release(&m);
   if (s != CS_OK) {
     print_error(&err);
@@ -463,13 +550,6 @@ static int cmd_friction(int argc, char **argv) {
 }
 
 /* ---- studies -------------------------------------------------------------------- */
-
-static volatile int interrupted = 0;
-
-static void on_signal(int sig) {
-  (void)sig;
-  interrupted = 1;
-}
 
 static void clock_text(double s, char *buf, int n) {
   long t = lround(s);
@@ -538,7 +618,7 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   }
 }
 
-static void optim_summary(const csStudy *st, const csOptimReport *rep) {
+static void optim_summary(const csStudy *st, const csOptimReport *rep, int written) {
   printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n", rep->dir, rep->evals,
          rep->failed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
          rep->feasible ? "" : " (constraints NOT met)");
@@ -552,8 +632,9 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep) {
     printf("\n");
   }
   if (fit) fit_summary(st, rep);
-  printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
-         fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
+  if (written)
+    printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
+           fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
 }
 
 static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
@@ -576,7 +657,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
     print_error(&err);
     return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
   }
-  optim_summary(st, &rep);
+  optim_summary(st, &rep, s == CS_OK);
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted\n");
     return EXIT_INTERRUPTED;
@@ -719,8 +800,10 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
          rep->total, rep->failed, rep->resumed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "");
   if (rep->ranks > 1) printf(" in each of %d MPI ranks", rep->ranks);
   if (rep->done > rep->resumed && rep->wall > 0) printf(", %.3g cases/s", (rep->done - rep->resumed) / rep->wall);
-  printf("\n  tables: %s/summary.csv%s%s, report.md\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
-         st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
+  printf("\n");
+  if (s == CS_OK || s == CS_ERR_CANCELLED) /* after an I/O error the message says what is missing */
+    printf("  tables: %s/summary.csv%s%s, report.md\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
+           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted: run again with --resume to finish the missing cases\n");
     return EXIT_INTERRUPTED;
@@ -764,8 +847,6 @@ static int cmd_run(int argc, char **argv) {
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
   progress_state ps = {isatty(2), 0, 0.0};
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
   if (st->kindc != CS_KIND_SWEEP && o.resume) {
     fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
     rc = EXIT_BAD_INPUT;
@@ -805,6 +886,8 @@ static int dispatch(int argc, char **argv) {
  * and prints.  Other commands run on rank 0 alone. */
 int main(int argc, char **argv) {
   if (cs_mpi_init(&argc, &argv) != 0) return EXIT_BAD_INPUT;
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
   int rank = cs_mpi_rank();
   int rc = rank == 0 || (argc >= 2 && strcmp(argv[1], "run") == 0) ? dispatch(argc, argv) : 0;
   cs_mpi_finalize();

@@ -247,20 +247,22 @@ static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutco
 
 /* ---- the folder ---------------------------------------------------------------- */
 
-/* rank 0: a new folder (or --overwrite); the others: a scratch folder for
- * their starts' histories.  Rank 0's verdict goes to every rank. */
-static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
+/* rank 0: a new folder (or --overwrite), locked (one writer at a time);
+ * the others: a scratch folder for their starts' histories.  Rank 0's
+ * verdict goes to every rank. */
+static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csLock *lock,
+                               csError *err) {
   cs_results_dir(rep->dir, sizeof rep->dir, opt->out, st->name);
   csStatus s = CS_OK;
   if (cs_mpi_rank() == 0) {
     char path[1100];
     struct stat sb;
     snprintf(path, sizeof path, "%s/history.csv", rep->dir);
-    if (!opt->overwrite && stat(path, &sb) == 0)
+    s = cs_mkdir_p(rep->dir, err);
+    if (s == CS_OK) s = cs_lock_take(lock, rep->dir, err);
+    if (s == CS_OK && !opt->overwrite && stat(path, &sb) == 0)
       s = cs_error_set(err, CS_ERR_EXISTS, "--out", "%s holds an optimisation already: --out DIR writes elsewhere",
                        rep->dir);
-    else
-      s = cs_mkdir_p(rep->dir, err);
   }
   if (!cs_mpi_go(s == CS_OK)) return cs_mpi_rank() == 0 ? s : CS_ERR_CANCELLED;
   if (cs_mpi_rank() > 0 && cs_mpi_scratch(rep->dir, sizeof rep->dir) != 0)
@@ -331,8 +333,10 @@ static void free_works(csFitWork **w, int threads) {
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
   memset(rep, 0, sizeof *rep);
-  csStatus s = prepare_folder(st, opt, rep, err);
+  csLock lock = {-1, ""};
+  csStatus s = prepare_folder(st, opt, rep, &lock, err);
   if (s != CS_OK) {
+    cs_lock_release(&lock);
     if (cs_mpi_rank() > 0) memset(rep, 0, sizeof *rep);
     return cs_mpi_rank() > 0 && s == CS_ERR_CANCELLED ? CS_OK : s;
   }
@@ -385,6 +389,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   rep->wall = cs_wall_clock() - all.t0;
   csError merr;
   cs_write_optim_manifest(st, rep, s, rep->dir, &merr);
+  cs_lock_release(&lock);
   if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   return s;
 }

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include <stdlib.h>
 
 #include "cs_files.h"
@@ -116,15 +117,26 @@ static csStatus breakaway(const csRig *r, const char *dir, csRigReport *rep, csE
   return close_csv(&o, s, err);
 }
 
-csStatus cs_rig_experiments(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+csStatus cs_rig_experiments(const csRig *r, const char *dir, const volatile int *cancel, csRigReport *rep,
+                            csError *err) {
+  static const char *const FILES[] = {"steady.csv", "presliding.csv", "lag.csv", "stickslip.csv", "breakaway.csv",
+                                      "chirp.csv"};
   int every = (int)lround(1e-3 / r->dt);
   if (every < 1) every = 1;
-  csStatus s = cs_mkdir_p(dir, err);
-  if (s == CS_OK) s = steady(r, dir, rep, err);
-  if (s == CS_OK) s = presliding(r, dir, every, rep, err);
-  if (s == CS_OK) s = lag(r, dir, every, rep, err);
-  if (s == CS_OK) s = stickslip(r, dir, every, rep, err);
-  if (s == CS_OK) s = breakaway(r, dir, rep, err);
-  if (s == CS_OK) s = chirp(r, dir, every, err);
+  csStatus s = CS_OK;
+  char done[200] = "";
+  for (int k = 0; k < 6 && s == CS_OK; k++) {
+    if (cancel && *cancel)
+      return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted; written: %s", done[0] ? done : "nothing");
+    switch (k) {
+      case 0: s = steady(r, dir, rep, err); break;
+      case 1: s = presliding(r, dir, every, rep, err); break;
+      case 2: s = lag(r, dir, every, rep, err); break;
+      case 3: s = stickslip(r, dir, every, rep, err); break;
+      case 4: s = breakaway(r, dir, rep, err); break;
+      default: s = chirp(r, dir, every, err); break;
+    }
+    if (s == CS_OK) snprintf(done + strlen(done), sizeof done - strlen(done), "%s%s", done[0] ? ", " : "", FILES[k]);
+  }
   return s;
 }

@@ -63,7 +63,10 @@ static csStatus write_out(const csSynthSpec *sp, const csTable *t, const plan *p
   csStatus s = cs_out_open(&o, sp->out, err);
   if (s != CS_OK) return s;
   FILE *f = o.f;
-  fprintf(f, "# synthetic data from %s: every %ld-th row, Gaussian noise (seed %llu):", sp->in, sp->every, sp->seed);
+  char which[48];
+  if (sp->every == 1) snprintf(which, sizeof which, "every row");
+  else snprintf(which, sizeof which, "one row in %ld", sp->every);
+  fprintf(f, "# synthetic data from %s: %s, Gaussian noise (seed %llu):", sp->in, which, sp->seed);
   for (int c = 0; c < p->nc; c++)
     if (p->sigma[c] > 0) fprintf(f, " %s %g", p->names[c], p->sigma[c]);
   fprintf(f, "\n");

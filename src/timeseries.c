@@ -1,7 +1,9 @@
 /* timeseries.c - the columns of timeseries.csv and its writer. */
 #include "cs_timeseries.h"
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -55,6 +57,14 @@ int cs_ts_sample(void *writer, const csModel *m, const csData *d) {
   for (int i = 0; i < CS_TS_COUNT; i++) fprintf(w->out.f, "%s%.10g", i ? "," : "", v[i]);
   fputc('\n', w->out.f);
   return ferror(w->out.f) ? 1 : 0;
+}
+
+csStatus cs_ts_failure(csTsWriter *w, csError *err) {
+  errno = 0;
+  if (fflush(w->out.f) == 0 && !ferror(w->out.f)) return CS_OK;
+  csStatus s = cs_error_set(err, CS_ERR_IO, "", "writing it failed: %s", strerror(errno ? errno : EIO));
+  if (err) snprintf(err->file, sizeof err->file, "%s", w->out.path);
+  return s;
 }
 
 csStatus cs_ts_close(csTsWriter *w, int keep, csError *err) {

@@ -161,6 +161,74 @@ printf '\xef\xbb\xbf# a comment\r\n# another\r\nF,extra,t,v\r\n1,9,0,0.001\r\nna
 rigfit people people.csv
 expect 0 "F \(1 missing\)|1 missing" -- "$exe" check "$d/people.ini"
 
+# reliability at the edges (issue 12), each class through the command line
+e=$tmp/edge; mkdir -p "$e"
+# inputs: endless, a folder, not a regular file
+expect 2 "/dev/zero: the file must be a regular file, and this is a character device" -- timeout 20 "$exe" simulate /dev/zero
+expect 2 "/dev/zero: the file must be a regular file" -- timeout 20 "$exe" check /dev/zero
+expect 2 "/dev/zero: the input must be a regular file" -- timeout 20 "$exe" synth /dev/zero "$e/x.csv" --columns t
+expect 2 "$e: .*(a folder|not a regular file)" -- "$exe" simulate "$e"
+printf '[drive2]\ntable = /dev/zero rad\n' > "$e/zero_table.ini"
+expect 2 "zero_table.ini:2: drive2.table: the drive table must be a regular file, and this is a character device \(/dev/zero\)" -- timeout 20 "$exe" simulate "$e/zero_table.ini"
+# outputs that are not regular files: a FIFO is written through, a symlink followed
+mkfifo "$e/fifo"
+cat "$e/fifo" > "$e/fifo.out" & reader=$!
+expect 0 "written" -- timeout 20 "$exe" synth "$tmp/run/timeseries.csv" "$e/fifo" --columns t,psi2
+wait "$reader"
+[ -p "$e/fifo" ] && [ "$(wc -l < "$e/fifo.out")" -eq 8 ] && ok || bad "the FIFO must stay a FIFO and get the rows: $(ls -l "$e")"
+echo old > "$e/target.csv"; ln -s target.csv "$e/link.csv"
+expect 0 "written" -- "$exe" synth "$tmp/run/timeseries.csv" "$e/link.csv" --columns t,psi2
+[ -L "$e/link.csv" ] && grep -q '^t,psi2' "$e/target.csv" && ok || bad "a symlinked output must stay a link, its target written"
+expect 3 "/dev/full: .*(No space left on device)" -- "$exe" synth "$tmp/run/timeseries.csv" /dev/full --columns t,psi2
+[ -c /dev/full ] && ok || bad "/dev/full must stay a device"
+ls "$e" | grep -q '\.tmp$' && bad "a .tmp file was left: $(ls "$e")" || ok
+# a study name is a plain folder name
+printf '[study]\nname = ..\n[sweep]\nload.mass = 500, 600\n' > "$e/dots.ini"
+expect 2 "dots.ini:2: study.name: a name of letters, digits.*but not . or .." -- "$exe" check "$e/dots.ini"
+# one writer per folder: a second run of the same folder is refused with the first one's process id
+"$exe" run tests/data/studies/interrupt.ini --out "$e/busy" --threads 1 > "$e/busy.log" 2>&1 & first=$!
+for _ in $(seq 1 100); do [ -s "$e/busy/.lock" ] && break; sleep 0.05; done
+expect 2 "being written by another cranesim run \(process $first\)" -- "$exe" run tests/data/studies/interrupt.ini --out "$e/busy" --resume
+wait "$first"
+expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$e/busy" --resume
+# a diverging rig is a failure with its reason, never a result
+expect 1 "rig.dt.*diverged|diverged.*rig.dt" -- "$exe" friction --set rig.dt=5e-3 --out "$e/rig"
+grep -rqiE 'nan|inf' "$e/rig" && bad "a non-finite value was written: $(grep -rliE 'nan|inf' "$e/rig")" || ok
+ls "$e/rig" | grep -q '\.tmp$' && bad "the rig left a .tmp file" || ok
+# SIGTERM during simulate: the valid part written and marked, exit 130
+"$exe" simulate --set sim.duration=1000 --out "$e/term" > "$e/term.log" 2>&1 & pid=$!
+for _ in $(seq 1 200); do [ -s "$e/term/timeseries.csv.tmp" ] && break; sleep 0.05; done
+sleep 0.5; kill -TERM "$pid"; wait "$pid"; rc=$?
+[ "$rc" -eq 130 ] && ok || bad "simulate after SIGTERM exited $rc: $(cat "$e/term.log")"
+grep -q "state = interrupted" "$e/term/manifest.ini" && grep -q '^reason,"interrupted at t = ' "$e/term/metrics.csv" && ok || bad "simulate interrupted: manifest and metrics must say so"
+[ "$(wc -l < "$e/term/timeseries.csv")" -ge 2 ] && ! ls "$e/term" | grep -q '\.tmp$' && ok || bad "simulate interrupted: the time series so far, no .tmp"
+# a long RK4 run says so before it starts
+expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.duration=1e5 --out "$e/long"
+# strict numbers in tables and data
+printf 't,q\n0,0\n1,\n' > "$e/short_row.csv"
+printf '[drive2]\ntable = short_row.csv rad\n' > "$e/short_row.ini"
+expect 2 "short_row.csv:3: column 2 \(q\): '' is not a number" -- "$exe" simulate "$e/short_row.ini"
+printf 't,q\n0,0\n1,-1e308-1\n' > "$e/glued.csv"
+printf '[drive2]\ntable = glued.csv rad\n' > "$e/glued.ini"
+expect 2 "glued.csv:3.*column 2" -- "$exe" simulate "$e/glued.ini"
+expect 2 "--noise.*a=-1|noise.*must be" -- "$exe" synth "$tmp/run/timeseries.csv" "$e/n.csv" --columns t,a=psi2 --noise a=-1
+
+# a full disk (a 256 KB tmpfs, where this machine lets us mount one): exit
+# status 3, the system's reason and the path, manifests that tell the truth
+full=$tmp/full; mkdir -p "$full"
+if mount -t tmpfs -o size=256k tmpfs "$full" 2>/dev/null; then
+  expect 3 "$full/s/timeseries.csv: writing it failed: No space left on device" -- \
+    "$exe" simulate --set sim.integrator=cvode --set sim.rtol=1e-5 --out "$full/s"
+  grep -q "state = failed" "$full/s/manifest.ini" && grep -q 'No space left on device' "$full/s/metrics.csv" && ok || bad "full disk: simulate's manifest and metrics must say it failed"
+  printf '[study]\nname = full\ntimeseries = all\n[sim]\nduration = 2\nintegrator = cvode\nrtol = 1e-5\n[sweep]\nload.mass = 500, 600, 700, 800, 900, 1000\n' > "$tmp/full.ini"
+  expect 3 "No space left on device" -- "$exe" run "$tmp/full.ini" --out "$full/r"
+  grep -q "state = complete" "$full/r/manifest.ini" && bad "full disk: the manifest says complete" || ok
+  grep -qE "^state = (failed|incomplete: .*No space left on device)" "$full/r/manifest.ini" && ok || bad "full disk: the manifest must say what failed: $(cat "$full/r/manifest.ini")"
+  umount "$full"
+else
+  echo "  note: test_cli: no tmpfs could be mounted here; the full-disk checks ran in test_files (/dev/full) only"
+fi
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
