@@ -41,6 +41,8 @@ typedef struct {
   FILE *f;                   /* the stream to write */
   char path[1024];           /* where the file lands */
   char tmp[1040];            /* its temporary name; "" when written through */
+  int errnum;                /* errno of the first failed write (set by the
+                                writer that saw it), 0 when none */
 } csOut;
 
 /* open path for writing (see above); CS_ERR_IO with the reason otherwise */

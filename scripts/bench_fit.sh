@@ -52,9 +52,11 @@ fit() {
   rm -rf "$dir"
 }
 
+only=${BENCH_FIT_ONLY:-abcd} # a subset of the sections, e.g. BENCH_FIT_ONLY=d
 echo "identification (each parameter: error against the truth that made the data, and in stated standard errors)"
 
 # a. the chirp
+if [[ $only == *a* ]]; then
 chirp=$tmp/chirp.ini
 variant fit_rig_chirp.ini "$chirp"
 fit "chirp, least squares, 1 thread" "$chirp" 1 "$rig_truth"
@@ -71,17 +73,23 @@ if command -v python3 >/dev/null; then
   variant fit_rig_chirp.ini "$tmp/ind.ini" -e "s#^file = .*#file = $tmp/ind.csv#"
   fit "independent chirp (python, seed 7), $n thr" "$tmp/ind.ini" "$n" "$rig_truth"
 fi
+fi
 
 # b. the spring pull, its displacement alone
+if [[ $only == *b* ]]; then
 variant fit_rig_chirp.ini "$tmp/spring.ini" -e "s#^file = .*#file = $studies/data/rig_spring.csv\ninput = spring#" \
-  -e 's/^channels = F/channels = x/'
+  -e 's/^channels = F/channels = x/' -e 's/^\[variables\]/[optimize]\nmaxeval = 1000\n[variables]/'
 fit "spring pull, x alone, least squares, $n thr" "$tmp/spring.ini" "$n" "$rig_truth"
+fi
 
 # c. the crane campaign
+if [[ $only == *c* ]]; then
 variant fit_crane_campaign.ini "$tmp/campaign.ini"
 fit "crane campaign (8 parameters), $n threads" "$tmp/campaign.ini" "$n" "$crane_truth"
+fi
 
 # d. coverage over noisy copies of the chirp
+[[ $only == *d* ]] || exit 0
 copies=20; [ "$quick" = --quick ] && copies=5
 "$exe" friction --out "$tmp/rig" > /dev/null
 for k in $(seq 1 "$copies"); do
@@ -90,13 +98,14 @@ for k in $(seq 1 "$copies"); do
   "$exe" run "$tmp/copy$k.ini" --threads "$n" --out "$tmp/cov$k" > "$tmp/cov$k.log" 2>&1 || true
 done
 cat "$tmp"/cov*/fit.csv 2>/dev/null | awk -F, -v truth="$rig_truth" -v copies="$copies" '
-  BEGIN { n = split(truth, kv, " "); for (i = 1; i <= n; i++) { split(kv[i], p, "="); t[p[1]] = p[2]; order[i] = p[1] } }
+  BEGIN { n = split(truth, kv, " "); for (i = 1; i <= n; i++) { split(kv[i], w, "="); t[w[1]] = w[2]; order[i] = w[1] } }
   ($1 in t) && $4 != "" { z = ($3 - t[$1]) / $4; m[$1]++; if (z < 0) z = -z; in1[$1] += z <= 1; in2[$1] += z <= 2
                           e = 100 * ($3 / t[$1] - 1); if (e < 0) e = -e; if (e > worst[$1]) worst[$1] = e }
   END {
     printf "coverage over %d noisy copies of the chirp (1 %% force noise): truth within 1 SE / 2 SE of the estimate (68 / 95 %% if honest)\n", copies
-    for (i = 1; i <= n; i++) { p = order[i]
-      printf "  %-11s %2d fits with SE: %3.0f %% / %3.0f %%, largest error %.3f %%\n", p, m[p], 100 * in1[p] / m[p], 100 * in2[p] / m[p], worst[p] }
+    for (i = 1; i <= n; i++) { q = order[i]
+      if (m[q] > 0) printf "  %-11s %2d fits with SE: %3.0f %% / %3.0f %%, largest error %.3f %%\n", q, m[q], 100 * in1[q] / m[q], 100 * in2[q] / m[q], worst[q]
+      else printf "  %-11s no fit gave a standard error\n", q }
   }'
 conv=$(grep -l '^  converged' "$tmp"/cov*.log 2>/dev/null | wc -l)
 echo "  converged: $conv of $copies"

@@ -27,22 +27,23 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
 }
 
 void cs_eval_free(csEvaluator *e) {
+  cs_sim_free(e->sim);
   cs_fit_work_free(e->fit);
   memset(e, 0, sizeof *e);
 }
 
-/* a simulation of e->m: its metrics, and its time series into ts_path */
+/* a simulation of e->m (the evaluator's one csSim, run again): its
+ * metrics, and its time series into ts_path */
 static csStatus simulate(csEvaluator *e, csOutcome *o, const char *ts_path, csError *err) {
-  csSim *sim = cs_sim_create(&e->m);
-  if (!sim) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  if (!e->sim && !(e->sim = cs_sim_create(&e->m))) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  csSim *sim = e->sim;
   csTsWriter *w = ts_path ? cs_ts_open(ts_path, err) : NULL;
-  if (w) cs_sim_set_sampler(sim, cs_ts_sample, w);
+  cs_sim_set_sampler(sim, w ? cs_ts_sample : NULL, w);
   cs_sim_set_cancel(sim, e->cancel);
   csStatus s = cs_sim_run(sim, err);
   const csMetrics *mt = cs_sim_metrics(sim);
   for (int i = 0; i < CS_METRIC_COUNT; i++) o->metric[i] = cs_metric_value(mt, i);
   if (w) cs_ts_close(w, 1, NULL);
-  cs_sim_free(sim);
   return s;
 }
 

@@ -146,7 +146,7 @@ csStatus cs_out_commit(csOut *o, csError *err) {
   if (!o->f) return io_error(err, o->path, "%s", "was not opened");
   int e = 0;
   if (fflush(o->f) != 0) e = errno ? errno : EIO;
-  if (!e && ferror(o->f)) e = EIO;
+  if (!e && ferror(o->f)) e = o->errnum ? o->errnum : EIO;
   if (!e && o->tmp[0] && fsync(fileno(o->f)) != 0) e = errno;
   if (fclose(o->f) != 0 && !e) e = errno ? errno : EIO;
   o->f = NULL;

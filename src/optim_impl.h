@@ -23,6 +23,8 @@ double cs_var_x(const csVariable *v, double u);
 typedef struct {
   const csStudy *st;
   csModel m;                 /* the model of the point evaluated (tune) */
+  struct csSim *sim;         /* its simulation, made once and re-run on m
+                                (the integrator re-initialised, not made anew) */
   csFitWork *fit;            /* a fit's records (fit) */
   const volatile int *cancel;
 } csEvaluator;

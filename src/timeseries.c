@@ -10,6 +10,7 @@
 #include "cs_dyn.h"
 #include "cs_files.h"
 #include "cs_metrics.h"
+#include "cs_numfmt.h"
 
 #define COLUMN_(name, unit, desc, value) {#name, unit, desc},
 static const csTsColumn COLS[CS_TS_COUNT] = {CS_TS_LIST(COLUMN_)};
@@ -54,15 +55,24 @@ int cs_ts_sample(void *writer, const csModel *m, const csData *d) {
   cs_ts_values(m, d, v);
   for (int i = 0; i < CS_TS_COUNT; i++)
     if (!isfinite(v[i])) return 1; /* never a NaN in a file: the run stops */
-  for (int i = 0; i < CS_TS_COUNT; i++) fprintf(w->out.f, "%s%.10g", i ? "," : "", v[i]);
-  fputc('\n', w->out.f);
-  return ferror(w->out.f) ? 1 : 0;
+  /* the bytes of "%.10g" per value, one write per row */
+  char line[CS_TS_COUNT * CS_FMT_G10_MAX + 1];
+  size_t k = 0;
+  for (int i = 0; i < CS_TS_COUNT; i++) {
+    if (i) line[k++] = ',';
+    k += (size_t)cs_fmt_g10(v[i], line + k);
+  }
+  line[k++] = '\n';
+  if (fwrite(line, 1, k, w->out.f) == k && !ferror(w->out.f)) return 0;
+  if (!w->out.errnum) w->out.errnum = errno ? errno : EIO; /* the reason, for the message */
+  return 1;
 }
 
 csStatus cs_ts_failure(csTsWriter *w, csError *err) {
   errno = 0;
   if (fflush(w->out.f) == 0 && !ferror(w->out.f)) return CS_OK;
-  csStatus s = cs_error_set(err, CS_ERR_IO, "", "writing it failed: %s", strerror(errno ? errno : EIO));
+  int e = w->out.errnum ? w->out.errnum : errno ? errno : EIO;
+  csStatus s = cs_error_set(err, CS_ERR_IO, "", "writing it failed: %s", strerror(e));
   if (err) snprintf(err->file, sizeof err->file, "%s", w->out.path);
   return s;
 }
