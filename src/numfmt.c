@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 
 /* 10^k as a long double, exact for 0 <= k <= 27 (5^27 < 2^64) */
 static const long double P10[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
@@ -20,9 +21,10 @@ static long double scale10(double a, int k) {
 /* the 10 significant digits of a > 0 (n in [1e9, 1e10)) and its decimal
  * exponent; 0 when the one rounding here might differ from the exact one */
 static int digits10(double a, uint64_t *n, int *e) {
-  int b2;
-  frexp(a, &b2); /* a in [2^(b2-1), 2^b2): the decimal exponent within one */
-  int x = (int)floor((b2 - 1) * 0.30102999566398120);
+  uint64_t bits;
+  memcpy(&bits, &a, sizeof bits);
+  int b2 = (int)((bits >> 52) & 0x7ff) - 1023; /* a in [2^b2, 2^(b2+1)) (a normal number) */
+  int x = (int)floor(b2 * 0.30102999566398120); /* the decimal exponent, within one */
   for (int pass = 0; pass < 2; pass++) {
     int k = 9 - x;
     if (k > 54 || k < -54) return 0; /* beyond 1e-45 .. 1e63: rare, printf */
@@ -67,7 +69,18 @@ int cs_fmt_g10(double v, char *buf) {
   if (!isfinite(v) || a < 1e-300 || a > 1e300 || !digits10(a, &n, &e))
     return snprintf(buf, CS_FMT_G10_MAX, "%.10g", v);
   char d[10];
-  for (int i = 9; i >= 0; i--, n /= 10) d[i] = (char)('0' + n % 10);
+  static const char PAIRS[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                              "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                              "8081828384858687888990919293949596979899";
+  uint32_t hi = (uint32_t)(n / 100000), lo = (uint32_t)(n % 100000); /* 5 digits each */
+  for (int half = 0; half < 2; half++) {
+    uint32_t v = half ? lo : hi;
+    char *p = d + (half ? 5 : 0);
+    p[4] = (char)('0' + v % 10);
+    v /= 10;
+    memcpy(p + 2, PAIRS + 2 * (v % 100), 2);
+    memcpy(p, PAIRS + 2 * (v / 100), 2);
+  }
   int nd = 10; /* the significant digits left after the trailing zeros */
   while (nd > 1 && d[nd - 1] == '0') nd--;
   int k = 0;
