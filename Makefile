@@ -125,12 +125,15 @@ plots: cranesim
 $(BUILD)/bench_integrators: tests/bench_integrators.c $(LIB)
 	$(CC) $(CFLAGS) -Isrc $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
+$(BUILD)/bench_wall: tests/bench_wall.c
+	$(CC) $(CFLAGS) $< -o $@
+
 # figures, never timed tests: integrators' accuracy against cost, sweeps
-bench: cranesim $(BUILD)/bench_integrators
+bench: cranesim $(BUILD)/bench_integrators $(BUILD)/bench_wall
 ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
 endif
-	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators
+	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators $(BUILD)/bench_wall
 
 # libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
 # drive-table and --set parsers, seeded from the shipped files:

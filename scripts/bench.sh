@@ -9,11 +9,13 @@
 #  3. with an MPI build (build/omp-mpi/cranesim), the same sweep over 2
 #     ranks of one thread each, tables compared with the one-process run;
 #  4. identification (bench_fit.sh): fits of rig and crane records.
-#   bench.sh CRANESIM BENCH_INTEGRATORS [--quick]
+#  5. whole runs (bench_whole.sh): cranesim simulate as a user runs it.
+#   bench.sh CRANESIM BENCH_INTEGRATORS BENCH_WALL [--quick]
 set -eu
 exe=${1:-./cranesim}
 integ=${2:-build/omp/bench_integrators}
-quick=${3:-}
+wallexe=${3:-build/omp/bench_wall}
+quick=${4:-}
 here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 n=$(nproc)
@@ -76,3 +78,7 @@ echo
 # 4. identification: rig and crane fits, least squares against BOBYQA, the
 # coverage of the stated standard errors
 "$here/bench_fit.sh" "$exe" $quick
+echo
+
+# 5. whole runs, as a user sees them
+"$here/bench_whole.sh" "$exe" "$wallexe" $quick

@@ -97,9 +97,12 @@ static void default_settings(csModel *m) {
   m->duration = 20.0;
   m->dt = 1e-5;
   m->output_dt = 0.01;
-  m->integrator = CS_INTEG_RK4;
-  m->rtol = 1e-6;
-  m->atol = 1e-8;
+  /* the default run: CVODE within about 0.01 mm of the converged load path
+   * on the default manoeuvre (docs/benchmarks.md); the paper's RK4 at dt is
+   * one setting away (sim.integrator = rk4, studies/paper.ini) */
+  m->integrator = CS_INTEG_CVODE;
+  m->rtol = 1e-5;
+  m->atol = 1e-7;
   m->hmax = 0.01;
   m->max_steps = 50000000;
   m->max_order = 5;

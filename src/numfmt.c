@@ -74,12 +74,12 @@ int cs_fmt_g10(double v, char *buf) {
                               "8081828384858687888990919293949596979899";
   uint32_t hi = (uint32_t)(n / 100000), lo = (uint32_t)(n % 100000); /* 5 digits each */
   for (int half = 0; half < 2; half++) {
-    uint32_t v = half ? lo : hi;
+    uint32_t part = half ? lo : hi;
     char *p = d + (half ? 5 : 0);
-    p[4] = (char)('0' + v % 10);
-    v /= 10;
-    memcpy(p + 2, PAIRS + 2 * (v % 100), 2);
-    memcpy(p, PAIRS + 2 * (v / 100), 2);
+    p[4] = (char)('0' + part % 10);
+    part /= 10;
+    memcpy(p + 2, PAIRS + 2 * (part % 100), 2);
+    memcpy(p, PAIRS + 2 * (part / 100), 2);
   }
   int nd = 10; /* the significant digits left after the trailing zeros */
   while (nd > 1 && d[nd - 1] == '0') nd--;

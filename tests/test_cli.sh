@@ -31,7 +31,7 @@ expect 2 "tests/data/bad_syntax.ini:3: malformed line" -- "$exe" simulate tests/
 expect 2 "tests/data/bad_bounds.ini:3: load.mass: value -3" -- "$exe" simulate tests/data/bad_bounds.ini
 expect 2 "tests/data/bad_duplicate.ini:4: rope.length: set twice" -- "$exe" simulate tests/data/bad_duplicate.ini
 expect 2 "tests/data/missing.ini: cannot open the file" -- "$exe" simulate tests/data/missing.ini
-expect 2 "sim.output_dt: sim.output_dt = 0.015 s is not a whole multiple" -- "$exe" simulate --set sim.dt=1e-2 --set sim.output_dt=0.015
+expect 2 "sim.output_dt: sim.output_dt = 0.015 s is not a whole multiple" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-2 --set sim.output_dt=0.015
 
 # a short run writes both files, with the named columns and no NaN
 expect 0 "ok, 0.05 s simulated" -- "$exe" simulate tests/data/good.ini --set sim.duration=0.05 --out "$tmp/run"
@@ -43,7 +43,7 @@ grep -q "^status,ok" "$tmp/run/metrics.csv" && grep -q "^max_sway," "$tmp/run/me
 ls "$tmp/run" | grep -q "\.tmp$" && bad "temporary files left" || ok
 
 # a step too large: exit 1, reason in metrics.csv, valid rows kept
-expect 1 "FAILED" -- "$exe" simulate --set sim.dt=1e-4 --set sim.duration=0.5 --out "$tmp/fail"
+expect 1 "FAILED" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-4 --set sim.duration=0.5 --out "$tmp/fail"
 grep -q "^status,failed" "$tmp/fail/metrics.csv" && grep -q "^reason,.*sim.dt" "$tmp/fail/metrics.csv" && ok || bad "failure not recorded"
 grep -qiE "nan|inf" "$tmp/fail/timeseries.csv" && bad "NaN in a failed run's series" || ok
 
@@ -196,14 +196,14 @@ expect 1 "rig.dt.*diverged|diverged.*rig.dt" -- "$exe" friction --set rig.dt=5e-
 grep -rqiE 'nan|inf' "$e/rig" && bad "a non-finite value was written: $(grep -rliE 'nan|inf' "$e/rig")" || ok
 ls "$e/rig" | grep -q '\.tmp$' && bad "the rig left a .tmp file" || ok
 # SIGTERM during simulate: the valid part written and marked, exit 130
-"$exe" simulate --set sim.duration=1000 --out "$e/term" > "$e/term.log" 2>&1 & pid=$!
+"$exe" simulate --set sim.integrator=rk4 --set sim.duration=1000 --out "$e/term" > "$e/term.log" 2>&1 & pid=$!
 for _ in $(seq 1 200); do [ -s "$e/term/timeseries.csv.tmp" ] && break; sleep 0.05; done
 sleep 0.5; kill -TERM "$pid"; wait "$pid"; rc=$?
 [ "$rc" -eq 130 ] && ok || bad "simulate after SIGTERM exited $rc: $(cat "$e/term.log")"
 grep -q "state = interrupted" "$e/term/manifest.ini" && grep -q '^reason,"interrupted at t = ' "$e/term/metrics.csv" && ok || bad "simulate interrupted: manifest and metrics must say so"
 [ "$(wc -l < "$e/term/timeseries.csv")" -ge 2 ] && ! ls "$e/term" | grep -q '\.tmp$' && ok || bad "simulate interrupted: the time series so far, no .tmp"
 # a long RK4 run says so before it starts
-expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.duration=1e5 --out "$e/long"
+expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.integrator=rk4 --set sim.duration=1e5 --out "$e/long"
 # strict numbers in tables and data
 printf 't,q\n0,0\n1,\n' > "$e/short_row.csv"
 printf '[drive2]\ntable = short_row.csv rad\n' > "$e/short_row.ini"

@@ -221,6 +221,7 @@ int main(void) {
     long rhs_ref = 0, rhs = 0;
     for (int fr = 0; fr <= 1; fr++) {
       cs_model_default(&a);
+      a.integrator = CS_INTEG_RK4; /* the reference */
       a.friction = fr;
       a.duration = 2.5;
       a.dt = fr ? 1e-5 : 2.5e-5;

@@ -365,7 +365,7 @@ int main(void) {
   /* 5. a simulation that fails during the search: recorded, the search goes on */
   {
     snprintf(study, sizeof study, "%s/tune_fail.ini", root);
-    write_file(study, "[study]\nname = f\nkind = tune\n[sim]\nduration = 0.05\n"
+    write_file(study, "[study]\nname = f\nkind = tune\n[sim]\nintegrator = rk4\nduration = 0.05\n"
                       "[variables]\nsim.dt = 1e-5, 1e-5, 2e-4, log\n[objective]\nrope_tension_peak = 1\n"
                       "[optimize]\nalgorithm = LN_SBPLX\nmaxeval = 12\n");
     csStudy *st = load(study);

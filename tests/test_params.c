@@ -85,6 +85,7 @@ int main(void) {
   cs_param_set(&m, "lugre.mu_k", "0.2", &err);
   CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID, "mu_s < mu_k refused");
   cs_model_default(&m);
+  cs_param_set(&m, "sim.integrator", "rk4", &err); /* a fixed step: output_dt must be a multiple */
   cs_param_set(&m, "sim.output_dt", "0.0100005", &err);
   CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID && strcmp(err.key, "sim.output_dt") == 0,
         "output_dt not a multiple of dt");

@@ -24,6 +24,7 @@ int main(void) {
   /* samples at every output_dt, the last one at the end */
   {
     cs_model_default(&m);
+    m.integrator = CS_INTEG_RK4; /* these checks are of the paper's RK4 */
     m.friction = 0;
     m.duration = 0.5;
     m.dt = 1e-3;
@@ -50,6 +51,7 @@ int main(void) {
    * reported with the time and the state, and no sample after it */
   {
     cs_model_default(&m);
+    m.integrator = CS_INTEG_RK4; /* these checks are of the paper's RK4 */
     m.dt = 1e-4;
     m.duration = 3;
     cs_model_finalize(&m, NULL);
@@ -70,6 +72,7 @@ int main(void) {
   /* the same at dt = 1e-5 runs (short) */
   {
     cs_model_default(&m);
+    m.integrator = CS_INTEG_RK4; /* these checks are of the paper's RK4 */
     m.duration = 0.2;
     cs_model_finalize(&m, NULL);
     csSim *s = cs_sim_create(&m);
@@ -80,6 +83,7 @@ int main(void) {
   /* state checks */
   {
     cs_model_default(&m);
+    m.integrator = CS_INTEG_RK4; /* these checks are of the paper's RK4 */
     cs_model_finalize(&m, NULL);
     double y[CS_NY] = {0};
     y[CS_Z5] = 1.5;

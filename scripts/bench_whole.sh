@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# bench_whole.sh - the speed a user sees (make bench, section 5): whole
+# processes of `cranesim simulate` on the default 20 s manoeuvre with
+# friction, one core, timed by bench_wall (best and mean of 10 spawns),
+# against the paper's RK4; each setting's accuracy against RK4 at 1e-5 s
+# at the time series' 10 ms samples (the largest distance of the load, and
+# the largest error of the four peak drive torques), on the default crane
+# and over nine load masses (800 to 1200 kg); the cost of writing the time
+# series; a study's cost per case beyond its integration.
+#   bench_whole.sh CRANESIM BENCH_WALL [--quick]   (--quick: the default mass only)
+set -eu
+exe=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+wall=$2
+quick=${3:-}
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+export OMP_NUM_THREADS=1
+
+# the references: RK4 at 1e-5 s (the paper's integrator) for each mass
+masses="800 850 900 950 1000 1050 1100 1150 1200"
+[ "$quick" = --quick ] && masses=1000
+for m in $masses; do echo "$m"; done | xargs -P "$(nproc)" -I{} \
+  "$exe" simulate --set sim.integrator=rk4 --set load.mass={} --out "$tmp/ref_{}" > /dev/null 2>&1
+
+# accuracy of a run DIR against the reference REF: "<mm> <peak %>"
+accuracy() {
+  paste -d, <(grep -v '^#' "$1/timeseries.csv") <(grep -v '^#' "$2/timeseries.csv") | awk -F, '
+    NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) { if ($i == "xl") X = i; if ($i == "yl") Y = i; if ($i == "zl") Z = i } next }
+    { d = sqrt(($X - $(n + X))^2 + ($Y - $(n + Y))^2 + ($Z - $(n + Z))^2); if (d > m) m = d }
+    END { printf "%.4f", 1000 * m }'
+  local worst=0
+  for k in tdr2_peak tdr3_peak tdr4_peak tdr5_peak; do
+    local a b; a=$(grep "^$k," "$1/metrics.csv" | cut -d, -f2); b=$(grep "^$k," "$2/metrics.csv" | cut -d, -f2)
+    worst=$(awk -v a="$a" -v b="$b" -v w="$worst" 'BEGIN { e = 100 * (b / a - 1); if (e < 0) e = -e; print (e > w ? e : w) }')
+  done
+  printf " %.3f" "$worst"
+}
+
+# one setting: LABEL, then its --set arguments
+row() {
+  local label=$1; shift
+  local args=()
+  for kv in "$@"; do args+=(--set "$kv"); done
+  local t; t=$("$wall" 10 "$exe" simulate "${args[@]}" --out "$tmp/run")
+  local acc; acc=$(accuracy "$tmp/ref_1000" "$tmp/run")
+  local worst=0 mean=0 k=0
+  for m in $masses; do
+    "$exe" simulate "${args[@]}" --set load.mass="$m" --out "$tmp/m$m" > /dev/null 2>&1
+    local a; a=$(accuracy "$tmp/ref_$m" "$tmp/m$m" | cut -d' ' -f1)
+    worst=$(awk -v a="$a" -v w="$worst" 'BEGIN { print (a > w ? a : w) }'); mean=$(awk -v a="$a" -v s="$mean" 'BEGIN { print a + s }'); k=$((k + 1))
+  done
+  printf "| %s | %s | %s mm | %s %% | %s mm | %s mm |\n" "$label" "${t%% over*}" "${acc% *}" "${acc#* }" \
+    "$worst" "$(awk -v s="$mean" -v k="$k" 'BEGIN { printf "%.4f", s / k }')"
+}
+
+echo "whole runs of cranesim simulate, the default 20 s manoeuvre with friction, one core (bench_wall: best and mean of 10)"
+echo "| setting | wall | load path (default crane) | peak drive torques | load path, worst of $(wc -w <<<"$masses") masses | mean |"
+echo "|---|---|---:|---:|---:|---:|"
+row "the default (CVODE rtol 1e-5, atol 1e-7)"
+row "1 mm: rtol 1e-4, atol 1e-6" sim.rtol=1e-4 sim.atol=1e-6
+row "the old 1 mm row: rtol 2e-4, atol 2e-5, order 2, nls 0.1" sim.rtol=2e-4 sim.atol=2e-5 sim.max_order=2 sim.nls_coef=0.1
+if [ "$quick" != --quick ]; then
+  t=$("$wall" 2 "$exe" simulate --set sim.integrator=rk4 --out "$tmp/run")
+  echo "| the paper's RK4, dt 1e-5 s (the reference) | ${t%% over*} | 0 | 0 | 0 | 0 |"
+fi
+echo "(MuJoCo 2.2.2, the crane without friction, 20 s at 0.9 mm, as a whole process: 73-76 ms, measured in issue 13)"
+
+# the cost of writing the time series: the same run without samples
+a=$("$wall" 10 "$exe" simulate --out "$tmp/w1" | grep -oE 'best [0-9.]+' | grep -oE '[0-9.]+')
+b=$("$wall" 10 "$exe" simulate --set sim.output_dt=20 --out "$tmp/w2" | grep -oE 'best [0-9.]+' | grep -oE '[0-9.]+')
+rows=$(($(grep -vc '^#' "$tmp/w1/timeseries.csv") - 1))
+awk -v a="$a" -v b="$b" -v r="$rows" 'BEGIN { printf "the time series (%d rows): %.1f ms with it, %.1f ms without (the samples\x27 right-hand sides and their text)\n", r, a, b, a - b }'
+
+# a study's cost per case beyond its integration: 400 cases of 0.01 s
+printf '[study]\nname = overhead\n[sim]\nduration = 0.01\n[sweep]\nmode = lhs\nsamples = 400\nload.mass = range(500, 1500)\n' > "$tmp/oh.ini"
+"$exe" run "$tmp/oh.ini" --threads 1 --out "$tmp/oh" 2>/dev/null | grep -oE 'in [0-9.]+ s on 1 thread' |
+  awk '{ printf "a study case of 0.01 s (model, equilibrium, 0.01 s of CVODE, metrics, its case file): %.2f ms each, 400 cases on 1 thread\n", 1000 * $2 / 400 }'
