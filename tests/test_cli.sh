@@ -191,6 +191,11 @@ for _ in $(seq 1 100); do [ -s "$e/busy/.lock" ] && break; sleep 0.05; done
 expect 2 "being written by another cranesim run \(process $first\)" -- "$exe" run tests/data/studies/interrupt.ini --out "$e/busy" --resume
 wait "$first"
 expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$e/busy" --resume
+# a killed run leaves no lock behind: the next --resume runs
+"$exe" run tests/data/studies/interrupt.ini --out "$e/killed" --threads 1 > /dev/null 2>&1 & victim=$!
+for _ in $(seq 1 100); do [ -n "$(ls "$e/killed/cases" 2>/dev/null | grep -v tmp)" ] && break; sleep 0.05; done
+kill -KILL "$victim"; wait "$victim" 2>/dev/null
+expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$e/killed" --resume
 # a diverging rig is a failure with its reason, never a result
 expect 1 "rig.dt.*diverged|diverged.*rig.dt" -- "$exe" friction --set rig.dt=5e-3 --out "$e/rig"
 grep -rqiE 'nan|inf' "$e/rig" && bad "a non-finite value was written: $(grep -rliE 'nan|inf' "$e/rig")" || ok
