@@ -46,23 +46,17 @@ check "resumed tables identical" 'same_tables "$tmp/single" "$tmp/ranks"'
 out=$(mpirun -n 3 "$mpiexe" run "$study" --threads 1 --out "$tmp/three" 2>&1); rc=$?
 check "mpirun -n 3 exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/three"'
 
-# a fit: its 4 starts spread over 2 ranks give the files of a one-process fit
-fit=$here/../studies/fit_rig_steady.ini
-"$exe" run "$fit" --threads 2 --out "$tmp/fit1" >/dev/null 2>&1
-out=$(mpirun -n 2 "$mpiexe" run "$fit" --threads 1 --out "$tmp/fit2" 2>&1); rc=$?
-check "fit under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
-for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
-  check "fit over 2 ranks: $f identical" 'cmp -s "$tmp/fit1/$f" "$tmp/fit2/$f"'
-done
-
-# a least-squares fit of a simulated rig record: the Jacobian's columns
-# spread over 2 ranks give the files of a one-process fit
-fit=$here/../studies/fit_rig.ini
-"$exe" run "$fit" --threads 2 --out "$tmp/lsq1" >/dev/null 2>&1
-out=$(mpirun -n 2 "$mpiexe" run "$fit" --threads 1 --out "$tmp/lsq2" 2>&1); rc=$?
-check "least-squares fit under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
-for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
-  check "least-squares fit over 2 ranks: $f identical" 'cmp -s "$tmp/lsq1/$f" "$tmp/lsq2/$f"'
+# fits over 2 ranks give the files of a one-process fit: BOBYQA's 4
+# starts spread over the ranks (fit_rig_steady), and least squares with the
+# Jacobian's columns of a simulated rig record spread over them (fit_rig)
+for name in fit_rig_steady fit_rig; do
+  fit=$here/../studies/$name.ini
+  "$exe" run "$fit" --threads 2 --out "$tmp/${name}_1" >/dev/null 2>&1
+  out=$(mpirun -n 2 "$mpiexe" run "$fit" --threads 1 --out "$tmp/${name}_2" 2>&1); rc=$?
+  check "$name under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+  for f in history.csv best.csv optimum.ini fit.csv residuals.csv; do
+    check "$name over 2 ranks: $f identical" 'cmp -s "$tmp/${name}_1/$f" "$tmp/${name}_2/$f"'
+  done
 done
 
 # the MPI build without mpirun is a one-process run
