@@ -194,9 +194,8 @@ static double objective_at(const csStudy *st, csFitWork *w, const double *u) {
  * it when it lowers the objective (halved up to three times), at most
  * POLISH times: the verdict "converged" is then that of the final point */
 #define POLISH 4
-static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, const csFitNoise *noise, csTally *all,
+static csStatus polish(const csStudy *st, csFitWork *const *works, int threads,
                        const csOptimOptions *opt, csOptimReport *rep, double *ubest, csError *err) {
-  (void)noise, (void)all;
   csFitReport *fr = &rep->fit;
   csStatus s = cs_uncertainty(st, works, threads, ubest, rep, err);
   double f0 = objective_at(st, works[0], ubest);
@@ -247,7 +246,7 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   cs_eval_free(&e);
   double ubest[CS_MAX_VARS];
   for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
-  csStatus s = polish(st, works, threads, noise, all, opt, rep, ubest, err);
+  csStatus s = polish(st, works, threads, opt, rep, ubest, err);
   if (cs_mpi_rank() > 0) return CS_OK;
   if (s != CS_OK) { /* no standard errors, but the values stand */
     fr->have_jacobian = 0;

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "study_check.h"
 #include "cs_fit.h"
 #include "cs_friction.h"
 #include "cs_optim.h"
@@ -26,29 +27,13 @@ static char root[] = "/tmp/cs_test_fitXXXXXX";
 static void write_file(const char *name, const char *text) {
   char path[600];
   snprintf(path, sizeof path, "%s/%s", root, name);
-  FILE *f = fopen(path, "w");
-  fputs(text, f);
-  fclose(f);
+  check_write_text(path, text);
 }
 
 static csStudy *load(const char *name) {
   char path[600];
   snprintf(path, sizeof path, "%s/%s", root, name);
-  csStudy *st;
-  csError err;
-  if (cs_study_load(path, &st, &err) != CS_OK) {
-    char msg[1200];
-    cs_error_format(&err, msg, sizeof msg);
-    CHECK(0, "load %s: %s", name, msg);
-    return NULL;
-  }
-  return st;
-}
-
-static double value_of(const csStudy *st, const csOptimReport *r, const char *name) {
-  for (int k = 0; k < st->nvars; k++)
-    if (strcmp(st->var[k].param->name, name) == 0) return r->x_best[k];
-  return NAN;
+  return check_load_study(path);
 }
 
 /* run a fit study into root/out */
@@ -170,13 +155,13 @@ static void rig_kinds(void) {
     csOptimReport r;
     snprintf(name, sizeof name, "o_%s", K[i].name);
     if (!st || !fit(st, name, &r)) continue;
-    double fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs"), s0 = value_of(st, &r, "rig.sigma0");
+    double fc = check_fitted(st, &r, "rig.fc"), fs = check_fitted(st, &r, "rig.fs"), s0 = check_fitted(st, &r, "rig.sigma0");
     NOTE("%s record: F_c %.6f, F_s %.6f, sigma0 %.6g, v_s %.6g, %d evaluations, %.2f s", K[i].name, fc, fs, s0,
-         value_of(st, &r, "rig.vs"), r.evals, r.wall);
+         check_fitted(st, &r, "rig.vs"), r.evals, r.wall);
     CHECK(fabs(fc - 1) < K[i].tol && fabs(fs / 1.5 - 1) < K[i].tol, "%s record recovers F_c, F_s: %g %g", K[i].name, fc, fs);
     if (!K[i].vars)
-      CHECK(fabs(s0 / 1e5 - 1) < 50 * K[i].tol && fabs(value_of(st, &r, "rig.vs") / 1e-3 - 1) < 10 * K[i].tol,
-            "%s record recovers sigma0 and v_s: %g %g", K[i].name, s0, value_of(st, &r, "rig.vs"));
+      CHECK(fabs(s0 / 1e5 - 1) < 50 * K[i].tol && fabs(check_fitted(st, &r, "rig.vs") / 1e-3 - 1) < 10 * K[i].tol,
+            "%s record recovers sigma0 and v_s: %g %g", K[i].name, s0, check_fitted(st, &r, "rig.vs"));
     cs_study_free(st);
   }
   free(t), free(v), free(x), free(u), free(ts);
@@ -207,7 +192,7 @@ static void crane_kind(void) {
   csStudy *st = load("fit_slew.ini");
   csOptimReport r;
   if (st && fit(st, "o_slew", &r)) {
-    double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+    double mk = check_fitted(st, &r, "lugre.j2.mu_k"), ms = check_fitted(st, &r, "lugre.j2.mu_s");
     NOTE("crane record: mu_k %.6f (0.10), mu_s %.6f (0.15), %d evaluations, %.1f s; %s, step %.3g SE", mk, ms, r.evals,
          r.wall, r.fit.converged ? "converged" : "NOT converged", r.fit.step);
     CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "crane record recovers mu_k, mu_s: %g %g", mk, ms);
@@ -221,7 +206,7 @@ static void crane_kind(void) {
                                "[optimize]\nhorizons = 0.4, 1\n");
   st = load("fit_slew_h.ini");
   if (st && fit(st, "o_slew_h", &r)) {
-    double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+    double mk = check_fitted(st, &r, "lugre.j2.mu_k"), ms = check_fitted(st, &r, "lugre.j2.mu_s");
     NOTE("in two horizons: mu_k %.6f, mu_s %.6f, %d evaluations", mk, ms, r.evals);
     CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "horizons: mu_k, mu_s recovered: %g %g", mk, ms);
     /* the first stage is in the history as phase 6, and simulated only its part */

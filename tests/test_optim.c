@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "study_check.h"
 #include "cs_friction.h"
 #include "cs_optim.h"
 #include "cs_csv.h"
@@ -29,30 +30,6 @@ static int record(void *user, const csRigSample *s) {
   fprintf(r->f, "%.10g,%.10g,%.10g\n", s->t, s->v, F);
   fprintf(r->fx, "%.10g,%.12g,%.10g\n", s->t, s->x, F); /* the same record as (t, x, F) */
   return 0;
-}
-
-static void write_file(const char *path, const char *text) {
-  FILE *f = fopen(path, "w");
-  fputs(text, f);
-  fclose(f);
-}
-
-static csStudy *load(const char *path) {
-  csStudy *st;
-  csError err;
-  if (cs_study_load(path, &st, &err) != CS_OK) {
-    char msg[1024];
-    cs_error_format(&err, msg, sizeof msg);
-    CHECK(0, "load %s: %s", path, msg);
-    return NULL;
-  }
-  return st;
-}
-
-static double value_of(const csStudy *st, const csOptimReport *r, const char *name) {
-  for (int k = 0; k < st->nvars; k++)
-    if (strcmp(st->var[k].param->name, name) == 0) return r->x_best[k];
-  return NAN;
 }
 
 static int index_of(const csStudy *st, const char *name) {
@@ -111,11 +88,11 @@ int main(void) {
     }
     fclose(f);
     snprintf(study, sizeof study, "%s/fit_steady.ini", root);
-    write_file(study, "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\n"
+    check_write_text(study, "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\n"
                       "[variables]\nrig.sigma0 = 3e4, 1e4, 1e6, log\nrig.sigma1 = 100, 10, 3000, log\n"
                       "rig.sigma2 = 1.0, 0, 5\nrig.fc = 0.7, 0.1, 3\nrig.fs = 1.1, 0.1, 3\nrig.vs = 4e-3, 1e-4, 1e-1, log\n"
                       "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 600\nxtol_rel = 1e-9\nftol_rel = 1e-13\nstarts = 3\nseed = 3\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimOptions o = {0};
     snprintf(out, sizeof out, "%s/o_steady", root);
     o.out = out;
@@ -123,7 +100,7 @@ int main(void) {
     csError err;
     CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "steady fit: %s", err.msg);
     if (st) {
-      double fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs"), vs = value_of(st, &r, "rig.vs");
+      double fc = check_fitted(st, &r, "rig.fc"), fs = check_fitted(st, &r, "rig.fs"), vs = check_fitted(st, &r, "rig.vs");
       NOTE("steady fit: F_c %.4f (1), F_s %.4f (1.5), v_s %.3e (1e-3), %d evaluations; sigma0 %s, sigma1 %s",
            fc, fs, vs, r.evals, r.fit.determined[index_of(st, "rig.sigma0")] ? "determined" : "not determined",
            r.fit.determined[index_of(st, "rig.sigma1")] ? "determined" : "not determined");
@@ -163,18 +140,18 @@ int main(void) {
     fclose(rec.f);
     fclose(rec.fx);
     snprintf(study, sizeof study, "%s/fit_slip.ini", root);
-    write_file(study, "[study]\nname = slip\nkind = fit\n[data]\ntarget = rig\nfile = slip.csv\n"
+    check_write_text(study, "[study]\nname = slip\nkind = fit\n[data]\ntarget = rig\nfile = slip.csv\n"
                       "[rig]\ndt = 2e-5\n"
                       "[variables]\nrig.sigma0 = 4e4, 1e4, 1e6, log\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n"
                       "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 200\nxtol_rel = 1e-6\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimOptions o = {0};
     snprintf(out, sizeof out, "%s/o_slip", root);
     o.out = out;
     csOptimReport r;
     CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "slip fit: %s", err.msg);
     if (st) {
-      double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
+      double s0 = check_fitted(st, &r, "rig.sigma0"), fc = check_fitted(st, &r, "rig.fc"), fs = check_fitted(st, &r, "rig.fs");
       NOTE("stick-slip fit: sigma0 %.4g (1e5), F_c %.4f (1), F_s %.4f (1.5), %d evaluations, RMS %.4f N",
            s0, fc, fs, r.evals, r.fit.rms[0][0]);
       CHECK(fabs(s0 / 1e5 - 1) < 0.03 && fabs(fc - 1) < 0.02 && fabs(fs - 1.5) < 0.02, "stick-slip recovery");
@@ -183,17 +160,17 @@ int main(void) {
     /* the same record as displacements (t, x, F): the velocity by central
      * differences of x */
     snprintf(study, sizeof study, "%s/fit_slipx.ini", root);
-    write_file(study, "[study]\nname = slipx\nkind = fit\n[data]\ntarget = rig\nfile = slipx.csv\n"
+    check_write_text(study, "[study]\nname = slipx\nkind = fit\n[data]\ntarget = rig\nfile = slipx.csv\n"
                       "[rig]\ndt = 2e-5\n"
                       "[variables]\nrig.sigma0 = 4e4, 1e4, 1e6, log\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n"
                       "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 200\nxtol_rel = 1e-6\n");
-    st = load(study);
+    st = check_load_study(study);
     snprintf(out, sizeof out, "%s/o_slipx", root);
     o.out = out;
     CHECK(st && st->record[0].kind == CS_REC_RIG_DISPLACEMENT, "(t, x, F) data are a displacement record");
     CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "slip fit from x: %s", err.msg);
     if (st) {
-      double s0 = value_of(st, &r, "rig.sigma0"), fc = value_of(st, &r, "rig.fc"), fs = value_of(st, &r, "rig.fs");
+      double s0 = check_fitted(st, &r, "rig.sigma0"), fc = check_fitted(st, &r, "rig.fc"), fs = check_fitted(st, &r, "rig.fs");
       NOTE("stick-slip fit from (t, x, F): sigma0 %.4g, F_c %.4f, F_s %.4f, %d evaluations", s0, fc, fs, r.evals);
       CHECK(fabs(s0 / 1e5 - 1) < 0.05 && fabs(fc - 1) < 0.03 && fabs(fs - 1.5) < 0.03, "recovery from displacements");
       cs_study_free(st);
@@ -232,13 +209,13 @@ int main(void) {
     fclose(f);
     cs_table_free(&t);
     snprintf(study, sizeof study, "%s/fit_crane.ini", root);
-    write_file(study, "friction = off\n[study]\nname = c\nkind = fit\n[sim]\nduration = 4\ndt = 1e-3\n"
+    check_write_text(study, "friction = off\n[study]\nname = c\nkind = fit\n[sim]\nduration = 4\ndt = 1e-3\n"
                       "[drive2]\nt0 = 0.2\nduration = 2\ndelta = 0.5\n[drive3]\nt0 = 0.2\nduration = 2\ndelta = -0.05\n"
                       "[drive4]\nt0 = 0.2\nduration = 2\n[drive5]\nt0 = 0.2\nduration = 2\ndelta = 0.3\n"
                       "[data]\nfile = crane.csv\nchannels = psi2, xl, yl, zl\n"
                       "[variables]\nrope.stiffness = 3e6, 3e5, 1e7, log\ndrive2.damping = 1e4, 1e3, 1e5, log\n"
                       "[optimize]\nalgorithm = LN_BOBYQA\nmaxeval = 120\nxtol_rel = 1e-6\nstarts = 2\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimReport r1, r2;
     csOptimOptions o = {0};
     o.threads = 1;
@@ -251,7 +228,7 @@ int main(void) {
     o.out = out2;
     CHECK(st && cs_optim_run(st, &o, &r2, &err) == CS_OK, "crane fit, 2 threads: %s", err.msg);
     if (st) {
-      double ks = value_of(st, &r1, "rope.stiffness"), dd = value_of(st, &r1, "drive2.damping");
+      double ks = check_fitted(st, &r1, "rope.stiffness"), dd = check_fitted(st, &r1, "drive2.damping");
       NOTE("crane fit: rope stiffness %.4g (1.3e6), slew damping %.4g (3e4), %d evaluations, %.1f s",
            ks, dd, r1.evals, r1.wall);
       CHECK(fabs(ks / 1.3e6 - 1) < 0.05 && fabs(dd / 3e4 - 1) < 0.05, "crane recovery");
@@ -295,7 +272,7 @@ int main(void) {
     fclose(f);
     cs_table_free(&t);
     snprintf(study, sizeof study, "%s/fit_slew.ini", root);
-    write_file(study, "[study]\nname = fs\nkind = fit\n"
+    check_write_text(study, "[study]\nname = fs\nkind = fit\n"
                       "[sim]\nduration = 1.5\nintegrator = cvode\nrtol = 1e-6\natol = 1e-7\n"
                       "[drive2]\nt0 = 0.2\nduration = 1\ndelta = 0.35\n[drive3]\ndelta = 0\n"
                       "[drive4]\ndelta = 0\n[drive5]\ndelta = 0\n"
@@ -303,14 +280,14 @@ int main(void) {
                       "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n"
                       "[optimize]\nalgorithm = LN_BOBYQA\nlocal = LN_NELDERMEAD\nmaxeval = 200\n"
                       "xtol_rel = 1e-5\nstarts = 1\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimReport r;
     csOptimOptions o = {0};
     snprintf(out, sizeof out, "%s/o_slew", root);
     o.out = out;
     CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "friction fit: %s", err.msg);
     if (st) {
-      double mk = value_of(st, &r, "lugre.j2.mu_k"), ms = value_of(st, &r, "lugre.j2.mu_s");
+      double mk = check_fitted(st, &r, "lugre.j2.mu_k"), ms = check_fitted(st, &r, "lugre.j2.mu_s");
       NOTE("slew-bearing friction fitted with cvode from RK4 data: mu_k %.5f (0.10), mu_s %.5f "
            "(0.15), %d evaluations, %.1f s", mk, ms, r.evals, r.wall);
       CHECK(fabs(mk / 0.10 - 1) < 0.01 && fabs(ms / 0.15 - 1) < 0.01, "friction recovery: %g %g", mk, ms);
@@ -322,14 +299,14 @@ int main(void) {
    * the torque constraint holds */
   {
     snprintf(study, sizeof study, "%s/tune.ini", root);
-    write_file(study, "friction = off\n[study]\nname = t\nkind = tune\n[sim]\nduration = 14\ndt = 2e-3\n"
+    check_write_text(study, "friction = off\n[study]\nname = t\nkind = tune\n[sim]\nduration = 14\ndt = 2e-3\n"
                       "[drive2]\nt0 = 0.5\nduration = 5\ndelta = 30 deg\nmove2.kind = quintic\nmove2.t0 = 0.5\n"
                       "move2.duration = 5\nmove2.delta = 30 deg\n[drive3]\ndelta = 0\n[drive5]\ndelta = 0\n"
                       "[metrics]\nresidual_window = 5\n"
                       "[variables]\ndrive2.duration = 5, 2, 6\ndrive2.move2.t0 = 0.5, 0.5, 5\ndrive2.move2.duration = 5, 2, 6\n"
                       "[objective]\nresidual_sway = 1\nt_drive_end = 0.001\n[constraints]\ntdr2_peak = <= 9000\n"
                       "[optimize]\nalgorithm = LN_COBYLA\nmaxeval = 100\nstarts = 2\nseed = 4\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimOptions o = {0};
     snprintf(out, sizeof out, "%s/o_tune", root);
     o.out = out;
@@ -351,10 +328,10 @@ int main(void) {
       CHECK(r.feasible && tq <= 9000 * (1 + 1e-6), "the constraint holds at the optimum");
       CHECK(rs0 > 10 * rs1, "residual sway must fall by a large factor (%g -> %g)", rs0, rs1);
       snprintf(path, sizeof path, "%s/optimum.ini", out);
-      csStudy *opt = load(path);
+      csStudy *opt = check_load_study(path);
       CHECK(opt != NULL && opt->kindc == CS_KIND_SWEEP, "optimum.ini is a ready-to-run study");
       if (opt) {
-        CHECK(fabs(opt->base->drive[0].ref.move[1].t0 - value_of(st, &r, "drive2.move2.t0")) < 1e-8,
+        CHECK(fabs(opt->base->drive[0].ref.move[1].t0 - check_fitted(st, &r, "drive2.move2.t0")) < 1e-8,
               "optimum.ini holds the optimum");
         cs_study_free(opt);
       }
@@ -365,10 +342,10 @@ int main(void) {
   /* 5. a simulation that fails during the search: recorded, the search goes on */
   {
     snprintf(study, sizeof study, "%s/tune_fail.ini", root);
-    write_file(study, "[study]\nname = f\nkind = tune\n[sim]\nintegrator = rk4\nduration = 0.05\n"
+    check_write_text(study, "[study]\nname = f\nkind = tune\n[sim]\nintegrator = rk4\nduration = 0.05\n"
                       "[variables]\nsim.dt = 1e-5, 1e-5, 2e-4, log\n[objective]\nrope_tension_peak = 1\n"
                       "[optimize]\nalgorithm = LN_SBPLX\nmaxeval = 12\n");
-    csStudy *st = load(study);
+    csStudy *st = check_load_study(study);
     csOptimOptions o = {0};
     snprintf(out, sizeof out, "%s/o_fail", root);
     o.out = out;
