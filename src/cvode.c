@@ -1,7 +1,7 @@
 /* cvode.c - SUNDIALS CVODE (BDF, Newton) around the crane's cs_rhs(): the
- * integrator handle, its settings, steps, interpolation and counters; the
- * vector kernels CVODE spends its own time in.  The Jacobian and the linear
- * solver are in cvode_ls.c. */
+ * integrator handle, its settings, steps, interpolation and counters.  The
+ * Jacobian and the linear solver are in cvode_ls.c, the vector kernels in
+ * cvode_vec.c. */
 #include "cvode_impl.h"
 
 #include <math.h>
@@ -45,38 +45,6 @@ static void cv_error(int code, const char *module, const char *function,
 }
 #endif
 
-/* Debian's SUNDIALS is compiled without optimisation: its serial vector
- * kernels keep every partial sum in memory, and the weighted norm alone took
- * a third of CVODE's own time.  The kernels CVODE spends most in are
- * compiled here instead, with the same operations in the same order (the
- * same numbers to the bit); the vectors stay SUNDIALS' serial ones. */
-static sunrealtype vec_wsqrsum(N_Vector xv, N_Vector wv) {
-  const double *x = NV_DATA_S(xv), *w = NV_DATA_S(wv);
-  sunindextype n = NV_LENGTH_S(xv);
-  double sum = 0.0;
-  for (sunindextype i = 0; i < n; i++) {
-    double p = x[i] * w[i];
-    sum += p * p;
-  }
-  return sum;
-}
-
-static sunrealtype vec_wrmsnorm(N_Vector x, N_Vector w) {
-  return sqrt(vec_wsqrsum(x, w) / NV_LENGTH_S(x));
-}
-
-/* Z_j = a_j x + Y_j */
-static int vec_scaleaddmulti(int nv, sunrealtype *a, N_Vector xv, N_Vector *Y, N_Vector *Z) {
-  const double *x = NV_DATA_S(xv);
-  sunindextype n = NV_LENGTH_S(xv);
-  for (int j = 0; j < nv; j++) {
-    const double *y = NV_DATA_S(Y[j]);
-    double *z = NV_DATA_S(Z[j]), aj = a[j];
-    for (sunindextype i = 0; i < n; i++) z[i] = aj * x[i] + y[i];
-  }
-  return 0;
-}
-
 csCvode *cs_cvode_create(const csModel *m, csData *d) {
   csCvode *c = calloc(1, sizeof *c);
   if (!c) return NULL;
@@ -90,12 +58,7 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->atol = N_VNew_Serial(CS_NY, c->ctx);
   c->ewt = N_VNew_Serial(CS_NY, c->ctx);
   c->dky = N_VNew_Serial(CS_NY, c->ctx);
-  if (c->y) { /* CVODE's vectors are clones of y: they inherit these */
-    N_VEnableFusedOps_Serial(c->y, 1);
-    c->y->ops->nvwsqrsumlocal = vec_wsqrsum;
-    c->y->ops->nvwrmsnorm = vec_wrmsnorm;
-    c->y->ops->nvscaleaddmulti = vec_scaleaddmulti;
-  }
+  if (c->y) cs_cvode_vec_ops(c->y); /* CVODE's vectors are clones of y: they inherit them */
   c->mem = CVodeCreate(CV_BDF, c->ctx);
 #if SUNDIALS_VERSION_MAJOR >= 7
   SUNContext_ClearErrHandlers(c->ctx); /* no printing: the messages go to c->msg */

@@ -22,6 +22,10 @@
 #define CS_SUN_COMM_NULL NULL
 #define CS_SUN_OK 0
 #define CS_SUN_OP_FAIL SUNMAT_OPERATION_FAIL
+/* the vector kernels CVODE spends its own time in, compiled here
+ * (cvode_vec.c), installed on v */
+void cs_cvode_vec_ops(N_Vector v);
+
 #endif
 
 /* The crane's Jacobian J = df/dy has a known block form.  qdot is the rate
@@ -95,5 +99,9 @@ int cs_cvode_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *user
                  N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
 SUNMatrix cs_cvode_matrix(SUNContext ctx);
 SUNLinearSolver cs_cvode_solver(csNewtonLU *b, SUNContext ctx);
+
+/* the vector kernels CVODE spends its own time in, compiled here
+ * (cvode_vec.c), installed on v */
+void cs_cvode_vec_ops(N_Vector v);
 
 #endif

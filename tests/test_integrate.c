@@ -5,7 +5,8 @@
  * extension's local order, and the adaptive integrators (dopri5, cvode)
  * against converged RK4 runs with friction and without: error within
  * tolerance, shrinking with it, deterministic, and reported when a run
- * cannot meet it. */
+ * cannot meet it; CVODE's vector kernels compiled here against SUNDIALS'
+ * own, bit for bit. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -125,8 +126,126 @@ static void test_newton_block(void) {
         "the zero pivot of bristle state 3 must be reported (got %d)", f.last);
 }
 
+/* the kernels of cvode_vec.c give SUNDIALS' serial results to the bit, in
+ * every special case of its linear sum, scale and linear combination
+ * (aliased outputs, coefficients 1, -1, a = b, a = -b) */
+static int same_bits(N_Vector a, N_Vector b) {
+  return memcmp(N_VGetArrayPointer(a), N_VGetArrayPointer(b), CS_NY * sizeof(double)) == 0;
+}
+
+static void test_vector_kernels(void) {
+  SUNContext ctx;
+  if (SUNContext_Create(CS_SUN_COMM_NULL, &ctx) != 0) {
+    CHECK(0, "no SUNDIALS context");
+    return;
+  }
+  N_Vector ref = N_VNew_Serial(CS_NY, ctx), ours = N_VNew_Serial(CS_NY, ctx);
+  cs_cvode_vec_ops(ours);
+  N_Vector x[2] = {N_VClone(ref), N_VClone(ours)}, y[2] = {N_VClone(ref), N_VClone(ours)};
+  N_Vector z[2] = {N_VClone(ref), N_VClone(ours)}, w[2] = {N_VClone(ref), N_VClone(ours)};
+  /* values whose sums and products round */
+  unsigned long long r = 88172645463325252ull;
+  for (int k = 0; k < 2; k++)
+    for (int i = 0; i < CS_NY; i++) {
+      double v[4];
+      for (int j = 0; j < 4; j++) {
+        r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+        v[j] = ((double)(r >> 11) / 9007199254740992.0 - 0.3) * pow(10.0, (int)(r % 7) - 3);
+      }
+      N_VGetArrayPointer(x[k])[i] = v[0];
+      N_VGetArrayPointer(y[k])[i] = v[1];
+      N_VGetArrayPointer(z[k])[i] = v[2];
+      N_VGetArrayPointer(w[k])[i] = v[3] + 2.0;
+    }
+  /* the same inputs in both, and kept (aliased outputs overwrite them) */
+  N_Vector px = N_VClone(ref), py = N_VClone(ref);
+  N_VScale(1.0, x[0], px);
+  N_VScale(1.0, y[0], py);
+  N_VScale(1.0, w[0], w[1]);
+  const double cs[] = {1.0, -1.0, 0.7, -0.7, 1.3, 0.0};
+  int bad = 0, n = 0;
+  for (int ia = 0; ia < 6; ia++)
+    for (int ib = 0; ib < 6; ib++)
+      for (int alias = 0; alias < 3; alias++) {
+        N_Vector out[2];
+        for (int k = 0; k < 2; k++) {
+          N_VScale(1.0, px, x[k]);
+          N_VScale(1.0, py, y[k]);
+          out[k] = alias == 0 ? z[k] : alias == 1 ? x[k] : y[k];
+          N_VLinearSum(cs[ia], x[k], cs[ib], y[k], out[k]);
+        }
+        bad += !same_bits(out[0], out[1]);
+        n++;
+      }
+  CHECK(bad == 0, "N_VLinearSum differs from SUNDIALS' in %d of %d cases", bad, n);
+  bad = 0;
+  for (int ia = 0; ia < 6; ia++)
+    for (int alias = 0; alias < 2; alias++) {
+      N_Vector out[2];
+      for (int k = 0; k < 2; k++) {
+        N_VScale(1.0, py, y[k]);
+        out[k] = alias ? y[k] : z[k];
+        N_VScale(cs[ia], y[k], out[k]);
+      }
+      bad += !same_bits(out[0], out[1]);
+    }
+  CHECK(bad == 0, "N_VScale differs from SUNDIALS' in %d cases", bad);
+  /* the element-wise operations and the norms */
+  for (int k = 0; k < 2; k++) N_VScale(1.0, px, x[k]), N_VScale(1.0, py, y[k]);
+  for (int k = 0; k < 2; k++) N_VProd(x[k], y[k], z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VProd differs");
+  for (int k = 0; k < 2; k++) N_VDiv(x[k], w[k], z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VDiv differs");
+  for (int k = 0; k < 2; k++) N_VAbs(x[k], z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VAbs differs");
+  for (int k = 0; k < 2; k++) N_VInv(w[k], z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VInv differs");
+  for (int k = 0; k < 2; k++) N_VAddConst(x[k], 0.37, z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VAddConst differs");
+  for (int k = 0; k < 2; k++) N_VConst(-2.5, z[k]);
+  CHECK(same_bits(z[0], z[1]), "N_VConst differs");
+  CHECK(N_VMaxNorm(x[0]) == N_VMaxNorm(x[1]), "N_VMaxNorm differs");
+  CHECK(N_VWrmsNorm(x[0], w[0]) == N_VWrmsNorm(x[1], w[1]), "N_VWrmsNorm differs");
+  CHECK(N_VWSqrSumLocal(x[0], w[0]) == N_VWSqrSumLocal(x[1], w[1]), "N_VWSqrSumLocal differs");
+  /* fused: a linear combination of 1 to 4 vectors, into a fresh vector or
+   * into its first one with c0 = 1 or not; Z_j = a_j x + Y_j */
+  bad = 0;
+  for (int nv = 1; nv <= 4; nv++)
+    for (int into = 0; into < 2; into++)
+      for (int c0 = 0; c0 < 2; c0++) {
+        double c[4] = {c0 ? 1.0 : 0.9, -1.0, 0.3, 1.7};
+        N_Vector out[2];
+        for (int k = 0; k < 2; k++) {
+          N_VScale(1.0, px, x[k]);
+          N_Vector X[4] = {x[k], y[k], w[k], y[k]};
+          out[k] = into ? x[k] : z[k];
+          N_VLinearCombination(nv, c, X, out[k]);
+        }
+        bad += !same_bits(out[0], out[1]);
+      }
+  CHECK(bad == 0, "N_VLinearCombination differs from SUNDIALS' in %d cases", bad);
+  {
+    double a[2] = {0.3, -1.0};
+    N_Vector Y[2][2] = {{y[0], w[0]}, {y[1], w[1]}}, Z[2][2] = {{z[0], x[0]}, {z[1], x[1]}};
+    for (int k = 0; k < 2; k++) N_VScaleAddMulti(2, a, y[k], Y[k], Z[k]);
+    CHECK(same_bits(z[0], z[1]) && same_bits(x[0], x[1]), "N_VScaleAddMulti differs");
+  }
+  for (int k = 0; k < 2; k++) {
+    N_VDestroy(x[k]);
+    N_VDestroy(y[k]);
+    N_VDestroy(z[k]);
+    N_VDestroy(w[k]);
+  }
+  N_VDestroy(px);
+  N_VDestroy(py);
+  N_VDestroy(ref);
+  N_VDestroy(ours);
+  SUNContext_Free(&ctx);
+}
+
 int main(void) {
   test_newton_block();
+  test_vector_kernels();
   static csModel m;
   cs_model_default(&m);
   m.friction = 0;
