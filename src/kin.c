@@ -170,15 +170,35 @@ void cs_kin_local(const csModel *m, int p, const double *q, double T[4][4]) {
   }
 }
 
+/* the chassis: T~1 is linear in its coordinates, so dT~1/dq_k = E_k is
+ * constant, a +1 at CHASSIS_E[k][0] and (rotations) a -1 at CHASSIS_E[k][1]
+ * (row, column; -1 for none) */
+static const int CHASSIS_E[6][2][2] = {
+    {{0, 3}, {-1, -1}}, {{1, 3}, {-1, -1}}, {{2, 3}, {-1, -1}},
+    {{1, 0}, {0, 1}},   {{0, 2}, {2, 0}},   {{2, 1}, {1, 2}}};
+
+/* rows 0-2 of E_k S for any S: row r of E_k holds at most one +-1, in column
+ * c, so row r of the product is +- row c of S (exactly) or zero */
+static void chassis_rows(int k, const double src[4][4], double dst[4][4]) {
+  int col[3] = {-1, -1, -1};
+  double sg[3] = {0, 0, 0};
+  for (int e = 0; e < 2; e++) {
+    int r = CHASSIS_E[k][e][0];
+    if (r < 0) continue;
+    col[r] = CHASSIS_E[k][e][1];
+    sg[r] = e ? -1.0 : 1.0;
+  }
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 4; c++)
+      dst[r][c] = col[r] < 0 ? 0.0 : (sg[r] > 0 ? src[col[r]][c] : -src[col[r]][c]);
+}
+
 void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
                         double dT[4][4]) {
   memset(dT, 0, 16 * sizeof(double));
-  if (p == 0) { /* chassis: T~1 is linear, its derivatives are constant */
-    static const int pos[6][2][2] = {
-        {{0, 3}, {-1, -1}}, {{1, 3}, {-1, -1}}, {{2, 3}, {-1, -1}},
-        {{1, 0}, {0, 1}},   {{0, 2}, {2, 0}},   {{2, 1}, {1, 2}}};
-    dT[pos[k][0][0]][pos[k][0][1]] = 1.0;
-    if (pos[k][1][0] >= 0) dT[pos[k][1][0]][pos[k][1][1]] = -1.0;
+  if (p == 0) {
+    dT[CHASSIS_E[k][0][0]][CHASSIS_E[k][0][1]] = 1.0;
+    if (CHASSIS_E[k][1][0] >= 0) dT[CHASSIS_E[k][1][0]][CHASSIS_E[k][1][1]] = -1.0;
     return;
   }
   double T[4][4];
@@ -203,13 +223,15 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
     mul_q(p, d->T[p], TQ[p]);
   }
 
-  /* Delta_i: chassis E_k T1^-1, joints T^(J) Q_J T^(J)^-1 */
+  /* Delta_i: chassis E_k T1^-1 (a row r of E_k with its +-1 in column c
+   * makes row r of Delta_k +- row c of T1^-1), joints T^(J) Q_J T^(J)^-1 */
+  double inv1[4][4];
+  m4_affine_inv(d->T[0], inv1);
   {
-    double inv[4][4], E[4][4];
-    m4_affine_inv(d->T[0], inv);
+    double inv[4][4];
     for (int k = 0; k < 6; k++) {
-      cs_kin_local_deriv(m, 0, k, q, E);
-      m34_mul_sparse(E, inv, d->Delta[k]);
+      chassis_rows(k, inv1, d->Delta[k]);
+      for (int c = 0; c < 4; c++) d->Delta[k][3][c] = 0.0;
     }
     for (int p = 1; p < CS_NL; p++) {
       m4_affine_inv(d->T[p], inv);
@@ -232,13 +254,22 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
     d->pot_grav += m->gravity * d->TH[p][2][3];
   }
 
+  /* the chassis' Delta_k Phi_o: its rows are +- rows of T1^-1 Phi_o (the
+   * same products in the same order, so the same numbers), formed once per
+   * o for all six coordinates; row 3 of T1^-1 is (0 0 0 1) */
+  double IP[CS_NL][4][4];
+  for (int o = 0; o < CS_NL; o++) {
+    m34_mul_sparse(inv1, Phi[o], IP[o]);
+    for (int c = 0; c < 4; c++) IP[o][3][c] = 0.0 + Phi[o][3][c];
+  }
+
   /* A and grav; Delta_i Phi_o is formed once per (i, o) */
   for (int i = 0; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
     double DP[CS_NL][4][4];
     for (int o = oi; o < CS_NL; o++) {
-      if (i < 6) m34_mul_sparse(d->Delta[i], Phi[o], DP[o]); /* 1-2 rows of the chassis' */
-      else m34_mul(d->Delta[i], Phi[o], DP[o]);              /* the joints' are full */
+      if (i < 6) chassis_rows(i, IP[o], DP[o]);   /* 1-2 rows of the chassis' */
+      else m34_mul(d->Delta[i], Phi[o], DP[o]); /* the joints' are full */
     }
     for (int j = i; j < CS_NC; j++) {
       int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
