@@ -21,7 +21,9 @@ int cs_cvode_code(int rc) {
 
 static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   csCvode *c = user;
-  return cs_cvode_code(cs_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)));
+  const double *yv = N_VGetArrayPointer(y);
+  for (int k = 0; k < CS_ND; k++) c->iter_rate[k] = yv[IV + CS_PSI2 + k]; /* for the kink's side */
+  return cs_cvode_code(cs_rhs(c->m, c->d, t, yv, N_VGetArrayPointer(ydot)));
 }
 
 /* keep CVODE's messages instead of printing them */
@@ -65,7 +67,7 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   SUNContext_PushErrHandler(c->ctx, cv_error, c);
 #endif
   if (c->y && c->atol) c->J = cs_cvode_matrix(c->ctx);
-  if (c->J) c->ls = cs_cvode_solver(&c->bls, c->ctx);
+  if (c->J) c->ls = cs_cvode_solver(c, c->ctx);
   if (!c->y || !c->atol || !c->ewt || !c->dky || !c->mem || !c->J || !c->ls) {
     cs_cvode_free(c);
     return NULL;
@@ -80,6 +82,8 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   /* CVodeInit the first time, CVodeReInit for a later run */
   int flag = c->started ? CVodeReInit(c->mem, t0, c->y) : CVodeInit(c->mem, cv_rhs, t0, c->y);
   c->jac_rhs = 0; /* the counters of CVODE restart too */
+  memset(c->kink, 0, sizeof c->kink);
+  memset(c->iter_rate, 0, sizeof c->iter_rate);
   c->J_last_valid = 0;
   c->J_last_kept = 0;
   c->started = 1;

@@ -85,6 +85,17 @@ struct csCvode {
   double Jq_pose[CS_NC];   /* rad | m, the chain's coordinates its columns
                               of q were taken at */
   double Jq_rope[3];       /* -, the rope's direction then */
+  /* joints on LuGre's kink at zero rate (see cvode_ls.c): the Jacobian's
+   * column of each such rate on either side, and the side in use */
+  int kink[CS_ND];                 /* 1 when joint k's column has two sides */
+  double kink_v[CS_ND][2][CS_NQ];  /* d qddot / d rate_k on the side - | + */
+  double kink_z[CS_ND][2][CS_NF];  /* d zdot / d rate_k on the side - | + */
+  int kink_side[CS_ND];            /* 0 | 1: the side factored now */
+  int kink_base[CS_ND];            /* 0 | 1: the side the Jacobian holds */
+  double iter_rate[CS_ND];         /* rad/s | m/s, the joint rates of the
+                                      last right-hand side CVODE asked for
+                                      (its Newton iterate) */
+  csJacobian J_fact;               /* the Jacobian factored now */
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
   char msg[256];      /* CVODE's last error message */
@@ -98,7 +109,7 @@ int cs_cvode_code(int rc);
 int cs_cvode_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *user,
                  N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
 SUNMatrix cs_cvode_matrix(SUNContext ctx);
-SUNLinearSolver cs_cvode_solver(csNewtonLU *b, SUNContext ctx);
+SUNLinearSolver cs_cvode_solver(csCvode *c, SUNContext ctx);
 
 /* the vector kernels CVODE spends its own time in, compiled here
  * (cvode_vec.c), installed on v */

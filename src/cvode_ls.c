@@ -122,21 +122,43 @@ void cs_newton_solve(const csNewtonLU *b, const double *bq, double *xq) {
 /* CVODE's linear solver: the block elimination above; a singular matrix
  * is a recoverable failure (a smaller step) */
 static int bls_setup(SUNLinearSolver S, SUNMatrix A) {
+  csCvode *c = S->content;
   const csJacMat *a = A->content;
   if (!a->shifted) return -1; /* CVODE always hands over I - gamma J */
-  return cs_newton_factor(S->content, &a->J, -a->c) ? 1 : 0;
+  c->J_fact = a->J;
+  memcpy(c->kink_side, c->kink_base, sizeof c->kink_side);
+  return cs_newton_factor(&c->bls, &c->J_fact, -a->c) ? 1 : 0;
+}
+
+/* a semi-smooth Newton iteration on LuGre's kink: when the iterate of a
+ * joint on the kink has crossed to the other side of zero rate, its column
+ * of that side goes in and the matrix is factored again (a 13 x 13 LU) */
+static int kink_sides(csCvode *c) {
+  int changed = 0;
+  for (int k = 0; k < CS_ND; k++) {
+    if (!c->kink[k] || c->iter_rate[k] == 0.0) continue;
+    int want = c->iter_rate[k] > 0.0;
+    if (want == c->kink_side[k]) continue;
+    for (int i = 0; i < CS_NQ; i++) c->J_fact.Jv[i][IV + CS_PSI2 + k] = c->kink_v[k][want][i];
+    for (int f = 0; f < CS_NF; f++) c->J_fact.Jzv[f][CS_PSI2 + k] = c->kink_z[k][want][f];
+    c->kink_side[k] = want;
+    changed = 1;
+  }
+  return changed ? cs_newton_factor(&c->bls, &c->J_fact, c->bls.gamma) : 0;
 }
 
 static int bls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector rhs,
                      sunrealtype tol) {
   (void)A;
   (void)tol;
-  cs_newton_solve(S->content, N_VGetArrayPointer(rhs), N_VGetArrayPointer(x));
+  csCvode *c = S->content;
+  if (kink_sides(c) != 0) return 1;
+  cs_newton_solve(&c->bls, N_VGetArrayPointer(rhs), N_VGetArrayPointer(x));
   return CS_SUN_OK;
 }
 
 static sunindextype bls_lastflag(SUNLinearSolver S) {
-  return ((const csNewtonLU *)S->content)->last;
+  return ((const csCvode *)S->content)->bls.last;
 }
 
 static int bls_free(SUNLinearSolver S) {
@@ -144,7 +166,7 @@ static int bls_free(SUNLinearSolver S) {
   return CS_SUN_OK;
 }
 
-SUNLinearSolver cs_cvode_solver(csNewtonLU *b, SUNContext ctx) {
+SUNLinearSolver cs_cvode_solver(csCvode *b, SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return NULL;
   S->ops->gettype = bls_type;
@@ -152,7 +174,7 @@ SUNLinearSolver cs_cvode_solver(csNewtonLU *b, SUNContext ctx) {
   S->ops->solve = bls_solve;
   S->ops->lastflag = bls_lastflag;
   S->ops->free = bls_free;
-  S->content = b;
+  S->content = b; /* for the factors, and the kink's columns */
   return S;
 }
 
@@ -189,6 +211,60 @@ static int jq_stale(const csCvode *c, const double *y, const double rope[3]) {
   return move > JQ_MOVE || sqrt(turn) > JQ_TURN;
 }
 
+/* LuGre's bristle rate v - sigma0 |v| z / g has a kink at v = 0: its slope
+ * in v is 1 + sigma0 |z| / g where v runs against z and 1 - sigma0 |z| / g
+ * where it runs with it (10 to 100 times less near saturation), and the
+ * friction's damping sigma1 zdot jumps with it.  A joint that sticks with
+ * its rate within a few tolerances of zero sits on the kink, and a Newton
+ * iteration with the slope of one side diverges when its iterate lies on
+ * the other (by the ratio of the slopes) or crawls (the other way round):
+ * the step shrank to the bristle time constant, a few microseconds, and
+ * stayed there for thousands of steps (whole runs 20 to 70 times slower,
+ * on settings picked at random).  So the rate column of such a joint is
+ * taken on both sides (differences within each side, KINK_WINDOW scales
+ * wide), and the solver uses the side of each iterate (kink_sides) */
+#define KINK_WINDOW 10.0
+
+static int kink_columns(csCvode *c, double t, int k, double *yp, double scale,
+                        double *fa, double *fb) {
+  int j = IV + CS_PSI2 + k;
+  for (int side = 0; side < 2; side++) {
+    double sg = side ? 1.0 : -1.0, v1 = sg * scale, v2 = sg * 2.0 * scale;
+    yp[j] = v1;
+    int rc = cs_rhs_cached(c->m, c->d, t, yp, fa);
+    if (rc == CS_RHS_OK) {
+      yp[j] = v2;
+      rc = cs_rhs_cached(c->m, c->d, t, yp, fb);
+    }
+    c->jac_rhs += 2;
+    if (rc != CS_RHS_OK) return rc;
+    for (int i = 0; i < CS_NQ; i++) c->kink_v[k][side][i] = (fb[IV + i] - fa[IV + i]) / (v2 - v1);
+    for (int f = 0; f < CS_NF; f++) c->kink_z[k][side][f] = (fb[IZ + f] - fa[IZ + f]) / (v2 - v1);
+  }
+  return CS_RHS_OK;
+}
+
+/* joint k has the kink: a face of it with dry friction (bristles and a
+ * friction coefficient; without one, LuGre is viscous only) */
+static int has_kink(const csModel *m, int k) {
+  if (!m->friction) return 0;
+  for (int f = 0; f < CS_NF; f++) {
+    const csLuGre *p = &m->face[f];
+    if ((f < CS_F5 ? f / 3 : 3) == k && p->sigma0 > 0.0 && (p->mu_s > 0.0 || p->mu_k > 0.0)) return 1;
+  }
+  return 0;
+}
+
+/* the side a joint at exactly zero rate starts from: the stiff one, where
+ * the rate runs against its faces' z (weighed with normal force and
+ * radius) */
+static int stiff_side(const csCvode *c, int joint, const double *z) {
+  double lean = 0.0;
+  for (int f = 0; f < CS_NF; f++)
+    if ((f < CS_F5 ? f / 3 : 3) == joint) lean += c->d->face_n[f] * c->m->face_r[f] * z[f];
+  return lean < 0.0;
+}
+
 /* the Jacobian, by forward differences of the right-hand side with
  * increments sqrt(eps) max(|y_j|, 1/w_j) (w the error weights):
  *  - columns of z and qdot at the same q: cs_rhs_cached reuses the base
@@ -198,7 +274,6 @@ static int jq_stale(const csCvode *c, const double *y, const double rope[3]) {
  * 1 (recoverable) when a perturbed state fails */
 int cs_cvode_jac(sunrealtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *user,
                   N_Vector tmp1, N_Vector tmp2, N_Vector tmp3) {
-  (void)tmp3;
   csCvode *c = user;
   csJacobian *J = &((csJacMat *)Jm->content)->J;
   if (c->J_last_kept && fabs(t - c->J_last_t) < J_KEEP) {
@@ -220,11 +295,26 @@ int cs_cvode_jac(sunrealtype t, N_Vector yv, N_Vector fyv, SUNMatrix Jm, void *u
   double rope[3];
   rope_direction(c->d, y, rope);
   int new_q = jq_stale(c, y, rope);
+  double *fa = N_VGetArrayPointer(tmp3);
   for (int n = 0; n < CS_NY; n++) {
     int j = CS_NY - 1 - n; /* z, qdot (at the same q), then q */
     if (j < IV && !new_q) {
       for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = c->J_last.Jv[i][j];
       continue;
+    }
+    int k = j - IV - CS_PSI2;
+    if (k >= 0 && k < CS_ND) {
+      c->kink[k] = has_kink(c->m, k) && fabs(y[j]) < KINK_WINDOW / w[j];
+      if (c->kink[k]) { /* a joint on the kink: both sides */
+        rc = kink_columns(c, t, k, yp, 1.0 / w[j], fa, fp);
+        yp[j] = y[j];
+        if (rc != CS_RHS_OK) return cs_cvode_code(rc);
+        int side = y[j] > 0.0 ? 1 : y[j] < 0.0 ? 0 : stiff_side(c, k, y + IZ);
+        c->kink_base[k] = side;
+        for (int i = 0; i < CS_NQ; i++) J->Jv[i][j] = c->kink_v[k][side][i];
+        for (int f = 0; f < CS_NF; f++) J->Jzv[f][j - IV] = c->kink_z[k][side][f];
+        continue;
+      }
     }
     double inc = srur * fmax(fabs(y[j]), 1.0 / w[j]);
     yp[j] = y[j] + inc;

@@ -6,7 +6,7 @@
  * against converged RK4 runs with friction and without: error within
  * tolerance, shrinking with it, deterministic, and reported when a run
  * cannot meet it; CVODE's vector kernels compiled here against SUNDIALS'
- * own, bit for bit. */
+ * own, bit for bit; no step-size trap on LuGre's kink. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -243,6 +243,47 @@ static void test_vector_kernels(void) {
   SUNContext_Free(&ctx);
 }
 
+/* LuGre's kink at zero rate (cvode_ls.c): a joint that sticks within its
+ * tolerance of zero rate once held CVODE's step at a few microseconds for
+ * thousands of steps.  Whole default runs on settings where that happened
+ * (the right-hand sides before the fix in brackets; the default run needed
+ * about 24,000) now cost about what the default costs. */
+static void test_kink(void) {
+  static const struct {
+    double mass, hmax, rtol, atol;
+    long before;
+  } RUNS[] = {{1000, 0.02, 1e-5, 1e-7, 1728199},
+              {800, 0.03, 1e-5, 1e-6, 1418745},
+              {800, 0.03, 1e-4, 1e-4 / 99, 1158522}};
+  static csModel m;
+  cs_model_default(&m);
+  m.integrator = CS_INTEG_CVODE;
+  cs_model_finalize(&m, NULL);
+  csSim *s = cs_sim_create(&m);
+  csError err;
+  CHECK(cs_sim_run(s, &err) == CS_OK, "the default run: %s", err.msg);
+  long base = cs_sim_rhs_calls(s);
+  cs_sim_free(s);
+  for (size_t r = 0; r < sizeof RUNS / sizeof RUNS[0]; r++) {
+    cs_model_default(&m);
+    m.integrator = CS_INTEG_CVODE;
+    m.load_mass = RUNS[r].mass;
+    m.hmax = RUNS[r].hmax;
+    m.rtol = RUNS[r].rtol;
+    m.atol = RUNS[r].atol;
+    cs_model_finalize(&m, NULL);
+    s = cs_sim_create(&m);
+    csStatus st = cs_sim_run(s, &err);
+    long rhs = cs_sim_rhs_calls(s);
+    NOTE("kink: load %g kg, hmax %g s, rtol %g, atol %.3g: %ld right-hand sides (before the fix %ld; "
+         "the default run %ld)", RUNS[r].mass, RUNS[r].hmax, RUNS[r].rtol, RUNS[r].atol, rhs,
+         RUNS[r].before, base);
+    CHECK(st == CS_OK && rhs < 2 * base, "kink: run %zu took %ld right-hand sides (%s)", r, rhs,
+          st == CS_OK ? "ok" : err.msg);
+    cs_sim_free(s);
+  }
+}
+
 int main(void) {
   test_newton_block();
   test_vector_kernels();
@@ -413,5 +454,6 @@ int main(void) {
             integ, cs_status_name(st), err.key, err.msg);
     }
   }
+  test_kink();
   return check_done("test_integrate");
 }
