@@ -171,34 +171,30 @@ void cs_kin_local(const csModel *m, int p, const double *q, double T[4][4]) {
 }
 
 /* the chassis: T~1 is linear in its coordinates, so dT~1/dq_k = E_k is
- * constant, a +1 at CHASSIS_E[k][0] and (rotations) a -1 at CHASSIS_E[k][1]
- * (row, column; -1 for none) */
-static const int CHASSIS_E[6][2][2] = {
-    {{0, 3}, {-1, -1}}, {{1, 3}, {-1, -1}}, {{2, 3}, {-1, -1}},
-    {{1, 0}, {0, 1}},   {{0, 2}, {2, 0}},   {{2, 1}, {1, 2}}};
+ * constant, with at most one +-1 in each row r: in column CHASSIS_ROW[k][r]
+ * (-1: none), of sign CHASSIS_SIGN[k][r].  Rows 0-2 of E_k S for any S are
+ * then +- rows of S (exactly) or zero: chassis_rows() */
+static const int CHASSIS_ROW[6][3] = {{3, -1, -1}, {-1, 3, -1}, {-1, -1, 3},
+                                      {1, 0, -1},  {2, -1, 0},  {-1, 2, 1}};
+static const double CHASSIS_SIGN[6][3] = {{1, 0, 0}, {0, 1, 0},  {0, 0, 1},
+                                          {-1, 1, 0}, {1, 0, -1}, {0, -1, 1}};
 
-/* rows 0-2 of E_k S for any S: row r of E_k holds at most one +-1, in column
- * c, so row r of the product is +- row c of S (exactly) or zero */
 static void chassis_rows(int k, const double src[4][4], double dst[4][4]) {
-  int col[3] = {-1, -1, -1};
-  double sg[3] = {0, 0, 0};
-  for (int e = 0; e < 2; e++) {
-    int r = CHASSIS_E[k][e][0];
-    if (r < 0) continue;
-    col[r] = CHASSIS_E[k][e][1];
-    sg[r] = e ? -1.0 : 1.0;
+  for (int r = 0; r < 3; r++) {
+    int c = CHASSIS_ROW[k][r];
+    if (c < 0) dst[r][0] = dst[r][1] = dst[r][2] = dst[r][3] = 0.0;
+    else if (CHASSIS_SIGN[k][r] > 0) memcpy(dst[r], src[c], sizeof dst[r]);
+    else
+      for (int j = 0; j < 4; j++) dst[r][j] = -src[c][j];
   }
-  for (int r = 0; r < 3; r++)
-    for (int c = 0; c < 4; c++)
-      dst[r][c] = col[r] < 0 ? 0.0 : (sg[r] > 0 ? src[col[r]][c] : -src[col[r]][c]);
 }
 
 void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
                         double dT[4][4]) {
   memset(dT, 0, 16 * sizeof(double));
   if (p == 0) {
-    dT[CHASSIS_E[k][0][0]][CHASSIS_E[k][0][1]] = 1.0;
-    if (CHASSIS_E[k][1][0] >= 0) dT[CHASSIS_E[k][1][0]][CHASSIS_E[k][1][1]] = -1.0;
+    for (int r = 0; r < 3; r++)
+      if (CHASSIS_ROW[k][r] >= 0) dT[r][CHASSIS_ROW[k][r]] = CHASSIS_SIGN[k][r];
     return;
   }
   double T[4][4];
