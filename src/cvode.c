@@ -103,6 +103,13 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   if (flag == CV_SUCCESS) flag = CVodeSetMaxConvFails(c->mem, 50);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(c->mem, c->m->max_order);
   if (flag == CV_SUCCESS) flag = CVodeSetNonlinConvCoef(c->mem, c->m->nls_coef);
+  /* BDF of order 3 to 5 is unstable near the imaginary axis, and the crane
+   * has lightly damped stiff modes (a sticking joint on its bristles, the
+   * rope): without CVODE's stability limit detection, which lowers the
+   * order there, a run could settle into steps of 10 us with the state
+   * alternating from one step to the next, for seconds of simulated time
+   * (sim.nls_coef = 0.1: 30,000 steps instead of 7,000) */
+  if (flag == CV_SUCCESS) flag = CVodeSetStabLimDet(c->mem, c->m->max_order > 2);
   if (flag != CV_SUCCESS)
     return cs_error_set(err, CS_ERR_ARG, "sim.integrator",
                         "CVODE could not be set up (flag %d): %s", flag, c->msg);

@@ -248,6 +248,13 @@ static void test_vector_kernels(void) {
  * thousands of steps.  Whole default runs on settings where that happened
  * (the right-hand sides before the fix in brackets; the default run needed
  * about 24,000) now cost about what the default costs. */
+static int no_sample(void *user, const csModel *m, const csData *d) {
+  (void)user;
+  (void)m;
+  (void)d;
+  return 0;
+}
+
 static void test_kink(void) {
   static const struct {
     double mass, hmax, rtol, atol;
@@ -263,6 +270,21 @@ static void test_kink(void) {
   csError err;
   CHECK(cs_sim_run(s, &err) == CS_OK, "the default run: %s", err.msg);
   long base = cs_sim_rhs_calls(s);
+  cs_sim_free(s);
+  /* and BDF's instability near the imaginary axis (CVODE's stability
+   * limit detection): with sim.nls_coef 0.1 and the time series' samples
+   * (a right-hand side at each), the default run once took 30,556 steps,
+   * 19.5 s to 20 s at 14 us with the state alternating step by step */
+  cs_model_default(&m);
+  m.integrator = CS_INTEG_CVODE;
+  m.nls_coef = 0.1;
+  cs_model_finalize(&m, NULL);
+  s = cs_sim_create(&m);
+  cs_sim_set_sampler(s, no_sample, NULL);
+  CHECK(cs_sim_run(s, &err) == CS_OK, "nls_coef 0.1: %s", err.msg);
+  NOTE("stability limit: sim.nls_coef 0.1 with samples: %ld steps, %ld right-hand sides (before: 30556 and "
+       "49547)", cs_sim_steps(s), cs_sim_rhs_calls(s));
+  CHECK(cs_sim_rhs_calls(s) < 2 * base, "nls_coef 0.1: %ld right-hand sides", cs_sim_rhs_calls(s));
   cs_sim_free(s);
   for (size_t r = 0; r < sizeof RUNS / sizeof RUNS[0]; r++) {
     cs_model_default(&m);
