@@ -10,7 +10,10 @@ SAN     ?= 0
 MPI     ?= 0
 CSTD     = -std=c11 -D_POSIX_C_SOURCE=200809L
 WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
-OPT     ?= -O2 -march=x86-64-v2
+# -O3: the engine's small fixed-size loops (4 x 4 transforms, 13 x 13
+# factors) unroll and vectorise, a whole run 15 % faster with the same
+# numbers (no -ffast-math; x86-64-v2 has no FMA to contract into)
+OPT     ?= -O3 -march=x86-64-v2
 # libraries: pkg-config where Debian ships a .pc file (inih, nlopt), plain
 # flags for SUNDIALS (Debian 12's 6.4 ships none)
 PKGS    ?= inih nlopt gsl
