@@ -221,9 +221,13 @@ static int jq_stale(const csCvode *c, const double *y, const double rope[3]) {
  * the step shrank to the bristle time constant, a few microseconds, and
  * stayed there for thousands of steps (whole runs 20 to 70 times slower,
  * on settings picked at random).  So the rate column of such a joint is
- * taken on both sides (differences within each side, KINK_WINDOW scales
- * wide), and the solver uses the side of each iterate (kink_sides) */
-#define KINK_WINDOW 10.0
+ * taken on both sides (differences within each side) while the rate is
+ * within KINK_WINDOW of its tolerance scales (rtol |v| + atol) of zero, and
+ * the solver uses the side of each iterate (kink_sides).  A window of 10
+ * let loose settings (rtol 1e-3, atol 1e-4, order 2, nls_coef 0.1) run
+ * the telescope's bristles past their bound in 4 of 63 runs; 3 and 5 in
+ * none, and no trap in 150 */
+#define KINK_WINDOW 3.0
 
 static int kink_columns(csCvode *c, double t, int k, double *yp, double scale,
                         double *fa, double *fb) {

@@ -286,6 +286,24 @@ static void test_kink(void) {
        "49547)", cs_sim_steps(s), cs_sim_rhs_calls(s));
   CHECK(cs_sim_rhs_calls(s) < 2 * base, "nls_coef 0.1: %ld right-hand sides", cs_sim_rhs_calls(s));
   cs_sim_free(s);
+  /* and a loose setting whose runs once left the bristles' bound with a
+   * kink window too wide (rtol 1e-3, atol 1e-4, order 2, nls_coef 0.1) */
+  static const double LOOSE_MASS[] = {950, 1000, 1150};
+  for (size_t r = 0; r < sizeof LOOSE_MASS / sizeof LOOSE_MASS[0]; r++) {
+    cs_model_default(&m);
+    m.integrator = CS_INTEG_CVODE;
+    m.load_mass = LOOSE_MASS[r];
+    m.rtol = 1e-3;
+    m.atol = 1e-4;
+    m.max_order = 2;
+    m.nls_coef = 0.1;
+    cs_model_finalize(&m, NULL);
+    s = cs_sim_create(&m);
+    cs_sim_set_sampler(s, no_sample, NULL);
+    csStatus st = cs_sim_run(s, &err);
+    CHECK(st == CS_OK, "loose setting, load %g kg: %s", LOOSE_MASS[r], st == CS_OK ? "" : err.msg);
+    cs_sim_free(s);
+  }
   for (size_t r = 0; r < sizeof RUNS / sizeof RUNS[0]; r++) {
     cs_model_default(&m);
     m.integrator = CS_INTEG_CVODE;
