@@ -10,6 +10,8 @@
 #     ranks of one thread each, tables compared with the one-process run;
 #  4. identification (bench_fit.sh): fits of rig and crane records.
 #  5. whole runs (bench_whole.sh): cranesim simulate as a user runs it.
+#  6. the integrator's robustness (bench_traps.sh): failures and step-size
+#     traps over load masses and settings.
 #   bench.sh CRANESIM BENCH_INTEGRATORS BENCH_WALL [--quick]
 set -eu
 exe=${1:-./cranesim}
@@ -82,3 +84,8 @@ echo
 
 # 5. whole runs, as a user sees them
 "$here/bench_whole.sh" "$exe" "$wallexe" $quick
+echo
+
+# 6. the integrator's robustness: failures and step-size traps over masses
+# and settings
+"$here/bench_traps.sh" "$exe" $quick
