@@ -45,7 +45,11 @@ csStatus cs_study_param_value(const csParamInfo *p, const char *text, double *v,
   csModel scratch;
   cs_model_default(&scratch);
   char t[128];
-  snprintf(t, sizeof t, "%s", text);
+  size_t n = strlen(text);
+  if (n >= sizeof t) /* never cut a value short */
+    return cs_error_set(err, CS_ERR_PARSE, p->name, "the value is too long (%zu characters, at most %zu)", n,
+                        sizeof t - 1);
+  memcpy(t, text, n + 1);
   cs_study_trim(t);
   csStatus st = cs_param_set(&scratch, p->name, t, err);
   if (st == CS_OK) *v = cs_param_get(&scratch, p);

@@ -5,6 +5,8 @@
 
 #include "check.h"
 #include "cs_study.h"
+#include "cs_params.h"
+#include "study_impl.h"
 
 #define S "tests/data/studies/"
 
@@ -22,7 +24,26 @@ static void expect_bad(const char *file, csStatus code, int line, const char *ke
   NOTE("%s", msg);
 }
 
+/* a sweep or variable value: trimmed and read by the registry; one too long
+ * for its buffer is refused, never cut short */
+static void test_param_value(void) {
+  const csParamInfo *p = cs_param_find("load.mass");
+  double v = 0;
+  csError err;
+  cs_error_clear(&err);
+  CHECK(p && cs_study_param_value(p, "  900 ", &v, &err) == CS_OK && v == 900, "a padded value: %g", v);
+  char text[300];
+  memset(text, ' ', sizeof text);
+  memcpy(text, "1000", 4);
+  text[sizeof text - 1] = '\0';
+  cs_error_clear(&err);
+  csStatus st = p ? cs_study_param_value(p, text, &v, &err) : CS_ERR_ARG;
+  CHECK(st == CS_ERR_PARSE && strstr(err.msg, "too long") && strcmp(err.key, "load.mass") == 0,
+        "a 299-character value: %s (%s)", cs_status_name(st), err.msg);
+}
+
 int main(void) {
+  test_param_value();
   csStudy *st;
   csError err;
   static csModel m;
