@@ -204,6 +204,37 @@ void cs_kin_local_deriv(const csModel *m, int p, int k, const double *q,
 
 /* ---- the Lagrange terms ------------------------------------------------- */
 
+/* A and grav from the Deltas, the suffix sums Phi_o of T H T^T and C_o of
+ * T (m c, m), and T1^-1 (inv1) */
+static void mass_matrix(const csModel *m, csData *d, const double inv1[4][4],
+                        const double (*Phi)[4][4], const double (*C)[4]) {
+  /* the chassis' Delta_k Phi_o: its rows are +- rows of T1^-1 Phi_o (the
+   * same products in the same order, so the same numbers), formed once per
+   * o for all six coordinates; row 3 of T1^-1 is (0 0 0 1) */
+  double IP[CS_NL][4][4];
+  for (int o = 0; o < CS_NL; o++) {
+    m34_mul_sparse(inv1, Phi[o], IP[o]);
+    for (int c = 0; c < 4; c++) IP[o][3][c] = 0.0 + Phi[o][3][c];
+  }
+
+  /* A and grav; Delta_i Phi_o is formed once per (i, o) */
+  for (int i = 0; i < CS_NC; i++) {
+    int oi = cs_kin_owner(i);
+    double DP[CS_NL][4][4];
+    for (int o = oi; o < CS_NL; o++) {
+      if (i < 6) chassis_rows(i, IP[o], DP[o]);   /* 1-2 rows of the chassis' */
+      else m34_mul(d->Delta[i], Phi[o], DP[o]); /* the joints' are full */
+    }
+    for (int j = i; j < CS_NC; j++) {
+      int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
+      d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
+    }
+    double gs = 0.0;
+    for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[oi][c];
+    d->grav[i] = m->gravity * gs;
+  }
+}
+
 void cs_kin_position(const csModel *m, csData *d, const double *q) {
   d->base_valid = 0; /* what cs_rhs_cached() reuses is being overwritten */
   double (*Tl)[4][4] = d->Tloc; /* local transforms */
@@ -250,31 +281,7 @@ void cs_kin_position(const csModel *m, csData *d, const double *q) {
     d->pot_grav += m->gravity * d->TH[p][2][3];
   }
 
-  /* the chassis' Delta_k Phi_o: its rows are +- rows of T1^-1 Phi_o (the
-   * same products in the same order, so the same numbers), formed once per
-   * o for all six coordinates; row 3 of T1^-1 is (0 0 0 1) */
-  double IP[CS_NL][4][4];
-  for (int o = 0; o < CS_NL; o++) {
-    m34_mul_sparse(inv1, Phi[o], IP[o]);
-    for (int c = 0; c < 4; c++) IP[o][3][c] = 0.0 + Phi[o][3][c];
-  }
-
-  /* A and grav; Delta_i Phi_o is formed once per (i, o) */
-  for (int i = 0; i < CS_NC; i++) {
-    int oi = cs_kin_owner(i);
-    double DP[CS_NL][4][4];
-    for (int o = oi; o < CS_NL; o++) {
-      if (i < 6) chassis_rows(i, IP[o], DP[o]);   /* 1-2 rows of the chassis' */
-      else m34_mul(d->Delta[i], Phi[o], DP[o]); /* the joints' are full */
-    }
-    for (int j = i; j < CS_NC; j++) {
-      int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
-      d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
-    }
-    double gs = 0.0;
-    for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[oi][c];
-    d->grav[i] = m->gravity * gs;
-  }
+  mass_matrix(m, d, (const double (*)[4])inv1, (const double (*)[4][4])Phi, (const double (*)[4])C);
 
   /* rope point P and its derivatives */
   for (int r = 0; r < 3; r++) {
