@@ -188,6 +188,8 @@ typedef struct {
 /* names: coordinate i ("x1" .. "zl") and friction face f ("j2A" .. "j5") */
 const char *cs_coord_name(int i);
 const char *cs_face_name(int f);
+/* the drive (0 = joint 2 .. 3 = joint 5) whose joint friction face f sits in */
+static inline int cs_face_joint(int f) { return f < CS_F5 ? f / 3 : 3; }
 
 /* fill m with the embedded default crane of MODEL.md and default settings */
 void cs_model_default(csModel *m);

@@ -254,7 +254,7 @@ static int has_kink(const csModel *m, int k) {
   if (!m->friction) return 0;
   for (int f = 0; f < CS_NF; f++) {
     const csLuGre *p = &m->face[f];
-    if ((f < CS_F5 ? f / 3 : 3) == k && p->sigma0 > 0.0 && (p->mu_s > 0.0 || p->mu_k > 0.0)) return 1;
+    if (cs_face_joint(f) == k && p->sigma0 > 0.0 && (p->mu_s > 0.0 || p->mu_k > 0.0)) return 1;
   }
   return 0;
 }
@@ -265,7 +265,7 @@ static int has_kink(const csModel *m, int k) {
 static int stiff_side(const csCvode *c, int joint, const double *z) {
   double lean = 0.0;
   for (int f = 0; f < CS_NF; f++)
-    if ((f < CS_F5 ? f / 3 : 3) == joint) lean += c->d->face_n[f] * c->m->face_r[f] * z[f];
+    if (cs_face_joint(f) == joint) lean += c->d->face_n[f] * c->m->face_r[f] * z[f];
   return lean < 0.0;
 }
 

@@ -229,8 +229,7 @@ static int rhs_from_forces(const csModel *m, csData *d, const double *y,
     return CS_RHS_OK;
   }
   for (int f = 0; f < CS_NF; f++) {
-    int j = f < CS_F5 ? f / 3 : 3;
-    d->face_v[f] = qd[CS_PSI2 + j] * m->face_r[f];
+    d->face_v[f] = qd[CS_PSI2 + cs_face_joint(f)] * m->face_r[f];
   }
   for (int r = 0; r < 3; r++) d->rope_on_tip[r] = -d->rope_force[r];
   /* friction enters the joint rows only: qddot = qddot0 - A^-1 E s_f */
