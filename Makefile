@@ -4,6 +4,8 @@
 #   SAN=1      address and undefined-behaviour sanitizers (or `make sanitize`)
 #   MPI=1      Open MPI build: `mpirun -n N ./cranesim run STUDY.ini` spreads
 #              a sweep over N processes (OpenMP threads inside each)
+#   STATIC_LIBS=0  GSL and SUNDIALS as shared objects (static by default
+#              where Debian ships the archives)
 CC      ?= cc
 OPENMP  ?= 1
 SAN     ?= 0
