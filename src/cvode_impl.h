@@ -22,10 +22,6 @@
 #define CS_SUN_COMM_NULL NULL
 #define CS_SUN_OK 0
 #define CS_SUN_OP_FAIL SUNMAT_OPERATION_FAIL
-/* the vector kernels CVODE spends its own time in, compiled here
- * (cvode_vec.c), installed on v */
-void cs_cvode_vec_ops(N_Vector v);
-
 #endif
 
 /* The crane's Jacobian J = df/dy has a known block form.  qdot is the rate

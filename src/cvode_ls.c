@@ -166,7 +166,7 @@ static int bls_free(SUNLinearSolver S) {
   return CS_SUN_OK;
 }
 
-SUNLinearSolver cs_cvode_solver(csCvode *b, SUNContext ctx) {
+SUNLinearSolver cs_cvode_solver(csCvode *c, SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return NULL;
   S->ops->gettype = bls_type;
@@ -174,7 +174,7 @@ SUNLinearSolver cs_cvode_solver(csCvode *b, SUNContext ctx) {
   S->ops->solve = bls_solve;
   S->ops->lastflag = bls_lastflag;
   S->ops->free = bls_free;
-  S->content = b; /* for the factors, and the kink's columns */
+  S->content = c; /* for the factors, and the kink's columns */
   return S;
 }
 

@@ -67,20 +67,22 @@ static void scale_sum(double c, N_Vector xv, double s, N_Vector yv, N_Vector zv)
 
 /* z = a x + b y, by SUNDIALS' cases in its order */
 static void vec_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
-  if (b == 1.0 && z == y) return axpy(a, x, y);
-  if (a == 1.0 && z == x) return axpy(b, y, x);
-  if (a == 1.0 && b == 1.0) return scale_sum(1.0, x, 1.0, y, z) /* x + y: times 1 is exact */;
-  if (a == 1.0 && b == -1.0) return scale_sum(1.0, x, -1.0, y, z);
-  if (a == -1.0 && b == 1.0) return scale_sum(1.0, y, -1.0, x, z);
-  if (a == 1.0) return lin(b, y, 1.0, x, z);
-  if (b == 1.0) return lin(a, x, 1.0, y, z);
-  if (a == -1.0) return lin(b, y, -1.0, x, z);
-  if (b == -1.0) return lin(a, x, -1.0, y, z);
-  if (a == b) return scale_sum(a, x, 1.0, y, z);
-  if (a == -b) return scale_sum(a, x, -1.0, y, z);
-  const double *xd = DATA(x), *yd = DATA(y);
-  double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(x); i++) zd[i] = (a * xd[i]) + (b * yd[i]);
+  if (b == 1.0 && z == y) axpy(a, x, y);
+  else if (a == 1.0 && z == x) axpy(b, y, x);
+  else if (a == 1.0 && b == 1.0) scale_sum(1.0, x, 1.0, y, z); /* x + y: times 1 is exact */
+  else if (a == 1.0 && b == -1.0) scale_sum(1.0, x, -1.0, y, z);
+  else if (a == -1.0 && b == 1.0) scale_sum(1.0, y, -1.0, x, z);
+  else if (a == 1.0) lin(b, y, 1.0, x, z);
+  else if (b == 1.0) lin(a, x, 1.0, y, z);
+  else if (a == -1.0) lin(b, y, -1.0, x, z);
+  else if (b == -1.0) lin(a, x, -1.0, y, z);
+  else if (a == b) scale_sum(a, x, 1.0, y, z);
+  else if (a == -b) scale_sum(a, x, -1.0, y, z);
+  else {
+    const double *xd = DATA(x), *yd = DATA(y);
+    double *zd = DATA(z);
+    for (sunindextype i = 0; i < LEN(x); i++) zd[i] = (a * xd[i]) + (b * yd[i]);
+  }
 }
 
 /* z = c x */
