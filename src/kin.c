@@ -217,20 +217,36 @@ static void mass_matrix(const csModel *m, csData *d, const double inv1[4][4],
     for (int c = 0; c < 4; c++) IP[o][3][c] = 0.0 + Phi[o][3][c];
   }
 
-  /* A and grav; Delta_i Phi_o is formed once per (i, o) */
-  for (int i = 0; i < CS_NC; i++) {
+  /* the chassis' rows of A: Delta_k Phi_o has one or two nonzero rows
+   * (+- rows of IP_o), so A_kj sums only their terms; the terms of its
+   * zero rows are zeros, whose sum left the same numbers */
+  for (int i = 0; i < 6; i++) {
+    for (int j = i; j < CS_NC; j++) {
+      const double (*P)[4] = IP[cs_kin_owner(j)];
+      double s = 0.0;
+      for (int r = 0; r < 3; r++) {
+        int c = CHASSIS_ROW[i][r];
+        if (c < 0) continue;
+        double sg = CHASSIS_SIGN[i][r];
+        for (int k = 0; k < 4; k++) s += (sg * P[c][k]) * d->Delta[j][r][k];
+      }
+      d->A[i][j] = d->A[j][i] = s;
+    }
+  }
+
+  /* the joints' rows; Delta_i Phi_o is formed once per (i, o) */
+  for (int i = 6; i < CS_NC; i++) {
     int oi = cs_kin_owner(i);
     double DP[CS_NL][4][4];
-    for (int o = oi; o < CS_NL; o++) {
-      if (i < 6) chassis_rows(i, IP[o], DP[o]);   /* 1-2 rows of the chassis' */
-      else m34_mul(d->Delta[i], Phi[o], DP[o]); /* the joints' are full */
-    }
-    for (int j = i; j < CS_NC; j++) {
-      int o = oi > cs_kin_owner(j) ? oi : cs_kin_owner(j);
-      d->A[i][j] = d->A[j][i] = m34_dot(DP[o], d->Delta[j]);
-    }
+    for (int o = oi; o < CS_NL; o++) m34_mul(d->Delta[i], Phi[o], DP[o]);
+    for (int j = i; j < CS_NC; j++)
+      d->A[i][j] = d->A[j][i] = m34_dot(DP[cs_kin_owner(j)], d->Delta[j]);
+  }
+
+  /* grav_i = g e_z^T Delta_i C_o */
+  for (int i = 0; i < CS_NC; i++) {
     double gs = 0.0;
-    for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[oi][c];
+    for (int c = 0; c < 4; c++) gs += d->Delta[i][2][c] * C[cs_kin_owner(i)][c];
     d->grav[i] = m->gravity * gs;
   }
 }
