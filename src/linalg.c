@@ -3,20 +3,24 @@
 
 #include <math.h>
 
+/* right-looking: column k is finished, then subtracted from the columns
+ * to its right.  Each entry still gets a_ij - l_i0 l_j0 - l_i1 l_j1 - ...
+ * in the order of k (the numbers of the row-by-row form), but the updates
+ * of one k are independent, so they overlap instead of waiting for each
+ * other */
 int cs_chol(int n, const double *a, double *l, double *dinv) {
-  for (int i = 0; i < n; i++) {
-    for (int j = 0; j <= i; j++) {
-      double s = a[i * n + j];
-      for (int k = 0; k < j; k++) s -= l[i * n + k] * l[j * n + k];
-      if (i == j) {
-        if (!(s > 0.0)) return i + 1;
-        l[i * n + i] = sqrt(s);
-        dinv[i] = 1.0 / l[i * n + i];
-      } else {
-        l[i * n + j] = s * dinv[j];
-      }
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) l[i * n + j] = j <= i ? a[i * n + j] : 0.0;
+  for (int k = 0; k < n; k++) {
+    double s = l[k * n + k];
+    if (!(s > 0.0)) return k + 1;
+    l[k * n + k] = sqrt(s);
+    dinv[k] = 1.0 / l[k * n + k];
+    for (int i = k + 1; i < n; i++) l[i * n + k] *= dinv[k];
+    for (int i = k + 1; i < n; i++) {
+      double lik = l[i * n + k];
+      for (int j = k + 1; j <= i; j++) l[i * n + j] -= lik * l[j * n + k];
     }
-    for (int j = i + 1; j < n; j++) l[i * n + j] = 0.0;
   }
   return 0;
 }
@@ -47,10 +51,11 @@ void cs_chol_solve_units(int n, const double *l, const double *dinv, int first,
 
 void cs_chol_solve_from(int n, const double *l, const double *dinv, int first,
                         double *x) {
-  for (int i = first; i < n; i++) {
-    double s = x[i];
-    for (int k = first; k < i; k++) s -= l[i * n + k] * x[k];
-    x[i] = s * dinv[i];
+  /* forward by columns: x_i - l_i,first x_first - ... in the order of
+   * the rows' sums, but the subtractions of one x_k overlap */
+  for (int k = first; k < n; k++) {
+    x[k] *= dinv[k];
+    for (int i = k + 1; i < n; i++) x[i] -= l[i * n + k] * x[k];
   }
   for (int i = n - 1; i >= 0; i--) {
     double s = x[i];

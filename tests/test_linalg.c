@@ -46,6 +46,58 @@ int main(void) {
     CHECK(cs_chol(2, indef, l2, d2) == 2, "an indefinite matrix must fail at pivot 2");
   }
 
+  /* the right-looking factor and the column-wise forward sweep subtract
+   * in the order of the textbook's row-by-row sums, so they give its
+   * numbers bit for bit (a 10 x 10 SPD matrix B B^T + I, B with entries of
+   * all magnitudes), and the solve's residual is at rounding */
+  {
+    enum { N = 10 };
+    double b[N][N], a[N * N], l[N * N], dinv[N], ref[N * N] = {0}, rdinv[N];
+    for (int i = 0; i < N; i++)
+      for (int j = 0; j < N; j++) b[i][j] = sin(1.0 + 3.7 * i + 11.3 * j) * pow(10.0, (i * j) % 5 - 2);
+    for (int i = 0; i < N; i++)
+      for (int j = 0; j < N; j++) {
+        double s = i == j;
+        for (int k = 0; k < N; k++) s += b[i][k] * b[j][k];
+        a[i * N + j] = s;
+      }
+    for (int i = 0; i < N; i++)
+      for (int j = 0; j <= i; j++) {
+        double s = a[i * N + j];
+        for (int k = 0; k < j; k++) s -= ref[i * N + k] * ref[j * N + k];
+        if (i == j) {
+          ref[i * N + i] = sqrt(s);
+          rdinv[i] = 1.0 / ref[i * N + i];
+        } else {
+          ref[i * N + j] = s * rdinv[j];
+        }
+      }
+    CHECK(cs_chol(N, a, l, dinv) == 0, "Cholesky of B B^T + I failed");
+    CHECK(memcmp(l, ref, sizeof l) == 0 && memcmp(dinv, rdinv, sizeof dinv) == 0,
+          "the Cholesky factor differs from the row-by-row one");
+    double x[N], y[N], rhs[N];
+    for (int i = 0; i < N; i++) rhs[i] = x[i] = y[i] = cos(0.3 * i) * (i == 2 ? 0.0 : 1.0);
+    cs_chol_solve(N, l, dinv, x);
+    for (int i = 0; i < N; i++) { /* the textbook forward and backward sweeps */
+      double s = y[i];
+      for (int k = 0; k < i; k++) s -= ref[i * N + k] * y[k];
+      y[i] = s * rdinv[i];
+    }
+    for (int i = N - 1; i >= 0; i--) {
+      double s = y[i];
+      for (int k = i + 1; k < N; k++) s -= ref[k * N + i] * y[k];
+      y[i] = s * rdinv[i];
+    }
+    CHECK(memcmp(x, y, sizeof x) == 0, "the Cholesky solve differs from the row-by-row one");
+    double res = 0.0, an = 0.0;
+    for (int i = 0; i < N; i++) {
+      double s = -rhs[i];
+      for (int j = 0; j < N; j++) s += a[i * N + j] * x[j], an = fmax(an, fabs(a[i * N + j] * x[j]));
+      res = fmax(res, fabs(s));
+    }
+    CHECK(res <= 1e-13 * an, "Cholesky solve residual %g (terms up to %g)", res, an);
+  }
+
   /* LU with a needed row swap: [[0, 1], [2, 3]] x = (1, 8) -> x = (2.5, 1) */
   {
     double a[4] = {0, 1, 2, 3}, b[2] = {1, 8};
