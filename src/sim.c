@@ -280,7 +280,15 @@ static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
       return cs_error_set(err, CS_ERR_ARG, "", "CVODE interpolation failed at t = %g s", ts);
     d->t = ts;
     if (!s->state_only) {
+      /* the friction loop of a sample starts where the integrator's last
+       * one ended, and the integrator's next one where it had left off:
+       * what is sampled, and how often, leaves the run's numbers alone */
+      double warm[CS_ND];
+      int warm_valid = d->warm_valid;
+      memcpy(warm, d->sf_warm, sizeof warm);
       int rc = cs_rhs(m, d, ts, d->y, d->stage[1]);
+      memcpy(d->sf_warm, warm, sizeof warm);
+      d->warm_valid = warm_valid;
       s->rhs_calls++;
       if (rc != 0) return rhs_error(s, rc, ts, err);
     }

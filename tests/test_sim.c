@@ -80,6 +80,39 @@ int main(void) {
     cs_sim_free(s);
   }
 
+  /* the output sampling leaves the numbers alone: CVODE with friction
+   * through the first stick-slip of the telescope (1.3-1.7 s), sampled
+   * every 10 ms and every 1 ms with the right-hand side at each sample
+   * (what the time series writes), and not at all: the same steps, the same
+   * final state and the same peaks, bit for bit (a sample's friction loop
+   * once left its warm start to the integrator's next one) */
+  {
+    cs_model_default(&m);
+    m.integrator = CS_INTEG_CVODE;
+    m.duration = 2.0;
+    cs_model_finalize(&m, NULL);
+    double out_dt[3] = {0.01, 0.001, 0.0}, y[3][CS_NY], peak[3][CS_ND];
+    long steps[3];
+    for (int k = 0; k < 3; k++) {
+      m.output_dt = out_dt[k] > 0 ? out_dt[k] : 0.01;
+      csSim *s = cs_sim_create(&m);
+      counter c = {0, 1, 0, 0};
+      if (out_dt[k] > 0) cs_sim_set_sampler(s, count, &c);
+      CHECK(cs_sim_run(s, &err) == CS_OK, "CVODE run sampled every %g s: %s", out_dt[k], err.msg);
+      CHECK(out_dt[k] == 0 || c.n == lround(m.duration / out_dt[k]) + 1, "%ld samples at %g s", c.n, out_dt[k]);
+      steps[k] = cs_sim_steps(s);
+      memcpy(y[k], cs_sim_data(s)->y, sizeof y[k]);
+      memcpy(peak[k], cs_sim_metrics(s)->tdr_peak, sizeof peak[k]);
+      cs_sim_free(s);
+    }
+    for (int k = 1; k < 3; k++) {
+      const char *how = k == 1 ? "sampled every 1 ms" : "not sampled";
+      CHECK(steps[k] == steps[0], "%ld steps %s, %ld sampled every 10 ms", steps[k], how, steps[0]);
+      CHECK(memcmp(y[k], y[0], sizeof y[0]) == 0 && memcmp(peak[k], peak[0], sizeof peak[0]) == 0,
+            "the final state or the peak torques differ %s and sampled every 10 ms", how);
+    }
+  }
+
   /* state checks */
   {
     cs_model_default(&m);
