@@ -64,6 +64,14 @@ if [ "$quick" != --quick ]; then
 fi
 echo "(MuJoCo 2.2.2, the crane without friction, 20 s at 0.9 mm, as a whole process: 73-76 ms, measured in issue 13)"
 
+# how much of the default's accuracy on the default crane is chance: its
+# load-path error over eleven values of sim.atol from 0.95e-7 to 1.05e-7
+for f in 0.95 0.96 0.97 0.98 0.99 1.00 1.01 1.02 1.03 1.04 1.05; do
+  "$exe" simulate --set sim.atol="$(awk -v f="$f" 'BEGIN { printf "%.6g", 1e-7 * f }')" --out "$tmp/sc" > /dev/null 2>&1
+  accuracy "$tmp/ref_1000" "$tmp/sc" | cut -d' ' -f1; echo
+done | sort -g | awk 'NF { v[++n] = $1; if ($1 <= 0.1) w++ }
+  END { printf "the default on the default crane over sim.atol = 0.95e-7 ... 1.05e-7 (11 runs): load path median %.3f mm, smallest %.3f, largest %.3f mm, %d of %d within 0.1 mm\n", v[int((n + 1) / 2)], v[1], v[n], w, n }'
+
 # the cost of writing the time series: the same run without samples
 a=$("$wall" 10 "$exe" simulate --out "$tmp/w1" | grep -oE 'best [0-9.]+' | grep -oE '[0-9.]+')
 b=$("$wall" 10 "$exe" simulate --set sim.output_dt=20 --out "$tmp/w2" | grep -oE 'best [0-9.]+' | grep -oE '[0-9.]+')
