@@ -86,10 +86,12 @@ int main(void) {
    * (what the time series writes), and not at all: the same steps, the same
    * final state and the same peaks, bit for bit (a sample's friction loop
    * once left its warm start to the integrator's next one) */
-  {
+  for (int integ = 0; integ < 2; integ++) {
     cs_model_default(&m);
-    m.integrator = CS_INTEG_CVODE;
-    m.duration = 2.0;
+    /* Dormand-Prince samples from its continuous extension the same way;
+     * with friction it is stability-bound, so a shorter run */
+    m.integrator = integ ? CS_INTEG_DOPRI5 : CS_INTEG_CVODE;
+    m.duration = integ ? 0.3 : 2.0;
     cs_model_finalize(&m, NULL);
     double out_dt[3] = {0.01, 0.001, 0.0}, y[3][CS_NY], peak[3][CS_ND];
     long steps[3];
@@ -98,7 +100,8 @@ int main(void) {
       csSim *s = cs_sim_create(&m);
       counter c = {0, 1, 0, 0};
       if (out_dt[k] > 0) cs_sim_set_sampler(s, count, &c);
-      CHECK(cs_sim_run(s, &err) == CS_OK, "CVODE run sampled every %g s: %s", out_dt[k], err.msg);
+      CHECK(cs_sim_run(s, &err) == CS_OK, "%s run sampled every %g s: %s", integ ? "dopri5" : "CVODE", out_dt[k],
+            err.msg);
       CHECK(out_dt[k] == 0 || c.n == lround(m.duration / out_dt[k]) + 1, "%ld samples at %g s", c.n, out_dt[k]);
       steps[k] = cs_sim_steps(s);
       memcpy(y[k], cs_sim_data(s)->y, sizeof y[k]);
@@ -107,9 +110,10 @@ int main(void) {
     }
     for (int k = 1; k < 3; k++) {
       const char *how = k == 1 ? "sampled every 1 ms" : "not sampled";
-      CHECK(steps[k] == steps[0], "%ld steps %s, %ld sampled every 10 ms", steps[k], how, steps[0]);
+      const char *name = integ ? "dopri5" : "CVODE";
+      CHECK(steps[k] == steps[0], "%s: %ld steps %s, %ld sampled every 10 ms", name, steps[k], how, steps[0]);
       CHECK(memcmp(y[k], y[0], sizeof y[0]) == 0 && memcmp(peak[k], peak[0], sizeof peak[0]) == 0,
-            "the final state or the peak torques differ %s and sampled every 10 ms", how);
+            "%s: the final state or the peak torques differ %s and sampled every 10 ms", name, how);
     }
   }
 
