@@ -16,24 +16,11 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 export OMP_NUM_THREADS=1
 
 # the references: RK4 at 1e-5 s (the paper's integrator) for each mass
+# shellcheck source=accuracy.sh
+. "$(dirname "$0")/accuracy.sh"
 masses="800 850 900 950 1000 1050 1100 1150 1200"
 [ "$quick" = --quick ] && masses=1000
-for m in $masses; do echo "$m"; done | xargs -P "$(nproc)" -I{} \
-  "$exe" simulate --set sim.integrator=rk4 --set load.mass={} --out "$tmp/ref_{}" > /dev/null 2>&1
-
-# accuracy of a run DIR against the reference REF: "<mm> <peak %>"
-accuracy() {
-  paste -d, <(grep -v '^#' "$1/timeseries.csv") <(grep -v '^#' "$2/timeseries.csv") | awk -F, '
-    NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) { if ($i == "xl") X = i; if ($i == "yl") Y = i; if ($i == "zl") Z = i } next }
-    { d = sqrt(($X - $(n + X))^2 + ($Y - $(n + Y))^2 + ($Z - $(n + Z))^2); if (d > m) m = d }
-    END { printf "%.4f", 1000 * m }'
-  local worst=0
-  for k in tdr2_peak tdr3_peak tdr4_peak tdr5_peak; do
-    local a b; a=$(grep "^$k," "$1/metrics.csv" | cut -d, -f2); b=$(grep "^$k," "$2/metrics.csv" | cut -d, -f2)
-    worst=$(awk -v a="$a" -v b="$b" -v w="$worst" 'BEGIN { e = 100 * (b / a - 1); if (e < 0) e = -e; print (e > w ? e : w) }')
-  done
-  printf " %.3f" "$worst"
-}
+cs_references "$exe" "$tmp" "$masses"
 
 # one setting: LABEL, then its --set arguments
 row() {
@@ -41,14 +28,14 @@ row() {
   local args=()
   for kv in "$@"; do args+=(--set "$kv"); done
   local t; t=$("$wall" 10 "$exe" simulate "${args[@]}" --out "$tmp/run")
-  local acc; acc=$(accuracy "$tmp/ref_1000" "$tmp/run")
+  local path peak; path=$(cs_load_path "$tmp/ref_1000" "$tmp/run"); peak=$(cs_peak_error "$tmp/ref_1000" "$tmp/run")
   local worst=0 mean=0 k=0
   for m in $masses; do
     "$exe" simulate "${args[@]}" --set load.mass="$m" --out "$tmp/m$m" > /dev/null 2>&1
-    local a; a=$(accuracy "$tmp/ref_$m" "$tmp/m$m" | cut -d' ' -f1)
+    local a; a=$(cs_load_path "$tmp/ref_$m" "$tmp/m$m")
     worst=$(awk -v a="$a" -v w="$worst" 'BEGIN { print (a > w ? a : w) }'); mean=$(awk -v a="$a" -v s="$mean" 'BEGIN { print a + s }'); k=$((k + 1))
   done
-  printf "| %s | %s | %s mm | %s %% | %s mm | %s mm |\n" "$label" "${t%% over*}" "${acc% *}" "${acc#* }" \
+  printf "| %s | %s | %s mm | %s %% | %s mm | %s mm |\n" "$label" "${t%% over*}" "$path" "$peak" \
     "$worst" "$(awk -v s="$mean" -v k="$k" 'BEGIN { printf "%.4f", s / k }')"
 }
 
@@ -68,7 +55,7 @@ echo "(MuJoCo 2.2.2, the crane without friction, 20 s at 0.9 mm, as a whole proc
 # load-path error over eleven values of sim.atol from 0.95e-7 to 1.05e-7
 for f in 0.95 0.96 0.97 0.98 0.99 1.00 1.01 1.02 1.03 1.04 1.05; do
   "$exe" simulate --set sim.atol="$(awk -v f="$f" 'BEGIN { printf "%.6g", 1e-7 * f }')" --out "$tmp/sc" > /dev/null 2>&1
-  accuracy "$tmp/ref_1000" "$tmp/sc" | cut -d' ' -f1; echo
+  cs_load_path "$tmp/ref_1000" "$tmp/sc"
 done | sort -g | awk 'NF { v[++n] = $1; if ($1 <= 0.1) w++ }
   END { printf "the default on the default crane over sim.atol = 0.95e-7 ... 1.05e-7 (11 runs): load path median %.3f mm, smallest %.3f, largest %.3f mm, %d of %d within 0.1 mm\n", v[int((n + 1) / 2)], v[1], v[n], w, n }'
 

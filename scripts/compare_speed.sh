@@ -23,16 +23,9 @@ export OMP_NUM_THREADS=1
 masses="800 850 900 950 1000 1050 1100 1150 1200"
 
 # the references: RK4 at 1e-5 s for each mass (with the common settings)
-for m in $masses; do echo "$m"; done | xargs -P "$(nproc)" -I{} sh -c \
-  "\"$A\" simulate $common --set sim.integrator=rk4 --set load.mass={} --out \"$tmp/ref_{}\" > /dev/null 2>&1"
-
-# largest distance of the load between two runs' time series, mm
-distance() {
-  paste -d, <(grep -v '^#' "$1/timeseries.csv") <(grep -v '^#' "$2/timeseries.csv") | awk -F, '
-    NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) { if ($i == "xl") X = i; if ($i == "yl") Y = i; if ($i == "zl") Z = i } next }
-    { d = sqrt(($X - $(n + X))^2 + ($Y - $(n + Y))^2 + ($Z - $(n + Z))^2); if (d > w) w = d }
-    END { printf "%.4f\n", 1000 * w }'
-}
+# shellcheck source=accuracy.sh
+. "$(dirname "$0")/accuracy.sh"
+cs_references "$A" "$tmp" "$masses" "$common"
 
 # one run of EXE with ARGS into DIR; its wall (ns) and right-hand sides on stdout
 one() {
@@ -55,8 +48,8 @@ for f in 0.95 0.96 0.97 0.98 0.99 1.00 1.01 1.02 1.03 1.04 1.05 $masses; do
   read -r t r < <(one "$A" "$tmp/a" $args_a "$@"); wa=$((wa + t)); ra=$((ra + ${r:-0}))
   # shellcheck disable=SC2086
   read -r t r < <(one "$B" "$tmp/b" $args_b "$@"); wb=$((wb + t)); rb=$((rb + ${r:-0}))
-  distance "$ref" "$tmp/a" >> "$tmp/err_a_$kind"
-  distance "$ref" "$tmp/b" >> "$tmp/err_b_$kind"
+  cs_load_path "$ref" "$tmp/a" >> "$tmp/err_a_$kind"
+  cs_load_path "$ref" "$tmp/b" >> "$tmp/err_b_$kind"
 done
 
 summary() {
