@@ -43,7 +43,11 @@ typedef struct {
   char tmp[1040];            /* its temporary name; "" when written through */
   int errnum;                /* errno of the first failed write (set by the
                                 writer that saw it), 0 when none */
+  char *buf;                 /* the stream's buffer, CS_OUT_BUFFER bytes
+                                (NULL: stdio's own) */
 } csOut;
+
+#define CS_OUT_BUFFER ((size_t)64 << 10) /* bytes */
 
 /* open path for writing (see above); CS_ERR_IO with the reason otherwise */
 csStatus cs_out_open(csOut *o, const char *path, csError *err);

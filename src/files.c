@@ -119,6 +119,11 @@ csStatus cs_out_open(csOut *o, const char *path, csError *err) {
     o->tmp[0] = '\0';
     return io_error(err, path, "cannot write it: %s", strerror(e));
   }
+  /* a larger buffer than stdio's 4 KiB: fewer system calls (none without) */
+  if ((o->buf = malloc(CS_OUT_BUFFER)) && setvbuf(o->f, o->buf, _IOFBF, CS_OUT_BUFFER) != 0) {
+    free(o->buf);
+    o->buf = NULL;
+  }
   return CS_OK;
 }
 
@@ -150,6 +155,8 @@ csStatus cs_out_commit(csOut *o, csError *err) {
   if (!e && o->tmp[0] && fsync(fileno(o->f)) != 0) e = errno;
   if (fclose(o->f) != 0 && !e) e = errno ? errno : EIO;
   o->f = NULL;
+  free(o->buf);
+  o->buf = NULL;
   if (e) {
     if (o->tmp[0]) remove(o->tmp);
     return io_error(err, o->path, "writing it failed: %s", strerror(e));
@@ -181,6 +188,8 @@ csStatus cs_out_commit2(csOut *a, csOut *b, csError *err) {
 void cs_out_abort(csOut *o) {
   if (o->f) fclose(o->f);
   o->f = NULL;
+  free(o->buf);
+  o->buf = NULL;
   if (o->tmp[0]) remove(o->tmp);
   o->tmp[0] = '\0';
 }

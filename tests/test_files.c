@@ -85,6 +85,25 @@ static void outputs(void) {
         "an aborted output changes nothing");
   if (f) fclose(f);
 
+  /* a long output: buffered (CS_OUT_BUFFER bytes reach the disk in one
+   * write), and whole and in order across the buffer's boundaries */
+  {
+    size_t n = 3 * CS_OUT_BUFFER + 123;
+    CHECK(cs_out_open(&o, path, &err) == CS_OK && o.buf, "open with its own buffer");
+    for (size_t i = 0; i < CS_OUT_BUFFER - 1; i++) fputc('a' + (int)(i % 26), o.f);
+    struct stat sb;
+    CHECK(stat(tmp, &sb) == 0 && sb.st_size == 0, "less than a buffer written: nothing sent yet (%lld bytes)",
+          (long long)sb.st_size);
+    for (size_t i = CS_OUT_BUFFER - 1; i < n; i++) fputc('a' + (int)(i % 26), o.f);
+    CHECK(cs_out_commit(&o, &err) == CS_OK && !o.buf, "commit frees the buffer");
+    f = fopen(path, "r");
+    size_t k = 0, bad = 0;
+    for (int c; f && (c = fgetc(f)) != EOF; k++) bad += c != 'a' + (int)(k % 26);
+    CHECK(f && k == n && bad == 0, "%zu of %zu bytes back, %zu out of place", k, n, bad);
+    if (f) fclose(f);
+    put(path, "new\n");
+  }
+
   /* a symbolic link: its target is replaced, the link stays a link */
   char target[600], link[600];
   snprintf(target, sizeof target, "%s/target.csv", root);
