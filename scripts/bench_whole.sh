@@ -50,6 +50,13 @@ if [ "$quick" != --quick ]; then
   echo "| the paper's RK4, dt 1e-5 s (the reference) | ${t%% over*} | 0 | 0 | 0 | 0 |"
 fi
 echo "(MuJoCo 2.2.2, the crane without friction, 20 s at 0.9 mm, as a whole process: 73-76 ms, measured in issue 13)"
+# the same comparison on equal terms: the crane without friction, the
+# default setting, against RK4 at 1e-4 s without friction (within 1e-13 m
+# of RK4 at 5e-5 s, docs/benchmarks.md)
+"$exe" simulate --set friction=off --set sim.integrator=rk4 --set sim.dt=1e-4 --out "$tmp/ref_off" > /dev/null 2>&1
+t=$("$wall" 10 "$exe" simulate --set friction=off --out "$tmp/run_off")
+printf "| the default setting, the crane without friction (friction=off; against RK4 at 1e-4 s without it) | %s | %s mm | %s %% | | |\n" \
+  "${t%% over*}" "$(cs_load_path "$tmp/ref_off" "$tmp/run_off")" "$(cs_peak_error "$tmp/ref_off" "$tmp/run_off")"
 
 # how much of the default's accuracy on the default crane is chance: its
 # load-path error over eleven values of sim.atol from 0.95e-7 to 1.05e-7
