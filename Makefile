@@ -16,24 +16,7 @@ WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 # factors) unroll and vectorise, a whole run 15 % faster with the same
 # numbers (no -ffast-math; x86-64-v2 has no FMA to contract into)
 OPT     ?= -O3 -march=x86-64-v2
-# libraries: pkg-config where Debian ships a .pc file (inih, nlopt), plain
-# flags for SUNDIALS (Debian 12's 6.4 ships none)
-PKGS    ?= inih nlopt gsl
-PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null || echo -linih -lnlopt)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude $(PKG_CFLAGS) -MMD -MP
-# GSL and SUNDIALS link statically where the archive is there (Debian's
-# -dev packages ship it): a default run takes 0.1 s as a whole process, and
-# loading and relocating their shared objects took 1.2 ms of it.
-# STATIC_LIBS=0 links every library as a shared object.
-STATIC_LIBS ?= 1
-STATIC_SET   = gsl gslcblas sundials_cvode sundials_sunlinsoldense sundials_sunmatrixdense \
-               sundials_nvecserial
-archive_of   = $(if $(filter 1,$(STATIC_LIBS)),$(if $(filter $(1),$(STATIC_SET)),$(wildcard $(shell $(CC) -print-file-name=lib$(1).a))))
-link_lib     = $(or $(call archive_of,$(1)),-l$(1))
-NUM_LIBS    := $(foreach w,$(PKG_LIBS) -lsundials_cvode -lsundials_sunlinsoldense \
-                 -lsundials_sunmatrixdense -lsundials_nvecserial -lm,$(if $(filter -l%,$(w)),$(call link_lib,$(w:-l%=%)),$(w)))
-LDLIBS  += $(NUM_LIBS)
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp
@@ -54,11 +37,44 @@ ifeq ($(SAN),1)
   BUILD   := $(BUILD)-san
 endif
 
+
 # Debian packages the build and the tests need
 # (Open MPI: for `make MPI=1` and the test that runs a study on 2 ranks)
-DEBS     = libinih-dev libnlopt-dev libsundials-dev libgsl-dev gnuplot-nox openmpi-bin libopenmpi-dev \
-           clang libclang-rt-14-dev
+DEBS     = pkgconf libinih-dev libnlopt-dev libsundials-dev libgsl-dev gnuplot-nox openmpi-bin libopenmpi-dev \
+           clang libclang-rt-14-dev help2man
 DEPS_OK  = $(BUILD)/.deps-ok
+
+# libraries: pkg-config where Debian ships a .pc file (inih, nlopt, gsl),
+# plain flags for SUNDIALS (Debian 12's 6.4 ships none).  Their flags are
+# asked of pkg-config only after `make deps` has installed the packages:
+# $(CONFIG_MK) is made from them by a rule that depends on the install, and
+# is included, so GNU make remakes it first and then reads this Makefile
+# again with the flags (on a bare machine the first `make run` installs,
+# writes it, restarts and links; tests/test_fresh_make.sh checks it).
+# Goals that need no library (clean, uninstall) skip it.
+PKGS      ?= inih nlopt gsl
+CONFIG_MK  = $(BUILD)/config.mk
+NOLIB_GOALS = clean uninstall
+ifneq ($(filter-out $(NOLIB_GOALS),$(or $(MAKECMDGOALS),all)),)
+include $(CONFIG_MK)
+endif
+$(CONFIG_MK): $(DEPS_OK)
+	@cf=$$(pkg-config --cflags $(PKGS)) && lf=$$(pkg-config --libs $(PKGS)) || \
+	  { echo "Makefile: pkg-config cannot find $(PKGS) after make deps" >&2; exit 1; }; \
+	printf 'PKG_CFLAGS := %s\nPKG_LIBS := %s\n' "$$cf" "$$lf" > $@.tmp && mv -f $@.tmp $@
+
+# GSL and SUNDIALS link statically where the archive is there (Debian's
+# -dev packages ship it): a default run takes 0.1 s as a whole process, and
+# loading and relocating their shared objects took 1.2 ms of it.
+# STATIC_LIBS=0 links every library as a shared object.
+STATIC_LIBS ?= 1
+STATIC_SET   = gsl gslcblas sundials_cvode sundials_sunlinsoldense sundials_sunmatrixdense \
+               sundials_nvecserial
+archive_of   = $(if $(filter 1,$(STATIC_LIBS)),$(if $(filter $(1),$(STATIC_SET)),$(wildcard $(shell $(CC) -print-file-name=lib$(1).a))))
+link_lib     = $(or $(call archive_of,$(1)),-l$(1))
+NUM_LIBS    := $(foreach w,$(PKG_LIBS) -lsundials_cvode -lsundials_sunlinsoldense \
+                 -lsundials_sunmatrixdense -lsundials_nvecserial -lm,$(if $(filter -l%,$(w)),$(call link_lib,$(w:-l%=%)),$(w)))
+LDLIBS  += $(NUM_LIBS)
 
 # the commit goes into results manifests; sys.o rebuilds when it changes
 GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
@@ -69,7 +85,7 @@ LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
 
-.PHONY: all deps test sanitize bench clean run plots fuzz
+.PHONY: all deps test sanitize bench clean run plots fuzz install uninstall
 all: cranesim
 
 deps: $(DEPS_OK)
@@ -168,6 +184,29 @@ $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 .SECONDARY: $(FUZZ_OBJ)
 fuzz: $(FUZZERS)
 	./scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_S)
+
+# install like a Unix tool: the program, its man page (made by help2man
+# from `cranesim --help` and `--version`, so the two cannot drift), the
+# shipped studies with their data and models, and the docs:
+#   make install PREFIX=/usr/local DESTDIR=      make uninstall (the same)
+PREFIX  ?= /usr/local
+DESTDIR ?=
+BINDIR   = $(DESTDIR)$(PREFIX)/bin
+MAN1DIR  = $(DESTDIR)$(PREFIX)/share/man/man1
+DATADIR  = $(DESTDIR)$(PREFIX)/share/cranesim
+DOCDIR   = $(DESTDIR)$(PREFIX)/share/doc/cranesim
+$(BUILD)/cranesim.1: $(BUILD)/cranesim
+	help2man --no-info --no-discard-stderr --section=1 \
+	  --name="truck-mounted crane dynamics with LuGre joint friction" $< > $@.tmp && mv -f $@.tmp $@
+install: cranesim $(BUILD)/cranesim.1
+	install -d $(BINDIR) $(MAN1DIR) $(DATADIR) $(DOCDIR)
+	install -m 755 $(BUILD)/cranesim $(BINDIR)/cranesim
+	install -m 644 $(BUILD)/cranesim.1 $(MAN1DIR)/cranesim.1
+	cp -R studies $(DATADIR)/ && chmod -R u=rwX,go=rX $(DATADIR)/studies
+	install -m 644 README.md docs/*.md $(DOCDIR)/
+uninstall:
+	rm -f $(BINDIR)/cranesim $(MAN1DIR)/cranesim.1
+	rm -rf $(DATADIR) $(DOCDIR)
 
 clean:
 	rm -rf build cranesim
