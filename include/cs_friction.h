@@ -14,6 +14,11 @@
 /* Stribeck curve g(v) */
 double cs_lugre_g(const csLuGre *p, double v);
 
+/* the largest value of g: mu_s for the usual falling curve, mu_k for a
+ * rising one (mu_s < mu_k is accepted: g stays positive, and a fit may
+ * pass through it); the bristle state's bound is this over sigma0 */
+static inline double cs_lugre_gmax(const csLuGre *p) { return p->mu_s > p->mu_k ? p->mu_s : p->mu_k; }
+
 /* friction coefficient at sliding velocity v and bristle state z; the
  * bristle rate goes to *zdot */
 double cs_lugre_eval(const csLuGre *p, int sigma1_law, double v_d, double v,

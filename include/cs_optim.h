@@ -34,6 +34,13 @@ typedef struct {
   const volatile int *cancel;
 } csOptimOptions;
 
+/* a fit's one verdict (csFitReport.verdict) */
+enum {
+  CS_FIT_CONVERGED = 1,      /* at an optimum the data support: standard errors hold */
+  CS_FIT_NOT_CONVERGED,      /* values, but no standard errors: verdict_text says why and what to do */
+  CS_FIT_FAILED              /* no result: every evaluation failed, or the best point is worse than the start */
+};
+
 /* what a fit found besides the values */
 typedef struct {
   /* the residuals of every record at the optimum */
@@ -63,6 +70,10 @@ typedef struct {
   int at_bound[CS_MAX_VARS]; /* 1: it ended on a bound of its range */
   int ncombo;
   char combo[4][300];        /* what the data do determine of the others */
+  char jac_why[300];         /* why the Jacobian could not be taken */
+  /* the verdict, with its reason and what to do, in one sentence or two */
+  int verdict;               /* CS_FIT_* */
+  char verdict_text[900];
 } csFitReport;
 
 typedef struct {
@@ -75,6 +86,9 @@ typedef struct {
   int feasible;                 /* the optimum meets every constraint */
   int best_start;
   int nlopt_result;             /* of the best start's last phase */
+  int have_best;                /* some evaluation succeeded: x_best, f_best hold */
+  int fail_count;               /* evaluations that failed with the most frequent reason */
+  char fail_reason[300];        /* that reason (one example of it) */
   csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
 

@@ -205,10 +205,14 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
                         const char *started, int **pending_out, int *np_out, csError *err) {
   const char *dir = rep->dir;
   char path[1100];
-  csStatus s = check_folder(st, opt, dir, err);
+  csStatus s = CS_OK;
+  /* a folder to resume is locked before it is read (a run still writing it
+   * may not have its manifest yet); a new one is checked empty first */
+  if (opt->resume && file_exists(dir)) s = cs_lock_take(lock, dir, err); /* a second writer stops here */
+  if (s == CS_OK) s = check_folder(st, opt, dir, err);
   snprintf(path, sizeof path, "%s/cases", dir);
   if (s == CS_OK) s = cs_mkdir_p(path, err);
-  if (s == CS_OK) s = cs_lock_take(lock, dir, err); /* a second writer stops here */
+  if (s == CS_OK && lock->fd < 0) s = cs_lock_take(lock, dir, err); /* a second writer stops here */
   if (s == CS_OK && !opt->resume) s = copy_inputs(st, dir, err);
   if (s != CS_OK) return s;
   int *pending = malloc(sizeof(int) * (size_t)(rep->total > 0 ? rep->total : 1));

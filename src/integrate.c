@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cs_dyn.h"
+#include "cs_friction.h"
 
 int cs_rk4(csOdeFn f, void *ctx, int n, double t, double h, double *y,
            double *const k[4], double *ytmp) {
@@ -49,7 +50,7 @@ void cs_integ_atol(const csModel *m, double atol[CS_NY]) {
   for (int i = 0; i < 2 * CS_NQ; i++) atol[i] = m->atol;
   for (int f = 0; f < CS_NF; f++) {
     const csLuGre *p = &m->face[f];
-    double scale = p->sigma0 > 0.0 && p->mu_s > 0.0 ? p->mu_s / p->sigma0 : 1.0;
+    double g = cs_lugre_gmax(p), scale = p->sigma0 > 0.0 && g > 0.0 ? g / p->sigma0 : 1.0;
     atol[2 * CS_NQ + f] = m->rtol * scale;
   }
 }

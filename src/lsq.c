@@ -8,7 +8,9 @@
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit_nlinear.h>
+#include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,9 +20,12 @@
  * in the search space */
 #define LSQ_STEP 1e-4
 
-/* a residual that stands for a failed simulation: large, so that the step
- * that led there is refused */
-#define LSQ_FAILED 1e3
+/* a failed simulation (or one whose objective overflows) stands as the
+ * residuals whose sum of squares is this many times the objective at the
+ * search's start plus one per residual: more than any point the trust
+ * region has accepted (it never accepts a rise), so the step that led there
+ * is rejected and the region shrinks; never a position */
+#define LSQ_FAILED_FACTOR 4.0
 
 typedef struct {
   csLsq *l;
@@ -34,6 +39,7 @@ typedef struct {
   double *scale;               /* N: each residual's record scale sqrt(a_r) */
   int *ok;
   char (*why)[300];
+  double f_start;              /* the objective at the search's start (inf: not yet) */
 } lsq_ctx;
 
 /* u from p, and du/dp */
@@ -55,13 +61,19 @@ static void evaluate(lsq_ctx *c, int P, const double (*u)[CS_MAX_VARS], int phas
     double *R = c->R + (size_t)k * (size_t)c->N, f = 0;
     if (c->ok[k])
       for (int i = 0; i < c->N; i++) f += R[i] * R[i];
-    else
-      for (int i = 0; i < c->N; i++) R[i] = LSQ_FAILED;
+    if (c->ok[k] && !isfinite(f)) {
+      c->ok[k] = 0;
+      snprintf(c->why[k], sizeof c->why[k], "the objective overflows: a residual of %g noise", sqrt(DBL_MAX));
+    }
     if (c->ok[k] && l->robust) /* soft L1: rho -> sign(rho) sqrt(2 (sqrt(1 + rho^2) - 1)) */
       for (int i = 0; i < c->N; i++) {
         double a = c->scale[i], rho = R[i] / a;
         R[i] = a * copysign(sqrt(2.0 * (sqrt(1.0 + rho * rho) - 1.0)), rho);
       }
+    if (!c->ok[k]) { /* a rejected step, never a position (LSQ_FAILED_FACTOR) */
+      double fail = (isfinite(c->f_start) ? LSQ_FAILED_FACTOR * c->f_start : 0.0) + (double)c->N;
+      for (int i = 0; i < c->N; i++) R[i] = sqrt(fail / (double)c->N);
+    }
     if (l->log) l->log(l->log_ctx, phase, c->pts[k], c->ok[k] ? f : CS_OPTIM_PENALTY, c->ok[k], c->ok[k] ? "" : c->why[k]);
   }
 }
@@ -74,6 +86,11 @@ static int gsl_f(const gsl_vector *pv, void *data, gsl_vector *fv) {
   double u[1][CS_MAX_VARS];
   for (int j = 0; j < c->n; j++) u[0][j] = u_of(c, j, gsl_vector_get(pv, (size_t)j));
   evaluate(c, 1, (const double (*)[CS_MAX_VARS])u, c->l->phase);
+  if (c->ok[0] && !isfinite(c->f_start)) { /* the search's start: the scale of a failure */
+    double f = 0;
+    for (int i = 0; i < c->N; i++) f += c->R[i] * c->R[i];
+    c->f_start = f;
+  }
   for (int i = 0; i < c->N; i++) gsl_vector_set(fv, (size_t)i, c->R[i]);
   memcpy(c->last_R, c->R, sizeof(double) * (size_t)c->N);
   for (int j = 0; j < c->n; j++) c->last_p[j] = gsl_vector_get(pv, (size_t)j);
@@ -95,7 +112,9 @@ static const double *base_residuals(lsq_ctx *c, const gsl_vector *pv) {
 }
 
 /* the Jacobian d R / d p: forward differences in u (backward at the upper
- * end of the range), the n columns as one batch */
+ * end of the range), the n columns as one batch; a column whose point
+ * fails is taken on the other side (a second batch of those columns), and
+ * is zero only when both sides fail */
 static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   lsq_ctx *c = data;
   if (cancelled(c->l)) return GSL_EBADFUNC;
@@ -112,11 +131,30 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   }
   double *R0c = malloc(sizeof(double) * (size_t)c->N);
   if (R0c) memcpy(R0c, R0, sizeof(double) * (size_t)c->N); /* the batch reuses the buffers */
-  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, c->l->phase == CS_PHASE_HORIZON ? CS_PHASE_HORIZON : CS_PHASE_JACOBIAN);
-  for (int j = 0; R0c && j < c->n; j++) {
-    const double *Rj = c->R + (size_t)j * (size_t)c->N;
-    double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];
-    for (int i = 0; i < c->N; i++) gsl_matrix_set(J, (size_t)i, (size_t)j, c->ok[j] ? (Rj[i] - R0c[i]) * s : 0.0);
+  int phase = c->l->phase == CS_PHASE_HORIZON ? CS_PHASE_HORIZON : CS_PHASE_JACOBIAN;
+  int col[CS_MAX_VARS], nretry = 0;
+  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, phase);
+  for (int pass = 0; pass < 2 && R0c; pass++) {
+    int m = pass == 0 ? c->n : nretry, again = 0;
+    for (int k = 0; k < m; k++) {
+      int j = pass == 0 ? k : col[k];
+      const double *Rj = c->R + (size_t)k * (size_t)c->N;
+      double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];
+      if (!c->ok[k] && pass == 0) { /* the other side, in the second batch */
+        col[again++] = j;
+        continue;
+      }
+      for (int i = 0; i < c->N; i++) gsl_matrix_set(J, (size_t)i, (size_t)j, c->ok[k] ? (Rj[i] - R0c[i]) * s : 0.0);
+    }
+    if (pass > 0 || again == 0) break;
+    nretry = again;
+    for (int k = 0; k < nretry; k++) {
+      int j = col[k];
+      memcpy(u[k], u0, sizeof u0);
+      h[j] = -h[j];
+      u[k][j] = u0[j] + h[j];
+    }
+    evaluate(c, nretry, (const double (*)[CS_MAX_VARS])u, phase);
   }
   free(R0c);
   free(u);
@@ -128,6 +166,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   lsq_ctx c;
   memset(&c, 0, sizeof c);
   c.l = l;
+  c.f_start = INFINITY;
   c.n = st->nvars;
   c.N = cs_fit_size(st);
   gsl_set_error_handler_off(); /* GSL reports by status codes, never aborts */

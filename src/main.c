@@ -596,14 +596,11 @@ static void optim_progress(void *user, int evals, int failed, double best, doubl
 /* a fit's verdict, each parameter's standard error, each record's residuals */
 static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   const csFitReport *fr = &rep->fit;
-  if (!fr->have_jacobian) printf("  no standard errors: the Jacobian at the optimum could not be taken\n");
-  else if (!fr->converged)
-    printf("  NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors;\n"
-           "  no standard errors are given (%s)\n",
-           fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
-           fr->flat ? "the objective does not decrease along the step: tighten sim.rtol or rig.rtol"
-                    : "search further: more starts, a larger maxeval");
-  else printf("  converged (the Gauss-Newton step left is %.2g standard errors); s^2 = %.3g\n", fr->step, fr->s2);
+  printf("  %s\n", fr->verdict_text);
+  if (rep->failed > 0 && rep->fail_count > 0)
+    printf("  %d of %d evaluations failed (rejected as steps); the most frequent reason (%d): %s\n", rep->failed,
+           rep->evals, rep->fail_count, rep->fail_reason);
+  if (!rep->have_best) return;
   for (int k = 0; k < fr->ncombo; k++) printf("  %s\n", fr->combo[k]);
   for (int r = 0; r < st->nrecords; r++) {
     const csRecord *rec = &st->record[r];
@@ -619,11 +616,17 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
 }
 
 static void optim_summary(const csStudy *st, const csOptimReport *rep, int written) {
+  int fit = st->kindc == CS_KIND_FIT;
+  if (!rep->have_best) { /* nothing to show as a result */
+    printf("%s: %d evaluations, every one failed, in %.1f s\n", rep->dir, rep->evals, rep->wall);
+    if (fit) fit_summary(st, rep);
+    return;
+  }
   printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n", rep->dir, rep->evals,
          rep->failed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
          rep->feasible ? "" : " (constraints NOT met)");
   const csFitReport *fr = &rep->fit;
-  int fit = st->kindc == CS_KIND_FIT, shown = fit && fr->have_jacobian && fr->converged;
+  int shown = fit && fr->verdict == CS_FIT_CONVERGED;
   for (int k = 0; k < st->nvars; k++) {
     const csVariable *v = &st->var[k];
     printf("  %-28s %12.6g -> %12.6g %s", v->param->name, rep->x_start[k], rep->x_best[k], v->param->unit);
@@ -658,6 +661,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
     return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
   }
   optim_summary(st, &rep, s == CS_OK);
+  if (!rep.have_best && s != CS_ERR_CANCELLED) return EXIT_RUN_FAILED; /* the summary said why */
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted\n");
     return EXIT_INTERRUPTED;
@@ -666,6 +670,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
     print_error(&err);
     return err.code == CS_ERR_IO ? EXIT_IO : EXIT_RUN_FAILED;
   }
+  if (st->kindc == CS_KIND_FIT && rep.fit.verdict == CS_FIT_FAILED) return EXIT_RUN_FAILED;
   return rep.feasible ? 0 : EXIT_RUN_FAILED;
 }
 

@@ -165,15 +165,8 @@ const char *cs_coord_name(int i) {
 
 /* consistency the per-parameter bounds cannot see */
 static csStatus check_model(const csModel *m, csError *err) {
-  for (int f = 0; f < CS_NF; f++)
-    if (m->face[f].mu_s < m->face[f].mu_k)
-      return cs_error_set(err, CS_ERR_INVALID, "lugre.mu_s",
-                          "face %s: mu_s = %g is below mu_k = %g",
-                          FACE_NAMES[f], m->face[f].mu_s, m->face[f].mu_k);
-  if (m->rig.lugre.mu_s < m->rig.lugre.mu_k)
-    return cs_error_set(err, CS_ERR_INVALID, "rig.fs",
-                        "rig: F_s = %g is below F_c = %g", m->rig.lugre.mu_s,
-                        m->rig.lugre.mu_k);
+  /* mu_s < mu_k (F_s < F_c on the rig) is accepted: a rising Stribeck
+   * curve is still a curve (g > 0), and a fit's search may cross it */
   for (int j = 0; j < 3; j++)
     if (!(m->jdC[j] > m->jdB[j]))
       return cs_error_set(err, CS_ERR_INVALID, "joint.dC",

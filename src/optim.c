@@ -39,6 +39,46 @@ static void keep_best(csStartOutcome *b, int n, const double *u, const csOutcome
   memcpy(b->best_u, u, sizeof(double) * (size_t)n);
 }
 
+/* two reasons of failure are the same when they differ only in their numbers */
+static const char *skip_number(const char *s) {
+  while ((*s >= '0' && *s <= '9') || *s == '.' || ((*s == 'e' || *s == '-' || *s == '+') && s[1] >= '0' && s[1] <= '9'))
+    s++;
+  return s;
+}
+
+static int same_reason(const char *a, const char *b) {
+  for (;;) {
+    if (*a >= '0' && *a <= '9' && *b >= '0' && *b <= '9') {
+      a = skip_number(a);
+      b = skip_number(b);
+      continue;
+    }
+    if (*a != *b) return 0;
+    if (!*a) return 1;
+    a++, b++;
+  }
+}
+
+static void tally_reason(csTally *a, const char *why) {
+  int k = 0;
+  while (k < a->nreasons && !same_reason(a->reason[k], why)) k++;
+  if (k == a->nreasons) {
+    if (k == CS_TALLY_REASONS) return; /* the rarest ones are not kept */
+    snprintf(a->reason[k], sizeof a->reason[k], "%s", why);
+    a->reason_count[k] = 0;
+    a->nreasons++;
+  }
+  a->reason_count[k]++;
+}
+
+const char *cs_tally_top_reason(const csTally *a, int *count) {
+  int best = -1;
+  for (int k = 0; k < a->nreasons; k++)
+    if (best < 0 || a->reason_count[k] > a->reason_count[best]) best = k;
+  *count = best >= 0 ? a->reason_count[best] : 0;
+  return best >= 0 ? a->reason[best] : NULL;
+}
+
 void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome *o) {
   const csStudy *st = lg->st;
   double viol = violation(st, o);
@@ -54,6 +94,7 @@ void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome
     csTally *a = lg->all;
     a->evals++;
     if (!o->ok) a->failed++;
+    if (!o->ok) tally_reason(a, o->reason[0] ? o->reason : "no reason given");
     if (o->ok && viol <= FEASIBLE && o->f < a->best && lg->phase != CS_PHASE_HORIZON) a->best = o->f;
     const csOptimOptions *opt = lg->opt;
     if (opt->progress && cs_mpi_rank() == 0)
@@ -306,6 +347,7 @@ static int conclude_starts(const csStudy *st, const csStartOutcome *outs, csOpti
   rep->best_start = best;
   rep->nlopt_result = best >= 0 ? outs[best].result : 0;
   for (int k = 0; k < st->nvars; k++) rep->x_start[k] = st->var[k].start;
+  rep->have_best = best >= 0;
   if (best >= 0) {
     for (int k = 0; k < st->nvars; k++) rep->x_best[k] = cs_var_x(&st->var[k], outs[best].best_u[k]);
     rep->f_best = outs[best].best_f;
@@ -354,7 +396,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   }
   start_points(st, K, u0, perm);
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
-  csTally all = {0, 0, INFINITY, cs_wall_clock()};
+  csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
   const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;
   int io_ok = st->opt.lsq ? lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir)
                           : nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
@@ -362,7 +404,13 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     if (cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv")) io_ok = 0;
   int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = K;
   int start_evals = rep->evals, local_evals = all.evals;
-  if (cs_mpi_rank() == 0 && best < 0) s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed: see history.csv");
+  if (cs_mpi_rank() == 0 && best < 0) {
+    int count;
+    const char *top = cs_tally_top_reason(&all, &count);
+    s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed (%d); the most frequent reason (%d): %.400s",
+                     all.evals, count, top ? top : "none recorded");
+    if (fit) cs_fit_verdict(st, rep, &all);
+  }
   if (fit) { /* every rank: the noise, the uncertainty (shared work), the files (rank 0) */
     char dir[sizeof rep->dir];
     memcpy(dir, rep->dir, sizeof dir);
@@ -387,9 +435,9 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     return CS_OK;
   }
   rep->wall = cs_wall_clock() - all.t0;
+  if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   csError merr;
   cs_write_optim_manifest(st, rep, s, rep->dir, &merr);
   cs_lock_release(&lock);
-  if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   return s;
 }

@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "cs_mpi.h"
 
 /* a re-estimated noise that differs by more than this factor triggers a
@@ -105,6 +107,8 @@ static int lsq_stage(const csStudy *st, csLsq *l, int robust, double *u, double 
 int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
                double *u, double *f) {
   lsq_log ctx = {lg};
+  double u_given[CS_MAX_VARS];
+  memcpy(u_given, u, sizeof(double) * (size_t)st->nvars);
   csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase, 0,
              log_point, &ctx, opt->cancel, 0};
   int nfit = 0;
@@ -122,8 +126,15 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
   for (int t = 0; h && t < threads; t++) cs_fit_work_bind(works[t], st);
   free(h);
   l.phase = lg->phase;
-  /* the end point is the best point of the search (LM never accepts a worse one) */
-  return lsq_stage(st, &l, robust, u, f);
+  /* the end point is the best point of the search (LM never accepts a worse
+   * one); when the horizons ended where the whole records do not simulate,
+   * the whole records are searched from the given start instead */
+  int status = lsq_stage(st, &l, robust, u, f);
+  if (status == GSL_EDOM && st->opt.nhorizons > 0 && start) {
+    memcpy(u, u_given, sizeof(double) * (size_t)st->nvars);
+    status = lsq_stage(st, &l, nfit > 1, u, f);
+  }
+  return status;
 }
 
 /* ---- the noise from the residuals ------------------------------------------------- */
@@ -220,6 +231,82 @@ static csStatus polish(const csStudy *st, csFitWork *const *works, int threads,
   return s;
 }
 
+/* ---- the verdict ------------------------------------------------------------------ */
+
+/* s^2 above this at a stationary point: the residuals are more than 1.4
+ * times the noise, which no noise explains; the data do not support the
+ * point (a local minimum, or the model cannot follow the data) */
+#define MISFIT_S2 2.0
+
+/* the records whose mean squared residual is above MISFIT_S2, named */
+static int misfit_records(const csStudy *st, const csFitReport *fr, char *buf, size_t n) {
+  int m = 0;
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int r = 0; r < st->nrecords && len < n; r++) {
+    const csRecord *rec = &st->record[r];
+    if (rec->role != CS_ROLE_FIT || !fr->ok[r] || !(fr->chi2[r] > MISFIT_S2)) continue;
+    len += (size_t)snprintf(buf + len, n - len, "%s%s %.3g", m ? ", " : "", rec->name, fr->chi2[r]);
+    m++;
+  }
+  return m;
+}
+
+const char *cs_fit_verdict_word(int verdict) {
+  return verdict == CS_FIT_CONVERGED ? "converged" : verdict == CS_FIT_FAILED ? "failed" : "not_converged";
+}
+
+void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
+  csFitReport *fr = &rep->fit;
+  char *t = fr->verdict_text;
+  size_t n = sizeof fr->verdict_text;
+  int count = 0;
+  const char *top = all ? cs_tally_top_reason(all, &count) : NULL;
+  rep->fail_count = count;
+  snprintf(rep->fail_reason, sizeof rep->fail_reason, "%s", top ? top : "");
+  if (!rep->have_best) {
+    fr->verdict = CS_FIT_FAILED;
+    snprintf(t, n, "failed: every evaluation failed; the most frequent reason (%d of %d): %.400s", count,
+             all ? all->evals : 0, top ? top : "none recorded");
+    return;
+  }
+  if (isfinite(rep->f_start) && rep->f_start < CS_OPTIM_PENALTY && rep->f_best > rep->f_start * (1 + 1e-12)) {
+    fr->verdict = CS_FIT_FAILED;
+    snprintf(t, n, "failed: the best point found (objective %.6g) is worse than the start (%.6g)%s%.400s", rep->f_best,
+             rep->f_start, top ? "; the most frequent failure: " : "", top ? top : "");
+    return;
+  }
+  fr->verdict = CS_FIT_NOT_CONVERGED;
+  if (!fr->have_jacobian) {
+    if (fr->dof <= 0)
+      snprintf(t, n, "NOT converged: as many parameters as residuals, so nothing can be said of the fit; add data");
+    else
+      snprintf(t, n, "NOT converged: the Jacobian at the end point could not be taken (%.400s); the values are "
+                     "those of the best point, without standard errors: narrow the bounds away from where the "
+                     "model fails, or tighten sim.rtol / rig.rtol", fr->jac_why[0] ? fr->jac_why : "a simulation failed");
+    return;
+  }
+  if (!fr->converged) {
+    snprintf(t, n, "NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors; no "
+                   "standard errors are given: %s",
+             fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
+             fr->flat ? "the objective does not decrease along the step, so the simulation is not accurate enough "
+                        "for the search to go closer: tighten sim.rtol (a crane) or rig.rtol (a rig)"
+                      : "search further (more starts, a larger maxeval), or start closer (init = inverse)");
+    return;
+  }
+  char recs[400];
+  if (fr->s2 > MISFIT_S2 && misfit_records(st, fr, recs, sizeof recs) > 0) {
+    snprintf(t, n, "NOT converged to a point the data support: the search stopped where no step improves it, but "
+                   "s^2 = %.3g (the residuals are %.2g times the noise; mean squared residual of %s): a local "
+                   "minimum (more starts, or a start closer to the truth) or a model that cannot follow these data",
+             fr->s2, sqrt(fr->s2), recs);
+    return;
+  }
+  fr->verdict = CS_FIT_CONVERGED;
+  snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g", fr->step, fr->s2);
+}
+
 csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
                          csFitNoise *noise, csTally *all, csOptimReport *rep, int *parts, csError *err) {
   csFitReport *fr = &rep->fit;
@@ -250,9 +337,11 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   if (cs_mpi_rank() > 0) return CS_OK;
   if (s != CS_OK) { /* no standard errors, but the values stand */
     fr->have_jacobian = 0;
+    cs_error_format(err, fr->jac_why, sizeof fr->jac_why);
     cs_error_clear(err);
     s = CS_OK;
   }
+  cs_fit_verdict(st, rep, all);
   s = cs_write_best(st, rep, rep->dir, err);
   if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
   if (s == CS_OK) s = cs_write_fit(st, works[0], rep->x_best, rep, rep->dir, err);

@@ -46,11 +46,19 @@ typedef struct {
 
 /* the evaluations of all starts together, for the progress line (changed
  * inside critical(cs_optim_progress) only) */
+#define CS_TALLY_REASONS 16
 typedef struct {
   int evals, failed;
   double best;
   double t0;                 /* s, wall clock at the start */
+  /* the failures by reason (numbers in the text ignored), an example each */
+  int nreasons;
+  int reason_count[CS_TALLY_REASONS];
+  char reason[CS_TALLY_REASONS][300];
 } csTally;
+
+/* the most frequent reason of failure in the tally (NULL: none), its count */
+const char *cs_tally_top_reason(const csTally *a, int *count);
 
 /* the phase of an evaluation, in history.csv */
 enum {
@@ -127,6 +135,12 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
  * is the number of history parts (the re-searches add theirs). */
 csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
                          csFitNoise *noise, csTally *all, csOptimReport *rep, int *parts, csError *err);
+
+/* the one verdict of a fit (rep->fit.verdict, verdict_text) from what it
+ * found, with the most frequent reason of failure in the tally */
+void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all);
+/* the verdict as one word for tables: converged, not_converged, failed */
+const char *cs_fit_verdict_word(int verdict);
 
 /* ---- the uncertainty and the residuals at the optimum (uncert.c) ---------------- */
 

@@ -175,7 +175,7 @@ static csStatus write_residuals(const csStudy *st, csFitWork *w, const double *x
  * converged optimum, where the standard errors hold; else "unknown" */
 static const char *determined_word(const csFitReport *fr, int j) {
   if (fr->have_jacobian && !fr->determined[j]) return "no";
-  return fr->have_jacobian && fr->converged ? "yes" : "unknown";
+  return fr->verdict == CS_FIT_CONVERGED ? "yes" : "unknown";
 }
 
 /* fit.csv: value, standard error, determined, at a bound, start and bounds,
@@ -187,10 +187,10 @@ static csStatus write_fit_csv(const csStudy *st, const double *xbest, const csOp
   csStatus s = cs_out_open_in(&out, dir, "fit.csv", err);
   if (s != CS_OK) return s;
   FILE *f = out.f;
-  int shown = fr->have_jacobian && fr->converged;
+  int shown = fr->verdict == CS_FIT_CONVERGED;
   fprintf(f, "parameter,unit,value,std_error,rel_std_error,determined,at_bound,start,lo,hi,log");
   for (int q = 0; q < st->nvars; q++) fprintf(f, ",corr_%s", st->var[q].param->name);
-  fprintf(f, "\n");
+  fprintf(f, ",verdict\n");
   for (int j = 0; j < st->nvars; j++) {
     const csVariable *v = &st->var[j];
     fprintf(f, "%s,%s,%.10g,", v->param->name, v->param->unit, xbest[j]);
@@ -202,25 +202,19 @@ static csStatus write_fit_csv(const csStudy *st, const double *xbest, const csOp
       if (shown && isfinite(fr->corr[j][q])) fprintf(f, ",%.4f", fr->corr[j][q]);
       else fprintf(f, ",");
     }
-    fprintf(f, "\n");
+    fprintf(f, ",%s\n", cs_fit_verdict_word(fr->verdict));
   }
   return cs_out_commit(&out, err);
 }
 
 /* the verdict a reader acts on: converged, or why the standard errors are
  * not shown */
-static void fit_verdict(FILE *md, const csStudy *st, const csFitReport *fr) {
-  if (!fr->have_jacobian) {
-    fprintf(md, "**No standard errors**: the Jacobian at the optimum could not be taken%s.\n\n",
-            fr->dof <= 0 ? " (no more residuals than parameters)" : " (a simulation there failed)");
-  } else if (!fr->converged) {
-    fprintf(md, "**NOT converged**: a Gauss-Newton step from the end point would move %s by %.3g standard errors; "
-                "the search stopped short of the optimum, so no standard errors are given. %s\n\n",
-            fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
-            fr->flat ? "The objective does not decrease along that step: the simulation is not accurate enough for "
-                       "the search to go closer (tighten sim.rtol, or rig.rtol for a rig)."
-                     : "Search further (more starts, a larger maxeval, a tighter xtol_rel) or check the model against "
-                       "the data.");
+static void fit_verdict(FILE *md, const csStudy *st, const csOptimReport *rep) {
+  const csFitReport *fr = &rep->fit;
+  if (fr->verdict != CS_FIT_CONVERGED) {
+    const char *t = fr->verdict_text, *colon = strchr(t, ':');
+    int head = colon ? (int)(colon - t) : (int)strlen(t);
+    fprintf(md, "**%.*s**%s\n\n", head, t, colon ? colon : "");
   } else {
     fprintf(md, "Converged: a Gauss-Newton step from the optimum would move no parameter by more than %.2g of its "
                 "standard error. Standard errors from the Jacobian of the residuals at the optimum (central "
@@ -233,7 +227,7 @@ static void fit_verdict(FILE *md, const csStudy *st, const csFitReport *fr) {
 }
 
 static void fit_parameters(FILE *md, const csStudy *st, const double *xbest, const csFitReport *fr) {
-  int shown = fr->have_jacobian && fr->converged;
+  int shown = fr->verdict == CS_FIT_CONVERGED;
   fprintf(md, "| parameter | unit | fitted | std. error | relative | determined by the data |\n|---|---|---:|---:|---:|---|\n");
   for (int j = 0; j < st->nvars; j++) {
     fprintf(md, "| %s | %s | %.6g | ", st->var[j].param->name, st->var[j].param->unit, xbest[j]);
@@ -242,8 +236,8 @@ static void fit_parameters(FILE *md, const csStudy *st, const double *xbest, con
     else fprintf(md, "– | – | ");
     fprintf(md, "%s%s |\n", fr->have_jacobian && !fr->determined[j] ? "**no**: the data cannot determine it"
                             : !fr->have_jacobian ? "unknown"
-                            : fr->converged      ? "yes"
-                                                 : "not assessed (not converged)",
+                            : fr->verdict == CS_FIT_CONVERGED ? "yes"
+                                                              : "not assessed (not converged)",
             fr->at_bound[j] ? " (on a bound of its range)" : "");
   }
   fprintf(md, "\n");
@@ -305,7 +299,7 @@ static csStatus write_fit_md(const csStudy *st, const double *xbest, const csOpt
   fprintf(md, "%s from %d start%s, %d evaluations; objective %.6g at the start, %.6g at the optimum.\n\n",
           st->opt.lsq ? "Least squares (GSL trust-region Levenberg-Marquardt)" : "NLopt", st->opt.starts,
           st->opt.starts > 1 ? "s" : "", rep->evals, rep->f_start, rep->f_best);
-  fit_verdict(md, st, &rep->fit);
+  fit_verdict(md, st, rep);
   fit_parameters(md, st, xbest, &rep->fit);
   fit_records(md, st, &rep->fit);
   return cs_out_commit(&out, err);
@@ -327,12 +321,20 @@ csStatus cs_write_optim_manifest(const csStudy *st, const csOptimReport *rep, cs
   csManifest mf = {0};
   cs_manifest_set(&mf, "study", "%.120s", st->file);
   cs_manifest_set(&mf, "kind", "%s", st->kind);
-  cs_manifest_set(&mf, "algorithm", "%s%s%s", aname ? aname : "?", st->opt.local >= 0 ? " + " : "",
-                  st->opt.local >= 0 ? nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local) : "");
+  if (st->opt.lsq)
+    cs_manifest_set(&mf, "algorithm", "lsq (GSL trust-region Levenberg-Marquardt)");
+  else
+    cs_manifest_set(&mf, "algorithm", "%s%s%s", aname ? aname : "?", st->opt.local >= 0 ? " + " : "",
+                    st->opt.local >= 0 ? nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local) : "");
   cs_manifest_set(&mf, "evaluations", "%d", rep->evals);
   cs_manifest_set(&mf, "failed_evaluations", "%d", rep->failed);
   cs_manifest_set(&mf, "threads", "%d", rep->threads);
   cs_manifest_set(&mf, "wall_time_s", "%.3f", rep->wall);
-  cs_manifest_set(&mf, "state", "%s", s == CS_OK ? (rep->feasible ? "complete" : "complete, infeasible") : "failed");
+  cs_manifest_set(&mf, "state", "%s", s == CS_ERR_CANCELLED ? "interrupted"
+                                      : s != CS_OK       ? "failed"
+                                      : rep->feasible    ? "complete"
+                                                         : "complete, infeasible");
+  if (st->kindc == CS_KIND_FIT && s != CS_ERR_CANCELLED)
+    cs_manifest_set(&mf, "verdict", "%s", rep->have_best ? cs_fit_verdict_word(rep->fit.verdict) : "failed");
   return cs_manifest_write(&mf, dir, err);
 }

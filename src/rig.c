@@ -54,7 +54,7 @@ static void rig_step(const rig_system *s, double t, double h, double y[3],
  * bristle beyond twice its bound F_s / sigma0 (RK4 at a step too large for
  * the bristle dynamics does that first) */
 static csStatus check_finite(const csRig *r, const double y[3], double t, csError *err) {
-  double bound = 2.0 * r->lugre.mu_s / r->lugre.sigma0;
+  double bound = 2.0 * cs_lugre_gmax(&r->lugre) / r->lugre.sigma0;
   int bad = 0;
   for (int i = 0; i < 3; i++) bad |= !isfinite(y[i]);
   if (!bad && !(fabs(y[2]) <= bound)) bad = 2;

@@ -115,7 +115,7 @@ static void outputs(csRigSim *s, double t, const double *y, double *out) {
 }
 
 static csStatus check_state(const csRig *r, const double *y, double t, const char *key, csError *err) {
-  double bound = 2.0 * r->lugre.mu_s / r->lugre.sigma0;
+  double bound = 2.0 * cs_lugre_gmax(&r->lugre) / r->lugre.sigma0;
   for (int i = 0; i < NSTATE; i++)
     if (!isfinite(y[i]))
       return cs_error_set(err, CS_ERR_DIVERGED, key, "the rig diverged at t = %g s: a non-finite state", t);
@@ -211,7 +211,7 @@ static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RI
   if (cv_create(s) != 0) return cs_error_set(err, CS_ERR_NOMEM, "rig.integrator", "CVODE could not be set up");
   double *a = N_VGetArrayPointer(s->atol), *yy = N_VGetArrayPointer(s->y);
   a[RX] = a[RV] = r->atol;
-  a[RZ] = r->rtol * (r->lugre.mu_s > 0 ? r->lugre.mu_s / r->lugre.sigma0 : 1.0);
+  a[RZ] = r->rtol * (cs_lugre_gmax(&r->lugre) > 0 ? cs_lugre_gmax(&r->lugre) / r->lugre.sigma0 : 1.0);
   memcpy(yy, y, sizeof(double) * NSTATE);
   double tmax = d->t[d->n - 1], span = tmax - t0;
   int f = CVodeReInit(s->mem, t0, s->y);

@@ -10,6 +10,7 @@
 
 #include "cs_cvode.h"
 #include "cs_dyn.h"
+#include "cs_friction.h"
 #include "cs_integrate.h"
 
 struct csSim {
@@ -108,7 +109,7 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
   if (m->friction)
     for (int f = 0; f < CS_NF; f++) {
       const csLuGre *p = &m->face[f];
-      double bound = 2.0 * p->mu_s / p->sigma0, z = y[2 * CS_NQ + f];
+      double bound = 2.0 * cs_lugre_gmax(p) / p->sigma0, z = y[2 * CS_NQ + f];
       if (p->sigma0 > 0.0 && fabs(z) > bound)
         return cs_error_set(err, CS_ERR_DIVERGED, step_key(m),
                             "diverged at t = %.6g s: LuGre state of face %s, "

@@ -94,8 +94,14 @@ static csStatus jacobian(const csStudy *st, csFitWork *const *works, int threads
   }
   cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R, ok, why);
   csStatus s = CS_OK;
-  for (int p = 0; p < P && s == CS_OK; p++)
-    if (!ok[p]) s = cs_error_set(err, CS_ERR_INVALID, "", "the Jacobian at the optimum failed: %.400s", why[p]);
+  if (!ok[0]) s = cs_error_set(err, CS_ERR_INVALID, "", "the optimum itself no longer simulates: %.400s", why[0]);
+  /* a side that fails leaves a one-sided difference from the optimum; both
+   * sides failing leave no column */
+  for (int j = 0; j < n && s == CS_OK; j++)
+    if (!ok[1 + 2 * j] && !ok[2 + 2 * j])
+      s = cs_error_set(err, CS_ERR_INVALID, st->var[j].param->name,
+                       "the Jacobian at the optimum failed on both sides of %s: %.400s", st->var[j].param->name,
+                       why[1 + 2 * j]);
   if (s == CS_OK) {
     memcpy(R0, R, sizeof(double) * (size_t)N);
     for (int j = 0; j < n; j++) {
@@ -103,7 +109,10 @@ static csStatus jacobian(const csStudy *st, csFitWork *const *works, int threads
       /* d u / d (relative change): 1 / ln 10 for a log variable, its scale for a linear one */
       double rel = v->log ? 1.0 / log(10.0) : rel_scale(v, ubest[j]);
       const double *Rp = R + (size_t)(1 + 2 * j) * N, *Rm = R + (size_t)(2 + 2 * j) * N;
-      for (int i = 0; i < N; i++) J[(size_t)i * n + j] = (Rp[i] - Rm[i]) / (up[j] - um[j]) * rel;
+      double a = up[j], b = um[j];
+      if (!ok[1 + 2 * j]) Rp = R0, a = ubest[j];
+      if (!ok[2 + 2 * j]) Rm = R0, b = ubest[j];
+      for (int i = 0; i < N; i++) J[(size_t)i * n + j] = (Rp[i] - Rm[i]) / (a - b) * rel;
     }
   }
   free(x), free(R), free(ok), free(why);

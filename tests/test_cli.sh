@@ -72,7 +72,10 @@ expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
 for f in steady presliding lag stickslip breakaway; do
   [ -s "$tmp/fr/$f.csv" ] && ok || bad "friction: $f.csv missing"
 done
-expect 2 "rig.fs" -- "$exe" friction --set rig.fs=0.5
+# a rising Stribeck curve (F_s < F_c) is a curve: accepted (a fit's search may cross it)
+expect 0 "F_s 0.5 N" -- "$exe" friction --set rig.fs=0.5 --out "$tmp/rising"
+awk -F, 'NR > 1 && $1 > 0 { if (n++ && $2 <= last) bad = 1; last = $2 } END { exit bad || n < 10 }' "$tmp/rising/steady.csv" &&
+  ok || bad "the steady friction of a rising Stribeck curve (F_s 0.5 < F_c 1) does not rise with the speed" 
 
 # driving functions from a table and a trapezoid sequence (model file)
 expect 0 "ok, 2 s simulated" -- "$exe" simulate tests/data/table_model.ini --out "$tmp/tab"
