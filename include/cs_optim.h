@@ -71,6 +71,12 @@ typedef struct {
   int ncombo;
   char combo[4][300];        /* what the data do determine of the others */
   char jac_why[300];         /* why the Jacobian could not be taken */
+  /* serial correlation of the residuals at the optimum (Newey-West) */
+  double acf1[CS_MAX_RECORDS][CS_MAX_CHANNELS];     /* lag-1 autocorrelation of each channel's residuals */
+  int nw_lag[CS_MAX_RECORDS][CS_MAX_CHANNELS];      /* its Bartlett bandwidth (lags) */
+  double nw_factor[CS_MAX_RECORDS][CS_MAX_CHANNELS];/* long-run over plain variance of its residuals (n / n_eff) */
+  double se_factor[CS_MAX_VARS];                    /* each standard error over its white-noise value */
+  int ncoloured;                                    /* channels whose residuals are mostly model error */
   /* the verdict, with its reason and what to do, in one sentence or two */
   int verdict;               /* CS_FIT_* */
   char verdict_text[900];

@@ -256,6 +256,22 @@ const char *cs_fit_verdict_word(int verdict) {
   return verdict == CS_FIT_CONVERGED ? "converged" : verdict == CS_FIT_FAILED ? "failed" : "not_converged";
 }
 
+/* "; the residuals of ... are coloured ..." for the channels whose lag-1
+ * autocorrelation says they are mostly model error, appended to buf */
+static void coloured_channels(const csStudy *st, const csFitReport *fr, char *buf, size_t n) {
+  if (fr->ncoloured == 0 || n < 2) return;
+  size_t len = (size_t)snprintf(buf, n, "; the residuals of");
+  int m = 0;
+  for (int r = 0; r < st->nrecords && len < n; r++)
+    for (int c = 0; c < st->record[r].nch && len < n; c++)
+      if (fr->acf1[r][c] > 0.5)
+        len += (size_t)snprintf(buf + len, n - len, "%s %s.%s (lag-1 autocorrelation %.2f)", m++ ? "," : "",
+                                st->record[r].name, st->record[r].ch[c].name, fr->acf1[r][c]);
+  if (len < n)
+    snprintf(buf + len, n - len, " are coloured, mostly model error rather than noise: the standard errors allow "
+                                 "for it (Newey-West), and the model may lack what those channels show");
+}
+
 void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
   csFitReport *fr = &rep->fit;
   char *t = fr->verdict_text;
@@ -297,14 +313,16 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
   }
   char recs[400];
   if (fr->s2 > MISFIT_S2 && misfit_records(st, fr, recs, sizeof recs) > 0) {
-    snprintf(t, n, "NOT converged to a point the data support: the search stopped where no step improves it, but "
+    int len = snprintf(t, n, "NOT converged to a point the data support: the search stopped where no step improves it, but "
                    "s^2 = %.3g (the residuals are %.2g times the noise; mean squared residual of %s): a local "
                    "minimum (more starts, or a start closer to the truth) or a model that cannot follow these data",
              fr->s2, sqrt(fr->s2), recs);
+    coloured_channels(st, fr, t + len, n - (size_t)len);
     return;
   }
   fr->verdict = CS_FIT_CONVERGED;
-  snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g", fr->step, fr->s2);
+  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g", fr->step, fr->s2);
+  coloured_channels(st, fr, t + len, n - (size_t)len);
 }
 
 csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,

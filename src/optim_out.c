@@ -218,7 +218,7 @@ static void fit_verdict(FILE *md, const csStudy *st, const csOptimReport *rep) {
   } else {
     fprintf(md, "Converged: a Gauss-Newton step from the optimum would move no parameter by more than %.2g of its "
                 "standard error. Standard errors from the Jacobian of the residuals at the optimum (central "
-                "differences), s^2 H^+ M H^+ with s^2 = %.4g (the mean squared residual per degree of freedom, %d "
+                "differences), s^2 H^+ M H^+ plus the serial terms of each channel (below), with s^2 = %.4g (the mean squared residual per degree of freedom, %d "
                 "residuals, %d parameters: 1 when the residuals are as large as the noise).\n\n",
             fr->step, fr->s2, fr->nres, st->nvars);
   }
@@ -228,12 +228,14 @@ static void fit_verdict(FILE *md, const csStudy *st, const csOptimReport *rep) {
 
 static void fit_parameters(FILE *md, const csStudy *st, const double *xbest, const csFitReport *fr) {
   int shown = fr->verdict == CS_FIT_CONVERGED;
-  fprintf(md, "| parameter | unit | fitted | std. error | relative | determined by the data |\n|---|---|---:|---:|---:|---|\n");
+  fprintf(md, "| parameter | unit | fitted | std. error | relative | over white noise | determined by the data |\n"
+              "|---|---|---:|---:|---:|---:|---|\n");
   for (int j = 0; j < st->nvars; j++) {
     fprintf(md, "| %s | %s | %.6g | ", st->var[j].param->name, st->var[j].param->unit, xbest[j]);
     if (shown && isfinite(fr->std[j]))
-      fprintf(md, "%.3g | %.2g %% | ", fr->std[j], xbest[j] != 0 ? 100 * fr->std[j] / fabs(xbest[j]) : 0);
-    else fprintf(md, "– | – | ");
+      fprintf(md, "%.3g | %.2g %% | %.3g | ", fr->std[j], xbest[j] != 0 ? 100 * fr->std[j] / fabs(xbest[j]) : 0,
+              fr->se_factor[j]);
+    else fprintf(md, "– | – | – | ");
     fprintf(md, "%s%s |\n", fr->have_jacobian && !fr->determined[j] ? "**no**: the data cannot determine it"
                             : !fr->have_jacobian ? "unknown"
                             : fr->verdict == CS_FIT_CONVERGED ? "yes"
@@ -275,14 +277,23 @@ static void fit_records(FILE *md, const csStudy *st, const csFitReport *fr) {
     if (fr->ok[r]) fprintf(md, "%.4g |\n", fr->chi2[r]);
     else fprintf(md, "failed: %s |\n", fr->reason[r]);
   }
-  fprintf(md, "\n| record | channel | noise | noise from | RMS residual | missing samples |\n|---|---|---:|---|---:|---:|\n");
+  fprintf(md, "\n| record | channel | noise | noise from | RMS residual | missing samples | lag-1 autocorrelation | "
+              "Newey-West lags | variance factor n/n_eff |\n|---|---|---:|---|---:|---:|---:|---:|---:|\n");
   for (int r = 0; r < st->nrecords; r++)
     for (int c = 0; c < st->record[r].nch; c++) {
       const csChannel *ch = &st->record[r].ch[c];
       fprintf(md, "| %s | %s | %.4g | %s | ", st->record[r].name, ch->name, fr->noise[r][c], SOURCE[fr->source[r][c]]);
-      if (isfinite(fr->rms[r][c])) fprintf(md, "%.4g | %d |\n", fr->rms[r][c], ch->missing);
-      else fprintf(md, "– | %d |\n", ch->missing);
+      if (isfinite(fr->rms[r][c])) fprintf(md, "%.4g | %d | ", fr->rms[r][c], ch->missing);
+      else fprintf(md, "– | %d | ", ch->missing);
+      if (fr->have_jacobian && isfinite(fr->acf1[r][c]))
+        fprintf(md, "%+.3f%s | %d | %.3g |\n", fr->acf1[r][c], fr->acf1[r][c] > 0.5 ? " (coloured)" : "",
+                fr->nw_lag[r][c], fr->nw_factor[r][c]);
+      else fprintf(md, "– | – | – |\n");
     }
+  if (fr->have_jacobian)
+    fprintf(md, "\nThe standard errors allow for the serial correlation of each channel's residuals (Newey-West, "
+                "Bartlett weights over the lags shown, Andrews' bandwidth); the variance factor is the long-run "
+                "variance of the channel's residuals over their plain variance (1 for white noise).\n");
   if (fr->reweighted)
     fprintf(md, "\nThe noise of the channels estimated from the data was re-estimated from the residuals and the "
                 "search repeated from the optimum %d time%s.\n", fr->reweighted, fr->reweighted > 1 ? "s" : "");

@@ -9,7 +9,16 @@
  * M = sum_r a_r^2 J_r^T J_r and s^2 = sum rho^2 / (n - p): s^2 (J^T J)^-1
  * for one record.  It is computed in relative coordinates (a change of
  * d x / x of each parameter), where a direction whose standard error
- * exceeds 50 % counts as one the data do not determine. */
+ * exceeds 50 % counts as one the data do not determine.
+ *
+ * Residuals that are coloured (a gear-mesh ripple, a model error that
+ * drifts slowly) carry less information than their number says.  The
+ * middle of the sandwich then gains the Newey-West (1987) terms of each
+ * channel's serial correlation, sum_l w_l (G_l + G_l^T), G_l = sum_k g_k
+ * g_(k-l)^T over the channel's samples in time order, g_k = J_k^T R_k, with
+ * Bartlett weights w_l = 1 - l / (L + 1) and the bandwidth L of Andrews
+ * (1991) for an AR(1) fitted to the channel's residuals.  A standard error
+ * is never made smaller than its white-noise value by it. */
 #include "optim_impl.h"
 
 #include <math.h>
@@ -22,6 +31,7 @@
 #define UNC_STEP 1e-4      /* central differences: this fraction of the range */
 #define UNC_UNSEEN 0.5     /* relative standard error of an undetermined direction */
 #define UNC_CONVERGED 0.25 /* a Gauss-Newton step below this many standard errors */
+#define UNC_COLOURED 0.5   /* a channel whose lag-1 autocorrelation is above this: mostly model error */
 
 /* ---- the residuals at the optimum ---------------------------------------------------- */
 
@@ -151,15 +161,119 @@ static double sum_rho2(const csStudy *st, const double *R0) {
   return ss;
 }
 
+/* ---- serial correlation (Newey-West) ------------------------------------------------- */
+
+/* the indices in record r's residuals of channel c's samples, in time
+ * order (the layout of cs_fit_record: row-major, sample then channel, the
+ * missing samples left out); returns their count */
+static int channel_sequence(const csRecord *rec, int c, int *idx) {
+  int m = 0;
+  for (int i = 0, k = 0; i < rec->nrows; i++)
+    for (int q = 0; q < rec->nch; q++) {
+      if (isnan(cs_record_value(rec, q, i))) continue;
+      if (q == c) idx[m++] = k;
+      k++;
+    }
+  return m;
+}
+
+/* the Bartlett bandwidth of Andrews (1991) for m samples whose lag-1
+ * autocorrelation is rho (an AR(1)): 1.1447 (alpha m)^(1/3) */
+static int andrews_lag(double rho, int m) {
+  rho = fmin(fmax(rho, -0.97), 0.97);
+  double alpha = 4 * rho * rho / ((1 - rho) * (1 - rho) * (1 + rho) * (1 + rho));
+  int L = (int)ceil(1.1447 * cbrt(alpha * m));
+  return L < m / 4 ? L : m / 4;
+}
+
+/* S += the serial terms of every channel of every fit record (N x n
+ * Jacobian J of the scaled vector, R0 its residuals); each channel's lag-1
+ * autocorrelation, bandwidth and long-run variance factor into fr */
+static csStatus serial_terms(const csStudy *st, const double *J, const double *R0, int n, double *S, csFitReport *fr,
+                             csError *err) {
+  int maxres = 0;
+  for (int r = 0; r < st->nrecords; r++) maxres = st->record[r].nres > maxres ? st->record[r].nres : maxres;
+  int *idx = malloc(sizeof(int) * (size_t)(maxres > 0 ? maxres : 1));
+  double *g = malloc(sizeof(double) * (size_t)(maxres > 0 ? maxres : 1) * (size_t)n);
+  if (!idx || !g) {
+    free(idx), free(g);
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+  fr->ncoloured = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    int off = cs_fit_offset(st, r);
+    for (int c = 0; c < rec->nch; c++) {
+      fr->acf1[r][c] = NAN, fr->nw_lag[r][c] = 0, fr->nw_factor[r][c] = NAN;
+      if (off < 0) continue;
+      int m = channel_sequence(rec, c, idx);
+      if (m < 8) continue;
+      double s0 = 0, s1 = 0, mean = 0;
+      for (int k = 0; k < m; k++) mean += R0[off + idx[k]];
+      mean /= m;
+      for (int k = 0; k < m; k++) {
+        double a = R0[off + idx[k]] - mean;
+        s0 += a * a;
+        if (k) s1 += a * (R0[off + idx[k - 1]] - mean);
+      }
+      double rho = s0 > 0 ? s1 / s0 : 0;
+      int L = andrews_lag(rho, m);
+      fr->acf1[r][c] = rho;
+      fr->nw_lag[r][c] = L;
+      fr->ncoloured += rho > UNC_COLOURED;
+      /* the channel's scores and its long-run variance */
+      double lr = 0, v0 = 0;
+      for (int k = 0; k < m; k++) {
+        double Rk = R0[off + idx[k]];
+        v0 += Rk * Rk;
+        for (int p = 0; p < n; p++) g[(size_t)k * n + p] = J[(size_t)(off + idx[k]) * n + p] * Rk;
+      }
+      for (int l = 1; l <= L; l++) {
+        double w = 1.0 - (double)l / (L + 1), acc = 0;
+        for (int k = l; k < m; k++) {
+          acc += R0[off + idx[k]] * R0[off + idx[k - l]];
+          const double *gk = g + (size_t)k * n, *gl = g + (size_t)(k - l) * n;
+          for (int p = 0; p < n; p++)
+            for (int q = 0; q < n; q++) S[p * n + q] += w * (gk[p] * gl[q] + gl[p] * gk[q]);
+        }
+        lr += 2 * w * acc;
+      }
+      fr->nw_factor[r][c] = v0 > 0 ? fmax((v0 + lr) / v0, 0.0) : NAN;
+    }
+  }
+  free(idx), free(g);
+  return CS_OK;
+}
+
 typedef struct {
   int n;
   double V[CS_MAX_VARS * CS_MAX_VARS], lam[CS_MAX_VARS]; /* eigenvectors (columns) and values of H */
   int seen[CS_MAX_VARS];                                 /* direction k is determined */
   double Hp[CS_MAX_VARS * CS_MAX_VARS];                  /* H^+ over the determined directions */
   double C[CS_MAX_VARS * CS_MAX_VARS];                   /* the covariance, relative */
+  double se_factor[CS_MAX_VARS];                         /* sqrt(C_jj) over its white-noise value */
 } decomposition;
 
-static void decompose(const double *H, const double *M, double s2, int n, decomposition *d) {
+/* H^+ A H^+ into C */
+static void sandwich(const decomposition *d, const double *A, double *C) {
+  int n = d->n;
+  double T[CS_MAX_VARS * CS_MAX_VARS];
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double v = 0;
+      for (int k = 0; k < n; k++) v += d->Hp[p * n + k] * A[k * n + q];
+      T[p * n + q] = v;
+    }
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) {
+      double v = 0;
+      for (int k = 0; k < n; k++) v += T[p * n + k] * d->Hp[k * n + q];
+      C[p * n + q] = v;
+    }
+}
+
+/* S: the serial terms (NULL: none, white residuals) */
+static void decompose(const double *H, const double *M, const double *S, double s2, int n, decomposition *d) {
   double A[CS_MAX_VARS * CS_MAX_VARS];
   memcpy(A, H, sizeof(double) * (size_t)n * n);
   d->n = n;
@@ -181,19 +295,22 @@ static void decompose(const double *H, const double *M, double s2, int n, decomp
         if (d->seen[k]) v += d->V[p * n + k] * d->V[q * n + k] / d->lam[k];
       d->Hp[p * n + q] = v;
     }
-  double T[CS_MAX_VARS * CS_MAX_VARS];
+  double W[CS_MAX_VARS * CS_MAX_VARS], B[CS_MAX_VARS * CS_MAX_VARS], Cw[CS_MAX_VARS * CS_MAX_VARS];
+  for (int k = 0; k < n * n; k++) W[k] = s2 * M[k];
+  sandwich(d, W, Cw);
+  for (int k = 0; k < n * n; k++) B[k] = W[k] + (S ? S[k] : 0.0);
+  sandwich(d, B, d->C);
+  /* never below the white-noise variance: where the serial terms would
+   * shrink a variance (a negative autocorrelation, or sampling noise in
+   * them), the white one is kept and the covariances scaled with it */
+  double f[CS_MAX_VARS];
+  for (int j = 0; j < n; j++) {
+    double cw = Cw[j * n + j], c = d->C[j * n + j];
+    f[j] = cw > 0 && c > 0 ? sqrt(fmax(c / cw, 1.0)) / sqrt(c / cw) : 1.0;
+    d->se_factor[j] = cw > 0 && c > 0 ? sqrt(fmax(c / cw, 1.0)) : 1.0;
+  }
   for (int p = 0; p < n; p++)
-    for (int q = 0; q < n; q++) {
-      double v = 0;
-      for (int k = 0; k < n; k++) v += d->Hp[p * n + k] * M[k * n + q];
-      T[p * n + q] = v;
-    }
-  for (int p = 0; p < n; p++)
-    for (int q = 0; q < n; q++) {
-      double v = 0;
-      for (int k = 0; k < n; k++) v += T[p * n + k] * d->Hp[k * n + q];
-      d->C[p * n + q] = s2 * v;
-    }
+    for (int q = 0; q < n; q++) d->C[p * n + q] *= f[p] * f[q];
 }
 
 /* ---- what is reported ----------------------------------------------------------------- */
@@ -300,8 +417,11 @@ csStatus cs_uncertainty(const csStudy *st, csFitWork *const *works, int threads,
     double H[CS_MAX_VARS * CS_MAX_VARS], M[CS_MAX_VARS * CS_MAX_VARS];
     normal_matrices(st, J, n, H, M);
     fr->s2 = sum_rho2(st, R0) / fr->dof;
+    double S[CS_MAX_VARS * CS_MAX_VARS] = {0};
+    s = serial_terms(st, J, R0, n, S, fr, err);
     decomposition d;
-    decompose(H, M, fr->s2, n, &d);
+    decompose(H, M, S, fr->s2, n, &d);
+    for (int j = 0; j < n; j++) fr->se_factor[j] = d.se_factor[j];
     per_parameter(st, &d, ubest, fr);
     convergence(st, ubest, &d, J, R0, N, fr);
     fr->ncombo = 0;
