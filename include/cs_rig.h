@@ -64,12 +64,12 @@ csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err);
 
 /* ---- the rig driven as a measured record (fits) ---------------------------------
  * Four experiments: the velocity or the displacement imposed as measured
- * (linear between samples; a displacement's velocity by central
- * differences), the mass pulled through the spring rig.spring whose far end
- * moves at rig.pull_speed from t = 0 (the classic stick-slip test), or the
- * mass driven by a measured force (linear between samples).  The mass
- * starts at rest with z = 0 (at t = 0 for the spring, else at the first
- * sample).  Integrated with rig.integrator: CVODE (BDF, error-controlled to
+ * (a C1 Hermite cubic through the samples' velocities; a displacement's
+ * velocity by central differences), the mass pulled through the spring
+ * rig.spring whose far end moves at rig.pull_speed from t = 0 (the classic
+ * stick-slip test), or the mass driven by a measured force (the same
+ * cubic).  The mass starts at rest with z = 0 (at t = 0 for the spring,
+ * else at the first sample).  Integrated with rig.integrator: CVODE (BDF, error-controlled to
  * rig.rtol) or RK4 at rig.dt. */
 
 typedef enum { CS_RIG_IMPOSED_V, CS_RIG_IMPOSED_X, CS_RIG_PULLED, CS_RIG_FORCED } csRigExperiment;
@@ -84,6 +84,14 @@ typedef struct {
   const double *t;           /* s, increasing */
   const double *in;          /* v (m/s), x (m) or u (N) at the samples; NULL
                                 for the spring pull */
+  int nout;                  /* > 0: the outputs at tout[0 .. nout-1]
+                                (increasing, within the run: from its start
+                                to t[n-1]); 0: at the samples */
+  const double *tout;        /* s */
+  int inertia;               /* imposed motion: F is the friction plus
+                                rig.mass x the imposed acceleration (the
+                                rate of the cubic through the velocities):
+                                the force measured behind a mass */
 } csRigDrive;
 
 /* the integrator memory of rig runs, reused from run to run */
@@ -91,7 +99,8 @@ typedef struct csRigSim csRigSim;
 csRigSim *cs_rig_sim_create(void);
 void cs_rig_sim_free(csRigSim *s);
 
-/* run the rig r as d says; out[k][CS_RIG_F ..] at sample k.  A state that
+/* run the rig r as d says; out[k][CS_RIG_F ..] at sample (or output
+ * time) k; the run goes on to the last sample whatever the outputs.  A state that
  * diverges (non-finite, or z beyond twice F_s / sigma0) is CS_ERR_DIVERGED
  * naming rig.dt or rig.rtol; CVODE giving up is CS_ERR_TOLERANCE */
 csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*out)[CS_RIG_NOUT],

@@ -174,7 +174,8 @@ static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csErr
     w->t[i] = cs_table_at(D, i, rec->t_col) + rec->t_shift;
     w->in[i] = rec->in_col >= 0 ? cs_table_at(D, i, rec->in_col) : 0.0;
   }
-  csRigDrive d = {EXPERIMENT[rec->kind], D->nrows, w->t, rec->in_col >= 0 ? w->in : NULL};
+  csRigDrive d = {.experiment = EXPERIMENT[rec->kind], .n = D->nrows, .t = w->t,
+                  .in = rec->in_col >= 0 ? w->in : NULL};
   csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
   if (s != CS_OK) return s;
   for (int i = 0, k = 0; i < rec->nrows; i++)

@@ -66,18 +66,37 @@ static double slope(const csRigDrive *d, const double *f, int k) {
   return (f[b] - f[a]) / (d->t[b] - d->t[a]);
 }
 
+/* the sample interval [t[k], t[k+1]) that holds t, t[0] <= t < t[n-1] */
+static int interval(csRigSim *s, double t) {
+  const csRigDrive *d = s->d;
+  int k = s->k;
+  while (k > 0 && d->t[k] > t) k--;
+  while (k + 2 < d->n && d->t[k + 1] <= t) k++;
+  return s->k = k;
+}
+
 static double sampled(csRigSim *s, const double *f, double t) {
   const csRigDrive *d = s->d;
   int n = d->n;
   if (n == 1 || t <= d->t[0]) return f[0];
   if (t >= d->t[n - 1]) return f[n - 1];
-  int k = s->k;
-  while (k > 0 && d->t[k] > t) k--;
-  while (k + 2 < n && d->t[k + 1] <= t) k++;
-  s->k = k;
+  int k = interval(s, t);
   double h = d->t[k + 1] - d->t[k], a = (t - d->t[k]) / h, a2 = a * a, a3 = a2 * a;
   return (2 * a3 - 3 * a2 + 1) * f[k] + (a3 - 2 * a2 + a) * h * slope(d, f, k) + (-2 * a3 + 3 * a2) * f[k + 1] +
          (a3 - a2) * h * slope(d, f, k + 1);
+}
+
+/* the rate of that cubic at t: at a sample its slope there (central
+ * differences inside, one-sided at the ends), zero outside the samples */
+static double sampled_rate(csRigSim *s, const double *f, double t) {
+  const csRigDrive *d = s->d;
+  int n = d->n;
+  if (n == 1 || t < d->t[0] || t > d->t[n - 1]) return 0.0;
+  if (t == d->t[n - 1]) return slope(d, f, n - 1);
+  int k = interval(s, t);
+  double h = d->t[k + 1] - d->t[k], a = (t - d->t[k]) / h, a2 = a * a;
+  return (6 * a2 - 6 * a) * (f[k] - f[k + 1]) / h + (3 * a2 - 4 * a + 1) * slope(d, f, k) +
+         (3 * a2 - 2 * a) * slope(d, f, k + 1);
 }
 
 static int imposed(const csRigDrive *d) { return d->experiment == CS_RIG_IMPOSED_V || d->experiment == CS_RIG_IMPOSED_X; }
@@ -109,6 +128,7 @@ static void outputs(csRigSim *s, double t, const double *y, double *out) {
   rig_rates(s, t, y, dy, &F, &u);
   inputs(s, t, y, &uu, &v);
   out[CS_RIG_F] = F;
+  if (s->d->inertia && imposed(s->d)) out[CS_RIG_F] += s->r->mass * sampled_rate(s, s->vin, t);
   out[CS_RIG_X] = y[RX];
   out[CS_RIG_V] = v;
   out[CS_RIG_U] = u;
@@ -126,6 +146,20 @@ static csStatus check_state(const csRig *r, const double *y, double t, const cha
   return CS_OK;
 }
 
+/* the next event of a run with the samples before k and the outputs before
+ * j taken: its time, whether it is a sample, whether an output (an output
+ * at a sample's time is one event); 0 when none is left */
+static int next_event(const csRigDrive *d, int k, int j, double *te, int *sample, int *output) {
+  int nout = d->nout > 0 ? d->nout : d->n;
+  const double *to = d->nout > 0 ? d->tout : d->t;
+  if (k >= d->n && j >= nout) return 0;
+  double ts = k < d->n ? d->t[k] : INFINITY, tj = j < nout ? to[j] : INFINITY;
+  *te = ts < tj ? ts : tj;
+  *sample = ts == *te;
+  *output = tj == *te;
+  return 1;
+}
+
 /* ---- RK4 at rig.dt, several steps per sample interval ------------------------------ */
 
 static int rk4_f(void *ctx, double t, const double *y, double *dy) {
@@ -137,9 +171,10 @@ static int rk4_f(void *ctx, double t, const double *y, double *dy) {
 static csStatus run_rk4(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_NOUT], csError *err) {
   const csRigDrive *d = s->d;
   const csRig *r = s->r;
-  double t = t0;
-  for (int k = 0; k < d->n; k++) {
-    double span = d->t[k] - t;
+  double t = t0, te;
+  int k = 0, j = 0, sample, output;
+  while (next_event(d, k, j, &te, &sample, &output)) {
+    double span = te - t;
     long steps = (long)ceil(span / r->dt - 1e-9);
     if (steps < 1) steps = span > 0 ? 1 : 0;
     double h = steps ? span / (double)steps : 0.0;
@@ -149,10 +184,11 @@ static csStatus run_rk4(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_
       rk4_f(s, t + (double)i * h, y, k1);
       cs_rk4(rk4_f, s, NSTATE, t + (double)i * h, h, y, kk, yt);
     }
-    t = d->t[k];
+    t = te;
     csStatus st = check_state(r, y, t, "rig.dt", err);
     if (st != CS_OK) return st;
-    outputs(s, t, y, out[k]);
+    if (output) outputs(s, t, y, out[j++]);
+    k += sample;
   }
   return CS_OK;
 }
@@ -221,25 +257,28 @@ static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RI
   if (f == CV_SUCCESS) f = CVodeSetMaxStep(s->mem, span > 0 ? span / 20 : 1.0);
   if (f == CV_SUCCESS && span > 0) f = CVodeSetStopTime(s->mem, tmax);
   if (f != CV_SUCCESS) return cs_error_set(err, CS_ERR_ARG, "rig.integrator", "CVODE could not be set up (flag %d)", f);
-  double t = t0;
+  double t = t0, te;
   int sampled_input = imposed(d) || d->experiment == CS_RIG_FORCED;
-  for (int k = 0; k < d->n; k++) {
-    if (d->t[k] > t) {
+  int k = 0, j = 0, sample, output;
+  while (next_event(d, k, j, &te, &sample, &output)) {
+    if (te > t) {
       sunrealtype tr;
       /* a sampled input is one cubic per interval: no step spans two (an
        * implicit step sees its input only at its end, and a step across a
-       * sample sees no kink of the cubics either) */
+       * sample sees no kink of the cubics either); an output between
+       * samples is interpolated, the steps are the same */
       f = sampled_input ? CVodeSetStopTime(s->mem, d->t[k]) : CV_SUCCESS;
-      if (f == CV_SUCCESS) f = CVode(s->mem, d->t[k], s->y, &tr, CV_NORMAL);
+      if (f == CV_SUCCESS) f = CVode(s->mem, te, s->y, &tr, CV_NORMAL);
       if (f < 0)
         return cs_error_set(err, CS_ERR_TOLERANCE, "rig.rtol",
                             "CVODE gave up on the rig at t = %g s (flag %d: %s): rig.rtol = %g, rig.atol = %g cannot be "
                             "met", (double)tr, f, s->msg[0] ? s->msg : "no message", r->rtol, r->atol);
-      t = d->t[k];
+      t = te;
     }
     csStatus st = check_state(r, yy, t, "rig.rtol", err);
     if (st != CS_OK) return st;
-    outputs(s, t, yy, out[k]);
+    if (output) outputs(s, t, yy, out[j++]);
+    k += sample;
   }
   return CS_OK;
 }
@@ -280,6 +319,10 @@ csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*o
   /* at rest with relaxed bristles: from t = 0 for the spring pull, else at
    * the first sample */
   double t0 = d->experiment == CS_RIG_PULLED ? fmin(0.0, d->t[0]) : d->t[0];
+  for (int j = 0; j < d->nout; j++)
+    if (!(d->tout[j] >= (j ? d->tout[j - 1] : t0) && d->tout[j] <= d->t[d->n - 1]) || (j && d->tout[j] == d->tout[j - 1]))
+      return cs_error_set(err, CS_ERR_ARG, "", "a rig run's output times increase within its samples (t = %g s)",
+                          d->tout[j]);
   double y[NSTATE] = {d->experiment == CS_RIG_IMPOSED_X ? d->in[0] : 0.0, 0.0, 0.0};
   return r->integrator == CS_RIG_RK4 ? run_rk4(s, t0, y, out, err) : run_cvode(s, t0, y, out, err);
 }

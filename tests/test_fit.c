@@ -103,13 +103,14 @@ static void rig_kinds(void) {
     u[k] = 1.4 * sin(2 * M_PI * 0.5 * t[k]) + 0.4 * sin(2 * M_PI * 1.7 * t[k]);
   }
   static const int F[] = {CS_RIG_F}, XV[] = {CS_RIG_X, CS_RIG_V}, X[] = {CS_RIG_X};
-  csRigDrive dv = {CS_RIG_IMPOSED_V, n, t, v}, df = {CS_RIG_FORCED, n, t, u};
+  csRigDrive dv = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v};
+  csRigDrive df = {.experiment = CS_RIG_FORCED, .n = n, .t = t, .in = u};
   rig_record("vel.csv", &dv, "v", "F", F, 1, 0);
   rig_record("force.csv", &df, "u", "x,v", XV, 2, 0);
   int ns = 12001;
   double *ts = malloc(sizeof(double) * ns);
   for (int k = 0; k < ns; k++) ts[k] = 1e-3 * k;
-  csRigDrive ds = {CS_RIG_PULLED, ns, ts, NULL};
+  csRigDrive ds = {.experiment = CS_RIG_PULLED, .n = ns, .t = ts, .in = NULL};
   rig_record("spring.csv", &ds, NULL, "x", X, 1, 0);
   /* a displacement record: the velocity of its x by central differences is
    * what the fit imposes, so the truth is made from those velocities */
@@ -234,7 +235,7 @@ static void several_records(void) {
   double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n);
   static const int F[] = {CS_RIG_F};
   for (int k = 0; k < n; k++) t[k] = 1e-3 * k, v[k] = 4e-3 * sin(2 * M_PI * 1.5 * t[k]);
-  csRigDrive d = {CS_RIG_IMPOSED_V, n, t, v};
+  csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v};
   rig_record("a.csv", &d, "v", "F", F, 1, 0.01);
   for (int k = 0; k < n; k++) v[k] = 2e-2 * sin(2 * M_PI * 0.4 * t[k]) - 3e-3;
   rig_record("b.csv", &d, "v", "F", F, 1, 0.02);
@@ -356,7 +357,7 @@ static void spring_period(void) {
   int n = 30001;
   double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
   for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
-  csRigDrive d = {CS_RIG_PULLED, n, t, NULL};
+  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t, .in = NULL};
   csRigSim *s = cs_rig_sim_create();
   CHECK(cs_rig_run(s, &m.rig, &d, o, &err) == CS_OK, "the pull with CVODE: %s", err.msg);
   double cv[64] = {0};
@@ -371,7 +372,7 @@ static void spring_period(void) {
   for (int k = 0; k < 10001; k++) t[k] = 1e-3 * k;
   double *v = malloc(sizeof(double) * 10001), (*ref)[CS_RIG_NOUT] = malloc(sizeof *ref * 10001);
   for (int k = 0; k < 10001; k++) v[k] = 5e-3 * sin(2 * M_PI * (0.2 * t[k] + 0.12 * t[k] * t[k]));
-  csRigDrive dv = {CS_RIG_IMPOSED_V, 10001, t, v};
+  csRigDrive dv = {.experiment = CS_RIG_IMPOSED_V, .n = 10001, .t = t, .in = v};
   csRig rr = m.rig;
   rr.integrator = CS_RIG_RK4;
   rr.dt = 1e-6;
