@@ -67,8 +67,7 @@ struct csFitWork {
   csRigSim *rig;             /* rig runs (made by the first) */
   series ser;
   int col[CS_MAX_CHANNELS];
-  double *t, *in;            /* a rig record's times and input, every row */
-  double (*out)[CS_RIG_NOUT];/* its outputs at every row */
+  double (*out)[CS_RIG_NOUT];/* a rig record's outputs at every window row */
   int nrow_cap;
 };
 
@@ -79,11 +78,9 @@ csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise, const 
   w->noise = noise;
   w->cancel = cancel;
   for (int r = 0; r < st->nrecords; r++)
-    if (st->record[r].data.nrows > w->nrow_cap) w->nrow_cap = st->record[r].data.nrows;
-  w->t = malloc(sizeof(double) * (size_t)w->nrow_cap);
-  w->in = malloc(sizeof(double) * (size_t)w->nrow_cap);
+    if (st->record[r].nrows > w->nrow_cap) w->nrow_cap = st->record[r].nrows;
   w->out = malloc(sizeof *w->out * (size_t)w->nrow_cap);
-  if (!w->t || !w->in || !w->out) {
+  if (!w->out) {
     cs_fit_work_free(w);
     return NULL;
   }
@@ -98,8 +95,6 @@ void cs_fit_work_free(csFitWork *w) {
   cs_rig_sim_free(w->rig);
   free(w->ser.t);
   free(w->ser.v);
-  free(w->t);
-  free(w->in);
   free(w->out);
   free(w);
 }
@@ -159,27 +154,22 @@ static csStatus crane_values(csFitWork *w, const csRecord *rec, double *sim, csE
 
 /* ---- the rig ---------------------------------------------------------------------- */
 
-static const int EXPERIMENT[] = {-1, -1, CS_RIG_IMPOSED_V, CS_RIG_IMPOSED_X, CS_RIG_PULLED, CS_RIG_FORCED};
-
-/* the rig record rec on w->m.rig: its channels at every window row */
+/* the rig record rec on w->m.rig: its channels at every window row (the
+ * rig driven by the record's input samples, its outputs at the window's
+ * times: every channel at its own file's) */
 static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csError *err) {
   const csRig *rig = &w->m.rig;
-  if (rec->kind == CS_REC_RIG_STEADY) { /* in closed form */
+  const csRecordKindInfo *k = cs_record_kind(rec->kind);
+  if (k->experiment < 0) { /* the steady curve, in closed form */
     for (int i = 0; i < rec->nrows; i++) sim[i] = cs_lugre_steady(&rig->lugre, rec->t[i]);
     return CS_OK;
   }
   if (!w->rig && !(w->rig = cs_rig_sim_create())) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  const csTable *D = &rec->data;
-  for (int i = 0; i < D->nrows; i++) {
-    w->t[i] = cs_table_at(D, i, rec->t_col) + rec->t_shift;
-    w->in[i] = rec->in_col >= 0 ? cs_table_at(D, i, rec->in_col) : 0.0;
-  }
-  csRigDrive d = {.experiment = EXPERIMENT[rec->kind], .n = D->nrows, .t = w->t,
-                  .in = rec->in_col >= 0 ? w->in : NULL};
+  csRigDrive d = {k->experiment, rec->ndrive, rec->tdrive, rec->drive, rec->nrows, rec->t, rec->inertia};
   csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
   if (s != CS_OK) return s;
-  for (int i = 0, k = 0; i < rec->nrows; i++)
-    for (int c = 0; c < rec->nch; c++, k++) sim[k] = w->out[rec->row[i]][rec->ch[c].sim];
+  for (int i = 0, j = 0; i < rec->nrows; i++)
+    for (int c = 0; c < rec->nch; c++, j++) sim[j] = w->out[i][rec->ch[c].sim];
   return CS_OK;
 }
 

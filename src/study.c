@@ -440,8 +440,7 @@ static void default_horizons(csStudy *st) {
   if (o->horizons_given || !o->lsq) return;
   for (int r = 0; r < st->nrecords; r++) {
     const csRecord *rec = &st->record[r];
-    int drifts = rec->kind == CS_REC_CRANE || rec->kind == CS_REC_RIG_SPRING || rec->kind == CS_REC_RIG_FORCE;
-    if (rec->role == CS_ROLE_FIT && drifts) {
+    if (rec->role == CS_ROLE_FIT && cs_record_kind(rec->kind)->drifts) {
       o->nhorizons = 1;
       o->horizon[0] = CS_HORIZON_DEFAULT;
       return;
