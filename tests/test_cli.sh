@@ -164,6 +164,93 @@ printf '\xef\xbb\xbf# a comment\r\n# another\r\nF,extra,t,v\r\n1,9,0,0.001\r\nna
 rigfit people people.csv
 expect 0 "F \(1 missing\)|1 missing" -- "$exe" check "$d/people.ini"
 
+# a setting that a record's kind does not use is refused with file, line and
+# key (the kinds and their settings: one table in src/record.c)
+printf 't,x,F\n0,0,1\n0.001,1e-6,1\n0.002,2e-6,1\n' > "$d/disp.csv"
+printf 'v,F\n0.001,1.4\n0.01,1.1\n0.1,1.0\n' > "$d/steady.csv"
+printf 't,u,x\n0,0,0\n0.001,0.5,0\n0.002,1,0\n' > "$d/force.csv"
+for kind in ok.csv:velocity disp.csv:displacement steady.csv:steady force.csv:force; do
+  f=${kind%%:*}; k=${kind#*:}
+  rigfit "use_$k" "$f" "input = $k
+channels = $([ "$k" = force ] && echo x || echo F)
+rig.spring = 2e3"
+  expect 2 "use_$k.ini:9: data.rig.spring: a $k record does not use rig.spring \(it uses rig.sigma" -- "$exe" check "$d/use_$k.ini"
+done
+rigfit use_pull ok.csv "rig.pull_speed = 0.2"
+expect 2 "use_pull.ini:7: data.rig.pull_speed: a velocity record does not use rig.pull_speed" -- "$exe" check "$d/use_pull.ini"
+rigfit use_mass steady.csv "rig.mass = 2"
+expect 2 "use_mass.ini:7: data.rig.mass: a steady record does not use rig.mass \(it uses rig.sigma2, rig.fc, rig.fs and rig.vs\)" -- "$exe" run "$d/use_mass.ini" --out "$d/o_use_mass"
+rigfit use_crane ok.csv "load.mass = 900"
+expect 2 "use_crane.ini:7: data.load.mass: a velocity record \(the friction rig\) does not use load.mass, a crane parameter" -- "$exe" check "$d/use_crane.ini"
+rigfit use_model ok.csv "model = m.ini"
+expect 2 "use_model.ini:7: data.model: a rig record takes no model file" -- "$exe" check "$d/use_model.ini"
+printf 't,psi2\n0,0\n1,0\n' > "$d/crane.csv"
+printf '[study]\nname = c\nkind = fit\n[data]\nfile = crane.csv\nchannels = psi2\nrig.fc = 2\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$d/use_rig.ini"
+expect 2 "use_rig.ini:7: data.rig.fc: a crane record does not use rig.fc \(the friction rig's\)" -- "$exe" check "$d/use_rig.ini"
+rigfit use_ok ok.csv "rig.mass = 2
+rig.rtol = 1e-9"
+expect 0 "use_ok.ini: ok" -- "$exe" check "$d/use_ok.ini"
+
+# two exports of a rig, as a data logger writes them: the force in volts
+# every 0.5 ms on a clock 4 ms late, the speed in rpm every 1/1500 s, each
+# starting 0.1 s before the motion; made from the friction rig's chirp (the
+# first 3 s, interpolated), noise 0.01 N.  Fitted with file = a, b,
+# t_shift, scale and offset: F_c and F_s within 4 standard errors
+g=$tmp/export; mkdir -p "$g"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  $1 + 0 > 3.1 { exit }
+  { n++; T[n] = $1; V[n] = $c["v"]; F[n] = $c["F"] }
+  function at(A, t,   k, a) { if (t <= 0) return 0; k = int(t / 0.001) + 1; a = (t - T[k]) / 0.001; return A[k] * (1 - a) + A[k + 1] * a }
+  END {
+    print "t,F" > (d "/ftrue.csv")
+    for (k = 0; k <= 6200; k++) { s = -0.1 + k * 0.0005; printf "%.7f,%.12g\n", s, at(F, s + 0.004) > (d "/ftrue.csv") }
+    print "# speed export, rpm\nt,v" > (d "/speed.csv")
+    for (j = 0; j <= 4650; j++) { s = -0.1 + j / 1500; printf "%.8f,%.10g\n", s, at(V, s) / -0.000333 + 1.5 > (d "/speed.csv") }
+  }' d="$g" "$tmp/fr/chirp.csv"
+"$exe" synth "$g/ftrue.csv" "$g/fnoisy.csv" --columns t,F --noise F=0.01 --seed 11 > /dev/null
+awk -F, 'NR <= 2 { print (NR == 2 ? "t,F" : "# force export, volts"); next } { printf "%s,%.8g\n", $1, $2 / -200 + 0.0125 }' "$g/fnoisy.csv" > "$g/force.csv"
+export_study() { # export_study NAME [lines replacing the default ones]
+  printf '[study]\nname = %s\nkind = fit\n[data]\ntarget = rig\nfile = force.csv, speed.csv\n%s\n[variables]\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\nrig.sigma2 = 1, 0, 5\n' \
+    "$1" "${2:-t_shift = 0.004, 0
+scale = F=-200, v=-0.000333
+offset = F=first(190), v=first(100)
+t_start = 0.01
+t_end = 2.99}" > "$g/$1.ini"
+}
+expect 0 "record data \(fit, velocity\): tests/data/optim/export_force.csv, tests/data/optim/export_speed.csv, 12 rows" -- "$exe" check tests/data/optim/export.ini
+export_study export
+expect 0 "record data \(fit, velocity\): .*force.csv, .*speed.csv, 5961 rows in the window, channel F" -- "$exe" check "$g/export.ini"
+expect 0 "converged" -- "$exe" run "$g/export.ini" --out "$g/o"
+awk -F, '$1 == "rig.fc" { e = ($3 - 1) / $4 } $1 == "rig.fs" { f = ($3 - 1.5) / $4 }
+  END { printf "  note: export fit: F_c %+.2f, F_s %+.2f standard errors from the truth\n", e, f; exit !(e * e < 16 && f * f < 16) }' "$g/o/fit.csv" && ok || bad "the two exports do not give F_c, F_s: $(cat "$g/o/fit.csv")"
+# what cannot be meant is refused with file, line and key
+export_study e_col "scale = G=2"
+expect 2 "e_col.ini:7: data.scale: no file of record data has a column 'G'" -- "$exe" check "$g/e_col.ini"
+export_study e_time "t_shift = 0.004
+scale = t=2"
+expect 2 "e_time.ini:8: data.scale: t is a time: a file's clock is moved with t_shift" -- "$exe" check "$g/e_time.ini"
+export_study e_shift "t_shift = 0.004, 0, 1"
+expect 2 "e_shift.ini:7: data.t_shift: one shift per file \(2 files\) or one for all: 3 given" -- "$exe" check "$g/e_shift.ini"
+export_study e_first "offset = F=first(7000)"
+expect 2 "e_first.ini:7: data.offset: F=first\(7000\): .*force.csv has 6201 samples of F" -- "$exe" check "$g/e_first.ini"
+export_study e_form "offset = F=first(ten)"
+expect 2 "e_form.ini:7: data.offset: 'first\(ten\)': first\(N\) takes a whole number N >= 1" -- "$exe" check "$g/e_form.ini"
+export_study e_zero "scale = v=0"
+expect 2 "e_zero.ini:7: data.scale: 'v=0': expected a finite number other than 0" -- "$exe" check "$g/e_zero.ini"
+export_study e_span "t_shift = 0.2, 0"
+expect 2 "e_span.ini:7: data.t_shift: record data: its channels have samples in \[0.1, 3.2\] s, and its input v only in \[-0.1, 3\] s" -- "$exe" check "$g/e_span.ini"
+cp "$g/speed.csv" "$g/speed2.csv"
+sed -i 's/^t,v$/t,F/' "$g/speed2.csv"
+printf '[study]\nname = two\nkind = fit\n[data]\ntarget = rig\ninput = velocity\nfile = force.csv, speed2.csv\n[variables]\nrig.fc = 0.8, 0.1, 3\n' > "$g/e_two.ini"
+expect 2 "e_two.ini:7: data.file: .*has no column v \(the input of a velocity record\)" -- "$exe" check "$g/e_two.ini"
+printf '[study]\nname = both\nkind = fit\n[data]\ntarget = rig\nfile = force.csv, speed.csv, speed2.csv\n[variables]\nrig.fc = 0.8, 0.1, 3\n' > "$g/e_both.ini"
+expect 2 "e_both.ini:6: data.file: channel 'F' is a column of 2 of the files: it must come from one" -- "$exe" check "$g/e_both.ini"
+printf 't,temp\n0,20\n1,21\n' > "$g/temp.csv"
+printf '[study]\nname = idle\nkind = fit\n[data]\ntarget = rig\nfile = force.csv, speed.csv, temp.csv\n[variables]\nrig.fc = 0.8, 0.1, 3\n' > "$g/e_idle.ini"
+expect 2 "e_idle.ini:6: data.file: .*temp.csv holds no channel \(F\) and not the input" -- "$exe" check "$g/e_idle.ini"
+printf '[study]\nname = st2\nkind = fit\n[data]\ntarget = rig\nfile = %s, %s\n[variables]\nrig.fc = 0.8, 0.1, 3\n' "$d/steady.csv" "$d/steady.csv" > "$g/e_steady2.ini"
+expect 2 "e_steady2.ini:6: data.file: a steady table is one file" -- "$exe" check "$g/e_steady2.ini"
+
 # reliability at the edges (issue 12), each class through the command line
 e=$tmp/edge; mkdir -p "$e"
 # inputs: endless, a folder, not a regular file

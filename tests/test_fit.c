@@ -3,7 +3,8 @@
  * several records is the weighted sum of theirs; a validate record never
  * moves the fit; least squares and BOBYQA agree on a smooth problem; the
  * spring-pulled rig integrated by CVODE has the stick-slip period of the
- * classic RK4 experiment; the rig's CVODE against RK4. */
+ * classic RK4 experiment; the rig's CVODE against RK4; the force measured
+ * behind a mass (rig.mass in an imposed-motion record). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 #include "cs_fit.h"
 #include "cs_friction.h"
 #include "cs_optim.h"
+#include "cs_params.h"
 #include "cs_rig.h"
 #include "cs_rng.h"
 #include "cs_config.h"
@@ -386,6 +388,124 @@ static void spring_period(void) {
   free(t), free(o), free(v), free(ref);
 }
 
+/* 6. the force measured behind a mass: a velocity (or displacement)
+ * record that sets rig.mass = m is simulated as the friction plus m a, a
+ * the rate of the C1 cubic through the imposed velocities: at a sample the
+ * central difference of the velocities.  For v = A sin(w t) at spacing h
+ * that is A w cos(w t) sin(w h) / (w h), within A w (w h)^2 / 6 of the
+ * exact acceleration; a displacement's velocities are themselves central
+ * differences, so its a is the second difference of x over 2h, within
+ * A w (w h)^2 / 3.  Rounding (F about 1.5 N, differences of 1e-16 of it)
+ * is far below both.  A fit of a record made with a mass, saying so,
+ * recovers the friction; the same record fitted as friction alone does not */
+static void inertia(void) {
+  const int n = 3001;
+  const double h = 1e-3, A = 0.02, w = 2 * M_PI * 2, m = 2.5;
+  char path[600];
+  for (int disp = 0; disp < 2; disp++) {
+    snprintf(path, sizeof path, "%s/inertia_%d.csv", root, disp);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "t,%s,F\n", disp ? "x" : "v");
+    for (int k = 0; k < n; k++) {
+      double t = h * k;
+      fprintf(f, "%.17g,%.17g,0\n", t, disp ? -A / w * cos(w * t) : A * sin(w * t));
+    }
+    fclose(f);
+    csStudy *st[2];
+    for (int with = 0; with < 2; with++) {
+      char text[600], name[64];
+      snprintf(text, sizeof text, "[study]\nname = i\nkind = fit\n[data]\ntarget = rig\nfile = inertia_%d.csv\nnoise = 0.01\n"
+               "%s[variables]\nrig.fc = 1, 0.1, 3\n", disp, with ? "rig.mass = 2.5\n" : "");
+      snprintf(name, sizeof name, "inertia_%d_%d.ini", disp, with);
+      write_file(name, text);
+      st[with] = load(name);
+    }
+    if (!st[0] || !st[1]) continue;
+    CHECK(!st[0]->record[0].inertia && st[1]->record[0].inertia, "rig.mass in the record's section turns the inertia on");
+    double x[CS_MAX_VARS] = {1.0}, *sim[2];
+    for (int with = 0; with < 2; with++) {
+      csFitNoise noise;
+      cs_fit_noise_init(&noise, st[with]);
+      csFitWork *wk = cs_fit_work_create(st[with], &noise, NULL);
+      double *rho = malloc(sizeof(double) * n);
+      sim[with] = malloc(sizeof(double) * n);
+      csError err;
+      CHECK(cs_fit_record(wk, 0, x, rho, sim[with], &err) == CS_OK, "inertia record: %s", err.msg);
+      free(rho);
+      cs_fit_work_free(wk);
+    }
+    double worst = 0, big = 0, tol = A * w * pow(w * h, 2) / (disp ? 3.0 : 6.0);
+    for (int k = 2; k < n - 2; k++) { /* inside: the ends' differences are one-sided */
+      double a = A * w * cos(w * h * k);
+      worst = fmax(worst, fabs((sim[1][k] - sim[0][k]) / m - a));
+      big = fmax(big, fabs(sim[1][k] - sim[0][k]));
+    }
+    NOTE("%s record with rig.mass = %g kg: (F - friction) / m within %.3g m/s^2 of the acceleration (bound %.3g); "
+         "m a up to %.3g N", disp ? "displacement" : "velocity", m, worst, tol, big);
+    CHECK(worst <= 1.01 * tol + 1e-12 && big > 0.5, "the force is friction + m a (%s)", disp ? "displacement" : "velocity");
+    free(sim[0]), free(sim[1]);
+    cs_study_free(st[0]), cs_study_free(st[1]);
+  }
+  /* a record made behind a mass of 2.5 kg, a chirp of the velocity */
+  double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
+  for (int k = 0; k < n; k++) t[k] = h * k, v[k] = 8e-3 * sin(2 * M_PI * (0.5 * t[k] + 0.4 * t[k] * t[k]));
+  csRig r = truth();
+  r.mass = m;
+  csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v, .inertia = 1};
+  csRigSim *sim = cs_rig_sim_create();
+  csError err;
+  CHECK(cs_rig_run(sim, &r, &d, o, &err) == CS_OK, "the truth behind a mass: %s", err.msg);
+  cs_rig_sim_free(sim);
+  snprintf(path, sizeof path, "%s/massrec.csv", root);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "t,v,F\n");
+  for (int k = 0; k < n; k++) fprintf(f, "%.17g,%.17g,%.17g\n", t[k], v[k], o[k][CS_RIG_F]);
+  fclose(f);
+  double fc[2], fs[2];
+  for (int with = 0; with < 2; with++) {
+    char text[600], name[64];
+    snprintf(text, sizeof text, "[study]\nname = mr\nkind = fit\n[data]\ntarget = rig\nfile = massrec.csv\nnoise = 0.01\n%s"
+             "[variables]\nrig.sigma2 = 1, 0, 5\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n[optimize]\nxtol_rel = 1e-10\n",
+             with ? "rig.mass = 2.5\n" : "");
+    snprintf(name, sizeof name, "massrec_%d.ini", with);
+    write_file(name, text);
+    csStudy *st = load(name);
+    csOptimReport rep;
+    snprintf(name, sizeof name, "o_massrec_%d", with);
+    fc[with] = fs[with] = NAN;
+    if (st && fit(st, name, &rep)) fc[with] = check_fitted(st, &rep, "rig.fc"), fs[with] = check_fitted(st, &rep, "rig.fs");
+    cs_study_free(st);
+  }
+  NOTE("a record made behind 2.5 kg: F_c %.6f, F_s %.6f with rig.mass = 2.5 in the record; %.4f, %.4f as friction alone",
+       fc[1], fs[1], fc[0], fs[0]);
+  CHECK(fabs(fc[1] - 1) < 1e-4 && fabs(fs[1] - 1.5) < 1e-4, "with rig.mass the fit recovers F_c, F_s");
+  CHECK(!(fabs(fc[0] - 1) < 1e-2 && fabs(fs[0] - 1.5) < 1e-2), "as friction alone it does not");
+  free(t), free(v), free(o);
+}
+
+/* 7. the table of record kinds: every rig.* parameter is used by some rig
+ * kind and by no crane record, every other parameter by the crane alone,
+ * and each kind's name reads back */
+static void kinds_table(void) {
+  int bad = 0;
+  for (int i = 0; i < cs_param_count(); i++) {
+    const char *name = cs_param_at(i)->name;
+    int rig = strncmp(name, "rig.", 4) == 0, used = 0;
+    for (int k = CS_REC_RIG_STEADY; k < CS_REC_NKINDS; k++) used += cs_record_kind_uses(k, name);
+    if (rig ? !used || cs_record_kind_uses(CS_REC_CRANE, name) : used || !cs_record_kind_uses(CS_REC_CRANE, name)) {
+      CHECK(0, "parameter %s: used by %d rig kinds, crane %d", name, used, cs_record_kind_uses(CS_REC_CRANE, name));
+      bad++;
+    }
+  }
+  CHECK(!bad, "every parameter is used by the record kinds it belongs to");
+  CHECK(cs_record_kind_uses(CS_REC_RIG_VELOCITY, "rig.mass") && !cs_record_kind_uses(CS_REC_RIG_STEADY, "rig.mass") &&
+            !cs_record_kind_uses(CS_REC_RIG_FORCE, "rig.spring") && cs_record_kind_uses(CS_REC_RIG_SPRING, "rig.pull_speed"),
+        "the rows of the kinds");
+  for (int k = 0; k < CS_REC_NKINDS; k++)
+    CHECK(strcmp(cs_record_kind(k)->name, cs_record_kind_name(k)) == 0, "kind %d is named", k);
+  CHECK(cs_record_kind(CS_REC_NKINDS) == NULL && strcmp(cs_record_kind_name(-1), "?") == 0, "no kind beyond the table");
+}
+
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   rig_kinds();
@@ -393,6 +513,8 @@ int main(void) {
   several_records();
   lsq_and_bobyqa();
   spring_period();
+  inertia();
+  kinds_table();
   char cmd[600];
   snprintf(cmd, sizeof cmd, getenv("CS_KEEP") ? "true %s" : "rm -rf %s", root);
   CHECK(system(cmd) == 0, "cleanup");
