@@ -18,7 +18,8 @@ bad=0; pass=0
 for h in model study csv table set; do
   case $h in
     model) c=$(seed model studies/models/*.ini tests/data/*.ini) ;;
-    study) c=$(seed study studies/*.ini tests/data/studies/*.ini tests/data/optim/*.ini tests/data/mpi/*.ini) ;;
+    study) c=$(seed study studies/*.ini tests/data/studies/*.ini tests/data/optim/*.ini tests/data/mpi/*.ini)
+           cp tests/data/optim/*.csv "$dir/" ;;  # the records' data, beside the study the harness writes
     csv) c=$(seed csv studies/data/*.csv tests/data/optim/*.csv) ;;
     table) c=$(seed table tests/data/slew_table.csv) ;;
     set) c=$(seed set)

@@ -1,6 +1,8 @@
 /* fuzz_study.c - libFuzzer harness: a study file, read from a temporary
  * file as `cranesim check` reads it (sections, sweeps, optimisation,
- * measured records). */
+ * measured records).  The file is written in the working folder, where
+ * scripts/fuzz.sh puts the data files of the seeds (tests/data/optim/),
+ * so that a record's files, channels, clocks and scales are read. */
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -10,7 +12,7 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static char path[64];
-  if (!path[0]) snprintf(path, sizeof path, "/tmp/cs_fuzz_study_%d.ini", (int)getpid());
+  if (!path[0]) snprintf(path, sizeof path, "cs_fuzz_study_%d.ini", (int)getpid());
   FILE *f = fopen(path, "wb");
   if (!f) return 0;
   fwrite(data, 1, size, f);
