@@ -6,6 +6,9 @@
 #              a sweep over N processes (OpenMP threads inside each)
 #   STATIC_LIBS=0  GSL and SUNDIALS as shared objects (static by default
 #              where Debian ships the archives)
+# `make` alone builds ./cranesim (the included $(CONFIG_MK) below has a
+# rule, which would otherwise be the first target)
+.DEFAULT_GOAL := all
 CC      ?= cc
 OPENMP  ?= 1
 SAN     ?= 0
