@@ -93,10 +93,18 @@ typedef struct {
   int best_start;
   int nlopt_result;             /* of the best start's last phase */
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */
+  int have_init;                /* the first start came from the data (optimize.init) */
+  char init_note[600];          /* what that start is, for the reader */
   int fail_count;               /* evaluations that failed with the most frequent reason */
   char fail_reason[300];        /* that reason (one example of it) */
   csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
+
+/* a fit's first start (optimize.init): the variables' starts into x, and
+ * where the data give them (init = inverse, or auto with a spring pull or
+ * force record of the rig) the inverse model's estimate, said in note
+ * (empty: the given start) */
+csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, csError *err);
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,
                       csError *err);

@@ -55,7 +55,17 @@ typedef struct {
   int horizons_given;        /* 1: horizons = ... in the study; else the
                                 default (CS_HORIZON_DEFAULT when a fit record
                                 simulates a mass: crane, spring, force) */
+  int init;                  /* csInitMode: where the first start comes from */
 } csOptimSpec;
+
+/* optimize.init: the first start of a fit */
+typedef enum {
+  CS_INIT_AUTO,              /* inverse when a fit record is a spring pull or a
+                                force record of the rig, else given */
+  CS_INIT_INVERSE,           /* the equation-error estimate from the rig records
+                                (init.c), for the variables it gives */
+  CS_INIT_GIVEN              /* the starts of [variables] */
+} csInitMode;
 
 typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;
 

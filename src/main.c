@@ -596,6 +596,7 @@ static void optim_progress(void *user, int evals, int failed, double best, doubl
 /* a fit's verdict, each parameter's standard error, each record's residuals */
 static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   const csFitReport *fr = &rep->fit;
+  if (rep->init_note[0]) printf("  %s\n", rep->init_note);
   printf("  %s\n", fr->verdict_text);
   if (rep->failed > 0 && rep->fail_count > 0)
     printf("  %d of %d evaluations failed (rejected as steps); the most frequent reason (%d): %s\n", rep->failed,
@@ -693,6 +694,12 @@ static void describe_optim(const csStudy *st) {
       if (rec->ch[c].missing) printf(" (%d missing)", rec->ch[c].missing);
     }
     printf("\n");
+  }
+  if (st->kindc == CS_KIND_FIT) {
+    double x[CS_MAX_VARS];
+    char note[600];
+    csError e;
+    if (cs_fit_data_start(st, x, note, sizeof note, &e) == CS_OK && note[0]) printf("  %s\n", note);
   }
   if (st->opt.nhorizons > 0) {
     printf("  horizons: the first");

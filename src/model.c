@@ -169,7 +169,7 @@ static csStatus check_model(const csModel *m, csError *err) {
    * curve is still a curve (g > 0), and a fit's search may cross it */
   for (int j = 0; j < 3; j++)
     if (!(m->jdC[j] > m->jdB[j]))
-      return cs_error_set(err, CS_ERR_INVALID, "joint.dC",
+      return cs_error_set(err, CS_ERR_INVALID, j == 0 ? "joint2.dC" : j == 1 ? "joint3.dC" : "joint4.dC",
                           "joint %d: thrust face outer diameter d_C = %g must "
                           "exceed d_B = %g", j + 2, m->jdC[j], m->jdB[j]);
   /* the telescope reference must stay inside its guide (0, l4) */

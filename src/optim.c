@@ -13,6 +13,7 @@
 
 #include "cs_files.h"
 #include "cs_mpi.h"
+#include "init_impl.h"
 #include "cs_results.h"
 #include "cs_rng.h"
 #include "cs_sys.h"
@@ -208,6 +209,61 @@ static void start_points(const csStudy *st, int K, double (*u0)[CS_MAX_VARS], in
   }
 }
 
+/* a fit's first start from its data (optimize.init, init.c): u0 and
+ * rep->x_start; auto takes it when a fit record simulates the rig's mass */
+csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, csError *err) {
+  note[0] = '\0';
+  for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
+  int want = st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
+  for (int r = 0; r < st->nrecords && st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_AUTO; r++) {
+    const csRecord *rec = &st->record[r];
+    want |= rec->role == CS_ROLE_FIT && (rec->kind == CS_REC_RIG_SPRING || rec->kind == CS_REC_RIG_FORCE);
+  }
+  return want ? cs_fit_inverse_start(st, x, note, n, err) : CS_OK;
+}
+
+/* the objectives at the given start and at x (the data's) */
+static void two_objectives(const csStudy *st, csFitWork *const *works, int threads, const double *x, double f[2]) {
+  int N = cs_fit_size(st);
+  double pts[2][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * 2);
+  int ok[2] = {0, 0};
+  for (int k = 0; k < st->nvars; k++) pts[0][k] = st->var[k].start, pts[1][k] = x[k];
+  f[0] = f[1] = INFINITY;
+  if (!R) return;
+  cs_fit_batch(works, threads, 2, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
+  for (int p = 0; p < 2; p++) {
+    double a = 0;
+    for (int i = 0; ok[p] && i < N; i++) a += R[(size_t)p * N + i] * R[(size_t)p * N + i];
+    if (ok[p] && isfinite(a)) f[p] = a;
+  }
+  free(R);
+}
+
+static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *const *works, int threads, double *u0,
+                           csError *err) {
+  double x[CS_MAX_VARS], f[2];
+  csStatus s = cs_fit_data_start(st, x, rep->init_note, sizeof rep->init_note, err);
+  if (s != CS_OK || !rep->init_note[0]) return s;
+  /* the safer of the two: a data start the records follow less well than
+   * the given one is not taken (the equation error is only a guess of the
+   * output error) */
+  two_objectives(st, works, threads, x, f);
+  size_t len = strlen(rep->init_note);
+  if (!(f[1] <= f[0])) {
+    snprintf(rep->init_note + len, sizeof rep->init_note - len,
+             "; not taken: the objective there is %.4g, at the given start %.4g", f[1], f[0]);
+    return CS_OK;
+  }
+  snprintf(rep->init_note + len, sizeof rep->init_note - len, "; objective %.4g there, %.4g at the given start", f[1],
+           f[0]);
+  rep->have_init = 1;
+  for (int k = 0; k < st->nvars; k++) {
+    rep->x_start[k] = x[k];
+    u0[k] = cs_var_u(&st->var[k], x[k]);
+  }
+  return CS_OK;
+}
+
 /* the best start: feasible, then the smallest objective, then the lowest
  * index; -1 when no start has a point */
 static int best_start(const csStartOutcome *outs, int K) {
@@ -346,7 +402,8 @@ static int conclude_starts(const csStudy *st, const csStartOutcome *outs, csOpti
   int best = best_start(outs, K);
   rep->best_start = best;
   rep->nlopt_result = best >= 0 ? outs[best].result : 0;
-  for (int k = 0; k < st->nvars; k++) rep->x_start[k] = st->var[k].start;
+  if (!rep->have_init)
+    for (int k = 0; k < st->nvars; k++) rep->x_start[k] = st->var[k].start;
   rep->have_best = best >= 0;
   if (best >= 0) {
     for (int k = 0; k < st->nvars; k++) rep->x_best[k] = cs_var_x(&st->var[k], outs[best].best_u[k]);
@@ -395,6 +452,12 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
   start_points(st, K, u0, perm);
+  if (fit && s == CS_OK) s = data_start(st, rep, works, rep->threads, u0[0], err);
+  if (s != CS_OK) {
+    free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
+    cs_lock_release(&lock);
+    return s;
+  }
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
   const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;

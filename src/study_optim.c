@@ -195,6 +195,15 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
     return CS_OK;
   }
   if (strcmp(k, "horizons") == 0) return parse_horizons(st, e, full, err);
+  if (strcmp(k, "init") == 0) {
+    static const char *const modes[] = {"auto", "inverse", "given"};
+    for (int m = 0; m < 3; m++)
+      if (strcmp(e->value, modes[m]) == 0) {
+        o->init = m;
+        return CS_OK;
+      }
+    return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "'%s' is not one of auto, inverse, given", e->value);
+  }
   if (strcmp(k, "seed") == 0) {
     char *end;
     st->seed = strtoull(e->value, &end, 10);
@@ -203,7 +212,8 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
     return CS_OK;
   }
   return cs_study_fail(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
-                       "unknown optimize key (algorithm, local, maxeval, maxtime, xtol_rel, ftol_rel, starts, horizons, seed)");
+                       "unknown optimize key (algorithm, local, maxeval, maxtime, xtol_rel, ftol_rel, starts, horizons, init, "
+                       "seed)");
 }
 
 /* constraints need an algorithm that handles them */
@@ -237,6 +247,8 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
     o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
   }
   if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
+  if (o->init == CS_INIT_INVERSE && st->kindc != CS_KIND_FIT)
+    return cs_study_fail(err, st, 0, "optimize.init", CS_ERR_INVALID, "init = inverse is the start of a fit from its data");
   if (o->lsq && st->ncons > 0)
     return cs_study_fail(err, st, 0, "optimize.algorithm", CS_ERR_INVALID, "a fit has no constraints");
   if (o->nhorizons > 0 && !o->lsq)

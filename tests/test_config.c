@@ -54,7 +54,7 @@ int main(void) {
   expect(DATA "bad_bounds.ini", CS_ERR_BOUNDS, 3, "load.mass");
   expect(DATA "bad_duplicate.ini", CS_ERR_PARSE, 4, "rope.length");
   expect(DATA "bad_long.ini", CS_ERR_PARSE, 2, NULL);
-  expect(DATA "bad_consistency.ini", CS_ERR_INVALID, 0, "lugre.mu_s");
+  expect(DATA "bad_consistency.ini", CS_ERR_INVALID, 0, "joint2.dC");
   expect(DATA "no_such_file.ini", CS_ERR_IO, 0, NULL);
   return check_done("test_config");
 }

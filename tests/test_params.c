@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "cs_friction.h"
 #include "cs_params.h"
 
 int main(void) {
@@ -82,8 +83,16 @@ int main(void) {
 
   /* cross-parameter checks at finalize */
   cs_model_default(&m);
-  cs_param_set(&m, "lugre.mu_k", "0.2", &err);
-  CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID, "mu_s < mu_k refused");
+  cs_param_set(&m, "lugre.mu_k", "0.2", &err); /* above mu_s = 0.15: a rising Stribeck curve, accepted */
+  CHECK(cs_model_finalize(&m, &err) == CS_OK, "mu_s < mu_k refused: %s", err.msg);
+  CHECK(cs_lugre_g(&m.face[0], 0.0) < cs_lugre_g(&m.face[0], 10 * m.face[0].v_s) &&
+            cs_lugre_gmax(&m.face[0]) == m.face[0].mu_k,
+        "a rising Stribeck curve: g(0) %g, g(10 v_s) %g, largest %g", cs_lugre_g(&m.face[0], 0.0),
+        cs_lugre_g(&m.face[0], 10 * m.face[0].v_s), cs_lugre_gmax(&m.face[0]));
+  cs_model_default(&m);
+  cs_param_set(&m, "joint3.dC", "0.01", &err); /* below d_B */
+  CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID && strcmp(err.key, "joint3.dC") == 0,
+        "d_C below d_B: %s (key %s)", err.msg, err.key);
   cs_model_default(&m);
   cs_param_set(&m, "sim.integrator", "rk4", &err); /* a fixed step: output_dt must be a multiple */
   cs_param_set(&m, "sim.output_dt", "0.0100005", &err);

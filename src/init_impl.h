@@ -1,0 +1,57 @@
+/* init_impl.h - a fit's start from the data (init.c): smoothing and
+ * differentiation of measured motion, the friction force's samples, the
+ * Stribeck curve and the presliding stiffness fitted to them.  Not a
+ * public header: the fit (optim.c) and the tests use it. */
+#ifndef CS_INIT_IMPL_H
+#define CS_INIT_IMPL_H
+
+#include <stddef.h>
+
+#include "cs_status.h"
+
+#include "cs_study.h"
+
+/* y smoothed (y0), and its first and second derivatives (y1, y2) at the n
+ * samples (t increasing), by a Gaussian of standard deviation `width`
+ * seconds on the uniform grid of the span (uneven samples are
+ * interpolated onto it and back); a line and a parabola are exact.  Any output may be NULL.
+ * 0, or -1 (fewer than 8 samples, no span, no memory). */
+int cs_smooth_derivatives(const double *t, const double *y, int n, double width, double *y0, double *y1,
+                          double *y2);
+
+/* the friction force's samples pooled over records: v (NaN where neither
+ * sliding nor sticking, 0 where sticking), F, x (the position where it is
+ * known: the stick phases give the presliding stiffness) */
+typedef struct {
+  double *v, *F, *x;
+  int *run;                  /* the stick phase of a sample (-1: none) */
+  int *rec;                  /* the record (the call of cs_inv_add) it came from */
+  double *speed;             /* |v| over the largest of its record */
+  int n, cap, nruns, nrec;
+} csInvSamples;
+
+/* add n samples of one record (x may be NULL); 0, or -1 when out of memory */
+int cs_inv_add(csInvSamples *s, const double *v, const double *F, const double *x, int n);
+void cs_inv_samples_free(csInvSamples *s);
+
+/* the steady Stribeck curve fitted to the sliding samples, v_s searched in
+ * [vs_lo, vs_hi], F_s given (fs_fixed) or fitted (NAN): out = F_c, F_s,
+ * v_s, sigma2; 0, or -1 (too few samples, no curve with positive levels) */
+int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs_fixed, double out[4]);
+
+/* the breakaway force: the median over the stick-slip cycles (a stick
+ * phase to the next of the same record) of their largest |F| (about F_s at
+ * slow loading); 0, or -1 (no whole cycle) */
+int cs_inv_breakaway(const csInvSamples *s, double *fs);
+
+/* the presliding stiffness sigma0 from the stick phases, whose bristles
+ * follow dz/dx = 1 - sigma0 z / F_s; 0, or -1 (no stick phase long enough) */
+int cs_inv_stiffness(const csInvSamples *s, double fs, double *sigma0);
+
+/* the start of a fit from its rig records: the variables among rig.fc,
+ * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
+ * x (clamped into their bounds), the others left as given; what was done
+ * into note (empty: nothing).  CS_OK, or an error when out of memory. */
+csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t nnote, csError *err);
+
+#endif
