@@ -598,7 +598,7 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   const csFitReport *fr = &rep->fit;
   if (rep->init_note[0]) printf("  %s\n", rep->init_note);
   printf("  %s\n", fr->verdict_text);
-  if (rep->failed > 0 && rep->fail_count > 0)
+  if (rep->have_best && rep->failed > 0 && rep->fail_count > 0)
     printf("  %d of %d evaluations failed (rejected as steps); the most frequent reason (%d): %s\n", rep->failed,
            rep->evals, rep->fail_count, rep->fail_reason);
   if (!rep->have_best) return;

@@ -124,6 +124,25 @@ for f in history.csv best.csv optimum.ini fit.csv fit.md residuals.csv manifest.
 done
 grep -q "^rig.fs,N,1.49" "$tmp/fit/fit.csv" && grep -q "^rig.sigma0,.*,no," "$tmp/fit/fit.csv" && ok || bad "fit.csv content"
 expect 2 "holds an optimisation already" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
+# one verdict per fit (the steady table: closed form, milliseconds)
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" tests/data/optim/verdict.ini > "$tmp/v_rise.ini"
+expect 0 "^  converged: the Gauss-Newton step left" -- "$exe" run "$tmp/v_rise.ini" --out "$tmp/v_rise"
+grep -q "^verdict = converged" "$tmp/v_rise/manifest.ini" && ok || bad "manifest.ini of a converged fit has no verdict = converged"
+awk -F, 'NR == 1 { ok = $NF == "verdict" } NR > 1 && $NF != "converged" { ok = 0 } END { exit !ok }' "$tmp/v_rise/fit.csv" &&
+  ok || bad "fit.csv has no verdict column saying converged"
+# (its start has F_s 0.6 below F_c 0.8: a rising curve, no refusal; it ends at F_s 1.5)
+awk -F, '$1 == "rig.fs" { exit !($3 > 1.49 && $3 < 1.51) }' "$tmp/v_rise/fit.csv" && ok || bad "the fit from F_s < F_c did not reach F_s = 1.5"
+# a noise 100 times too small: a stationary point the data do not support
+sed -e 's/^noise = 0.01/noise = 1e-4/' "$tmp/v_rise.ini" > "$tmp/v_s2.ini"
+expect 0 "NOT converged to a point the data support: .* s\^2 = [0-9.]+e\+03" -- "$exe" run "$tmp/v_s2.ini" --out "$tmp/v_s2"
+grep -q "^verdict = not_converged" "$tmp/v_s2/manifest.ini" && ok || bad "manifest.ini: no verdict = not_converged"
+# every evaluation fails (RK4 far too coarse for the bristles): failed, exit 1, no value printed as fitted
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_chirp.csv\nrig.integrator = rk4\nrig.dt = 0.002#" -e '/^noise/d' \
+  tests/data/optim/verdict.ini > "$tmp/v_fail.ini"
+expect 1 "failed: every evaluation failed; the most frequent reason \([0-9]+ of [0-9]+\): rig.dt: record data: the rig diverged" -- \
+  "$exe" run "$tmp/v_fail.ini" --out "$tmp/v_fail"
+"$exe" run "$tmp/v_fail.ini" --out "$tmp/v_fail2" 2>&1 | grep -qE -- "->" && bad "a fit whose every evaluation failed printed values" || ok
+grep -q "^verdict = failed" "$tmp/v_fail/manifest.ini" && ok || bad "manifest.ini: no verdict = failed"
 expect 2 "bad_algorithm.ini:10: optimize.algorithm: unknown algorithm" -- "$exe" check tests/data/optim/bad_algorithm.ini
 expect 2 "cannot open the data file" -- "$exe" run tests/data/optim/bad_missing.ini --out "$tmp/nofit"
 expect 2 "--resume is for sweeps" -- "$exe" run studies/fit_rig_steady.ini --resume --out "$tmp/fit2"
