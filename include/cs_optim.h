@@ -31,6 +31,8 @@ typedef struct {
   int overwrite;                /* allow an existing non-empty folder */
   csOptimProgressFn progress;   /* serialised */
   void *progress_user;
+  /* a notice before the search (the tolerance chosen, or too coarse); may be NULL */
+  void (*notice)(void *user, const char *text);
   const volatile int *cancel;
 } csOptimOptions;
 
@@ -95,14 +97,17 @@ typedef struct {
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */
   int have_init;                /* the first start came from the data (optimize.init) */
   char init_note[600];          /* what that start is, for the reader */
+  char tol_note[600];           /* the integrator's tolerance chosen for the
+                                   differences, or why the study's is too coarse */
+  int tol_coarse;               /* the study's tolerance is too coarse for them */
   int fail_count;               /* evaluations that failed with the most frequent reason */
   char fail_reason[300];        /* that reason (one example of it) */
   csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
 
 /* a fit's first start (optimize.init): the variables' starts into x, and
- * where the data give them (init = inverse, or auto with a spring pull or
- * force record of the rig) the inverse model's estimate, said in note
+ * where the data give them (init = inverse, or auto with a rig record)
+ * the inverse model's estimate, said in note
  * (empty: the given start) */
 csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, csError *err);
 

@@ -60,8 +60,8 @@ typedef struct {
 
 /* optimize.init: the first start of a fit */
 typedef enum {
-  CS_INIT_AUTO,              /* inverse when a fit record is a spring pull or a
-                                force record of the rig, else given */
+  CS_INIT_AUTO,              /* inverse when a fit record is a rig record (and
+                                its objective is the lower), else given */
   CS_INIT_INVERSE,           /* the equation-error estimate from the rig records
                                 (init.c), for the variables it gives */
   CS_INIT_GIVEN              /* the starts of [variables] */

@@ -31,7 +31,7 @@ done
 here=$(cd "$(dirname "$0")" && pwd)
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
 [ -n "$suite" ] || suite=$(mktemp -d)
-if [ ! -d "$suite/truth_00" ]; then
+if ! ls -d "$suite"/truth_* > /dev/null 2>&1; then
   echo "making $count truths in $suite (seed $seed) ..." >&2
   "$py" "$here/independent_rig.py" suite "$suite" --seed "$seed" --count "$count" >&2 || exit 1
 fi

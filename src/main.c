@@ -597,6 +597,7 @@ static void optim_progress(void *user, int evals, int failed, double best, doubl
 static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   const csFitReport *fr = &rep->fit;
   if (rep->init_note[0]) printf("  %s\n", rep->init_note);
+  if (rep->tol_note[0]) printf("  %s\n", rep->tol_note);
   printf("  %s\n", fr->verdict_text);
   if (rep->have_best && rep->failed > 0 && rep->fail_count > 0)
     printf("  %d of %d evaluations failed (rejected as steps); the most frequent reason (%d): %s\n", rep->failed,
@@ -641,8 +642,15 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
            fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
 }
 
+static void optim_notice(void *user, const char *text) {
+  progress_state *p = user;
+  fprintf(stderr, "%s  note: %s\n", p->tty ? "\r" : "", text);
+  fflush(stderr);
+}
+
 static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
   csOptimOptions o = {0};
+  o.notice = optim_notice;
   o.threads = oa->threads;
   o.out = oa->out;
   o.cancel = &interrupted;

@@ -217,7 +217,7 @@ csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, c
   int want = st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
   for (int r = 0; r < st->nrecords && st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_AUTO; r++) {
     const csRecord *rec = &st->record[r];
-    want |= rec->role == CS_ROLE_FIT && (rec->kind == CS_REC_RIG_SPRING || rec->kind == CS_REC_RIG_FORCE);
+    want |= rec->role == CS_ROLE_FIT && rec->kind != CS_REC_CRANE;
   }
   return want ? cs_fit_inverse_start(st, x, note, n, err) : CS_OK;
 }
@@ -431,6 +431,7 @@ static void free_works(csFitWork **w, int threads) {
 }
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
+  double t_begin = cs_wall_clock();
   memset(rep, 0, sizeof *rep);
   csLock lock = {-1, ""};
   csStatus s = prepare_folder(st, opt, rep, &lock, err);
@@ -457,6 +458,16 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
     cs_lock_release(&lock);
     return s;
+  }
+  /* least squares: the integrator's tolerance with the difference step */
+  csTolStudy *tuned = NULL;
+  if (fit && st->opt.lsq) {
+    double x0[CS_MAX_VARS];
+    for (int k = 0; k < st->nvars; k++) x0[k] = cs_var_x(&st->var[k], u0[0][k]);
+    tuned = cs_fit_tolerance(st, works, rep->threads, x0, rep->tol_note, sizeof rep->tol_note);
+    rep->tol_coarse = !tuned && rep->tol_note[0];
+    if (tuned) st = cs_tol_study(tuned);
+    if (rep->tol_note[0] && opt->notice && cs_mpi_rank() == 0) opt->notice(opt->progress_user, rep->tol_note);
   }
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
@@ -495,12 +506,14 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   if (cs_mpi_rank() > 0) { /* done: rank 0 reports */
     rmdir(rep->dir);
     memset(rep, 0, sizeof *rep);
+    free(tuned);
     return CS_OK;
   }
-  rep->wall = cs_wall_clock() - all.t0;
+  rep->wall = cs_wall_clock() - t_begin; /* the start from the data and the tolerance check too */
   if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   csError merr;
   cs_write_optim_manifest(st, rep, s, rep->dir, &merr);
   cs_lock_release(&lock);
+  free(tuned);
   return s;
 }

@@ -137,6 +137,142 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
   return status;
 }
 
+/* ---- the integrator's tolerance against the difference step --------------------- */
+
+/* the difference step of the search (lsq.c's LSQ_STEP) */
+#define TOL_STEP 1e-4
+/* a Jacobian whose columns move by more than this against a 100 times
+ * tighter tolerance measures the integrator, not the parameters */
+#define TOL_NOISE 0.1
+#define TOL_TIGHTEN 100.0
+#define TOL_CHECKED 1e-9
+
+struct csTolStudy {
+  csStudy st;
+  csRecord rec[CS_MAX_RECORDS];
+  csModel model[CS_MAX_RECORDS];
+};
+
+/* st with every record's adaptive tolerances (sim.rtol, sim.atol, rig.rtol,
+ * rig.atol) times f */
+static void tol_scaled(csTolStudy *h, const csStudy *st, double f) {
+  h->st = *st;
+  h->st.record = h->rec;
+  for (int r = 0; r < st->nrecords; r++) {
+    h->rec[r] = st->record[r];
+    cs_model_copy(&h->model[r], st->record[r].model);
+    h->model[r].rtol *= f, h->model[r].atol *= f;
+    h->model[r].rig.rtol *= f, h->model[r].rig.atol *= f;
+    h->rec[r].model = &h->model[r];
+  }
+}
+
+/* the largest relative change of a forward-difference column at x between
+ * the tolerances of a and of b (inf when a point fails) */
+static double column_change(const csStudy *a, const csStudy *b, csFitWork *const *works, int threads,
+                            const double *x0) {
+  int n = a->nvars, N = cs_fit_size(a), P = n + 1;
+  double (*x)[CS_MAX_VARS] = malloc(sizeof *x * (size_t)P);
+  double *R[2] = {malloc(sizeof(double) * (size_t)N * P), malloc(sizeof(double) * (size_t)N * P)};
+  int *ok = malloc(sizeof(int) * (size_t)P * 2), good = x && R[0] && R[1] && ok;
+  for (int p = 0; good && p < P; p++)
+    for (int j = 0; j < n; j++) {
+      const csVariable *v = &a->var[j];
+      double u = cs_var_u(v, x0[j]), h = TOL_STEP * (cs_var_u(v, v->hi) - cs_var_u(v, v->lo));
+      if (u + h > cs_var_u(v, v->hi)) h = -h;
+      x[p][j] = cs_var_x(v, p == j + 1 ? u + h : u);
+    }
+  for (int k = 0; good && k < 2; k++) {
+    const csStudy *s = k ? b : a;
+    for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], s);
+    cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R[k], ok + k * P, NULL);
+    for (int p = 0; p < P; p++) good = good && ok[k * P + p];
+  }
+  for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], a);
+  double worst = good ? 0 : INFINITY;
+  for (int j = 0; good && j < n; j++) {
+    double d = 0, s = 0;
+    for (int i = 0; i < N; i++) {
+      double ca = R[0][(size_t)(j + 1) * N + i] - R[0][i], cb = R[1][(size_t)(j + 1) * N + i] - R[1][i];
+      d += (ca - cb) * (ca - cb), s += cb * cb;
+    }
+    if (s > 0) worst = fmax(worst, sqrt(d / s));
+  }
+  free(x), free(R[0]), free(R[1]), free(ok);
+  return worst;
+}
+
+/* whether a record's tolerance is the study's own (not the default) */
+static int pinned(const csStudy *st, int crane) {
+  csModel d;
+  cs_model_default(&d);
+  for (int r = 0; r < st->nrecords; r++) {
+    const csModel *m = st->record[r].model;
+    if (crane && st->record[r].kind == CS_REC_CRANE && m->rtol != d.rtol) return 1;
+    if (!crane && st->record[r].kind != CS_REC_CRANE && m->rig.rtol != d.rig.rtol) return 1;
+  }
+  return 0;
+}
+
+csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int threads, const double *x0, char *note,
+                             size_t nnote) {
+  note[0] = '\0';
+  int crane = 0, rig = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    const csRecord *rec = &st->record[r];
+    if (rec->role != CS_ROLE_FIT) continue;
+    /* tolerances at or below TOL_CHECKED are left alone: a check there costs
+     * more than the fit (the rig's default, 1e-10, is one) */
+    if (rec->kind == CS_REC_CRANE) crane |= rec->model->integrator != CS_INTEG_RK4 && rec->model->rtol > TOL_CHECKED;
+    else
+      rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator == CS_RIG_CVODE &&
+             rec->model->rig.rtol > TOL_CHECKED;
+  }
+  if (!crane && !rig) return NULL; /* fixed steps, or closed forms: nothing to choose */
+  csTolStudy *h = malloc(sizeof *h), *tight = malloc(sizeof *tight);
+  if (!h || !tight) {
+    free(h), free(tight);
+    return NULL;
+  }
+  const char *key = crane ? "sim.rtol" : "rig.rtol";
+  double tol0 = crane ? st->record[0].model->rtol : st->record[0].model->rig.rtol;
+  for (int r = 0; r < st->nrecords; r++)
+    if ((st->record[r].kind == CS_REC_CRANE) == (crane != 0)) {
+      tol0 = crane ? st->record[r].model->rtol : st->record[r].model->rig.rtol;
+      break;
+    }
+  int fixed = pinned(st, crane != 0);
+  double f = 1.0, change = 0;
+  tol_scaled(h, st, 1.0);
+  for (int k = 0; k < 3; k++) {
+    tol_scaled(tight, st, f / TOL_TIGHTEN);
+    change = column_change(&h->st, &tight->st, works, threads, x0);
+    if (change <= TOL_NOISE || fixed) break;
+    f /= TOL_TIGHTEN; /* tighten, and check the tighter one in turn */
+    tol_scaled(h, st, f);
+  }
+  free(tight);
+  for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], st); /* the study's own, unless tightened below */
+  if (fixed && change > TOL_NOISE) {
+    snprintf(note, nnote, "%s = %g, set by the study, is too coarse for a least-squares fit: the finite differences of "
+                          "its simulations change by %.0f %% at a %g times tighter tolerance, so the Jacobian measures "
+                          "the integrator, not the parameters; the fit needs %s <= %g (or leave it out and the fit "
+                          "chooses it); it goes on at %g", key, tol0, 100 * fmin(change, 99.99), TOL_TIGHTEN, key,
+             tol0 / TOL_TIGHTEN, tol0);
+    free(h);
+    return NULL;
+  }
+  if (f == 1.0) {
+    free(h);
+    return NULL;
+  }
+  snprintf(note, nnote, "%s %g -> %g: the finite differences of the simulations at %g measured the integrator (their "
+                        "columns changed by more than %.0f %% at a tighter tolerance)%s", key, tol0, tol0 * f, tol0,
+           100 * TOL_NOISE, change > TOL_NOISE ? "; still not settled at the tightest tried" : "");
+  for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
+  return h;
+}
+
 /* ---- the noise from the residuals ------------------------------------------------- */
 
 /* channels whose noise came from the data get the noise their residuals
@@ -321,7 +457,9 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
     return;
   }
   fr->verdict = CS_FIT_CONVERGED;
-  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g", fr->step, fr->s2);
+  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g%s", fr->step,
+                     fr->s2, rep->tol_coarse ? " (but at a tolerance too coarse for its differences: see the note "
+                                               "before the search)" : "");
   coloured_channels(st, fr, t + len, n - (size_t)len);
 }
 

@@ -122,6 +122,20 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy);
 
 /* ---- a fit's search and conclusion (optim_fit.c) --------------------------------- */
 
+/* the integrator's tolerance of a least-squares fit, chosen with the
+ * difference step at the start x0: the forward-difference columns at the
+ * records' tolerances against 100 times tighter.  When they move by more
+ * than 10 %, a tolerance the study does not set is tightened 100-fold (up
+ * to twice) and the copy of the study with it returned (the works bound to
+ * it; free() it after the fit), with a note; a tolerance the study sets is
+ * kept, and the note says it is too coarse and what it needs.  Tolerances
+ * of 1e-9 and below are not checked (the rig's default is 1e-10).  NULL:
+ * the study as it is (note says why, or is empty). */
+typedef struct csTolStudy csTolStudy;
+csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int threads, const double *x0, char *note,
+                             size_t nnote);
+static inline const csStudy *cs_tol_study(const csTolStudy *t) { return (const csStudy *)t; }
+
 /* one least-squares search from u (overwritten by the best point, *f its
  * objective), logged with phase; returns GSL's status */
 int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,

@@ -311,6 +311,7 @@ static csStatus write_fit_md(const csStudy *st, const double *xbest, const csOpt
           st->opt.lsq ? "Least squares (GSL trust-region Levenberg-Marquardt)" : "NLopt", st->opt.starts,
           st->opt.starts > 1 ? "s" : "", rep->evals, rep->f_start, rep->f_best);
   if (rep->init_note[0]) fprintf(md, "Optimize.init: %s.\n\n", rep->init_note);
+  if (rep->tol_note[0]) fprintf(md, "The integrator's tolerance: %s.\n\n", rep->tol_note);
   fit_verdict(md, st, rep);
   fit_parameters(md, st, xbest, &rep->fit);
   fit_records(md, st, &rep->fit);
