@@ -906,8 +906,14 @@ static int dispatch(int argc, char **argv) {
  * and prints.  Other commands run on rank 0 alone. */
 int main(int argc, char **argv) {
   if (cs_mpi_init(&argc, &argv) != 0) return EXIT_BAD_INPUT;
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  /* sigaction, not signal(): under _POSIX_C_SOURCE signal() is System V's,
+   * which resets the handler, so a second Ctrl-C would kill with no cleanup */
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
   int rank = cs_mpi_rank();
   int rc = rank == 0 || (argc >= 2 && strcmp(argv[1], "run") == 0) ? dispatch(argc, argv) : 0;
   cs_mpi_finalize();

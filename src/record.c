@@ -522,12 +522,24 @@ static csStatus channel_noise(csStudy *st, csRecord *r, const record_keys *k, cs
   csStatus s = CS_OK;
   if (k->noise[0] && (s = per_channel(st, r, k->noise, k->nline, "noise", v, 1, err)) == CS_OK)
     for (int c = 0; c < r->nch; c++) r->ch[c].noise = v[c], r->ch[c].source = CS_NOISE_GIVEN;
-  if (k->weights[0] && (s = per_channel(st, r, k->weights, k->wline, "weights", v, 0, err)) == CS_OK)
-    for (int c = 0; c < r->nch; c++) r->ch[c].noise = v[c] > 0 ? 1.0 / v[c] : INFINITY, r->ch[c].source = CS_NOISE_WEIGHTS;
+  if (k->weights[0] && (s = per_channel(st, r, k->weights, k->wline, "weights", v, 1, err)) == CS_OK)
+    for (int c = 0; c < r->nch; c++) r->ch[c].noise = 1.0 / v[c], r->ch[c].source = CS_NOISE_WEIGHTS;
+  /* residuals of a noise below this would overflow when squared */
+  for (int c = 0; s == CS_OK && (k->noise[0] || k->weights[0]) && c < r->nch; c++)
+    if (!(r->ch[c].noise >= 1e-100 && r->ch[c].noise <= 1e100))
+      s = cs_study_fail(err, st, k->noise[0] ? k->nline : k->wline, k->noise[0] ? full : "weights", CS_ERR_BOUNDS,
+                        "channel %s: a noise of %g is outside 1e-100 .. 1e100 (its squared residuals would not be "
+                        "finite)", r->ch[c].name, r->ch[c].noise);
   if (s != CS_OK || k->noise[0] || k->weights[0]) return s;
   for (int c = 0; c < r->nch; c++) {
     r->ch[c].noise = cs_record_noise_estimate(r, c);
     r->ch[c].source = CS_NOISE_DATA;
+    /* no robust spread (a constant or coarsely quantised channel): no
+     * noise can be read from it, and none is made up */
+    if (!(r->ch[c].noise > 0))
+      return cs_study_fail(err, st, r->line, full, CS_ERR_INVALID,
+                           "channel %s: its noise cannot be estimated from the data (the robust spread of its samples "
+                           "about their neighbours is zero: constant or quantised): give noise = ...", r->ch[c].name);
   }
   return CS_OK;
 }
@@ -803,6 +815,14 @@ csStatus cs_study_parse_data(csStudy *st, const csIni *ini, csError *err) {
     if (n == CS_MAX_RECORDS) return cs_study_fail(err, st, ini->e[i].line, sec, CS_ERR_INVALID, "32 records at most");
     if ((strcmp(sec, "data") != 0 && strlen(sec) <= 5) || strlen(sec) >= 48)
       return cs_study_fail(err, st, ini->e[i].line, sec, CS_ERR_PARSE, "a record section is [data] or [data.NAME]");
+    /* NAME goes into CSV fields and file names unquoted: letters, digits, _ and - */
+    for (const char *p = sec + 5; strcmp(sec, "data") != 0 && *p; p++)
+      if (!isalnum((unsigned char)*p) && *p != '_' && *p != '-')
+        return cs_study_fail(err, st, ini->e[i].line, sec, CS_ERR_PARSE,
+                             "a record's NAME in [data.NAME] has letters, digits, _ and - only ('%c' is none)", *p);
+    if (strcmp(sec, "data.data") == 0)
+      return cs_study_fail(err, st, ini->e[i].line, sec, CS_ERR_PARSE,
+                           "[data.data] could not be told from [data]: name the record otherwise");
     snprintf(seen[n++], sizeof seen[0], "%s", sec);
   }
   if (n == 0) return cs_study_fail(err, st, 0, "data.file", CS_ERR_INVALID, "a fit needs [data] file = measured.csv");
@@ -831,13 +851,12 @@ double cs_record_noise_estimate(const csRecord *r, int c) {
   /* the samples present, in the order of time (or speed) */
   int n = 0;
   double *t = malloc(sizeof(double) * (size_t)r->nrows), *y = malloc(sizeof(double) * (size_t)r->nrows);
-  double *e = malloc(sizeof(double) * (size_t)r->nrows), big = 0;
+  double *e = malloc(sizeof(double) * (size_t)r->nrows);
   for (int i = 0; t && y && e && i < r->nrows; i++) {
     double v = cs_record_value(r, c, i);
     if (isnan(v)) continue;
     t[n] = r->t[i];
     y[n++] = v;
-    big = fmax(big, fabs(v));
   }
   /* a steady table need not be ordered: sort it by speed */
   if (r->kind == CS_REC_RIG_STEADY && n > 1) {
@@ -866,7 +885,5 @@ double cs_record_noise_estimate(const csRecord *r, int c) {
   free(t);
   free(y);
   free(e);
-  /* noise-free data: a floor far below the signal, so that weights stay finite */
-  double floor_ = 1e-9 * (big > 0 ? big : 1.0);
-  return sigma > floor_ ? sigma : floor_;
+  return sigma; /* 0: no spread (the caller refuses it), never a floor from the largest sample */
 }

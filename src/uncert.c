@@ -329,6 +329,12 @@ static void describe_unseen(const csStudy *st, const decomposition *d, int k, ch
   int n = d->n, idx[CS_MAX_VARS], m = 0;
   for (int j = 0; j < n; j++)
     if (fabs(d->V[j * n + k]) > 0.25) idx[m++] = j;
+  if (m == 0) { /* spread over every variable: name the largest */
+    int j = 0;
+    for (int q = 1; q < n; q++)
+      if (fabs(d->V[q * n + k]) > fabs(d->V[j * n + k])) j = q;
+    idx[m++] = j;
+  }
   if (m == 1) {
     snprintf(buf, size, "%s is not determined by the data", st->var[idx[0]].param->name);
   } else if (m == 2) {

@@ -143,6 +143,18 @@ expect 1 "failed: every evaluation failed; the most frequent reason \([0-9]+ of 
   "$exe" run "$tmp/v_fail.ini" --out "$tmp/v_fail"
 "$exe" run "$tmp/v_fail.ini" --out "$tmp/v_fail2" 2>&1 | grep -qE -- "->" && bad "a fit whose every evaluation failed printed values" || ok
 grep -q "^verdict = failed" "$tmp/v_fail/manifest.ini" && ok || bad "manifest.ini: no verdict = failed"
+# noise and names that would make results that are not results
+awk -F, '/^[#a-z]/ { print; next } { print $1 "," $2 ",1.0" }' studies/data/rig_chirp.csv > "$tmp/const.csv"
+printf '[study]\nname = c\nkind = fit\n[data]\ntarget = rig\nfile = %s\n[variables]\nrig.fc = 1, 0.1, 3\n' "$tmp/const.csv" > "$tmp/const.ini"
+expect 2 "const.ini:5: data.noise: channel F: its noise cannot be estimated from the data .*give noise =" -- "$exe" check "$tmp/const.ini"
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" -e 's/^noise = 0.01/weights = 0/' tests/data/optim/verdict.ini > "$tmp/w0.ini"
+expect 2 "w0.ini:[0-9]+: data.weights: one positive number per channel" -- "$exe" check "$tmp/w0.ini"
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" -e 's/^noise = 0.01/noise = 1e-300/' tests/data/optim/verdict.ini > "$tmp/n300.ini"
+expect 2 "n300.ini:[0-9]+: data.noise: channel F: a noise of 1e-300 is outside 1e-100 .. 1e100" -- "$exe" check "$tmp/n300.ini"
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" -e 's/^\[data\]/[data.a,b"c]/' tests/data/optim/verdict.ini > "$tmp/name.ini"
+expect 2 "name.ini:[0-9]+: data.a,b\"c: a record's NAME in \[data.NAME\] has letters, digits, _ and - only \(',' is none\)" -- "$exe" check "$tmp/name.ini"
+sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" -e 's/^\[data\]/[data.data]/' tests/data/optim/verdict.ini > "$tmp/dd.ini"
+expect 2 "\[data.data\] could not be told from \[data\]" -- "$exe" check "$tmp/dd.ini"
 expect 2 "bad_algorithm.ini:10: optimize.algorithm: unknown algorithm" -- "$exe" check tests/data/optim/bad_algorithm.ini
 expect 2 "cannot open the data file" -- "$exe" run tests/data/optim/bad_missing.ini --out "$tmp/nofit"
 expect 2 "--resume is for sweeps" -- "$exe" run studies/fit_rig_steady.ini --resume --out "$tmp/fit2"
@@ -180,7 +192,7 @@ printf 't,psi2\n0,0\n1,0\n3,0\n' > "$d/long.csv"
 printf '[study]\nname = long\nkind = fit\n[sim]\nduration = 2\n[data]\nfile = long.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$d/long.ini"
 expect 2 "long.ini.*sim.duration: record data runs to t = 3 s, beyond its simulation" -- "$exe" check "$d/long.ini"
 printf '\xef\xbb\xbf# a comment\r\n# another\r\nF,extra,t,v\r\n1,9,0,0.001\r\nnan,9,0.001,0.001\r\n1,9,0.002,0.001\r\n' > "$d/people.csv"
-rigfit people people.csv
+rigfit people people.csv "noise = 0.01"
 expect 0 "F \(1 missing\)|1 missing" -- "$exe" check "$d/people.ini"
 
 # a setting that a record's kind does not use is refused with file, line and
@@ -207,7 +219,8 @@ printf 't,psi2\n0,0\n1,0\n' > "$d/crane.csv"
 printf '[study]\nname = c\nkind = fit\n[data]\nfile = crane.csv\nchannels = psi2\nrig.fc = 2\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$d/use_rig.ini"
 expect 2 "use_rig.ini:7: data.rig.fc: a crane record does not use rig.fc \(the friction rig's\)" -- "$exe" check "$d/use_rig.ini"
 rigfit use_ok ok.csv "rig.mass = 2
-rig.rtol = 1e-9"
+rig.rtol = 1e-9
+noise = 0.01"
 expect 0 "use_ok.ini: ok" -- "$exe" check "$d/use_ok.ini"
 
 # two exports of a rig, as a data logger writes them: the force in volts
