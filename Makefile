@@ -88,7 +88,7 @@ LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
 
-.PHONY: all deps test sanitize bench clean run plots fuzz install uninstall
+.PHONY: all deps test sanitize bench bench-ident clean run plots fuzz install uninstall
 all: cranesim
 
 deps: $(DEPS_OK)
@@ -168,6 +168,22 @@ ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
 endif
 	./scripts/bench.sh ./cranesim $(BUILD)/bench_integrators $(BUILD)/bench_wall
+
+# the randomized identification suite (docs/benchmarks.md): rig records of
+# seeded random truths made by scripts/independent_rig.py (Debian's scipy,
+# installed here when missing), fitted from the generic start and scored;
+#   make bench-ident IDENT_COUNT=20 IDENT_SETS=abcf IDENT_DIR=/tmp/suite
+# (the records take 2-5 min a truth to make; IDENT_DIR keeps them for reruns)
+BENCH_DEBS  = python3-scipy python3-numpy
+IDENT_COUNT ?= 5
+IDENT_SETS  ?= abc
+IDENT_SEED  ?= 2026
+IDENT_DIR   ?= build/ident_suite_$(IDENT_SEED)_$(IDENT_COUNT)
+bench-ident: cranesim
+	@for p in $(BENCH_DEBS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; fi
+	@mkdir -p $(IDENT_DIR)
+	./scripts/bench_ident.sh ./cranesim $(IDENT_DIR) --count $(IDENT_COUNT) --seed $(IDENT_SEED) --sets $(IDENT_SETS)
 
 # libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
 # drive-table and --set parsers, seeded from the shipped files:

@@ -239,11 +239,43 @@ static void two_objectives(const csStudy *st, csFitWork *const *works, int threa
   free(R);
 }
 
+/* sigma1, which no equation error gives: the best of a log grid over its
+ * range with the others at the data's start (one batch of simulations) */
+#define SIGMA1_GRID 9
+static void sigma1_scan(const csStudy *st, csFitWork *const *works, int threads, double *x, char *note, size_t n) {
+  int j = -1;
+  for (int k = 0; k < st->nvars; k++)
+    if (strcmp(st->var[k].param->name, "rig.sigma1") == 0) j = k;
+  if (j < 0) return;
+  const csVariable *v = &st->var[j];
+  int N = cs_fit_size(st);
+  double pts[SIGMA1_GRID][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * SIGMA1_GRID);
+  int ok[SIGMA1_GRID];
+  if (!R) return;
+  double lo = cs_var_u(v, v->lo), hi = cs_var_u(v, v->hi), best = INFINITY, at = x[j];
+  for (int g = 0; g < SIGMA1_GRID; g++) {
+    memcpy(pts[g], x, sizeof(double) * (size_t)st->nvars);
+    pts[g][j] = cs_var_x(v, lo + (hi - lo) * (g + 0.5) / SIGMA1_GRID);
+  }
+  cs_fit_batch(works, threads, SIGMA1_GRID, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
+  for (int g = 0; g < SIGMA1_GRID; g++) {
+    double a = 0;
+    for (int i = 0; ok[g] && i < N; i++) a += R[(size_t)g * N + i] * R[(size_t)g * N + i];
+    if (ok[g] && a < best) best = a, at = pts[g][j];
+  }
+  free(R);
+  if (!isfinite(best)) return;
+  x[j] = at;
+  size_t len = strlen(note);
+  snprintf(note + len, n - len, " rig.sigma1 %.4g (the best of %d over its range)", at, SIGMA1_GRID);
+}
+
 static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *const *works, int threads, double *u0,
                            csError *err) {
   double x[CS_MAX_VARS], f[2];
   csStatus s = cs_fit_data_start(st, x, rep->init_note, sizeof rep->init_note, err);
   if (s != CS_OK || !rep->init_note[0]) return s;
+  sigma1_scan(st, works, threads, x, rep->init_note, sizeof rep->init_note);
   /* the safer of the two: a data start the records follow less well than
    * the given one is not taken (the equation error is only a guess of the
    * output error) */
