@@ -36,6 +36,8 @@
 #define INV_STICK 0.002
 /* a stick-slip cycle: its slip reaches this fraction of the largest speed */
 #define INV_BREAK_SLIP 0.25
+/* the curve is fitted to at most this many sliding samples */
+#define INV_CURVE_SAMPLES 3000
 /* the v_s grid: points per decade */
 #define INV_VS_PER_DECADE 12
 
@@ -226,8 +228,9 @@ int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs
   int m = 0;
   for (int i = 0; i < s->n; i++) m += isfinite(s->v[i]) && s->v[i] != 0.0;
   if (m < 10 || !(vs_lo > 0) || !(vs_hi >= vs_lo)) return -1;
-  /* at most 20000 samples, evenly taken */
-  int stride = m > 20000 ? (m + 19999) / 20000 : 1, p = 0;
+  /* at most INV_CURVE_SAMPLES samples, evenly taken (the robust regression
+   * is iterated at every v_s tried) */
+  int stride = m > INV_CURVE_SAMPLES ? (m + INV_CURVE_SAMPLES - 1) / INV_CURVE_SAMPLES : 1, p = 0;
   curve_ctx k = {(m + stride - 1) / stride, isfinite(fs_fixed), fs_fixed, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
   /* F_s free: (F_c, F_s - F_c, sigma2); fixed: (F_c, sigma2) of
    * F sgn(v) - F_s e = F_c (1 - e) + sigma2 |v| */
@@ -255,7 +258,7 @@ int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs
   if (!status && gbest >= 0 && span > 0) {
     const double gr = 0.5 * (sqrt(5.0) - 1.0);
     double a = lv + span * (gbest > 0 ? gbest - 1 : 0) / G, b = lv + span * (gbest < G ? gbest + 1 : G) / G;
-    for (int it = 0; it < 30 && b - a > 1e-6; it++) {
+    for (int it = 0; it < 25 && b - a > 1e-4; it++) {
       double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
       double f1 = curve_at(&k, exp(x1), cur);
       if (f1 < best) best = f1, memcpy(out, cur, sizeof cur);

@@ -246,7 +246,11 @@ static void sigma1_scan(const csStudy *st, csFitWork *const *works, int threads,
   int j = -1;
   for (int k = 0; k < st->nvars; k++)
     if (strcmp(st->var[k].param->name, "rig.sigma1") == 0) j = k;
-  if (j < 0) return;
+  int mass = 0; /* only where the mass is simulated: an imposed motion sees sigma1 from any start */
+  for (int r = 0; r < st->nrecords; r++)
+    mass |= st->record[r].role == CS_ROLE_FIT &&
+            (st->record[r].kind == CS_REC_RIG_SPRING || st->record[r].kind == CS_REC_RIG_FORCE);
+  if (j < 0 || !mass) return;
   const csVariable *v = &st->var[j];
   int N = cs_fit_size(st);
   double pts[SIGMA1_GRID][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * SIGMA1_GRID);

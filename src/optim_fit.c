@@ -50,6 +50,8 @@ static void log_point(void *ctx, int phase, const double *x, double f, int ok, c
   lg->phase = keep;
 }
 
+static double objective_at(const csStudy *st, csFitWork *w, const double *u);
+
 /* ---- horizons: the first part of every record ------------------------------------- */
 
 /* the study st with every timed record cut to the first frac of its window
@@ -124,6 +126,12 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
     lsq_stage(&h->st, &l, robust, u, f);
   }
   for (int t = 0; h && t < threads; t++) cs_fit_work_bind(works[t], st);
+  /* the whole records from the better of the horizons' end and the given
+   * start: a short span can lead where the whole records follow worse */
+  if (h && !(opt->cancel && *opt->cancel)) {
+    double fh = objective_at(st, works[0], u), fg = objective_at(st, works[0], u_given);
+    if (fg < fh) memcpy(u, u_given, sizeof(double) * (size_t)st->nvars);
+  }
   free(h);
   l.phase = lg->phase;
   /* the end point is the best point of the search (LM never accepts a worse
