@@ -43,25 +43,11 @@
 
 /* ---- smoothing and differentiation ------------------------------------------------ */
 
-int cs_smooth_derivatives(const double *t, const double *y, int n, double width, double *y0, double *y1,
-                          double *y2) {
-  if (n < 8 || !(t[n - 1] > t[0])) return -1;
-  double h = (t[n - 1] - t[0]) / (n - 1);
-  int uniform = 1;
-  for (int i = 1; i < n && uniform; i++) uniform = fabs(t[i] - t[i - 1] - h) < 1e-6 * h;
-  /* the kernels over +-H samples, Gaussian weights of sig samples times
-   * low polynomials whose moments make a parabola's value, a cubic's
-   * slope and a parabola's curvature exact (a Savitzky-Golay filter with
-   * Gaussian weights) */
-  double sig = fmax(width / h, 1.0);
-  int H = (int)ceil(INV_KERNEL_SIGMAS * sig);
-  if (2 * H + 1 > n) H = (n - 1) / 2;
-  double *w = malloc(sizeof(double) * (size_t)(3 * (2 * H + 1))), *u = malloc(sizeof(double) * (size_t)n);
-  if (!w || !u) {
-    free(w), free(u);
-    return -1;
-  }
-  double *w0 = w + H, *w1 = w + 3 * H + 1, *w2 = w + 5 * H + 2;
+/* the smoothing kernels over -H..H (w0[j], w1[j], w2[j] for j in -H..H):
+ * Gaussian weights of sig samples times low polynomials whose moments
+ * make a parabola's value, a cubic's slope and a parabola's curvature
+ * exact (a Savitzky-Golay filter with Gaussian weights) */
+static void make_kernels(int H, double sig, double *w0, double *w1, double *w2) {
   double S[7] = {0};                   /* moments sum j^k g(j) */
   for (int j = -H; j <= H; j++) {
     double g = exp(-0.5 * j * j / (sig * sig)), p = 1;
@@ -81,6 +67,25 @@ int cs_smooth_derivatives(const double *t, const double *y, int n, double width,
     m2 += w2[j] * jj;
   }
   for (int j = -H; j <= H; j++) w2[j] *= 2.0 / m2;
+}
+
+int cs_smooth_derivatives(const double *t, const double *y, int n, double width, double *y0, double *y1,
+                          double *y2) {
+  if (n < 8 || !(t[n - 1] > t[0])) return -1;
+  double h = (t[n - 1] - t[0]) / (n - 1);
+  int uniform = 1;
+  for (int i = 1; i < n && uniform; i++) uniform = fabs(t[i] - t[i - 1] - h) < 1e-6 * h;
+  /* the kernels over +-H samples of a Gaussian of sig samples */
+  double sig = fmax(width / h, 1.0);
+  int H = (int)ceil(INV_KERNEL_SIGMAS * sig);
+  if (2 * H + 1 > n) H = (n - 1) / 2;
+  double *w = malloc(sizeof(double) * (size_t)(3 * (2 * H + 1))), *u = malloc(sizeof(double) * (size_t)n);
+  if (!w || !u) {
+    free(w), free(u);
+    return -1;
+  }
+  double *w0 = w + H, *w1 = w + 3 * H + 1, *w2 = w + 5 * H + 2;
+  make_kernels(H, sig, w0, w1, w2);
   /* the samples on the uniform grid of the span (linear between them when uneven) */
   for (int i = 0, k = 0; i < n; i++) {
     double ti = t[0] + i * h;

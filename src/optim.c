@@ -466,6 +466,18 @@ static void free_works(csFitWork **w, int threads) {
   free(w);
 }
 
+/* least squares: the integrator's tolerance with the difference step at
+ * the first start (cs_fit_tolerance), said before the search */
+static csTolStudy *choose_tolerance(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works,
+                                    const double *u0, csOptimReport *rep) {
+  double x0[CS_MAX_VARS];
+  for (int k = 0; k < st->nvars; k++) x0[k] = cs_var_x(&st->var[k], u0[k]);
+  csTolStudy *tuned = cs_fit_tolerance(st, works, rep->threads, x0, rep->tol_note, sizeof rep->tol_note);
+  rep->tol_coarse = !tuned && rep->tol_note[0];
+  if (rep->tol_note[0] && opt->notice && cs_mpi_rank() == 0) opt->notice(opt->progress_user, rep->tol_note);
+  return tuned;
+}
+
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
   double t_begin = cs_wall_clock();
   memset(rep, 0, sizeof *rep);
@@ -495,16 +507,8 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     cs_lock_release(&lock);
     return s;
   }
-  /* least squares: the integrator's tolerance with the difference step */
-  csTolStudy *tuned = NULL;
-  if (fit && st->opt.lsq) {
-    double x0[CS_MAX_VARS];
-    for (int k = 0; k < st->nvars; k++) x0[k] = cs_var_x(&st->var[k], u0[0][k]);
-    tuned = cs_fit_tolerance(st, works, rep->threads, x0, rep->tol_note, sizeof rep->tol_note);
-    rep->tol_coarse = !tuned && rep->tol_note[0];
-    if (tuned) st = cs_tol_study(tuned);
-    if (rep->tol_note[0] && opt->notice && cs_mpi_rank() == 0) opt->notice(opt->progress_user, rep->tol_note);
-  }
+  csTolStudy *tuned = fit && st->opt.lsq ? choose_tolerance(st, opt, works, u0[0], rep) : NULL;
+  if (tuned) st = cs_tol_study(tuned);
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
   const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;
