@@ -63,7 +63,7 @@ static void evaluate(lsq_ctx *c, int P, const double (*u)[CS_MAX_VARS], int phas
       for (int i = 0; i < c->N; i++) f += R[i] * R[i];
     if (c->ok[k] && !isfinite(f)) {
       c->ok[k] = 0;
-      snprintf(c->why[k], sizeof c->why[k], "the objective overflows: a residual of %g noise", sqrt(DBL_MAX));
+      snprintf(c->why[k], sizeof c->why[k], "the objective overflows: residuals beyond %.0e noise", sqrt(DBL_MAX));
     }
     if (c->ok[k] && l->robust) /* soft L1: rho -> sign(rho) sqrt(2 (sqrt(1 + rho^2) - 1)) */
       for (int i = 0; i < c->N; i++) {
