@@ -92,6 +92,10 @@ typedef struct {
                                 rig.mass x the imposed acceleration (the
                                 rate of the cubic through the velocities):
                                 the force measured behind a mass */
+  int from_state;            /* 1: the run starts at t[0] in the state
+                                y0 = (x, v, z), not at rest (a segment of a
+                                record, re-initialised from its measurements) */
+  double y0[3];
 } csRigDrive;
 
 /* the integrator memory of rig runs, reused from run to run */

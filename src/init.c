@@ -18,17 +18,33 @@
  * phase.  Nothing here simulates: it costs a few milliseconds. */
 #include "init_impl.h"
 
+#include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit.h>
+#include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_friction.h"
+#include "cs_rig.h"
+
 /* the Gaussian's standard deviation of the smoothing, s, and the kernel's
  * half-width in standard deviations */
 #define INV_SMOOTH_S 0.01
+/* shooting: a stick phase of at least this many samples, at most this many
+ * cycles, the integrator's tolerance (no tighter than the records'), the
+ * difference step in the logarithms, the iterations, a failed cycle's residuals */
+#define INV_SHOOT_MIN_STICK 20
+#define INV_SHOOT_SEGMENTS 8
+#define INV_SHOOT_RTOL 1e-8
+#define INV_SHOOT_STEP 1e-4
+#define INV_SHOOT_ITER 40
+#define INV_SHOOT_FAILED 1e8
+/* the scale of a cycle's force extremes in their residuals, relative */
+#define INV_FEATURE_REL 1e-4
 #define INV_KERNEL_SIGMAS 3.0
 /* sliding: |v| above this fraction of the record's largest speed */
 #define INV_SLIDE 0.01
@@ -352,6 +368,392 @@ int cs_inv_stiffness(const csInvSamples *s, double fs, double *sigma0) {
   return ok ? 0 : -1;
 }
 
+/* ---- the dynamic equation error: the LuGre law along the measured motion ---------- */
+
+void cs_inv_tracks_free(csInvTracks *k) {
+  free(k->t), free(k->v), free(k->F), free(k->first);
+  memset(k, 0, sizeof *k);
+}
+
+int cs_inv_track_add(csInvTracks *k, const double *t, const double *v, const double *F, int n) {
+  int m = 0;
+  for (int i = 0; i < n; i++) m += isfinite(t[i]) && isfinite(v[i]) && isfinite(F[i]);
+  if (m < 8) return 0;
+  if (k->n + m > k->cap) {
+    int cap = 2 * (k->n + m);
+    double *a = realloc(k->t, sizeof(double) * (size_t)cap);
+    if (a) k->t = a;
+    double *b = realloc(k->v, sizeof(double) * (size_t)cap);
+    if (b) k->v = b;
+    double *c = realloc(k->F, sizeof(double) * (size_t)cap);
+    if (c) k->F = c;
+    if (!a || !b || !c) return -1;
+    k->cap = cap;
+  }
+  int *f = realloc(k->first, sizeof(int) * (size_t)(k->ntrack + 2));
+  if (!f) return -1;
+  k->first = f;
+  k->first[k->ntrack] = k->n;
+  for (int i = 0; i < n; i++)
+    if (isfinite(t[i]) && isfinite(v[i]) && isfinite(F[i])) k->t[k->n] = t[i], k->v[k->n] = v[i], k->F[k->n++] = F[i];
+  k->first[++k->ntrack] = k->n;
+  return 0;
+}
+
+/* theta's search coordinates: logarithms, sigma2 as it is (it may be 0) */
+typedef struct {
+  const csInvTracks *k;
+  int fit[6], np, idx[6];
+  double theta[6], lo[6], hi[6];
+} dyn_ctx;
+
+static void dyn_theta(const dyn_ctx *c, const gsl_vector *p, double th[6]) {
+  memcpy(th, c->theta, sizeof c->theta);
+  for (int j = 0; j < c->np; j++) {
+    int q = c->idx[j];
+    double y = gsl_vector_get(p, (size_t)j);
+    th[q] = q == 2 ? y : exp(y);
+    th[q] = fmin(fmax(th[q], c->lo[q]), c->hi[q]);
+  }
+}
+
+static double stribeck(const double th[6], double v) {
+  double r = v / th[5];
+  return th[3] + (th[4] - th[3]) * exp(-r * r);
+}
+
+static int dyn_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
+  const dyn_ctx *c = ctx;
+  const csInvTracks *k = c->k;
+  double th[6];
+  dyn_theta(c, p, th);
+  for (int r = 0; r < k->ntrack; r++) {
+    double z = 0;
+    for (int i = k->first[r]; i < k->first[r + 1]; i++) {
+      double v = k->v[i], g = stribeck(th, v);
+      double zdot = v - th[0] * fabs(v) * z / g;
+      gsl_vector_set(res, (size_t)i, th[0] * z + th[1] * zdot + th[2] * v - k->F[i]);
+      if (i + 1 == k->first[r + 1]) break;
+      /* to the next sample with the interval's mean velocity held:
+       * zdot = vm - a z is linear in z, solved exactly */
+      double vm = 0.5 * (v + k->v[i + 1]), h = k->t[i + 1] - k->t[i], a = th[0] * fabs(vm) / stribeck(th, vm);
+      z = a * h > 1e-9 ? vm / a + (z - vm / a) * exp(-a * h) : z + vm * h;
+    }
+  }
+  return GSL_SUCCESS;
+}
+
+int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
+                   double *rms) {
+  gsl_set_error_handler_off();
+  dyn_ctx c = {.k = k};
+  memcpy(c.fit, fit, sizeof c.fit), memcpy(c.theta, theta, sizeof c.theta);
+  memcpy(c.lo, lo, sizeof c.lo), memcpy(c.hi, hi, sizeof c.hi);
+  for (int q = 0; q < 6; q++) {
+    if (!(theta[q] > 0 || (q == 2 && theta[q] >= 0))) return -1;
+    if (fit[q]) c.idx[c.np++] = q;
+  }
+  if (c.np == 0 || k->n < 4 * c.np) return -1;
+  gsl_vector *p = gsl_vector_alloc((size_t)c.np);
+  gsl_multifit_nlinear_fdf fdf = {.f = dyn_f, .df = NULL, .fvv = NULL, .n = (size_t)k->n, .p = (size_t)c.np,
+                                  .params = &c};
+  gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
+  par.trs = gsl_multifit_nlinear_trs_lm;
+  par.scale = gsl_multifit_nlinear_scale_more;
+  gsl_multifit_nlinear_workspace *w =
+      p ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)k->n, (size_t)c.np) : NULL;
+  if (!w) {
+    gsl_vector_free(p);
+    return -1;
+  }
+  for (int j = 0; j < c.np; j++) {
+    int q = c.idx[j];
+    gsl_vector_set(p, (size_t)j, q == 2 ? theta[q] : log(theta[q]));
+  }
+  int info = 0, status = gsl_multifit_nlinear_init(p, &fdf, w);
+  double f0 = NAN, f1 = NAN;
+  if (status == GSL_SUCCESS) {
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f0);
+    status = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-12, NULL, NULL, &info, w);
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f1);
+  }
+  int ok = (status == GSL_SUCCESS || status == GSL_EMAXITER) && isfinite(f1) && f1 < f0;
+  if (ok) {
+    dyn_theta(&c, gsl_multifit_nlinear_position(w), theta);
+    *rms = sqrt(f1 / (double)k->n);
+  }
+  gsl_multifit_nlinear_free(w);
+  gsl_vector_free(p);
+  return ok ? 0 : -1;
+}
+
+/* ---- shooting: each cycle of a simulated mass from its measured start ----------- */
+
+/* one cycle of a record that simulates the mass (a spring pull, a force
+ * record): from the middle of a stick phase to the middle of the next, its
+ * rows [i0, i1), its drive samples [k0, k1] (a force record's), and the
+ * state measured at t0 (the friction force F0 = u - m a gives the bristles) */
+typedef struct {
+  const csRecord *rec;
+  int i0, i1, k0, k1;
+  double t0, x0, v0, F0;
+  double umax, umin;           /* a spring pull's: the spring force's largest
+                                  (at breakaway), its smallest after (NAN: none) */
+} shoot_seg;
+
+typedef struct {
+  shoot_seg *seg;
+  int n, cap;
+  /* the fit's work */
+  int fit[6], np, idx[6], rows;
+  int features;                /* 1: residuals of umax and umin, not of the samples */
+
+  double theta[6], lo[6], hi[6];
+  csRigSim *sim;
+  double (*out)[CS_RIG_NOUT];
+  int nout;
+  double *noise;               /* per segment and channel: its noise */
+} shoot_list;
+
+/* the work of a fit freed, the cycles kept */
+static void shoot_reset(shoot_list *L) {
+  free(L->out), free(L->noise);
+  if (L->sim) cs_rig_sim_free(L->sim);
+  L->out = NULL, L->noise = NULL, L->sim = NULL;
+}
+
+static void shoot_free(shoot_list *L) {
+  free(L->seg), free(L->out), free(L->noise);
+  if (L->sim) cs_rig_sim_free(L->sim);
+  memset(L, 0, sizeof *L);
+}
+
+/* the first row at or after t (rows increasing) */
+static int row_at(const csRecord *rec, double t) {
+  int a = 0, b = rec->nrows;
+  while (a < b) {
+    int m = (a + b) / 2;
+    if (rec->t[m] < t) a = m + 1;
+    else b = m;
+  }
+  return a;
+}
+
+/* a spring pull's cycle, rows [i0, i1): the spring force's largest value
+ * and its smallest after it, from the simulated outputs (out) or else the
+ * record's x or u channel */
+static void cycle_extremes(const csRecord *rec, int i0, int i1, double (*out)[CS_RIG_NOUT], double *umax,
+                           double *umin) {
+  const csRig *rig = &rec->model->rig;
+  int cx = -1, cu = -1;
+  for (int c = 0; c < rec->nch; c++) {
+    if (rec->ch[c].sim == CS_RIG_X) cx = c;
+    if (rec->ch[c].sim == CS_RIG_U) cu = c;
+  }
+  *umax = *umin = NAN;
+  int at = -1;
+  for (int i = i0; i < i1; i++) {
+    double u = out ? out[i - i0][CS_RIG_U]
+               : cu >= 0 ? cs_record_value(rec, cu, i)
+               : cx >= 0 ? rig->spring * (rig->pull_speed * rec->t[i] - cs_record_value(rec, cx, i)) : NAN;
+    if (isnan(u)) continue;
+    if (!(u <= *umax)) *umax = u, at = i, *umin = NAN;
+    else if (at >= 0 && !(u >= *umin)) *umin = u;
+  }
+}
+
+/* the cycles of one record from its smoothed motion (t, x, v and the
+ * friction force F at m samples): the middles of its stick phases */
+static int shoot_add(shoot_list *L, const csRecord *rec, const double *t, const double *x, const double *v,
+                     const double *F, int m) {
+  double vmax = 0;
+  for (int i = 0; i < m; i++) vmax = fmax(vmax, fabs(v[i]));
+  if (!(vmax > 0)) return 0;
+  double prev = NAN;
+  int a = -1;
+  for (int i = 0; i <= m; i++) {
+    int stuck = i < m && fabs(v[i]) < INV_STICK * vmax;
+    if (stuck && a < 0) a = i;
+    if (stuck || a < 0) continue;
+    int mid = (a + i - 1) / 2, len = i - a;
+    a = -1;
+    if (len < INV_SHOOT_MIN_STICK) continue;
+    if (isfinite(prev)) {
+      if (L->n == L->cap) {
+        int cap = L->cap ? 2 * L->cap : 16;
+        shoot_seg *g = realloc(L->seg, sizeof *g * (size_t)cap);
+        if (!g) return -1;
+        L->seg = g, L->cap = cap;
+      }
+      shoot_seg *g = &L->seg[L->n];
+      g->rec = rec;
+      g->i0 = row_at(rec, t[(int)prev]), g->i1 = row_at(rec, t[mid]);
+      g->t0 = rec->t[g->i0];
+      int j = (int)prev;
+      g->x0 = x[j], g->v0 = v[j], g->F0 = F[j];
+      g->k0 = g->k1 = 0;
+      if (rec->kind == CS_REC_RIG_FORCE) {
+        int k = 0;
+        while (k + 1 < rec->ndrive && rec->tdrive[k + 1] <= g->t0) k++;
+        g->k0 = k;
+        while (k + 1 < rec->ndrive && rec->tdrive[k] < rec->t[g->i1 - 1]) k++;
+        g->k1 = k;
+        g->t0 = rec->tdrive[g->k0];
+      }
+      g->umax = g->umin = NAN;
+      if (rec->kind == CS_REC_RIG_SPRING) cycle_extremes(rec, g->i0, g->i1, NULL, &g->umax, &g->umin);
+      if (g->i1 - g->i0 >= 8 && (rec->kind != CS_REC_RIG_FORCE || g->k1 > g->k0)) L->n++;
+    }
+    prev = mid;
+  }
+  return 0;
+}
+
+static void shoot_theta(const shoot_list *L, const gsl_vector *p, double th[6]) {
+  memcpy(th, L->theta, sizeof L->theta);
+  for (int j = 0; j < L->np; j++) {
+    int q = L->idx[j];
+    double y = gsl_vector_get(p, (size_t)j);
+    th[q] = fmin(fmax(q == 2 ? y : exp(y), L->lo[q]), L->hi[q]);
+  }
+}
+
+/* the residuals (simulated - measured) / noise of every cycle at theta; a
+ * cycle that does not simulate stands as residuals of INV_SHOOT_FAILED */
+static int shoot_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
+  shoot_list *L = ctx;
+  double th[6];
+  shoot_theta(L, p, th);
+  size_t r = 0;
+  for (int g = 0; g < L->n; g++) {
+    const shoot_seg *sg = &L->seg[g];
+    const csRecord *rec = sg->rec;
+    csRig rig = rec->model->rig;
+    rig.lugre.sigma0 = th[0], rig.lugre.sigma1 = th[1], rig.lugre.sigma2 = th[2];
+    rig.lugre.mu_k = th[3], rig.lugre.mu_s = th[4], rig.lugre.v_s = th[5];
+    rig.integrator = CS_RIG_CVODE;
+    rig.rtol = fmax(rig.rtol, INV_SHOOT_RTOL);
+    double zmax = 0.999 * cs_lugre_gmax(&rig.lugre) / th[0];
+    double z0 = (sg->F0 - (th[1] + th[2]) * sg->v0) / th[0];
+    int nr = sg->i1 - sg->i0, forced = rec->kind == CS_REC_RIG_FORCE;
+    csRigDrive d = {.experiment = forced ? CS_RIG_FORCED : CS_RIG_PULLED,
+                    .n = forced ? sg->k1 - sg->k0 + 1 : nr,
+                    .t = forced ? rec->tdrive + sg->k0 : rec->t + sg->i0,
+                    .in = forced ? rec->drive + sg->k0 : NULL,
+                    .nout = forced ? nr : 0,
+                    .tout = forced ? rec->t + sg->i0 : NULL,
+                    .from_state = 1,
+                    .y0 = {sg->x0, sg->v0, fmin(fmax(z0, -zmax), zmax)}};
+    csError err;
+    int ok = cs_rig_run(L->sim, &rig, &d, L->out, &err) == CS_OK;
+    if (L->features) {
+      double umax = NAN, umin = NAN, su = INV_FEATURE_REL * fabs(sg->umax);
+      if (ok) cycle_extremes(rec, sg->i0, sg->i1, L->out, &umax, &umin);
+      double e1 = (umax - sg->umax) / su, e2 = (umin - sg->umin) / su;
+      gsl_vector_set(res, r++, ok && isfinite(e1) ? e1 : INV_SHOOT_FAILED);
+      gsl_vector_set(res, r++, ok && isfinite(e2) ? e2 : INV_SHOOT_FAILED);
+      continue;
+    }
+    for (int i = 0; i < nr; i++)
+      for (int c = 0; c < rec->nch; c++) {
+        double y = cs_record_value(rec, c, sg->i0 + i);
+        if (isnan(y)) continue;
+        double e = ok ? (L->out[i][rec->ch[c].sim] - y) / L->noise[(size_t)g * CS_MAX_CHANNELS + c] : INV_SHOOT_FAILED;
+        gsl_vector_set(res, r++, isfinite(e) ? e : INV_SHOOT_FAILED);
+      }
+  }
+  return GSL_SUCCESS;
+}
+
+/* forward differences in the search coordinates, steps the integrator's
+ * error cannot swamp */
+static int shoot_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
+  shoot_list *L = ctx;
+  size_t N = J->size1;
+  gsl_vector *f0 = gsl_vector_alloc(N), *f1 = gsl_vector_alloc(N), *q = gsl_vector_alloc(p->size);
+  if (!f0 || !f1 || !q) {
+    gsl_vector_free(f0), gsl_vector_free(f1), gsl_vector_free(q);
+    return GSL_ENOMEM;
+  }
+  shoot_f(p, L, f0);
+  for (size_t j = 0; j < p->size; j++) {
+    gsl_vector_memcpy(q, p);
+    double h = L->idx[j] == 2 ? INV_SHOOT_STEP * fmax(fabs(gsl_vector_get(p, j)), 1e-3 * L->hi[2]) : INV_SHOOT_STEP;
+    gsl_vector_set(q, j, gsl_vector_get(p, j) + h);
+    shoot_f(q, L, f1);
+    for (size_t i = 0; i < N; i++) gsl_matrix_set(J, i, j, (gsl_vector_get(f1, i) - gsl_vector_get(f0, i)) / h);
+  }
+  gsl_vector_free(f0), gsl_vector_free(f1), gsl_vector_free(q);
+  return GSL_SUCCESS;
+}
+
+/* the cycles fitted: theta in and out as cs_inv_dynamic's; *rms the RMS
+ * residual in noise units; 0, or -1 (no cycle, no decrease, no memory) */
+static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const double hi[6], double theta[6],
+                     double *rms) {
+  gsl_set_error_handler_off();
+  if (L->n == 0) return -1;
+  /* at most INV_SHOOT_SEGMENTS cycles, evenly taken */
+  if (L->n > INV_SHOOT_SEGMENTS) {
+    for (int g = 0; g < INV_SHOOT_SEGMENTS; g++) L->seg[g] = L->seg[(int)((g + 0.5) * L->n / INV_SHOOT_SEGMENTS)];
+    L->n = INV_SHOOT_SEGMENTS;
+  }
+  memcpy(L->fit, fit, sizeof L->fit), memcpy(L->theta, theta, sizeof L->theta);
+  memcpy(L->lo, lo, sizeof L->lo), memcpy(L->hi, hi, sizeof L->hi);
+  L->np = 0;
+  for (int q = 0; q < 6; q++) {
+    if (!(theta[q] > 0 || (q == 2 && theta[q] >= 0))) return -1;
+    if (fit[q]) L->idx[L->np++] = q;
+  }
+  L->rows = 0, L->nout = 0;
+  L->noise = malloc(sizeof(double) * (size_t)L->n * CS_MAX_CHANNELS);
+  if (!L->noise) return -1;
+  for (int g = 0; g < L->n; g++) {
+    const shoot_seg *sg = &L->seg[g];
+    for (int c = 0; c < sg->rec->nch; c++) {
+      double e = sg->rec->ch[c].noise > 0 ? sg->rec->ch[c].noise : cs_record_noise_estimate(sg->rec, c);
+      L->noise[(size_t)g * CS_MAX_CHANNELS + c] = e > 0 && isfinite(e) ? e : 1.0;
+      for (int i = sg->i0; i < sg->i1; i++) L->rows += !isnan(cs_record_value(sg->rec, c, i));
+    }
+    if (sg->i1 - sg->i0 > L->nout) L->nout = sg->i1 - sg->i0;
+  }
+  if (L->features) L->rows = 2 * L->n;
+  L->out = malloc(sizeof *L->out * (size_t)L->nout);
+  L->sim = cs_rig_sim_create();
+  if (!L->out || !L->sim || L->np == 0 || L->rows < (L->features ? 1 : 4) * L->np) return -1;
+  gsl_vector *p = gsl_vector_alloc((size_t)L->np);
+  gsl_multifit_nlinear_fdf fdf = {.f = shoot_f, .df = shoot_df, .fvv = NULL, .n = (size_t)L->rows,
+                                  .p = (size_t)L->np, .params = L};
+  gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
+  par.trs = gsl_multifit_nlinear_trs_lm;
+  par.scale = gsl_multifit_nlinear_scale_more;
+  gsl_multifit_nlinear_workspace *w =
+      p ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)L->rows, (size_t)L->np) : NULL;
+  if (!w) {
+    gsl_vector_free(p);
+    return -1;
+  }
+  for (int j = 0; j < L->np; j++) {
+    int q = L->idx[j];
+    gsl_vector_set(p, (size_t)j, q == 2 ? theta[q] : log(theta[q]));
+  }
+  int info = 0, status = gsl_multifit_nlinear_init(p, &fdf, w);
+  double f0 = NAN, f1 = NAN;
+  if (status == GSL_SUCCESS) {
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f0);
+    status = gsl_multifit_nlinear_driver(INV_SHOOT_ITER, 1e-8, 1e-8, 1e-10, NULL, NULL, &info, w);
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f1);
+  }
+  int ok = (status == GSL_SUCCESS || status == GSL_EMAXITER) && isfinite(f1) && f1 < f0;
+  if (ok) {
+    shoot_theta(L, gsl_multifit_nlinear_position(w), theta);
+    *rms = sqrt(f1 / (double)L->rows);
+  }
+  gsl_multifit_nlinear_free(w);
+  gsl_vector_free(p);
+  return ok ? 0 : -1;
+}
+
 /* ---- the records ---------------------------------------------------------------- */
 
 /* linear interpolation of (tt, yy) (n samples, increasing) at t, held outside */
@@ -384,7 +786,7 @@ static int channel_samples(const csRecord *rec, int c, double *t, double *y) {
 
 /* one record's friction samples into s: 1 when it gave some, 0 when its
  * kind or channels give none, -1 when out of memory */
-static int record_samples(const csRecord *rec, csInvSamples *s) {
+static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr, shoot_list *sh) {
   const csRecordKindInfo *ki = cs_record_kind(rec->kind);
   if (!ki || rec->kind == CS_REC_CRANE || rec->role != CS_ROLE_FIT) return 0;
   const csRig *rig = &rec->model->rig;
@@ -414,7 +816,7 @@ static int record_samples(const csRecord *rec, csInvSamples *s) {
       v[i] = at_time(rec->tdrive, dv, rec->ndrive, t[i], &k);
       if (rec->inertia) F[i] -= rig->mass * at_time(rec->tdrive, a, rec->ndrive, t[i], &k2);
     }
-    got = !fail && m > 0 && cs_inv_add(s, v, F, NULL, m) == 0;
+    got = !fail && m > 0 && cs_inv_add(s, v, F, NULL, m) == 0 && cs_inv_track_add(tr, t, v, F, m) == 0;
   } else if (!fail && (rec->kind == CS_REC_RIG_SPRING || rec->kind == CS_REC_RIG_FORCE)) {
     /* the mass's motion: x measured, or v (x its integral), or for a
      * spring pull the spring force u (x = v_d t - u / k) */
@@ -441,6 +843,8 @@ static int record_samples(const csRecord *rec, csInvSamples *s) {
      * breakaway: a force record's mass creeps along the Stribeck curve's
      * falling branch and breaks away below F_s */
     got = !fail && m >= 8 && cs_inv_add(s, v, F, pull ? x : NULL, m) == 0;
+    /* the cycles, each simulated from its measured start */
+    if (got && shoot_add(sh, rec, t, x, v, F, m) != 0) fail = 1;
   }
   free(t), free(y), free(x), free(v), free(a), free(F), free(dv);
   return fail ? -1 : got;
@@ -457,14 +861,20 @@ static double clamp_to(const csVariable *v, double x) { return fmin(fmax(x, v->l
 csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t nnote, csError *err) {
   note[0] = '\0';
   csInvSamples s;
+  csInvTracks tracks;
+  shoot_list shoot;
   memset(&s, 0, sizeof s);
+  memset(&tracks, 0, sizeof tracks);
+  memset(&shoot, 0, sizeof shoot);
   int records = 0, imposed = 0;
   for (int r = 0; r < st->nrecords; r++) {
-    int g = record_samples(&st->record[r], &s);
+    int g = record_samples(&st->record[r], &s, &tracks, &shoot);
     int k = st->record[r].kind;
     imposed += g > 0 && (k == CS_REC_RIG_STEADY || k == CS_REC_RIG_VELOCITY || k == CS_REC_RIG_DISPLACEMENT);
     if (g < 0) {
       cs_inv_samples_free(&s);
+      cs_inv_tracks_free(&tracks);
+      shoot_free(&shoot);
       return cs_error_set(err, CS_ERR_NOMEM, "optimize.init", "out of memory");
     }
     records += g;
@@ -508,6 +918,52 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t n
     len += (size_t)snprintf(note + len, nnote - len, "; F_s from the breakaway of the stick-slip cycles");
   else if (have_curve && !whole && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
+  /* then the whole law along the measured motion, from there */
+  static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
+  const csLuGre *L = &st->base->rig.lugre;
+  double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
+  int fit[6], nfit = 0, jq[6];
+  for (int q = 0; q < 6; q++) {
+    jq[q] = var_index(st, names[q]);
+    fit[q] = jq[q] >= 0;
+    nfit += fit[q];
+    if (fit[q]) th[q] = x[jq[q]], lo[q] = st->var[jq[q]].lo, hi[q] = st->var[jq[q]].hi;
+    else lo[q] = hi[q] = th[q];
+  }
+  /* imposed motion: the law along it (an equation error, no simulation);
+   * a simulated mass: its cycles shot from their measured starts */
+  int dyn = have_curve && nfit > 0 && tracks.ntrack > 0 && cs_inv_dynamic(&tracks, fit, lo, hi, th, &rms) == 0;
+  if (dyn && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N):", rms);
+  double th1[6];
+  memcpy(th1, th, sizeof th);
+  /* a spring pull's cycles: F_c and F_s first from the spring force's
+   * extremes in each cycle (breakaway, and where the slip stops), which
+   * do not depend on when the slips happen; then every sample */
+  int springs = shoot.n > 0, fit1[6] = {0};
+  for (int g = 0; g < shoot.n; g++) springs &= shoot.seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot.seg[g].umin);
+  fit1[3] = fit[3], fit1[4] = fit[4];
+  if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
+    shoot.features = 1;
+    double r1;
+    if (shoot_fit(&shoot, fit1, lo, hi, th1, &r1) != 0) memcpy(th1, th, sizeof th);
+    shoot_reset(&shoot);
+    shoot.features = 0;
+  }
+  int shot = (have_curve || have_stiff) && nfit > 0 && shoot.n > 0 && shoot_fit(&shoot, fit, lo, hi, th1, &rms) == 0;
+  if (shot) {
+    memcpy(th, th1, sizeof th);
+    if (len < nnote)
+      len += (size_t)snprintf(note + len, nnote - len, "; %d cycles shot from their measured starts (RMS %.3g noise):",
+                              shoot.n, rms);
+  }
+  for (int q = 0; q < 6 && (dyn || shot); q++)
+    if (fit[q]) {
+      x[jq[q]] = clamp_to(&st->var[jq[q]], th[q]);
+      if (len < nnote) len += (size_t)snprintf(note + len, nnote - len, " %s %.4g", names[q], x[jq[q]]);
+    }
+  shoot_free(&shoot);
+  cs_inv_tracks_free(&tracks);
   cs_inv_samples_free(&s);
   return CS_OK;
 }

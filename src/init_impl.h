@@ -48,6 +48,30 @@ int cs_inv_breakaway(const csInvSamples *s, double *fs);
  * follow dz/dx = 1 - sigma0 z / F_s; 0, or -1 (no stick phase long enough) */
 int cs_inv_stiffness(const csInvSamples *s, double fs, double *sigma0);
 
+/* the trajectories of the dynamic equation error, where the motion is
+ * imposed: per record its times, the imposed velocity and the friction
+ * force measured, concatenated; track k is first[k] .. first[k + 1] - 1 */
+typedef struct {
+  double *t, *v, *F;
+  int *first;
+  int n, cap, ntrack;
+} csInvTracks;
+
+int cs_inv_track_add(csInvTracks *k, const double *t, const double *v, const double *F, int n);
+void cs_inv_tracks_free(csInvTracks *k);
+
+/* the LuGre law fitted to the tracks by its equation error: the bristle
+ * state integrated along the imposed velocity from z = 0 at each track's
+ * start (exactly, for the velocity held over each sample interval), the
+ * law's force against the measured one.  theta = sigma0, sigma1, sigma2,
+ * F_c, F_s, v_s: the start in, the fit out, for those with fit[q] = 1 (the
+ * others held); lo/hi bound them.  *rms: the force's RMS residual.  0, or
+ * -1 (no samples, no decrease, no memory).  (A simulated mass has no such
+ * estimate: the noise of its differentiated velocity, rectified by |v|,
+ * relaxes the bristles in every stick phase; its cycles are shot instead.) */
+int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
+                   double *rms);
+
 /* the start of a fit from its rig records: the variables among rig.fc,
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
  * x (clamped into their bounds), the others left as given; what was done

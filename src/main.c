@@ -582,12 +582,15 @@ static void progress(void *user, int done, int total, int failed, double elapsed
 
 static void optim_progress(void *user, int evals, int failed, double best, double elapsed) {
   progress_state *p = user;
-  char el[32];
+  char el[32], bs[48];
   clock_text(elapsed, el, sizeof el);
+  /* no best yet: a fit's horizon stages see only part of the records */
+  if (isfinite(best)) snprintf(bs, sizeof bs, "best %.6g", best);
+  else snprintf(bs, sizeof bs, "no whole-record objective yet");
   if (p->tty) {
-    fprintf(stderr, "\r  %d evaluations, %d failed, best %.6g, elapsed %s   ", evals, failed, best, el);
+    fprintf(stderr, "\r  %d evaluations, %d failed, %s, elapsed %s   ", evals, failed, bs, el);
   } else if (elapsed - p->last >= 10.0) {
-    fprintf(stderr, "  %d evaluations, %d failed, best %.6g, elapsed %s\n", evals, failed, best, el);
+    fprintf(stderr, "  %d evaluations, %d failed, %s, elapsed %s\n", evals, failed, bs, el);
     p->last = elapsed;
   }
   fflush(stderr);

@@ -253,22 +253,23 @@ static void sigma1_scan(const csStudy *st, csFitWork *const *works, int threads,
   if (j < 0 || !mass) return;
   const csVariable *v = &st->var[j];
   int N = cs_fit_size(st);
-  double pts[SIGMA1_GRID][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * SIGMA1_GRID);
-  int ok[SIGMA1_GRID];
+  /* the grid and the data's own value (the last point): the scan only improves it */
+  double pts[SIGMA1_GRID + 1][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * (SIGMA1_GRID + 1));
+  int ok[SIGMA1_GRID + 1];
   if (!R) return;
   double lo = cs_var_u(v, v->lo), hi = cs_var_u(v, v->hi), best = INFINITY, at = x[j];
-  for (int g = 0; g < SIGMA1_GRID; g++) {
+  for (int g = 0; g <= SIGMA1_GRID; g++) {
     memcpy(pts[g], x, sizeof(double) * (size_t)st->nvars);
-    pts[g][j] = cs_var_x(v, lo + (hi - lo) * (g + 0.5) / SIGMA1_GRID);
+    if (g < SIGMA1_GRID) pts[g][j] = cs_var_x(v, lo + (hi - lo) * (g + 0.5) / SIGMA1_GRID);
   }
-  cs_fit_batch(works, threads, SIGMA1_GRID, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
-  for (int g = 0; g < SIGMA1_GRID; g++) {
+  cs_fit_batch(works, threads, SIGMA1_GRID + 1, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
+  for (int g = 0; g <= SIGMA1_GRID; g++) {
     double a = 0;
     for (int i = 0; ok[g] && i < N; i++) a += R[(size_t)g * N + i] * R[(size_t)g * N + i];
     if (ok[g] && a < best) best = a, at = pts[g][j];
   }
   free(R);
-  if (!isfinite(best)) return;
+  if (!isfinite(best) || at == x[j]) return;
   x[j] = at;
   size_t len = strlen(note);
   snprintf(note + len, n - len, " rig.sigma1 %.4g (the best of %d over its range)", at, SIGMA1_GRID);

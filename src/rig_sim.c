@@ -318,11 +318,12 @@ csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*o
   if (st != CS_OK) return st;
   /* at rest with relaxed bristles: from t = 0 for the spring pull, else at
    * the first sample */
-  double t0 = d->experiment == CS_RIG_PULLED ? fmin(0.0, d->t[0]) : d->t[0];
+  double t0 = d->experiment == CS_RIG_PULLED && !d->from_state ? fmin(0.0, d->t[0]) : d->t[0];
   for (int j = 0; j < d->nout; j++)
     if (!(d->tout[j] >= (j ? d->tout[j - 1] : t0) && d->tout[j] <= d->t[d->n - 1]) || (j && d->tout[j] == d->tout[j - 1]))
       return cs_error_set(err, CS_ERR_ARG, "", "a rig run's output times increase within its samples (t = %g s)",
                           d->tout[j]);
   double y[NSTATE] = {d->experiment == CS_RIG_IMPOSED_X ? d->in[0] : 0.0, 0.0, 0.0};
+  if (d->from_state) memcpy(y, d->y0, sizeof y);
   return r->integrator == CS_RIG_RK4 ? run_rk4(s, t0, y, out, err) : run_cvode(s, t0, y, out, err);
 }

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "cs_rig.h"
 #include "init_impl.h"
 
 static double g_of(double v, double fc, double fs, double vs) { return fc + (fs - fc) * exp(-(v / vs) * (v / vs)); }
@@ -108,6 +109,52 @@ int main(void) {
     CHECK(cs_inv_stiffness(&smp, fs, &s0) == 0 && fabs(s0 / sigma0 - 1) < 1e-9, "presliding stiffness %.6g, not 2e5",
           s0);
     cs_inv_samples_free(&smp);
+  }
+  /* the law along an imposed velocity (a chirp through the Stribeck
+   * region, both ways), made by the rig under CVODE at 1e-11: the
+   * equation error gives back all six parameters from starts 20-60 % off */
+  {
+    enum { N = 20001 };
+    static double t[N], v[N], F[N];
+    csModel m;
+    cs_model_default(&m);
+    csRig r = m.rig;
+    r.integrator = CS_RIG_CVODE, r.rtol = 1e-11, r.atol = 1e-13;
+    for (int i = 0; i < N; i++) {
+      t[i] = 1e-3 * i;
+      double a = 2e-3 * pow(50.0, t[i] / 20.0), ph = 2 * 3.141592653589793 * (0.2 * t[i] + 0.5 * (4.8 / 20.0) * t[i] * t[i] / 2);
+      v[i] = a * sin(ph);
+    }
+    csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = N, .t = t, .in = v};
+    static double out[N][CS_RIG_NOUT];
+    csError err;
+    csRigSim *sim = cs_rig_sim_create();
+    CHECK(sim && cs_rig_run(sim, &r, &d, out, &err) == CS_OK, "the chirp did not run");
+    cs_rig_sim_free(sim);
+    for (int i = 0; i < N; i++) F[i] = out[i][CS_RIG_F];
+    csInvTracks tr;
+    memset(&tr, 0, sizeof tr);
+    CHECK(cs_inv_track_add(&tr, t, v, F, N) == 0 && tr.ntrack == 1 && tr.n == N, "the track was not added");
+    const csLuGre *L = &r.lugre;
+    double truth[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s};
+    double th[6] = {1.6 * L->sigma0, 0.5 * L->sigma1, 1.3 * L->sigma2, 0.8 * L->mu_k, 1.2 * L->mu_s, 1.6 * L->v_s};
+    double lo[6], hi[6], rms = NAN, worst = 0;
+    int fit[6] = {1, 1, 1, 1, 1, 1};
+    for (int q = 0; q < 6; q++) lo[q] = truth[q] * 1e-3, hi[q] = truth[q] * 1e3;
+    CHECK(cs_inv_dynamic(&tr, fit, lo, hi, th, &rms) == 0, "the equation error failed");
+    for (int q = 0; q < 6; q++) worst = fmax(worst, fabs(th[q] / truth[q] - 1));
+    CHECK(worst < 2.5e-3, "the law along the chirp: largest relative error %.3g (sigma0 %.6g sigma1 %.6g sigma2 %.6g "
+          "F_c %.6g F_s %.6g v_s %.6g)", worst, th[0], th[1], th[2], th[3], th[4], th[5]);
+    NOTE("the law along an imposed chirp: largest relative error %.2g, RMS %.2g N", worst, rms);
+    /* held parameters stay as given */
+    double th2[6];
+    memcpy(th2, truth, sizeof th2);
+    th2[3] *= 1.1;
+    int fit2[6] = {0, 0, 0, 1, 0, 0};
+    CHECK(cs_inv_dynamic(&tr, fit2, lo, hi, th2, &rms) == 0 && fabs(th2[3] / truth[3] - 1) < 1e-3 &&
+              th2[0] == truth[0] && th2[4] == truth[4],
+          "F_c alone: %.6g (truth %.6g), the others held", th2[3], truth[3]);
+    cs_inv_tracks_free(&tr);
   }
   return check_done("test_init");
 }
