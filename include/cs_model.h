@@ -167,6 +167,7 @@ typedef struct {
   /* metrics settings */
   double residual_window;    /* s, residual sway window after the drives stop */
   double settle_threshold;   /* rad, sway below which the load has settled */
+  double sway_limit;         /* rad, sway beyond which a case is beyond the model */
   int use_target;            /* 1: report the distance to target[] at the end */
   double target[3];          /* m, target load position */
 

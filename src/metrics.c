@@ -12,8 +12,119 @@ double cs_metrics_sway(const csData *d) {
   return atan2(sqrt(dx * dx + dy * dy), dz);
 }
 
+/* ---- peaks: time and width at half height -------------------------------- */
+
+static void peak_init(csPeak *p) {
+  memset(p, 0, sizeof *p);
+  p->peak = -INFINITY;
+  p->below = 1;
+}
+
+/* t where the segment (t0, v0) - (t1, v1) crosses h */
+static double crossing(double t0, double v0, double t1, double v1, double h) {
+  return v0 == v1 ? t1 : t0 + (t1 - t0) * (v0 - h) / (v0 - v1);
+}
+
+static void peak_update(csPeak *p, double t, double v) {
+  int first = p->nring == 0 && p->peak == -INFINITY;
+  if (first || v > p->peak) {
+    p->peak = v;
+    p->t_peak = t;
+    double h = 0.5 * v, left = NAN, tn = t, vn = v;
+    int k;
+    for (k = 0; k < p->nring; k++) { /* newest to oldest */
+      int i = (p->head - k + CS_PEAK_RING) % CS_PEAK_RING;
+      if (p->ring_v[i] < h) {
+        left = crossing(p->ring_t[i], p->ring_v[i], tn, vn, h);
+        break;
+      }
+      tn = p->ring_t[i];
+      vn = p->ring_v[i];
+    }
+    if (k == p->nring) /* not below half within the ring */
+      left = p->nring < CS_PEAK_RING ? tn : p->rise;
+    p->left = left;
+    p->right = t;
+    p->open = 1;
+  } else if (p->open) {
+    if (v >= 0.5 * p->peak) {
+      p->right = t;
+    } else {
+      p->right = crossing(p->t_prev, p->v_prev, t, v, 0.5 * p->peak);
+      p->open = 0;
+    }
+  }
+  if (v < 0.5 * p->peak) {
+    p->below = 1;
+  } else if (p->below) {
+    p->rise = first ? t : crossing(p->t_prev, p->v_prev, t, v, 0.5 * p->peak);
+    p->below = 0;
+  }
+  p->head = (p->head + 1) % CS_PEAK_RING;
+  p->ring_t[p->head] = t;
+  p->ring_v[p->head] = v;
+  if (p->nring < CS_PEAK_RING) p->nring++;
+  p->t_prev = t;
+  p->v_prev = v;
+}
+
+double cs_peak_length(const csPeak *p) {
+  return p->peak == -INFINITY ? 0.0 : p->right - p->left;
+}
+
+/* ---- the tipping margin ------------------------------------------------------ */
+
+/* the convex hull of the supports' points in the chassis' x-y plane,
+ * counter-clockwise (gift wrapping; six points) */
+static void support_hull(csMetrics *mt, const csModel *m) {
+  int start = 0, n = 0;
+  for (int i = 1; i < CS_NS; i++)
+    if (m->support[i].r[0] < m->support[start].r[0] ||
+        (m->support[i].r[0] == m->support[start].r[0] && m->support[i].r[1] < m->support[start].r[1]))
+      start = i;
+  int cur = start;
+  do {
+    mt->hull[n][0] = m->support[cur].r[0];
+    mt->hull[n][1] = m->support[cur].r[1];
+    n++;
+    int next = (cur + 1) % CS_NS;
+    for (int i = 0; i < CS_NS; i++) {
+      double ax = m->support[next].r[0] - m->support[cur].r[0], ay = m->support[next].r[1] - m->support[cur].r[1];
+      double bx = m->support[i].r[0] - m->support[cur].r[0], by = m->support[i].r[1] - m->support[cur].r[1];
+      double cr = ax * by - ay * bx;
+      /* i is to the right of cur -> next, or farther on the same line */
+      if (cr < 0 || (cr == 0 && bx * bx + by * by > ax * ax + ay * ay)) next = i;
+    }
+    cur = next;
+  } while (cur != start && n < CS_NS);
+  mt->nhull = n;
+}
+
+/* the signed distance of the centre of pressure of the vertical support
+ * forces inside the support polygon (-inf when they do not push up) */
+static double tip_distance(const csMetrics *mt, const csModel *m, const csData *d) {
+  double f = 0, fx = 0, fy = 0;
+  for (int i = 0; i < CS_NS; i++) {
+    f += d->support_force[i][2];
+    fx += d->support_force[i][2] * m->support[i].r[0];
+    fy += d->support_force[i][2] * m->support[i].r[1];
+  }
+  if (!(f > 0) || mt->nhull < 3) return -INFINITY;
+  double cx = fx / f, cy = fy / f, dist = INFINITY;
+  for (int k = 0; k < mt->nhull; k++) {
+    const double *a = mt->hull[k], *b = mt->hull[(k + 1) % mt->nhull];
+    double ex = b[0] - a[0], ey = b[1] - a[1], len = sqrt(ex * ex + ey * ey);
+    if (len > 0) dist = fmin(dist, (ex * (cy - a[1]) - ey * (cx - a[0])) / len);
+  }
+  return dist;
+}
+
 void cs_metrics_init(csMetrics *mt, const csModel *m) {
   memset(mt, 0, sizeof *mt);
+  for (int k = 0; k < CS_NPEAK; k++) peak_init(&mt->pk[k]);
+  support_hull(mt, m);
+  mt->tip_margin = INFINITY;
+  mt->sway_limit = m->sway_limit;
   mt->fsz_min = INFINITY;
   mt->target_error = NAN;
   for (int j = 0; j < CS_ND; j++)
@@ -38,6 +149,13 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
     mt->friction_work[j] += w * d->sf[j] * d->y[CS_NQ + CS_PSI2 + j];
   }
   mt->rope_peak = fmax(mt->rope_peak, d->rope_tension);
+  peak_update(&mt->pk[CS_PK_SWAY], t, sway);
+  for (int j = 0; j < CS_ND; j++) {
+    peak_update(&mt->pk[CS_PK_TDR + j], t, fabs(d->tdr[j]));
+    peak_update(&mt->pk[CS_PK_SF + j], t, fabs(d->sf[j]));
+  }
+  peak_update(&mt->pk[CS_PK_ROPE], t, d->rope_tension);
+  mt->tip_margin = fmin(mt->tip_margin, tip_distance(mt, m, d));
   if (d->rope_tension <= 0.0) mt->slack_time += w;
   for (int i = 0; i < CS_NS; i++)
     if (d->support_force[i][2] < mt->fsz_min) {
@@ -60,7 +178,7 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
   mt->samples++;
 }
 
-#define INFO_(name, unit, desc, value) {#name, unit, desc},
+#define INFO_(name, unit, kind, desc, value) {#name, unit, desc, CS_MK_##kind},
 static const csMetricInfo INFO[CS_METRIC_COUNT] = {CS_METRIC_LIST(INFO_)};
 #undef INFO_
 
@@ -77,7 +195,7 @@ int cs_metric_find(const char *name) {
 double cs_metric_value(const csMetrics *mt, int i) {
   double T = mt->time > 0 ? mt->time : 1.0;
   (void)T;
-#define VALUE_(name, unit, desc, value) \
+#define VALUE_(name, unit, kind, desc, value) \
   case CS_METRIC_##name: return (value);
   switch (i) {
     CS_METRIC_LIST(VALUE_)

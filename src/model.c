@@ -112,6 +112,7 @@ static void default_settings(csModel *m) {
   /* metrics */
   m->residual_window = 5.0;
   m->settle_threshold = 0.5 * DEG;
+  m->sway_limit = 30.0 * DEG;
   m->use_target = 0;
 
   /* the rig of Canudas de Wit et al. (1995) */

@@ -151,6 +151,7 @@ static const csParamInfo REG[] = {
     /* metrics */
     REAL("metrics.residual_window", "s", residual_window, 0, 1e5, CS_LO_OPEN, "residual sway: window after the last drive stops"),
     REAL("metrics.settle_threshold", "rad", settle_threshold, 0, 1.6, CS_LO_OPEN, "settling: sway below this stays settled"),
+    REAL("metrics.sway_limit", "rad", sway_limit, 0, 1.6, CS_LO_OPEN, "validity: a sway beyond this marks a case beyond_model (30 deg default)"),
     ENUM("metrics.target", use_target, "off|on", "report the load's distance to metrics.target_x/y/z at the end"),
     REAL("metrics.target_x", "m", target[0], -100, 100, 0, "target load position x"),
     REAL("metrics.target_y", "m", target[1], -100, 100, 0, "target load position y"),
