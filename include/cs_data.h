@@ -53,6 +53,9 @@ struct csData {
   double sf[CS_ND];              /* N m | N, friction torques and force */
   double rope_on_tip[3];         /* N, force of the rope on the telescope */
   int fp_iter;                   /* iterations of the last friction loop */
+  double fp_change[CS_ND];       /* N m | N, each joint's friction change in
+                                    the last iteration of a loop that did
+                                    not converge */
   double sf_warm[CS_ND];         /* N m | N, friction values of the last
                                     converged loop, where the next starts */
   int warm_valid;                /* 1 when sf_warm is (0 at a case's start) */

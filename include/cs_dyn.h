@@ -8,6 +8,8 @@
 #ifndef CS_DYN_H
 #define CS_DYN_H
 
+#include <stddef.h>
+
 #include "cs_data.h"
 
 enum { CS_RHS_OK = 0, CS_RHS_FRICTION = 1, CS_RHS_NOT_SPD = -1,
@@ -20,6 +22,12 @@ void cs_forces(const csModel *m, csData *d, double t, const double *q,
 /* ydot = f(t, y); fills every result field of d for this state */
 int cs_rhs(const csModel *m, csData *d, double t, const double *y,
            double *ydot);
+
+/* a sentence on what failed in a right-hand side that returned rc != 0 at
+ * (t, y), read from the fields it left in d: the friction loop (the joint,
+ * its face, normal force and mu), a support, the rope, and the state */
+void cs_rhs_describe(const csModel *m, const csData *d, double t, const double *y, int rc,
+                     char *buf, size_t n);
 
 /* the same numbers as cs_rhs(), cheaper when y shares t and q with the
  * last cs_rhs() or cs_rhs_cached() call: then the position kinematics, A,

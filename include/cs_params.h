@@ -55,6 +55,12 @@ double cs_param_get(const csModel *m, const csParamInfo *p);
 void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
                      int size);
 
+/* a value v of p as summary.csv writes it (SI: "%.10g", an enum's choice) */
+void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size);
+/* a value v of p for a person: four digits and the unit, angles in deg
+ * ("1500 kg", "90 deg", "on") */
+void cs_param_text(const csParamInfo *p, double v, char *buf, int size);
+
 /* the enum choice k of p as text, NULL past the end */
 int cs_param_choice(const csParamInfo *p, int k, char *buf, int size);
 

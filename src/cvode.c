@@ -23,7 +23,13 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   csCvode *c = user;
   const double *yv = N_VGetArrayPointer(y);
   for (int k = 0; k < CS_ND; k++) c->iter_rate[k] = yv[IV + CS_PSI2 + k]; /* for the kink's side */
-  return cs_cvode_code(cs_rhs(c->m, c->d, t, yv, N_VGetArrayPointer(ydot)));
+  int rc = cs_rhs(c->m, c->d, t, yv, N_VGetArrayPointer(ydot));
+  if (rc != CS_RHS_OK) {
+    c->nrec++;
+    c->rec_rc = rc;
+    cs_rhs_describe(c->m, c->d, t, yv, rc, c->rec_msg, sizeof c->rec_msg);
+  }
+  return cs_cvode_code(rc);
 }
 
 /* keep CVODE's messages instead of printing them */
@@ -121,12 +127,22 @@ csStatus cs_cvode_step(csCvode *c, double *t, double *y, csError *err) {
   int flag = CVode(c->mem, c->t_stop, c->y, &tr, CV_ONE_STEP);
   *t = tr;
   memcpy(y, N_VGetArrayPointer(c->y), CS_NY * sizeof(double));
-  if (flag >= 0) return CS_OK;
+  if (flag >= 0) {
+    c->nrec = 0;
+    return CS_OK;
+  }
   long steps = 0;
   CVodeGetNumSteps(c->mem, &steps);
   if (flag == CV_RHSFUNC_FAIL)
     return cs_error_set(err, CS_ERR_NOT_SPD, "",
                         "the mass matrix is not positive definite at t = %.6g s", tr);
+  /* the model fails, not the tolerance: name the part (no tolerance
+   * suggested: a tighter or looser one fails at the same time) */
+  if (c->nrec > 0 && (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR ||
+                      flag == CV_FIRST_RHSFUNC_ERR || flag == CV_CONV_FAILURE))
+    return cs_error_set(err, c->rec_rc == CS_RHS_FRICTION ? CS_ERR_FRICTION : CS_ERR_DIVERGED, "",
+                        "CVODE gave up at t = %.6g s after %ld steps: the right-hand side failed %ld "
+                        "times in a row: %s", tr, steps, c->nrec, c->rec_msg);
   return cs_error_set(err, CS_ERR_TOLERANCE, "sim.rtol",
                       "CVODE gave up at t = %.6g s after %ld steps (flag %d, "
                       "%s): sim.rtol = %g and sim.atol = %g cannot be met "

@@ -95,6 +95,9 @@ struct csCvode {
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
   char msg[256];      /* CVODE's last error message */
+  int rec_rc;         /* its cs_rhs() code */
+  long nrec;          /* recoverable right-hand side failures since the last step */
+  char rec_msg[600];  /* what the last of them was (cs_rhs_describe) */
 };
 
 /* cs_rhs()'s code as CVODE wants it */

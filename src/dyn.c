@@ -2,6 +2,7 @@
 #include "cs_dyn.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "cs_drive.h"
@@ -179,6 +180,8 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
       converged = diff <= m->fp_tol * (1.0 + size);
       growing = diff > prev_diff ? growing + 1 : 0;
       prev_diff = diff;
+      if (!converged)
+        for (int j = 0; j < CS_ND; j++) d->fp_change[j] = next[j] - sf[j];
       for (int j = 0; j < CS_ND; j++) sf[j] = converged ? next[j] : sf[j] + wk * (next[j] - sf[j]);
     }
   }
@@ -273,6 +276,65 @@ int cs_rhs_cached(const csModel *m, csData *d, double t, const double *y,
     if ((rc = rhs_from_forces(m, d, y, 0)) != CS_RHS_OK) return rc;
   }
   return rhs_output(d, y + CS_NQ, ydot);
+}
+
+/* what failed in a right-hand side that returned rc != 0 at (t, y), from
+ * the fields it left in d: the part and the state */
+void cs_rhs_describe(const csModel *m, const csData *d, double t, const double *y, int rc,
+                     char *buf, size_t n) {
+  static const char *const FACE[3] = {"radial bearing A", "radial bearing B", "thrust face C"};
+  static const char *const JOINT[CS_ND] = {"slew", "boom", "jib", "telescope"};
+  size_t k = 0;
+#define ADD_(...) (k += (size_t)snprintf(buf + k, k < n ? n - k : 0, __VA_ARGS__), k = k < n ? k : n)
+  buf[0] = '\0';
+  if (rc == CS_RHS_NOT_SPD) {
+    ADD_("the mass matrix is not positive definite");
+  } else if (rc == CS_RHS_FRICTION) {
+    /* the joint whose friction moved most in the last iteration, and its
+     * face with the largest friction */
+    int j = 0;
+    double worst = -1;
+    for (int i = 0; i < CS_ND; i++) {
+      double r = fabs(d->fp_change[i]) / (fabs(d->sf[i]) + 1.0);
+      if (r > worst) worst = r, j = i;
+    }
+    int f = j < 3 ? 3 * j : CS_F5;
+    for (int i = 1; j < 3 && i < 3; i++)
+      if (fabs(d->mu[3 * j + i] * d->face_n[3 * j + i] * m->face_r[3 * j + i]) >
+          fabs(d->mu[f] * d->face_n[f] * m->face_r[f]))
+        f = 3 * j + i;
+    ADD_("the friction loop did not converge in %d iterations at joint %d (%s): its friction %s "
+         "changed by %.3g %s in the last iteration (now %.4g); at its %s the normal force is "
+         "%.4g N, mu = %.3g, sliding at %.3g m/s",
+         d->fp_iter, j + 2, JOINT[j], j < 3 ? "torque" : "force", fabs(d->fp_change[j]),
+         j < 3 ? "N m" : "N", d->sf[j], j < 3 ? FACE[f - 3 * j] : "pads", d->face_n[f], d->mu[f],
+         d->face_v[f]);
+  } else {
+    int bad = -1;
+    for (int i = 0; i < CS_NY && bad < 0; i++)
+      if (!isfinite(y[i])) bad = i;
+    if (bad >= 0) {
+      ADD_("the state is not finite (component %d)", bad);
+      return;
+    }
+    int sup = -1;
+    for (int i = 0; i < CS_NS && sup < 0; i++)
+      for (int r = 0; r < 3; r++)
+        if (!isfinite(d->support_force[i][r])) sup = i;
+    if (sup >= 0) ADD_("the force of support %d is not finite", sup + 1);
+    else if (!isfinite(d->rope_tension)) ADD_("the rope tension is not finite");
+    else ADD_("the accelerations are not finite");
+  }
+  const double *q = y, *qd = y + CS_NQ, R = 180.0 / 3.14159265358979323846;
+  double dx = d->tip[0] - y[CS_XL], dy = d->tip[1] - y[CS_YL], dz = d->tip[2] - y[CS_ZL];
+  double fmin = INFINITY;
+  for (int i = 0; i < CS_NS; i++) fmin = fmin < d->support_force[i][2] ? fmin : d->support_force[i][2];
+  ADD_("; the state at t = %.6g s: sway %.3g deg, slew %.4g deg, boom %.4g deg, jib %.4g deg, "
+       "telescope %.4g m, joint rates %.3g, %.3g, %.3g deg/s, %.3g m/s, rope tension %.4g N, "
+       "smallest support force %.4g N",
+       t, atan2(sqrt(dx * dx + dy * dy), dz) * R, q[CS_PSI2] * R, q[CS_PSI2 + 1] * R, q[CS_PSI2 + 2] * R,
+       q[CS_Z5], qd[CS_PSI2] * R, qd[CS_PSI2 + 1] * R, qd[CS_PSI2 + 2] * R, qd[CS_Z5], d->rope_tension, fmin);
+#undef ADD_
 }
 
 double cs_energy(const csModel *m, const csData *d, const double *y) {

@@ -261,6 +261,23 @@ void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
   }
 }
 
+void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size) {
+  if (p->type == CS_PARAM_ENUM) {
+    if (!cs_param_choice(p, (int)v, buf, size)) snprintf(buf, (size_t)size, "?");
+  } else if (p->type == CS_PARAM_INT) {
+    snprintf(buf, (size_t)size, "%d", (int)v);
+  } else {
+    snprintf(buf, (size_t)size, "%.10g", v);
+  }
+}
+
+void cs_param_text(const csParamInfo *p, double v, char *buf, int size) {
+  if (p->type == CS_PARAM_ENUM || p->type == CS_PARAM_INT) cs_param_text_si(p, v, buf, size);
+  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / 3.14159265358979323846);
+  else if (strcmp(p->unit, "-") == 0) snprintf(buf, (size_t)size, "%.4g", v);
+  else snprintf(buf, (size_t)size, "%.4g %s", v, p->unit);
+}
+
 static csStatus check_bounds(const csParamInfo *p, double v, csError *err) {
   int below = (p->flags & CS_LO_OPEN) ? !(v > p->lo) : !(v >= p->lo);
   if (!isfinite(v) || below || !(v <= p->hi))

@@ -111,90 +111,264 @@ static void md_escape(FILE *f, const char *s) {
   }
 }
 
-/* the rows of point p: every metric with friction (f0) and without (f1),
- * and the distance of the two final load positions */
-static void compare_point(const csStudy *st, int p, char **f0, char **f1, int ok0, int ok1, FILE *f, FILE *md) {
-  int base = 3 + st->naxes; /* case, point, friction, axes..., status, reason */
-  for (int i = 0; i <= CS_METRIC_COUNT; i++) {
-    const char *name, *unit;
-    double a, b;
-    int ha, hb;
+/* ---- compare = friction: every case read back ---------------------------------- */
+
+typedef struct {
+  int have, ok;
+  double v[CS_METRIC_COUNT + 1]; /* the metrics, then load_end_distance */
+  char reason[400];
+} csCaseVals;
+
+/* the metric values of case k (NaN: empty cell) */
+static void read_case(const char *dir, const csStudy *st, int k, char *row, csCaseVals *c) {
+  int base = 2 + st->compare_friction + st->naxes; /* status column */
+  char *fld[FIELDS_MAX];
+  memset(c, 0, sizeof *c);
+  for (int i = 0; i <= CS_METRIC_COUNT; i++) c->v[i] = NAN;
+  if (!read_case_row(dir, k, row, ROW_MAX)) return;
+  int n = cs_csv_split(row, fld, FIELDS_MAX);
+  if (n < base + 2 + CS_METRIC_COUNT) return;
+  c->have = 1;
+  c->ok = strcmp(fld[base], "ok") == 0;
+  snprintf(c->reason, sizeof c->reason, "%s", fld[base + 1]);
+  for (int i = 0; i < CS_METRIC_COUNT; i++) {
     char *e;
-    if (i < CS_METRIC_COUNT) {
-      name = cs_metric_info(i)->name;
-      unit = cs_metric_info(i)->unit;
-      a = strtod(f0[base + 2 + i], &e);
-      ha = e != f0[base + 2 + i];
-      b = strtod(f1[base + 2 + i], &e);
-      hb = e != f1[base + 2 + i];
-    } else { /* the distance between the two final load positions */
-      name = "load_end_distance";
-      unit = "m";
-      int ix = base + 2 + CS_METRIC_xl_end;
-      double s2 = 0;
-      ha = hb = 1;
-      for (int r = 0; r < 3; r++) {
-        double d = strtod(f0[ix + r], NULL) - strtod(f1[ix + r], NULL);
-        s2 += d * d;
-      }
-      a = sqrt(s2);
-      b = 0.0;
-    }
-    if (!ok0) ha = 0;
-    if (!ok1) hb = 0;
-    fprintf(f, "%d", p);
-    for (int k = 0; k < st->naxes; k++) fprintf(f, ",%s", f0[3 + k]);
-    fprintf(f, ",%s,%s,", name, unit);
-    fprintf(md, "| %s | %s |", name, unit);
-    cs_write_pair_cells(f, md, ha, a, i < CS_METRIC_COUNT && hb, b, 1);
+    double v = strtod(fld[base + 2 + i], &e);
+    if (e != fld[base + 2 + i]) c->v[i] = v;
   }
 }
 
-/* the section of point p in both files (r0, r1: row buffers) */
-static void compare_section(const csStudy *st, const char *dir, int p, char *r0, char *r1, FILE *f, FILE *md) {
-  int base = 3 + st->naxes;
-  char *f0[FIELDS_MAX], *f1[FIELDS_MAX];
-  int have0 = read_case_row(dir, 2 * p, r0, ROW_MAX), have1 = read_case_row(dir, 2 * p + 1, r1, ROW_MAX);
-  int n0 = have0 ? cs_csv_split(r0, f0, FIELDS_MAX) : 0, n1 = have1 ? cs_csv_split(r1, f1, FIELDS_MAX) : 0;
-  fprintf(md, "\n## point %d", p);
-  for (int a = 0; a < st->naxes && have0; a++) fprintf(md, "%s %s = %s", a ? "," : ":", st->axis[a].param->name, f0[3 + a]);
-  fprintf(md, "\n\n");
-  if (!have0 || !have1 || n0 < base + 2 + CS_METRIC_COUNT || n1 < base + 2 + CS_METRIC_COUNT) {
-    fprintf(md, "not run yet.\n");
+/* a value for a person: angles in degrees, four significant digits */
+static void md_value(FILE *md, const char *unit, double v, int sign) {
+  if (!isfinite(v)) {
+    fprintf(md, "–");
     return;
   }
-  int ok0 = strcmp(f0[base], "ok") == 0, ok1 = strcmp(f1[base], "ok") == 0;
-  if (!ok0 || !ok1) {
-    fprintf(md, "failed: ");
-    md_escape(md, !ok0 ? f0[base + 1] : f1[base + 1]);
-    fprintf(md, " (friction %s)\n", !ok0 ? "on" : "off");
+  if (strcmp(unit, "rad") == 0) v *= 180.0 / 3.14159265358979323846;
+  fprintf(md, sign ? "%+.4g" : "%.4g", v);
+}
+
+static const char *md_unit(const char *unit) { return strcmp(unit, "rad") == 0 ? "deg" : unit; }
+
+/* "load.mass = 500 kg, rope.length = 2 m" of point p */
+static void md_point(FILE *md, const csStudy *st, int p) {
+  for (int a = 0; a < st->naxes; a++) {
+    char v[96];
+    cs_param_text(st->axis[a].param, st->point[p * st->naxes + a], v, (int)sizeof v);
+    fprintf(md, "%s%s = %s", a ? ", " : "", st->axis[a].param->name, v);
   }
-  fprintf(md, "| metric | unit | with friction | without friction | difference | relative |\n");
-  fprintf(md, "|---|---|---:|---:|---:|---:|\n");
-  compare_point(st, p, f0, f1, ok0, ok1, f, md);
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+  if (n == 0) return NAN;
+  qsort(v, (size_t)n, sizeof *v, cmp_double);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* the friction-effect table: one row per headline metric over the points
+ * `use` marks (c: 2 cases per point, with friction first) */
+static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const int *use, double *work) {
+  fprintf(md, "| metric | unit | with friction | without friction | median change | median relative "
+              "| largest change | largest relative | where the change is largest |\n"
+              "|---|---|---|---|---:|---:|---:|---:|---|\n");
+  for (int i = 0; i < CS_METRIC_COUNT; i++) {
+    const csMetricInfo *in = cs_metric_info(i);
+    if (!(in->kind & CS_MK_HEAD)) continue;
+    int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL, n = 0, nr = 0, worst = -1;
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, big = -1, dbig = NAN, rbig = NAN;
+    double *d = work, *r = work + st->npoints;
+    for (int p = 0; p < st->npoints; p++) {
+      if (!use[p]) continue;
+      double a = c[2 * p].v[i], b = c[2 * p + 1].v[i];
+      if (!isfinite(a) || !isfinite(b)) continue;
+      lo[0] = fmin(lo[0], a), hi[0] = fmax(hi[0], a);
+      lo[1] = fmin(lo[1], b), hi[1] = fmax(hi[1], b);
+      double dd = a - b, rr = b != 0 ? dd / fabs(b) : NAN;
+      d[n++] = dd;
+      if (isfinite(rr)) r[nr++] = rr;
+      double size = rel ? fabs(rr) : fabs(dd);
+      if (isfinite(size) && size > big) big = size, worst = p, dbig = dd, rbig = rr;
+    }
+    fprintf(md, "| %s | %s | ", in->name, md_unit(in->unit));
+    if (n == 0) {
+      fprintf(md, "– | – | – | – | – | – | no point with both cases |\n");
+      continue;
+    }
+    for (int v = 0; v < 2; v++) {
+      md_value(md, in->unit, lo[v], 0);
+      fprintf(md, " … ");
+      md_value(md, in->unit, hi[v], 0);
+      fprintf(md, " | ");
+    }
+    md_value(md, in->unit, median(d, n), 1);
+    fprintf(md, " | ");
+    if (rel && nr) fprintf(md, "%+.1f %%", 100 * median(r, nr));
+    else fprintf(md, "–");
+    fprintf(md, " | ");
+    md_value(md, in->unit, dbig, 1);
+    fprintf(md, " | ");
+    if (rel && isfinite(rbig)) fprintf(md, "%+.1f %%", 100 * rbig);
+    else fprintf(md, "–");
+    fprintf(md, " | point %d: ", worst);
+    md_point(md, st, worst);
+    fprintf(md, " |\n");
+  }
+}
+
+/* the validity marks of a case as words */
+static void md_marks(FILE *md, const csCaseVals *c) {
+  if (!c->have) { fprintf(md, "not run"); return; }
+  if (!c->ok) { fprintf(md, "failed"); return; }
+  int n = 0;
+  if (c->v[CS_METRIC_lifted_off] == 1) fprintf(md, "%slifts off", n++ ? ", " : "");
+  if (c->v[CS_METRIC_beyond_model] == 1) fprintf(md, "%sbeyond the model", n++ ? ", " : "");
+  if (c->v[CS_METRIC_settled] == 0) fprintf(md, "%sunsettled", n++ ? ", " : "");
+  if (!n) fprintf(md, "–");
 }
 
 static csStatus write_compare(const csStudy *st, const char *dir, csError *err) {
   csOut oc, om;
-  csStatus s = cs_out_open2(&oc, &om, dir, "compare.csv", "compare.md", err);
-  if (s != CS_OK) return s;
-  FILE *f = oc.f, *md = om.f;
-  fprintf(f, "point");
-  for (int a = 0; a < st->naxes; a++) fprintf(f, ",%s", st->axis[a].param->name);
-  fprintf(f, ",metric,unit,with_friction,without_friction,abs_diff,rel_diff\n");
-  fprintf(md, "# %s: with and without friction\n\n", st->name);
-  if (st->description[0]) fprintf(md, "%s\n\n", st->description);
-  fprintf(md, "Relative difference = (with − without) / |without|.\n");
-  char *r0 = malloc(ROW_MAX), *r1 = malloc(ROW_MAX);
-  for (int p = 0; r0 && r1 && p < st->npoints; p++) compare_section(st, dir, p, r0, r1, f, md);
-  int nomem = !r0 || !r1;
-  free(r0);
-  free(r1);
-  if (nomem) {
-    cs_out_abort(&oc);
-    cs_out_abort(&om);
+  int np = st->npoints;
+  char *r0 = malloc(ROW_MAX);
+  csCaseVals *c = malloc(sizeof *c * 2 * (size_t)(np > 0 ? np : 1));
+  int *use = malloc(sizeof *use * (size_t)(np > 0 ? np : 1));
+  double *work = malloc(sizeof *work * 2 * (size_t)(np > 0 ? np : 1));
+  if (!r0 || !c || !use || !work) {
+    free(r0), free(c), free(use), free(work);
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
+  for (int k = 0; k < 2 * np; k++) read_case(dir, st, k, r0, &c[k]);
+  free(r0);
+  csStatus s = cs_out_open2(&oc, &om, dir, "compare.csv", "compare.md", err);
+  if (s != CS_OK) {
+    free(c), free(use), free(work);
+    return s;
+  }
+  FILE *f = oc.f, *md = om.f;
+  /* compare.csv: every point and metric (SI units) */
+  fprintf(f, "point");
+  for (int a = 0; a < st->naxes; a++) fprintf(f, ",%s", st->axis[a].param->name);
+  fprintf(f, ",metric,unit,with_friction,without_friction,abs_diff,rel_diff,diff_kind\n");
+  int both = 0, inside = 0, marked = 0, failed = 0;
+  for (int p = 0; p < np; p++) {
+    const csCaseVals *a = &c[2 * p], *b = &c[2 * p + 1];
+    if (!a->have || !b->have) continue;
+    for (int i = 0; i <= CS_METRIC_COUNT; i++) {
+      const char *name = i < CS_METRIC_COUNT ? cs_metric_info(i)->name : "load_end_distance";
+      const char *unit = i < CS_METRIC_COUNT ? cs_metric_info(i)->unit : "m";
+      int kind = i < CS_METRIC_COUNT ? cs_metric_info(i)->kind & ~CS_MK_HEAD : CS_MK_ABS;
+      double va = a->v[i], vb = b->v[i];
+      int ha = a->ok && isfinite(va), hb = b->ok && isfinite(vb);
+      if (i == CS_METRIC_COUNT) { /* the distance between the two final load positions */
+        double s2 = 0; /* an empty cell counts as 0, as it always did */
+        for (int r = 0; r < 3; r++) {
+          double xa = a->v[CS_METRIC_xl_end + r], xb = b->v[CS_METRIC_xl_end + r];
+          double dd = (isfinite(xa) ? xa : 0) - (isfinite(xb) ? xb : 0);
+          s2 += dd * dd;
+        }
+        va = sqrt(s2), vb = 0;
+        ha = a->ok, hb = 0;
+      }
+      fprintf(f, "%d", p);
+      for (int k = 0; k < st->naxes; k++) {
+        char v[64];
+        cs_param_text_si(st->axis[k].param, st->point[p * st->naxes + k], v, (int)sizeof v);
+        fprintf(f, ",%s", v);
+      }
+      fprintf(f, ",%s,%s,", name, unit);
+      if (ha) fprintf(f, "%.10g", va);
+      fprintf(f, ",");
+      if (hb) fprintf(f, "%.10g", vb);
+      fprintf(f, ",");
+      if (ha && hb) {
+        fprintf(f, "%.10g,", va - vb);
+        if (vb != 0.0) fprintf(f, "%.10g", (va - vb) / fabs(vb));
+      } else {
+        fprintf(f, ",");
+      }
+      fprintf(f, ",%s\n", kind == CS_MK_REL ? "rel" : kind == CS_MK_MARK ? "mark" : "abs");
+    }
+  }
+  for (int p = 0; p < np; p++) {
+    const csCaseVals *a = &c[2 * p], *b = &c[2 * p + 1];
+    int ok = a->have && b->have && a->ok && b->ok;
+    both += ok;
+    use[p] = ok && a->v[CS_METRIC_beyond_model] != 1 && b->v[CS_METRIC_beyond_model] != 1;
+    inside += use[p];
+    failed += (a->have && !a->ok) + (b->have && !b->ok);
+    for (int v = 0; v < 2; v++)
+      marked |= c[2 * p + v].ok && (c[2 * p + v].v[CS_METRIC_lifted_off] == 1 ||
+                                    c[2 * p + v].v[CS_METRIC_beyond_model] == 1 || c[2 * p + v].v[CS_METRIC_settled] == 0);
+  }
+  /* compare.md: the answer at a glance */
+  fprintf(md, "# %s: with and without friction\n\n", st->name);
+  if (st->description[0]) fprintf(md, "%s\n\n", st->description);
+  fprintf(md, "%d points, each with and without friction; both cases succeeded at %d. compare.csv holds "
+              "every point and metric (SI units).\n\n## Friction effect\n\n", np, both);
+  if (inside == 0 && both > 0) {
+    for (int p = 0; p < np; p++) use[p] = c[2 * p].ok && c[2 * p + 1].ok;
+    fprintf(md, "Over all %d points where both cases succeeded (every one is beyond the model). ", both);
+  } else {
+    fprintf(md, "Over the %d points where both cases succeeded within the model", inside);
+    if (both > inside) fprintf(md, " (%d beyond the model are left out: see Validity)", both - inside);
+    fprintf(md, ". ");
+  }
+  fprintf(md, "Ranges are min … max over the points; change = with − without friction, relative "
+              "change = change / |without|, for metrics whose relative change means something (the "
+              "others, signed margins and times, get the change alone); angles in degrees.\n\n");
+  effect_table(md, st, c, use, work);
+  /* validity */
+  fprintf(md, "\n## Validity\n\nlifts off: a support force went below 0 (linear supports pull; a "
+              "real wheel would leave the ground). beyond the model: the support forces' centre of "
+              "pressure left the support polygon (the load moment exceeds the restoring moment: the "
+              "crane would tip, which linear supports cannot show) or the sway passed "
+              "metrics.sway_limit. unsettled: the sway was above metrics.settle_threshold at the end.\n\n");
+  fprintf(md, "| mark | with friction | without friction |\n|---|---:|---:|\n");
+  static const struct { int metric; double bad; const char *text; } MARK[] = {
+      {CS_METRIC_lifted_off, 1, "lifts off"}, {CS_METRIC_beyond_model, 1, "beyond the model"},
+      {CS_METRIC_settled, 0, "unsettled"}};
+  for (size_t m = 0; m < sizeof MARK / sizeof *MARK; m++) {
+    int n[2] = {0, 0}, of[2] = {0, 0};
+    for (int p = 0; p < np; p++)
+      for (int v = 0; v < 2; v++)
+        if (c[2 * p + v].ok) of[v]++, n[v] += c[2 * p + v].v[MARK[m].metric] == MARK[m].bad;
+    fprintf(md, "| %s | %d of %d | %d of %d |\n", MARK[m].text, n[0], of[0], n[1], of[1]);
+  }
+  if (marked) {
+    fprintf(md, "\nThe marked points:\n\n| point | parameters | with friction | without friction |\n|---:|---|---|---|\n");
+    for (int p = 0; p < np; p++) {
+      int any = 0;
+      for (int v = 0; v < 2; v++)
+        any |= c[2 * p + v].ok && (c[2 * p + v].v[CS_METRIC_lifted_off] == 1 ||
+                                   c[2 * p + v].v[CS_METRIC_beyond_model] == 1 || c[2 * p + v].v[CS_METRIC_settled] == 0);
+      if (!any) continue;
+      fprintf(md, "| %d | ", p);
+      md_point(md, st, p);
+      fprintf(md, " | ");
+      md_marks(md, &c[2 * p]);
+      fprintf(md, " | ");
+      md_marks(md, &c[2 * p + 1]);
+      fprintf(md, " |\n");
+    }
+  }
+  if (failed) {
+    fprintf(md, "\n## Failed cases\n\n| case | point | friction | parameters | reason |\n|---:|---:|---|---|---|\n");
+    for (int k = 0; k < 2 * np; k++) {
+      if (!c[k].have || c[k].ok) continue;
+      fprintf(md, "| %d | %d | %s | ", k, k / 2, k % 2 ? "off" : "on");
+      md_point(md, st, k / 2);
+      fprintf(md, " | ");
+      md_escape(md, c[k].reason);
+      fprintf(md, " |\n");
+    }
+  }
+  if (both + failed < 2 * np) fprintf(md, "\nSome points are not run yet.\n");
+  free(c), free(use), free(work);
   return cs_out_commit2(&oc, &om, err);
 }
 
