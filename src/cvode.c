@@ -141,8 +141,8 @@ csStatus cs_cvode_step(csCvode *c, double *t, double *y, csError *err) {
   if (c->nrec > 0 && (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR ||
                       flag == CV_FIRST_RHSFUNC_ERR || flag == CV_CONV_FAILURE))
     return cs_error_set(err, c->rec_rc == CS_RHS_FRICTION ? CS_ERR_FRICTION : CS_ERR_DIVERGED, "",
-                        "CVODE gave up at t = %.6g s after %ld steps: the right-hand side failed %ld "
-                        "times in a row: %s", tr, steps, c->nrec, c->rec_msg);
+                        "CVODE gave up at t = %.6g s after %ld steps, the model failing %ld times "
+                        "in a row: %s", tr, steps, c->nrec, c->rec_msg);
   return cs_error_set(err, CS_ERR_TOLERANCE, "sim.rtol",
                       "CVODE gave up at t = %.6g s after %ld steps (flag %d, "
                       "%s): sim.rtol = %g and sim.atol = %g cannot be met "

@@ -303,12 +303,10 @@ void cs_rhs_describe(const csModel *m, const csData *d, double t, const double *
       if (fabs(d->mu[3 * j + i] * d->face_n[3 * j + i] * m->face_r[3 * j + i]) >
           fabs(d->mu[f] * d->face_n[f] * m->face_r[f]))
         f = 3 * j + i;
-    ADD_("the friction loop did not converge in %d iterations at joint %d (%s): its friction %s "
-         "changed by %.3g %s in the last iteration (now %.4g); at its %s the normal force is "
-         "%.4g N, mu = %.3g, sliding at %.3g m/s",
-         d->fp_iter, j + 2, JOINT[j], j < 3 ? "torque" : "force", fabs(d->fp_change[j]),
-         j < 3 ? "N m" : "N", d->sf[j], j < 3 ? FACE[f - 3 * j] : "pads", d->face_n[f], d->mu[f],
-         d->face_v[f]);
+    ADD_("friction loop: joint %d (%s) unsettled after %d iterations (%s %.4g %s, last change %.3g); "
+         "%s: normal force %.4g N, mu %.3g, sliding %.3g m/s",
+         j + 2, JOINT[j], d->fp_iter, j < 3 ? "torque" : "force", d->sf[j], j < 3 ? "N m" : "N",
+         fabs(d->fp_change[j]), j < 3 ? FACE[f - 3 * j] : "pads", d->face_n[f], d->mu[f], d->face_v[f]);
   } else {
     int bad = -1;
     for (int i = 0; i < CS_NY && bad < 0; i++)
@@ -329,9 +327,8 @@ void cs_rhs_describe(const csModel *m, const csData *d, double t, const double *
   double dx = d->tip[0] - y[CS_XL], dy = d->tip[1] - y[CS_YL], dz = d->tip[2] - y[CS_ZL];
   double fmin = INFINITY;
   for (int i = 0; i < CS_NS; i++) fmin = fmin < d->support_force[i][2] ? fmin : d->support_force[i][2];
-  ADD_("; the state at t = %.6g s: sway %.3g deg, slew %.4g deg, boom %.4g deg, jib %.4g deg, "
-       "telescope %.4g m, joint rates %.3g, %.3g, %.3g deg/s, %.3g m/s, rope tension %.4g N, "
-       "smallest support force %.4g N",
+  ADD_("; state at t = %.6g s: sway %.3g deg, joints %.4g, %.4g, %.4g deg, %.4g m, "
+       "rates %.3g, %.3g, %.3g deg/s, %.3g m/s, rope %.4g N, smallest support force %.4g N",
        t, atan2(sqrt(dx * dx + dy * dy), dz) * R, q[CS_PSI2] * R, q[CS_PSI2 + 1] * R, q[CS_PSI2 + 2] * R,
        q[CS_Z5], qd[CS_PSI2] * R, qd[CS_PSI2 + 1] * R, qd[CS_PSI2 + 2] * R, qd[CS_Z5], d->rope_tension, fmin);
 #undef ADD_

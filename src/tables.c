@@ -174,29 +174,35 @@ static double median(double *v, int n) {
  * `use` marks (c: 2 cases per point, with friction first) */
 static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const int *use, double *work) {
   fprintf(md, "| metric | unit | with friction | without friction | median change | median relative "
-              "| largest change | largest relative | where the change is largest |\n"
+              "| largest change | largest relative | where the change is largest (relative, if it has one) |\n"
               "|---|---|---|---|---:|---:|---:|---:|---|\n");
   for (int i = 0; i < CS_METRIC_COUNT; i++) {
     const csMetricInfo *in = cs_metric_info(i);
     if (!(in->kind & CS_MK_HEAD)) continue;
     int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL, n = 0, nr = 0, worst = -1;
-    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, big = -1, dbig = NAN, rbig = NAN;
+    /* a settling time means something only where the load settled */
+    int need_settled = i == CS_METRIC_settling_time;
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, big = -1, dbig = 0, rbig = 0;
     double *d = work, *r = work + st->npoints;
     for (int p = 0; p < st->npoints; p++) {
       if (!use[p]) continue;
       double a = c[2 * p].v[i], b = c[2 * p + 1].v[i];
       if (!isfinite(a) || !isfinite(b)) continue;
+      if (need_settled && (c[2 * p].v[CS_METRIC_settled] != 1 || c[2 * p + 1].v[CS_METRIC_settled] != 1)) continue;
       lo[0] = fmin(lo[0], a), hi[0] = fmax(hi[0], a);
       lo[1] = fmin(lo[1], b), hi[1] = fmax(hi[1], b);
       double dd = a - b, rr = b != 0 ? dd / fabs(b) : NAN;
       d[n++] = dd;
       if (isfinite(rr)) r[nr++] = rr;
       double size = rel ? fabs(rr) : fabs(dd);
-      if (isfinite(size) && size > big) big = size, worst = p, dbig = dd, rbig = rr;
+      if (isfinite(size) && size > big) big = size, worst = p;
+      if (fabs(dd) > fabs(dbig)) dbig = dd;
+      if (isfinite(rr) && fabs(rr) > fabs(rbig)) rbig = rr;
     }
     fprintf(md, "| %s | %s | ", in->name, md_unit(in->unit));
     if (n == 0) {
-      fprintf(md, "– | – | – | – | – | – | no point with both cases |\n");
+      fprintf(md, "– | – | – | – | – | – | %s |\n", need_settled ? "no point settled with and without friction"
+                                                                  : "no point with both cases");
       continue;
     }
     for (int v = 0; v < 2; v++) {
@@ -212,7 +218,7 @@ static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const
     fprintf(md, " | ");
     md_value(md, in->unit, dbig, 1);
     fprintf(md, " | ");
-    if (rel && isfinite(rbig)) fprintf(md, "%+.1f %%", 100 * rbig);
+    if (rel && nr) fprintf(md, "%+.1f %%", 100 * rbig);
     else fprintf(md, "–");
     fprintf(md, " | point %d: ", worst);
     md_point(md, st, worst);
@@ -301,9 +307,7 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
     use[p] = ok && a->v[CS_METRIC_beyond_model] != 1 && b->v[CS_METRIC_beyond_model] != 1;
     inside += use[p];
     failed += (a->have && !a->ok) + (b->have && !b->ok);
-    for (int v = 0; v < 2; v++)
-      marked |= c[2 * p + v].ok && (c[2 * p + v].v[CS_METRIC_lifted_off] == 1 ||
-                                    c[2 * p + v].v[CS_METRIC_beyond_model] == 1 || c[2 * p + v].v[CS_METRIC_settled] == 0);
+    for (int v = 0; v < 2; v++) marked |= c[2 * p + v].ok && c[2 * p + v].v[CS_METRIC_beyond_model] == 1;
   }
   /* compare.md: the answer at a glance */
   fprintf(md, "# %s: with and without friction\n\n", st->name);
@@ -340,12 +344,11 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
     fprintf(md, "| %s | %d of %d | %d of %d |\n", MARK[m].text, n[0], of[0], n[1], of[1]);
   }
   if (marked) {
-    fprintf(md, "\nThe marked points:\n\n| point | parameters | with friction | without friction |\n|---:|---|---|---|\n");
+    fprintf(md, "\nThe points beyond the model (summary.csv marks every case):\n\n"
+                "| point | parameters | with friction | without friction |\n|---:|---|---|---|\n");
     for (int p = 0; p < np; p++) {
       int any = 0;
-      for (int v = 0; v < 2; v++)
-        any |= c[2 * p + v].ok && (c[2 * p + v].v[CS_METRIC_lifted_off] == 1 ||
-                                   c[2 * p + v].v[CS_METRIC_beyond_model] == 1 || c[2 * p + v].v[CS_METRIC_settled] == 0);
+      for (int v = 0; v < 2; v++) any |= c[2 * p + v].ok && c[2 * p + v].v[CS_METRIC_beyond_model] == 1;
       if (!any) continue;
       fprintf(md, "| %d | ", p);
       md_point(md, st, p);
@@ -367,7 +370,9 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
       fprintf(md, " |\n");
     }
   }
-  if (both + failed < 2 * np) fprintf(md, "\nSome points are not run yet.\n");
+  int stored = 0;
+  for (int k = 0; k < 2 * np; k++) stored += c[k].have;
+  if (stored < 2 * np) fprintf(md, "\n%d of %d cases are not run yet.\n", 2 * np - stored, 2 * np);
   free(c), free(use), free(work);
   return cs_out_commit2(&oc, &om, err);
 }
