@@ -152,6 +152,7 @@ static csStatus write_manifest(const csStudy *st, const csBatchReport *r, const 
   cs_manifest_set(&mf, "study", "%.95s", st->file);
   cs_manifest_set(&mf, "name", "%s", st->name);
   cs_manifest_set(&mf, "fingerprint", "%016llx", cs_study_fingerprint(st));
+  cs_manifest_set(&mf, "output_dt", "%g s", st->base->output_dt);
   cs_manifest_set(&mf, "state", "%s", state);
   cs_manifest_set(&mf, "started", "%s", started);
   cs_manifest_set(&mf, "threads", "%d", r->threads);

@@ -231,6 +231,7 @@ static csStatus simulate_manifest(const char *dir, const options *o, const csMod
   cs_manifest_set(&mf, "model", "%s", o->file ? o->file : "(the embedded default crane)");
   cs_manifest_set(&mf, "simulated", "%g s, %s", m->duration, integ);
   cs_manifest_set(&mf, "friction", "%s", m->friction ? "on" : "off");
+  cs_manifest_set(&mf, "output_dt", "%g s", m->output_dt);
   cs_manifest_set(&mf, "initial", "%s", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
   cs_manifest_set(&mf, "wall_time_s", "%.3f", wall);
   cs_manifest_set(&mf, "state", "%s", st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "interrupted" : "failed");

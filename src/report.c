@@ -6,8 +6,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <math.h>
+
 #include "cs_csv.h"
 #include "cs_files.h"
+#include "cs_metrics.h"
+#include "cs_params.h"
 
 enum { LINE_MAX = 16384 };
 
@@ -45,25 +49,6 @@ static void include_md(FILE *out, const char *dir, const char *name) {
   }
   fclose(f);
   fputc('\n', out);
-}
-
-/* the summary's columns worth a glance, by name */
-static int pick_columns(char *header, int *keep, int max) {
-  static const char *const want[] = {"case", "friction", "status", "reason", "max_sway",
-                                     "residual_sway", "tdr2_peak", "tdr3_peak", "tdr4_peak",
-                                     "tdr5_peak", "fsz_min", "fsz_min_support"};
-  char *names[256];
-  int n = 0;
-  for (char *t = strtok(header, ",\n"); t && n < 256; t = strtok(NULL, ",\n")) names[n++] = t;
-  int nk = 0, status = -1;
-  for (int i = 0; i < n; i++)
-    if (strcmp(names[i], "status") == 0) status = i;
-  for (int i = 0; i < n && nk < max; i++) {
-    int take = i > 1 && i < status && strcmp(names[i], "friction") != 0; /* swept parameters */
-    for (size_t w = 0; w < sizeof want / sizeof *want; w++) take |= strcmp(names[i], want[w]) == 0;
-    if (take) keep[nk++] = i;
-  }
-  return nk;
 }
 
 static const char *caption(const char *png) {
@@ -110,64 +95,246 @@ static void section_manifest(FILE *out, const char *dir, char *line, int size) {
   fputc('\n', out);
 }
 
-/* simulate: the metrics */
+static void put_cell(FILE *out, const char *v) {
+  for (; *v; v++) {
+    if (*v == '|') fputc('\\', out);
+    fputc(*v, out);
+  }
+}
+
+/* sim.output_dt of the run from manifest.ini (0: not given) */
+static double manifest_output_dt(const char *dir) {
+  FILE *f = open_in(dir, "manifest.ini");
+  char line[512];
+  double dt = 0;
+  while (f && fgets(line, sizeof line, f))
+    if (strncmp(line, "output_dt = ", 12) == 0) dt = strtod(line + 12, NULL);
+  if (f) fclose(f);
+  return dt;
+}
+
+/* a number for a person: four digits, angles (unit rad) in degrees */
+static void put_number(FILE *out, const char *text, const char *unit) {
+  char *e;
+  double v = strtod(text, &e);
+  if (e == text || *e) {
+    fputs(text[0] ? text : "–", out);
+    return;
+  }
+  if (unit && strcmp(unit, "rad") == 0) v *= 180.0 / 3.14159265358979323846;
+  fprintf(out, "%.4g", v);
+}
+
+static const char *person_unit(const char *unit) { return strcmp(unit, "rad") == 0 ? "deg" : unit; }
+
+/* the unit of a summary column: a metric's or a parameter's, NULL for others */
+static const char *column_unit(const char *name) {
+  int i = cs_metric_find(name);
+  if (i >= 0) return cs_metric_info(i)->unit;
+  const csParamInfo *p = cs_param_find(name);
+  return p && p->type == CS_PARAM_REAL ? p->unit : NULL;
+}
+
+/* simulate: the metrics, angles in degrees; the peaks shorter than the
+ * time series' sampling */
 static void section_metrics(FILE *out, const char *dir, char *line, int size) {
   FILE *f = open_in(dir, "metrics.csv");
   if (!f) return;
+  double dt = manifest_output_dt(dir);
   fprintf(out, "## Metrics\n\n| metric | value | unit | description |\n|---|---:|---|---|\n");
-  int keep[4] = {0, 1, 2, 3};
+  char shorter[4096] = "";
   if (fgets(line, size, f))
-    while (fgets(line, size, f)) md_row(out, line, keep, 4);
-  fclose(f);
-  fputc('\n', out);
-}
-
-/* the failed cases of summary.csv with their reasons */
-static void failed_cases(FILE *out, FILE *f, const char *header, char *line, int size) {
-  fprintf(out, "Failed cases (status `failed`, with the reason):\n\n");
-  rewind(f);
-  if (!fgets(line, size, f)) return;
-  char copy[LINE_MAX];
-  snprintf(copy, sizeof copy, "%s", header);
-  int n = 0, kr[2] = {0, 0};
-  for (char *t = strtok(copy, ",\n"); t; t = strtok(NULL, ",\n"), n++) {
-    if (strcmp(t, "case") == 0) kr[0] = n;
-    if (strcmp(t, "reason") == 0) kr[1] = n;
-  }
-  fprintf(out, "| case | reason |\n|---|---|\n");
-  while (fgets(line, size, f))
-    if (strstr(line, ",failed,")) md_row(out, line, kr, 2);
-  fputc('\n', out);
-}
-
-/* a study: counts, failures, the summary at a glance */
-static void section_cases(FILE *out, const char *dir, char *line, int size) {
-  FILE *f = open_in(dir, "summary.csv");
-  if (!f) return;
-  int keep[64], nk = 0, rows = 0, failed = 0;
-  static _Thread_local char header[LINE_MAX];
-  if (fgets(header, sizeof header, f)) {
-    char copy[LINE_MAX];
-    memcpy(copy, header, sizeof copy);
-    nk = pick_columns(copy, keep, 64);
     while (fgets(line, size, f)) {
-      rows++;
-      failed += strstr(line, ",failed,") != NULL;
+      char *fld[16];
+      line[strcspn(line, "\n")] = '\0';
+      int n = cs_csv_split(line, fld, 16);
+      if (n < 4) continue;
+      fprintf(out, "| %s | ", fld[0]);
+      put_number(out, fld[1], fld[2]);
+      fprintf(out, " | %s | ", person_unit(fld[2]));
+      for (int k = 3; k < n; k++) { /* a description's commas split it */
+        if (k > 3) fputc(',', out);
+        put_cell(out, fld[k]);
+      }
+      fprintf(out, " |\n");
+      if (dt > 0 && strncmp(fld[0], "len_", 4) == 0 && fld[1][0] && strtod(fld[1], NULL) < dt) {
+        size_t k = strlen(shorter);
+        snprintf(shorter + k, sizeof shorter - k, "%s`%s` (%.3g s)", k ? ", " : "", fld[0] + 4, strtod(fld[1], NULL));
+      }
     }
-  }
-  fprintf(out, "## Cases\n\n%d cases in summary.csv, %d ok, %d failed.\n\n", rows, rows - failed, failed);
-  if (failed) failed_cases(out, f, header, line, size);
-  rewind(f);
-  if (fgets(line, size, f) && nk > 0) {
-    fprintf(out, "Summary (the first 40 rows; all columns in summary.csv; angles in rad, torques in N m, forces in N):\n\n");
-    md_row(out, line, keep, nk);
-    fputc('|', out);
-    for (int k = 0; k < nk; k++) fprintf(out, "---|");
-    fputc('\n', out);
-    for (int r = 0; r < 40 && fgets(line, size, f); r++) md_row(out, line, keep, nk);
-    fputc('\n', out);
-  }
   fclose(f);
+  fputc('\n', out);
+  if (shorter[0])
+    fprintf(out, "Peaks shorter than sim.output_dt = %g s (their length: the time at or above half of "
+                 "them): %s. The time series, sampled every %g s, does not show them; their time is in "
+                 "t_<metric>.\n\n", dt, shorter, dt);
+}
+
+/* ---- a study's summary ------------------------------------------------------------ */
+
+enum { SUM_COLS = 256 };
+typedef struct {
+  char *text;           /* the file */
+  int ncol, nrow;
+  char *head[SUM_COLS];
+  char ***row;          /* nrow x ncol fields */
+  int status, reason, friction, first_param, ncase;
+} summaryT;
+
+static void summary_free(summaryT *t) {
+  for (int r = 0; r < t->nrow; r++) free(t->row[r]);
+  free(t->row);
+  free(t->text);
+  memset(t, 0, sizeof *t);
+}
+
+static int summary_col(const summaryT *t, const char *name) {
+  for (int i = 0; i < t->ncol; i++)
+    if (strcmp(t->head[i], name) == 0) return i;
+  return -1;
+}
+
+/* summary.csv read whole (0: none) */
+static int summary_read(const char *dir, summaryT *t) {
+  memset(t, 0, sizeof *t);
+  char path[800];
+  snprintf(path, sizeof path, "%s/summary.csv", dir);
+  size_t len;
+  csError err;
+  if (cs_file_read(path, CS_LIMIT_TABLE, "summary.csv", &t->text, &len, &err) != CS_OK) return 0;
+  char *save, *line = strtok_r(t->text, "\n", &save);
+  if (!line) return 0;
+  t->ncol = cs_csv_split(line, t->head, SUM_COLS);
+  int cap = 0;
+  while ((line = strtok_r(NULL, "\n", &save))) {
+    if (t->nrow == cap) {
+      cap = cap ? 2 * cap : 256;
+      char ***r = realloc(t->row, sizeof *r * (size_t)cap);
+      if (!r) break;
+      t->row = r;
+    }
+    char **fld = calloc((size_t)t->ncol + 1, sizeof *fld);
+    if (!fld) break;
+    int n = cs_csv_split(line, fld, t->ncol);
+    for (int i = n; i < t->ncol; i++) fld[i] = "";
+    t->row[t->nrow++] = fld;
+  }
+  t->status = summary_col(t, "status");
+  t->reason = summary_col(t, "reason");
+  t->friction = summary_col(t, "friction");
+  t->first_param = t->friction >= 0 ? t->friction + 1 : 2;
+  return t->status > 0;
+}
+
+static int row_ok(const summaryT *t, int r) { return strcmp(t->row[r][t->status], "ok") == 0; }
+static int row_is(const summaryT *t, int r, const char *col, const char *v) {
+  int c = summary_col(t, col);
+  return c >= 0 && strcmp(t->row[r][c], v) == 0;
+}
+
+/* the validity marks of row r in words */
+static void put_marks(FILE *out, const summaryT *t, int r) {
+  int n = 0;
+  if (!row_ok(t, r)) { fprintf(out, "failed"); return; }
+  if (row_is(t, r, "lifted_off", "1")) fprintf(out, "%slifts off", n++ ? ", " : "");
+  if (row_is(t, r, "beyond_model", "1")) fprintf(out, "%sbeyond the model", n++ ? ", " : "");
+  if (row_is(t, r, "settled", "0")) fprintf(out, "%sunsettled", n++ ? ", " : "");
+  if (!n) fprintf(out, "–");
+}
+
+/* the swept parameters of row r: "load.mass = 1500 kg, ..." */
+static void put_params(FILE *out, const summaryT *t, int r) {
+  for (int c = t->first_param; c < t->status; c++) {
+    const char *u = column_unit(t->head[c]);
+    fprintf(out, "%s%s = ", c > t->first_param ? ", " : "", t->head[c]);
+    put_number(out, t->row[r][c], u);
+    if (u && strcmp(u, "-") != 0) fprintf(out, " %s", person_unit(u));
+  }
+}
+
+static const char *const GLANCE[] = {"max_sway", "residual_sway", "tdr2_peak", "tdr3_peak", "tdr4_peak",
+                                     "tdr5_peak", "fsz_min", "rope_tension_peak", "tip_margin"};
+
+/* a study: counts, validity, failures with their parameters, the summary */
+static void section_cases(FILE *out, const char *dir) {
+  summaryT t;
+  if (!summary_read(dir, &t)) {
+    summary_free(&t);
+    return;
+  }
+  int failed = 0, ok = 0, marks[3] = {0, 0, 0};
+  for (int r = 0; r < t.nrow; r++) {
+    if (!row_ok(&t, r)) { failed++; continue; }
+    ok++;
+    marks[0] += row_is(&t, r, "lifted_off", "1");
+    marks[1] += row_is(&t, r, "beyond_model", "1");
+    marks[2] += row_is(&t, r, "settled", "0");
+  }
+  fprintf(out, "## Cases\n\n%d cases in summary.csv, %d ok, %d failed.\n\n", t.nrow, ok, failed);
+  if (summary_col(&t, "lifted_off") >= 0)
+    fprintf(out, "Validity of the %d cases that ran: %d lift off (a support force below 0), %d beyond the "
+                 "model (would tip, or sway beyond metrics.sway_limit), %d unsettled at the end.\n\n",
+            ok, marks[0], marks[1], marks[2]);
+  /* peaks between the samples */
+  double dt = manifest_output_dt(dir);
+  int any = 0;
+  for (int c = 0; dt > 0 && c < t.ncol; c++) {
+    if (strncmp(t.head[c], "len_", 4) != 0) continue;
+    int n = 0;
+    for (int r = 0; r < t.nrow; r++)
+      if (row_ok(&t, r) && t.row[r][c][0] && strtod(t.row[r][c], NULL) < dt) n++;
+    if (!n) continue;
+    if (!any) fprintf(out, "Peaks shorter than sim.output_dt = %g s (the time at or above half the peak), "
+                           "which a time series sampled at that step does not show:", dt);
+    fprintf(out, "%s `%s` in %d case%s", any++ ? "," : "", t.head[c] + 4, n, n > 1 ? "s" : "");
+  }
+  if (any) fprintf(out, ".\n\n");
+  if (failed) {
+    fprintf(out, "Failed cases:\n\n| case |%s parameters | reason |\n|---:|%s---|---|\n",
+            t.friction >= 0 ? " friction |" : "", t.friction >= 0 ? "---|" : "");
+    for (int r = 0; r < t.nrow; r++) {
+      if (row_ok(&t, r)) continue;
+      fprintf(out, "| %s | ", t.row[r][0]);
+      if (t.friction >= 0) fprintf(out, "%s | ", t.row[r][t.friction]);
+      put_params(out, &t, r);
+      fprintf(out, " | ");
+      put_cell(out, t.reason >= 0 ? t.row[r][t.reason] : "");
+      fprintf(out, " |\n");
+    }
+    fputc('\n', out);
+  }
+  /* the summary: every case, the columns worth a glance */
+  int keep[64], nk = 0;
+  for (int c = t.first_param; c < t.status && nk < 32; c++) keep[nk++] = c;
+  for (size_t g = 0; g < sizeof GLANCE / sizeof *GLANCE; g++) {
+    int c = summary_col(&t, GLANCE[g]);
+    if (c >= 0) keep[nk++] = c;
+  }
+  fprintf(out, "Summary (every case; all columns in summary.csv, in SI units; angles here in degrees):\n\n| case |");
+  if (t.friction >= 0) fprintf(out, " friction |");
+  for (int k = 0; k < nk; k++) {
+    const char *u = column_unit(t.head[keep[k]]);
+    fprintf(out, " %s%s%s%s |", t.head[keep[k]], u && strcmp(u, "-") ? " [" : "", u && strcmp(u, "-") ? person_unit(u) : "",
+            u && strcmp(u, "-") ? "]" : "");
+  }
+  fprintf(out, " marks |\n|---:|%s", t.friction >= 0 ? "---|" : "");
+  for (int k = 0; k < nk; k++) fprintf(out, "---:|");
+  fprintf(out, "---|\n");
+  for (int r = 0; r < t.nrow; r++) {
+    fprintf(out, "| %s |", t.row[r][0]);
+    if (t.friction >= 0) fprintf(out, " %s |", t.row[r][t.friction]);
+    for (int k = 0; k < nk; k++) {
+      fputc(' ', out);
+      if (keep[k] < t.status || row_ok(&t, r)) put_number(out, t.row[r][keep[k]], column_unit(t.head[keep[k]]));
+      else fputs("–", out);
+      fprintf(out, " |");
+    }
+    fputc(' ', out);
+    put_marks(out, &t, r);
+    fprintf(out, " |\n");
+  }
+  fputc('\n', out);
+  summary_free(&t);
 }
 
 /* friction rig: the break-away table */
@@ -220,7 +387,7 @@ csStatus cs_report_write(const char *dir, csError *err) {
   fprintf(out, "# cranesim report: %s\n\n", base);
   section_manifest(out, dir, line, LINE_MAX);
   section_metrics(out, dir, line, LINE_MAX);
-  section_cases(out, dir, line, LINE_MAX);
+  section_cases(out, dir);
   include_md(out, dir, "fit.md");
   include_md(out, dir, "compare.md");
   include_md(out, dir, "sensitivity.md");
