@@ -46,6 +46,10 @@ endif
 DEBS     = pkgconf libinih-dev libnlopt-dev libsundials-dev libgsl-dev gnuplot-nox openmpi-bin libopenmpi-dev \
            clang libclang-rt-14-dev help2man
 DEPS_OK  = $(BUILD)/.deps-ok
+# packages only the tests need (make run does not): a headless browser that
+# loads report.html (tests/test_report_html.sh)
+TEST_DEBS    = chromium
+TEST_DEPS_OK = $(BUILD)/.test-deps-ok
 
 # libraries: pkg-config where Debian ships a .pc file (inih, nlopt, gsl),
 # plain flags for SUNDIALS (Debian 12's 6.4 ships none).  Their flags are
@@ -88,7 +92,7 @@ LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
 
-.PHONY: all deps test sanitize bench bench-ident clean run plots fuzz install uninstall
+.PHONY: all deps test-deps test sanitize bench bench-ident clean run plots fuzz install uninstall
 all: cranesim
 
 deps: $(DEPS_OK)
@@ -101,6 +105,17 @@ $(DEPS_OK): Makefile
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
 	@mkdir -p $(BUILD) && touch $@
+
+test-deps: $(TEST_DEPS_OK)
+$(TEST_DEPS_OK): Makefile | $(DEPS_OK)
+	@missing=""; for p in $(TEST_DEBS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing for the tests:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+	@touch $@
 
 # every object depends on the headers it includes (-MMD -MP writes the .d files)
 $(BUILD)/%.o: src/%.c | $(DEPS_OK)
@@ -138,7 +153,7 @@ ifeq ($(OPENMP)$(SAN)$(MPI),100)
 MPI_EXE  = build/omp-mpi/cranesim
 FUZZ_RUN = $(FUZZ_DIR)
 endif
-test: $(TEST_BIN) $(BUILD)/cranesim
+test: $(TEST_DEPS_OK) $(TEST_BIN) $(BUILD)/cranesim
 ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
 	@$(MAKE) --no-print-directory $(FUZZERS) > /dev/null

@@ -74,49 +74,111 @@ timeseries_figures() {
 col() { head -n1 "$1" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1; }
 
 # ---- sweeps: every metric against the swept parameters ---------------------
+# the unit of a metric or parameter from cranesim's own lists ("" if none)
+unit_of() {
+  [ -x "$exe" ] || return 0
+  { "$exe" metrics --markdown; "$exe" params --markdown; } 2>/dev/null |
+    awk -F'|' -v n="\`$1\`" '{ gsub(/^ +| +$/, "", $2); gsub(/^ +| +$/, "", $3) } $2 == n { print $3; exit }'
+}
+# a label with its unit, angles in degrees: "max_sway [deg]"
+label_of() {
+  local u; u=$(unit_of "$1")
+  case $u in rad) echo "$1 [deg]";; ""|-) echo "$1";; *) echo "$1 [$u]";; esac
+}
+scale_of() { [ "$(unit_of "$1")" = rad ] && echo "180/pi" || echo 1; }
+
+# Grids of 1-3 parameters: small multiples, one panel per value of the
+# third, the metric over the first, one line per value of the second,
+# friction on solid and off dashed in the same colour, every panel on one
+# y scale.  Filled points: valid cases; hollow circles: beyond the model;
+# hollow squares: the case lifts off.  Other designs (more parameters,
+# lhs, random, zip): a main-effects scatter, the metric against each
+# parameter, points only, one y scale.
 sweep_figures() {
   local sum="$dir/summary.csv" name=$1
   local status; status=$(col "$sum" status)
   local fr; fr=$(col "$sum" friction || true)
-  # the swept parameters: the columns between point/friction and status
   local first=3; [ -n "$fr" ] && first=4
   local axes=(); for ((c = first; c < status; c++)); do axes+=("$(head -n1 "$sum" | cut -d, -f$c)"); done
   [ ${#axes[@]} -ge 1 ] || return 0
-  local metrics=(max_sway residual_sway tdr2_peak tdr3_peak tdr4_peak tdr5_peak fsz_min rope_tension_peak ef2 ef5)
+  local na=${#axes[@]}
+  local metrics=(max_sway residual_sway tdr2_peak tdr3_peak tdr4_peak tdr5_peak fsz_min rope_tension_peak tip_margin ef2 ef5)
   local mode; mode=$(grep -E '^mode *=' "$dir/study.ini" | head -n1 | sed -E 's/.*= *([a-z]+).*/\1/' || true)
   [ -n "$mode" ] || mode=grid
-  local variants=("all"); [ -n "$fr" ] && variants=(on off)
+  local bm; bm=$(col "$sum" beyond_model || true)
+  local lo; lo=$(col "$sum" lifted_off || true)
+  local xl=() xs=()
+  for a in "${axes[@]}"; do xl+=("$(label_of "$a")"); xs+=("$(scale_of "$a")"); done
+  local key="set key at screen 0.995, screen 0.9 right top box opaque title 'points: filled valid, o beyond the model, [] lifts off';"
   for m in "${metrics[@]}"; do
     local mc; mc=$(col "$sum" "$m") || continue
-    local unit; unit=$(grep -E "^$m," "$dir"/cases/000000.csv >/dev/null 2>&1; echo)
-    local scale=1 ylab="$m"
-    case $m in *sway*) scale="180/pi"; ylab="$m [deg]";; tdr5*|fsz*|rope*) ylab="$m [N]";; tdr*) ylab="$m [N m]";; ef*) ylab="$m [J]";; esac
-    if [ "$mode" = grid ] && [ ${#axes[@]} -eq 2 ]; then
-      # heat map per variant, side by side
-      local cmd="set output '$out/sweep_$m.png'; set multiplot layout 1,${#variants[@]} title '$name: $ylab';
-                 set xlabel '${axes[0]}'; set ylabel '${axes[1]}'; set palette rgbformulae 33,13,10; unset key; unset grid;"
-      for v in "${variants[@]}"; do
-        awk -F, -v st="$status" -v fr="${fr:-0}" -v v="$v" -v a="$first" -v mc="$mc" \
-          'NR > 1 && $st == "ok" && (fr == 0 || $fr == v) { if ($(a) != last && NR > 2) print ""; last = $(a); print $(a) "," $(a + 1) "," $(mc) }' "$sum" > "$tmp/$m.$v.dat"
-        local t="friction $v"; [ "$v" = all ] && t=""
-        [ -s "$tmp/$m.$v.dat" ] && cmd="$cmd set title '$t'; plot '$tmp/$m.$v.dat' using 1:2:(\$3*$scale) with image notitle;"
-      done
-      SIZE=1300,560 gp "set datafile nocolumnheaders; $cmd unset multiplot"
-    else
-      # metric against each parameter: lines for a grid of one, points otherwise
-      local style="linespoints pt 7"; [ "$mode" != grid ] && style="points pt 7"
-      local cmd="set output '$out/sweep_$m.png'; set multiplot layout 1,${#axes[@]} title '$name: $ylab'; set ylabel '$ylab';"
-      for ((k = 0; k < ${#axes[@]}; k++)); do
-        local ac=$((first + k)) plots=""
-        for v in "${variants[@]}"; do
-          awk -F, -v st="$status" -v fr="${fr:-0}" -v v="$v" -v ac="$ac" -v mc="$mc" \
-            'NR > 1 && $st == "ok" && (fr == 0 || $fr == v) { print $(ac) "," $(mc) }' "$sum" | sort -t, -g -k1 > "$tmp/$m.$k.$v.dat"
-          local t="friction $v"; [ "$v" = all ] && t="$m"
-          [ -s "$tmp/$m.$k.$v.dat" ] && plots="$plots${plots:+, }'$tmp/$m.$k.$v.dat' using 1:(\$2*$scale) with $style title '$t'"
+    local ylab; ylab=$(label_of "$m"); local ys; ys=$(scale_of "$m")
+    # rows: variant, values of the axes, the metric, the point type
+    awk -F, -v st="$status" -v fr="${fr:-0}" -v a="$first" -v na="$na" -v mc="$mc" -v bm="${bm:-0}" -v lo="${lo:-0}" \
+      'NR > 1 && $st == "ok" && $(mc) != "" {
+         pt = (bm && $(bm) == 1) ? 6 : (lo && $(lo) == 1) ? 4 : 7
+         printf "%s", (fr ? $(fr) : "all")
+         for (k = 0; k < 3; k++) printf ",%s", (k < na ? $(a + k) : 0)
+         print "," $(mc) "," pt }' "$sum" > "$tmp/$m.rows"
+    [ -s "$tmp/$m.rows" ] || continue
+    local yr; yr=$(awk -F, -v s="$ys" 'BEGIN { f = (s == 1) ? 1 : 180 / 3.141592653589793 }
+        { v = $5 * f; if (NR == 1 || v < a) a = v; if (NR == 1 || v > b) b = v }
+        END { d = (b - a) * 0.05; if (d == 0) d = (a == 0 ? 1 : 0.05 * (a < 0 ? -a : a)); printf "[%g:%g]", a - d, b + d }' "$tmp/$m.rows")
+    if [ "$mode" = grid ] && [ "$na" -le 3 ]; then
+      local p3=(0); [ "$na" -ge 3 ] && mapfile -t p3 < <(cut -d, -f4 "$tmp/$m.rows" | sort -gu)
+      local p2=(0); [ "$na" -ge 2 ] && mapfile -t p2 < <(cut -d, -f3 "$tmp/$m.rows" | sort -gu)
+      local np=${#p3[@]} cols=${#p3[@]}; [ "$cols" -eq 4 ] && cols=2; [ "$cols" -gt 3 ] && cols=3
+      local rows=$(( (np + cols - 1) / cols ))
+      local cmd="set output '$out/sweep_$m.png';
+                 set multiplot layout $rows,$cols title '$name: $ylab' font ',13' margins 0.06, 0.70, 0.08, 0.9 spacing 0.07, 0.12;
+                 set yrange $yr; set xlabel '${xl[0]}'; set ylabel '$ylab'; set key off;"
+      local k3=0
+      for v3 in "${p3[@]}"; do
+        local plots="" k2=0
+        for v2 in "${p2[@]}"; do
+          k2=$((k2 + 1))
+          for v in on off all; do
+            awk -F, -v v="$v" -v v2="$v2" -v v3="$v3" '$1 == v && $3 == v2 && $4 == v3 { print $2 "," $5 "," $6 }' "$tmp/$m.rows" |
+              sort -t, -g -k1 > "$tmp/$m.$k3.$k2.$v.dat"
+            [ -s "$tmp/$m.$k3.$k2.$v.dat" ] || continue
+            local dt=1 t2=""
+            [ "$v" = off ] && dt=2
+            [ "$na" -ge 2 ] && t2="${axes[1]} = $v2 "
+            [ "$v" != all ] && t2="${t2}friction $v"
+            local f="'$tmp/$m.$k3.$k2.$v.dat'"
+            plots="$plots${plots:+, }$f using (\$1*${xs[0]}):(\$2*$ys) with lines lw 2 dt $dt lc $k2 title '$t2',
+                   $f using (\$1*${xs[0]}):(\$2*$ys):3 with points pt variable ps 1.3 lc $k2 notitle"
+          done
         done
-        [ -n "$plots" ] && cmd="$cmd set xlabel '${axes[$k]}'; plot $plots;"
+        local t3=""; [ "$na" -ge 3 ] && t3="${xl[2]%% \[*} = $(awk -v x="$v3" -v s="${xs[2]}" 'BEGIN { f = (s == 1) ? 1 : 180 / 3.141592653589793; printf "%g", x * f }')$( u=$(unit_of "${axes[2]}"); case $u in rad) echo " deg";; ""|-) ;; *) echo " $u";; esac )"
+        # the last panel carries the key
+        k3=$((k3 + 1))
+        local kk=""; [ "$k3" -eq "$np" ] && kk="$key"
+        [ -n "$plots" ] && cmd="$cmd set title '$t3'; $kk plot $plots;"
       done
-      SIZE=$((500 * ${#axes[@]} + 200)),560 gp "set datafile nocolumnheaders; $cmd unset multiplot"
+      SIZE=$((480 * cols + 480)),$((400 * rows + 80)) gp "set datafile nocolumnheaders; $cmd unset multiplot"
+    else
+      # main effects: the metric against each parameter, one y scale
+      local cols=$na; [ "$cols" -gt 4 ] && cols=4
+      local rows=$(( (na + cols - 1) / cols ))
+      local cmd="set output '$out/sweep_$m.png';
+                 set multiplot layout $rows,$cols title '$name: $ylab (main effects)' margins 0.06, 0.70, 0.08, 0.9 spacing 0.07, 0.12;
+                 set yrange $yr; set ylabel '$ylab'; set key off;"
+      for ((k = 0; k < na; k++)); do
+        local ac=$((first + k)) plots=""
+        for v in on off all; do
+          awk -F, -v st="$status" -v fr="${fr:-0}" -v v="$v" -v ac="$ac" -v mc="$mc" -v bm="${bm:-0}" -v lo="${lo:-0}" \
+            'NR > 1 && $st == "ok" && $(mc) != "" && ((fr == 0 && v == "all") || (fr && $fr == v)) {
+               print $(ac) "," $(mc) "," ((bm && $(bm) == 1) ? 6 : (lo && $(lo) == 1) ? 4 : 7) }' "$sum" > "$tmp/$m.$k.$v.dat"
+          [ -s "$tmp/$m.$k.$v.dat" ] || continue
+          local lc=1; [ "$v" = off ] && lc=2
+          local t="friction $v"; [ "$v" = all ] && t="$m"
+          plots="$plots${plots:+, }'$tmp/$m.$k.$v.dat' using (\$1*${xs[$k]}):(\$2*$ys):3 with points pt variable lc $lc title '$t'"
+        done
+        local kk=""; [ "$k" -eq $((na - 1)) ] && kk="$key"
+        [ -n "$plots" ] && cmd="$cmd set xlabel '${xl[$k]}'; $kk plot $plots;"
+      done
+      SIZE=$((480 * cols + 480)),$((400 * rows + 80)) gp "set datafile nocolumnheaders; $cmd unset multiplot"
     fi
   done
 }

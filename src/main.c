@@ -782,7 +782,7 @@ static int cmd_report(int argc, char **argv) {
     print_error(&err);
     return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
   }
-  printf("%s/report.md written\n", o.file);
+  printf("%s/report.md and report.html written\n", o.file);
   return 0;
 }
 

@@ -387,11 +387,12 @@ csStatus cs_report_write(const char *dir, csError *err) {
   fprintf(out, "# cranesim report: %s\n\n", base);
   section_manifest(out, dir, line, LINE_MAX);
   section_metrics(out, dir, line, LINE_MAX);
-  section_cases(out, dir);
   include_md(out, dir, "fit.md");
   include_md(out, dir, "compare.md");
   include_md(out, dir, "sensitivity.md");
   section_rig(out, dir, line, LINE_MAX);
   section_figures(out, dir);
-  return cs_out_commit(&o, err);
+  section_cases(out, dir);
+  s = cs_out_commit(&o, err);
+  return s == CS_OK ? cs_report_html_write(dir, err) : s;
 }
