@@ -55,6 +55,17 @@ double cs_param_get(const csModel *m, const csParamInfo *p);
 void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
                      int size);
 
+/* the value as files cranesim writes for reading back give it: with
+ * " rad" after an angle, so that it never reads as something else */
+void cs_param_format_unit(const csModel *m, const csParamInfo *p, char *buf, int size);
+
+/* how many numbers of text (a value, a list, linspace(...)) an angle
+ * parameter p takes as radians because no unit follows them (zeros do not
+ * count; 0 for other
+ * parameters); an angle beyond 2 pi without a unit is refused when set
+ * ("did you mean ... deg?") */
+int cs_param_bare_angles(const csParamInfo *p, const char *text);
+
 /* a value v of p as summary.csv writes it (SI: "%.10g", an enum's choice) */
 void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size);
 /* a value v of p for a person: four digits and the unit, angles in deg

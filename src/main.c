@@ -416,7 +416,7 @@ static void params_ini(const csModel *m) {
         printf("\n[%s]\n", sec);
         snprintf(section, sizeof section, "%s", sec);
       }
-      cs_param_format(m, p, val, sizeof val);
+      cs_param_format_unit(m, p, val, sizeof val);
       printf("%-12s = %-14s ; %s [%s]\n", dot ? dot + 1 : p->name, val, p->desc, p->unit);
     }
 }
@@ -795,6 +795,27 @@ static int load_study(const char *file, csStudy **st) {
   return EXIT_BAD_INPUT;
 }
 
+/* the angles of an INI file given without a unit (taken as radians):
+ * "FILE:LINE: NAME = VALUE"; study sections name parameters by their key */
+static int list_bare_angles(const char *file, int study, int shown) {
+  csIni ini;
+  csError err;
+  if (!file[0] || cs_ini_read(file, &ini, &err) != CS_OK) return shown;
+  for (int i = 0; i < ini.n; i++) {
+    const csIniEntry *e = &ini.e[i];
+    char name[200];
+    if (study && (strcmp(e->section, "sweep") == 0 || strcmp(e->section, "variables") == 0))
+      snprintf(name, sizeof name, "%s", e->key);
+    else
+      cs_ini_name(e, name, sizeof name);
+    if (cs_param_bare_angles(cs_param_find(name), e->value) == 0) continue;
+    if (!shown++) printf("angles without a unit, taken as radians (write 'deg' or 'rad' after them):\n");
+    printf("  %s:%d: %s = %s\n", file, e->line, name, e->value);
+  }
+  cs_ini_free(&ini);
+  return shown;
+}
+
 static int cmd_check(int argc, char **argv) {
   static const struct option opts[] = {OPT_END};
   options o;
@@ -806,6 +827,8 @@ static int cmd_check(int argc, char **argv) {
   }
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
+  int bare = list_bare_angles(o.file, 1, 0);
+  list_bare_angles(st->model_file, 0, bare);
   printf("%s: ok\n", o.file);
   cs_study_free(st);
   return 0;

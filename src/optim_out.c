@@ -88,7 +88,7 @@ csStatus cs_write_optimum(const csStudy *st, const double *x, const char *dir, c
       if (p->count > 1 || p->type == CS_PARAM_FILE || strchr(p->name, '.')) continue;
       if (cs_param_get(m, p) != cs_param_get(def, p)) {
         char v[64];
-        cs_param_format(m, p, v, sizeof v);
+        cs_param_format_unit(m, p, v, sizeof v);
         fprintf(f, "%s = %s\n", p->name, v);
       }
     }
@@ -106,7 +106,7 @@ csStatus cs_write_optimum(const csStudy *st, const double *x, const char *dir, c
         fprintf(f, "\n[%s]\n", sec);
         snprintf(section, sizeof section, "%s", sec);
       }
-      cs_param_format(m, p, v, sizeof v);
+      cs_param_format_unit(m, p, v, sizeof v);
       fprintf(f, "%s = %s\n", dot + 1, v);
     }
     for (int j = 0; j < CS_ND; j++)

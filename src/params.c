@@ -261,6 +261,37 @@ void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
   }
 }
 
+void cs_param_format_unit(const csModel *m, const csParamInfo *p, char *buf, int size) {
+  cs_param_format(m, p, buf, size);
+  if (p->type == CS_PARAM_REAL && strcmp(p->unit, "rad") == 0) {
+    size_t n = strlen(buf);
+    snprintf(buf + n, (size_t)size > n ? (size_t)size - n : 0, " rad");
+  }
+}
+
+int cs_param_bare_angles(const csParamInfo *p, const char *text) {
+  if (!p || p->type != CS_PARAM_REAL || strcmp(p->unit, "rad") != 0) return 0;
+  int n = 0;
+  for (const char *s = text; *s;) {
+    char *end;
+    if (!(isdigit((unsigned char)*s) || ((*s == '-' || *s == '+' || *s == '.') && s[1]))) {
+      /* skip a word (linspace, deg) whole */
+      if (isalpha((unsigned char)*s)) while (isalnum((unsigned char)*s) || *s == '_') s++;
+      else s++;
+      continue;
+    }
+    double v = strtod(s, &end);
+    if (end == s) {
+      s++;
+      continue;
+    }
+    s = end;
+    while (*s == ' ' || *s == '\t') s++;
+    if (!isalpha((unsigned char)*s) && v != 0) n++; /* a number followed by no unit (0 is 0 in any) */
+  }
+  return n;
+}
+
 void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size) {
   if (p->type == CS_PARAM_ENUM) {
     if (!cs_param_choice(p, (int)v, buf, size)) snprintf(buf, (size_t)size, "?");
@@ -338,6 +369,11 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
   }
   if (!isfinite(v))
     return cs_error_set(err, CS_ERR_PARSE, p->name, "'%s' is not finite", text);
+  /* a bare angle beyond a full turn is almost surely meant in degrees */
+  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * 3.14159265358979323846)
+    return cs_error_set(err, CS_ERR_PARSE, p->name,
+                        "'%s' has no unit and would be %g rad, more than a full turn: did you mean %g deg? "
+                        "(write the unit: '%g deg' or '%g rad')", text, v, v, v, v);
   *out = v;
   return CS_OK;
 }
