@@ -11,19 +11,19 @@
 
 /* one peak's time and width: the first time of the largest |signal| and the
  * time around it spent at or above half of it (the width at half height),
- * both resolved at the integrator step: the left edge from the last
- * CS_PEAK_RING samples (a peak that rose over more steps takes the rise
- * above half the running peak, an upper bound on the width) */
-enum { CS_PEAK_RING = 64 };
+ * resolved at the integrator step.  The left edge comes from the samples
+ * that are below every later one (a stack of at most CS_PEAK_STACK; when
+ * it fills, every other one is dropped, so a long slow rise has its edge
+ * to within the spacing of the samples kept) */
+enum { CS_PEAK_STACK = 256 };
 typedef struct {
   double peak, t_peak;       /* the largest |signal| and its first time */
   double left, right;        /* s, the edges at half height */
   int open;                  /* at or above half the peak since its time */
-  int below;                 /* the last sample was below half the running peak */
-  double rise;               /* s, when it last rose above half the running peak */
   double t_prev, v_prev;     /* the last sample */
-  int nring, head;           /* the last samples (time, |signal|), newest at head */
-  double ring_t[CS_PEAK_RING], ring_v[CS_PEAK_RING];
+  int n;                     /* the stack: times, values (increasing), and */
+  double st_t[CS_PEAK_STACK], st_v[CS_PEAK_STACK]; /* the sample after each */
+  double nx_t[CS_PEAK_STACK], nx_v[CS_PEAK_STACK];
 } csPeak;
 
 /* the peaks that carry a time and a width: sway, the drives, the

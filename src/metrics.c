@@ -17,7 +17,6 @@ double cs_metrics_sway(const csData *d) {
 static void peak_init(csPeak *p) {
   memset(p, 0, sizeof *p);
   p->peak = -INFINITY;
-  p->below = 1;
 }
 
 /* t where the segment (t0, v0) - (t1, v1) crosses h */
@@ -25,25 +24,32 @@ static double crossing(double t0, double v0, double t1, double v1, double h) {
   return v0 == v1 ? t1 : t0 + (t1 - t0) * (v0 - h) / (v0 - v1);
 }
 
+/* the topmost stack entry below h, -1 if none (values increase upwards) */
+static int stack_below(const csPeak *p, double h) {
+  int lo = 0, hi = p->n; /* the first entry >= h */
+  while (lo < hi) {
+    int mid = (lo + hi) / 2;
+    if (p->st_v[mid] < h) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo - 1;
+}
+
 static void peak_update(csPeak *p, double t, double v) {
-  int first = p->nring == 0 && p->peak == -INFINITY;
+  if (!(v == v)) return;
+  int first = p->peak == -INFINITY;
   if (first || v > p->peak) {
     p->peak = v;
     p->t_peak = t;
-    double h = 0.5 * v, left = NAN, tn = t, vn = v;
-    int k;
-    for (k = 0; k < p->nring; k++) { /* newest to oldest */
-      int i = (p->head - k + CS_PEAK_RING) % CS_PEAK_RING;
-      if (p->ring_v[i] < h) {
-        left = crossing(p->ring_t[i], p->ring_v[i], tn, vn, h);
-        break;
-      }
-      tn = p->ring_t[i];
-      vn = p->ring_v[i];
+    double h = 0.5 * v;
+    int i = stack_below(p, h);
+    if (i < 0) { /* never below half: from the start */
+      p->left = p->n > 0 ? p->st_t[0] : t;
+    } else if (p->st_t[i] == p->t_prev) { /* the last sample: its successor is this one */
+      p->left = crossing(p->st_t[i], p->st_v[i], t, v, h);
+    } else {
+      p->left = crossing(p->st_t[i], p->st_v[i], p->nx_t[i], p->nx_v[i], h);
     }
-    if (k == p->nring) /* not below half within the ring */
-      left = p->nring < CS_PEAK_RING ? tn : p->rise;
-    p->left = left;
     p->right = t;
     p->open = 1;
   } else if (p->open) {
@@ -54,16 +60,34 @@ static void peak_update(csPeak *p, double t, double v) {
       p->open = 0;
     }
   }
-  if (v < 0.5 * p->peak) {
-    p->below = 1;
-  } else if (p->below) {
-    p->rise = first ? t : crossing(p->t_prev, p->v_prev, t, v, 0.5 * p->peak);
-    p->below = 0;
+  /* the stack of samples below every later one */
+  if (p->n > 0 && p->st_t[p->n - 1] == p->t_prev) {
+    p->nx_t[p->n - 1] = t;
+    p->nx_v[p->n - 1] = v;
   }
-  p->head = (p->head + 1) % CS_PEAK_RING;
-  p->ring_t[p->head] = t;
-  p->ring_v[p->head] = v;
-  if (p->nring < CS_PEAK_RING) p->nring++;
+  while (p->n > 0 && p->st_v[p->n - 1] >= v) p->n--;
+  if (p->n == CS_PEAK_STACK) { /* full: keep every other entry and the top */
+    int k = 0;
+    for (int i = 0; i < p->n - 1; i += 2, k++) {
+      p->st_t[k] = p->st_t[i], p->st_v[k] = p->st_v[i];
+      p->nx_t[k] = p->nx_t[i], p->nx_v[k] = p->nx_v[i];
+    }
+    p->st_t[k] = p->st_t[p->n - 1], p->st_v[k] = p->st_v[p->n - 1];
+    p->nx_t[k] = p->nx_t[p->n - 1], p->nx_v[k] = p->nx_v[p->n - 1];
+    p->n = k + 1;
+  }
+  p->st_t[p->n] = p->nx_t[p->n] = t;
+  p->st_v[p->n] = p->nx_v[p->n] = v;
+  p->n++;
+  /* entries below half the peak other than the topmost are never needed */
+  int i = stack_below(p, 0.5 * p->peak);
+  if (i > 0) {
+    memmove(p->st_t, p->st_t + i, sizeof(double) * (size_t)(p->n - i));
+    memmove(p->st_v, p->st_v + i, sizeof(double) * (size_t)(p->n - i));
+    memmove(p->nx_t, p->nx_t + i, sizeof(double) * (size_t)(p->n - i));
+    memmove(p->nx_v, p->nx_v + i, sizeof(double) * (size_t)(p->n - i));
+    p->n -= i;
+  }
   p->t_prev = t;
   p->v_prev = v;
 }

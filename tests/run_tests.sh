@@ -28,6 +28,8 @@ script() { # name, script, args...
   passed=$((passed + p)); failed=$((failed + f))
 }
 script test_cli "$here/test_cli.sh" "$exe"
+# report.html in a headless chromium
+script test_report_html "$here/test_report_html.sh" "$exe"
 # the first make run on a machine without the -dev packages
 script test_fresh_make "$here/test_fresh_make.sh" "$(dirname "$bindir")"
 [ -n "$mpiexe" ] && script test_mpi "$here/test_mpi.sh" "$exe" "$mpiexe"

@@ -368,7 +368,7 @@ if command -v gnuplot >/dev/null; then
   for f in rig_presliding rig_lag rig_stickslip rig_breakaway rig_steady; do png_ok "$tmp/fr/plots/$f.png" && ok || bad "rig plot $f.png"; done
   "$plot" "$tmp/batch" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a study with failed cases"
   for f in p0_fig3_trajectory p0_fig4_drives p5_sway sweep_max_sway sweep_tdr5_peak sweep_fsz_min; do png_ok "$tmp/batch/plots/$f.png" && ok || bad "study plot $f.png"; done
-  [ "$(grep -c '^| [0-9]* | sim.dt: the friction loop' "$tmp/batch/report.md")" -eq 3 ] && ok || bad "report.md must list the 3 failed cases"
+  [ "$(grep -cE '^\| [0-9]+ \| (on|off) \| [a-z0-9_.]+ = [^|]+ \| sim.dt: the friction loop' "$tmp/batch/report.md")" -eq 3 ] && ok || bad "report.md must list the 3 failed cases with their parameters"
   grep -q "12 cases in summary.csv, 9 ok, 3 failed" "$tmp/batch/report.md" && grep -q "^## batch: with and without friction" "$tmp/batch/report.md" && ok || bad "study report.md"
   "$plot" "$tmp/fit" "$exe" > /dev/null 2>&1 && ok || bad "plot.sh on a fit folder"
   for f in convergence fit_F fit_estimates; do png_ok "$tmp/fit/plots/$f.png" && ok || bad "fit plot $f.png"; done
@@ -378,6 +378,59 @@ else
   bad "gnuplot is missing: make deps installs it"
 fi
 [ -s "$tmp/grid/report.md" ] && ok || bad "run writes report.md"
+
+# ---- issue 23: tables that answer, marks, peaks, failures, bare angles ----
+# angles without a unit: refused beyond a full turn, listed by check below it
+printf '[drive2]\ndelta = 10\n' > "$tmp/angle10.ini"
+expect 2 "angle10.ini:2: drive2.delta: '10' has no unit .*did you mean 10 deg\?" -- "$exe" simulate "$tmp/angle10.ini"
+expect 2 "drive2.delta: '90' has no unit .*did you mean 90 deg\?" -- "$exe" simulate --set drive2.delta=90
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set drive2.delta="90 deg" --set sim.duration=0.05 --out "$tmp/deg90"
+printf '[study]\nname = bare\nkind = sweep\n[drive2]\ndelta = 1.2\n[drive3]\ndelta = 5 deg\n[sweep]\nmode = grid\ndrive2.q0 = 0, 0.3, 2 deg\n' > "$tmp/bare.ini"
+expect 0 "bare.ini:5: drive2.delta = 1.2" -- "$exe" check "$tmp/bare.ini"
+expect 0 "bare.ini:10: drive2.q0 = 0, 0.3, 2 deg" -- "$exe" check "$tmp/bare.ini"
+"$exe" check "$tmp/bare.ini" | grep -q "drive3.delta" && bad "check listed an angle with its unit" || ok
+"$exe" params --ini | grep -qE "^alpha += 1.396263402 rad" && ok || bad "params --ini must write angles with rad"
+
+# peaks: their time and length; the report names those shorter than output_dt
+"$exe" simulate --out "$tmp/peaks" > /dev/null 2>&1
+awk -F, '$1 == "len_ff5_peak" { exit !($2 > 0 && $2 < 0.01) }' "$tmp/peaks/metrics.csv" && ok || bad "len_ff5_peak of the default run is a spike below 10 ms"
+awk -F, '$1 == "t_ff5_peak" { exit !($2 > 8.4 && $2 < 8.5) }' "$tmp/peaks/metrics.csv" && ok || bad "t_ff5_peak of the default run near 8.45 s"
+awk -F, '$1 == "len_tdr3_peak" { exit !($2 > 15 && $2 <= 20) }' "$tmp/peaks/metrics.csv" && ok || bad "len_tdr3_peak: the boom holds the load most of the run"
+grep -q "^Peaks shorter than sim.output_dt = 0.01 s.*\`ff5_peak\`" "$tmp/peaks/report.md" && ok || bad "report.md must name the peaks shorter than output_dt"
+grep -q "^| max_sway | 12.7 | deg |" "$tmp/peaks/report.md" && ok || bad "report.md gives sway in degrees"
+awk -F, '$1 == "lifted_off" && $2 == 1 { a = 1 } $1 == "beyond_model" && $2 == 0 { b = 1 } END { exit !(a && b) }' "$tmp/peaks/metrics.csv" \
+  && ok || bad "the default run lifts off (wheel 2) and stays within the model"
+
+# a 4 s slew with friction: the failure names the friction loop, no tolerance
+expect 1 "friction loop: joint [2-5] \([a-z]+\) unsettled .*normal force .*mu .*state at t = " -- \
+  "$exe" simulate --set drive2.duration=4 --set load.mass=525 --set rope.length=4 --out "$tmp/slew4"
+grep -q "sim.rtol\|cannot be met" "$tmp/slew4/metrics.csv" && bad "a model failure must not blame the tolerance" || ok
+
+# compare = friction: the friction-effect table, marks, failed cases with parameters
+printf '[study]\nname = effect\nkind = sweep\ncompare = friction\n[sim]\nduration = 20\nintegrator = cvode\n[sweep]\nmode = grid\nload.mass = 525\nrope.length = 4\ndrive2.duration = 4, 8\n' > "$tmp/effect.ini"
+expect 1 "4 of 4 cases done \(1 failed" -- "$exe" run "$tmp/effect.ini" --out "$tmp/effect"
+md="$tmp/effect/compare.md"
+grep -q "^## Friction effect" "$md" && ok || bad "compare.md: no friction-effect table"
+for m in max_sway residual_sway tdr2_peak tdr3_peak tdr4_peak tdr5_peak fsz_min rope_tension_peak; do
+  grep -qE "^\| $m \| " "$md" && ok || bad "compare.md: no row for $m"
+done
+grep -qE "^\| max_sway \| deg \| " "$md" && ok || bad "compare.md: sway in degrees"
+grep -qE "^\| fsz_min \| N \| [^|]+\| [^|]+\| [^|]+\| – \|" "$md" && ok || bad "compare.md: fsz_min has no relative change"
+grep -qE "^\| tdr2_peak \| N m \| .*\| [+-][0-9.]+ % \| point 1: load.mass = 525 kg, rope.length = 4 m, drive2.duration = 8 s \|" "$md" \
+  && ok || bad "compare.md: tdr2_peak row with its relative change and where"
+grep -q "^## point" "$md" && bad "compare.md still has per-point blocks" || ok
+[ "$(wc -l < "$md")" -lt 60 ] && ok || bad "compare.md is $(wc -l < "$md") lines"
+grep -qE "^\| 0 \| load.mass = 525 kg, rope.length = 4 m, drive2.duration = 4 s \| failed \| lifts off, beyond the model" "$md" \
+  && ok || bad "compare.md: the 4 s point beyond the model"
+grep -qE "^\| 0 \| 0 \| on \| load.mass = 525 kg, .* \| CVODE gave up .*friction loop" "$md" && ok || bad "compare.md: failed case with parameters"
+head -n1 "$tmp/effect/compare.csv" | grep -q ",abs_diff,rel_diff,diff_kind$" && ok || bad "compare.csv header"
+grep -q ",xl_end,m,.*,abs$" "$tmp/effect/compare.csv" && grep -q ",tdr2_peak,N m,.*,rel$" "$tmp/effect/compare.csv" && ok || bad "compare.csv diff_kind"
+for c in lifted_off beyond_model tip_margin t_tdr2_peak len_tdr2_peak; do
+  head -n1 "$tmp/effect/summary.csv" | tr ',' '\n' | grep -qx "$c" && ok || bad "summary.csv: no column $c"
+done
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR == 3 { exit !($c["beyond_model"] == 1 && $c["status"] == "ok") }' "$tmp/effect/summary.csv" \
+  && ok || bad "summary.csv: the 4 s slew without friction is beyond the model"
+grep -qE "^\| 1 \| off \| 525 \| 4 \| 4 \| [0-9.]+ \|.*\| lifts off, beyond the model" "$tmp/effect/report.md" && ok || bad "report.md summary: marks and 4 digits"
 
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -87,5 +87,45 @@ int main(void) {
   cs_metrics_update(&none, &m, &d, 0.0);
   CHECK(isnan(cs_metric_value(&none, cs_metric_find("target_error"))), "no target: does not apply");
   CHECK(cs_metric_info(CS_METRIC_COUNT) == NULL, "end of the table");
+
+  /* each metric's kind: the friction-effect table's rows and absolute-only metrics */
+  static const char *const head[] = {"max_sway", "residual_sway", "tdr2_peak", "tdr3_peak", "tdr4_peak",
+                                     "tdr5_peak", "fsz_min", "rope_tension_peak"};
+  for (size_t k = 0; k < sizeof head / sizeof *head; k++)
+    CHECK(cs_metric_info(cs_metric_find(head[k]))->kind & CS_MK_HEAD, "%s is a headline metric", head[k]);
+  static const char *const absolute[] = {"xl_end", "yl_end", "zl_end", "fsz_min_support", "t_max_sway",
+                                         "settling_time", "fsz_min", "t_tdr2_peak", "len_ff5_peak"};
+  for (size_t k = 0; k < sizeof absolute / sizeof *absolute; k++)
+    CHECK((cs_metric_info(cs_metric_find(absolute[k]))->kind & ~CS_MK_HEAD) == CS_MK_ABS, "%s: absolute", absolute[k]);
+  CHECK(cs_metric_info(CS_METRIC_tdr2_peak)->kind == CS_MK_HREL, "tdr2_peak: relative");
+  CHECK(cs_metric_info(CS_METRIC_lifted_off)->kind == CS_MK_MARK && cs_metric_info(CS_METRIC_beyond_model)->kind == CS_MK_MARK,
+        "the validity marks");
+  /* the run above: fsz_min < 0 lifts off */
+  CHECK(cs_metric_value(&mt, CS_METRIC_lifted_off) == 1, "fsz_min %g < 0 lifts off", mt.fsz_min);
+  CHECK(cs_metric_value(&mt, CS_METRIC_t_tdr2_peak) == mt.pk[CS_PK_TDR].t_peak, "t_tdr2_peak");
+  CHECK(mt.pk[CS_PK_TDR].peak == mt.tdr_peak[0], "the peak tracker's peak is the metric");
+
+  /* a peak's length: a triangle 0 -> 1 -> 0 over [1, 3] sampled at 1 ms
+   * is at or above half its height for 1 s; a sway over the limit is
+   * beyond the model */
+  csMetrics tri;
+  cs_metrics_init(&tri, &m);
+  memset(d.tdr, 0, sizeof d.tdr);
+  for (int k = 0; k <= 4000; k++) {
+    d.t = 1e-3 * k;
+    d.tdr[0] = d.t < 1 || d.t > 3 ? 0 : 1 - fabs(d.t - 2);
+    cs_metrics_update(&tri, &m, &d, k < 4000 ? 1e-3 : 0);
+  }
+  CHECK(fabs(cs_metric_value(&tri, CS_METRIC_len_tdr2_peak) - 1.0) < 1e-9, "triangle length %.12g",
+        cs_metric_value(&tri, CS_METRIC_len_tdr2_peak));
+  CHECK(fabs(cs_metric_value(&tri, CS_METRIC_t_tdr2_peak) - 2.0) < 1e-9, "triangle peak time %g",
+        cs_metric_value(&tri, CS_METRIC_t_tdr2_peak));
+  tri.max_sway = m.sway_limit * 1.01;
+  tri.tip_margin = 0.5;
+  CHECK(cs_metric_value(&tri, CS_METRIC_beyond_model) == 1, "a sway beyond metrics.sway_limit");
+  tri.max_sway = m.sway_limit * 0.99;
+  CHECK(cs_metric_value(&tri, CS_METRIC_beyond_model) == 0, "within the model");
+  tri.tip_margin = -0.01;
+  CHECK(cs_metric_value(&tri, CS_METRIC_beyond_model) == 1, "the centre of pressure outside the supports");
   return check_done("test_metrics");
 }
