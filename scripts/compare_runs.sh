@@ -9,16 +9,35 @@
 # run_studies.sh writes them) or two results folders: every table (*.csv,
 # *.md and optimum.ini, at any depth; not the manifests, reports and logs,
 # which hold dates and wall times) must be byte-identical; it lists those
-# that differ or are missing and exits 1 when any does.
+# that differ or are missing and exits 1 when any does.  With --exact
+# --common, B may have more: each CSV table of B is cut to the columns of
+# A's (by name) and, in long tables with a metric or name column, to A's
+# metrics, before the bytes are compared; the .md tables (their layout may
+# change) are not compared.  That checks a change that adds metrics leaves
+# the old numbers bit for bit.
 set -eu
+common=0
+if [ "${1:-}" = "--exact" ] && [ "${2:-}" = "--common" ]; then common=1; set -- --exact "${@:3}"; fi
+project() { # A_FILE B_FILE: B cut to A's columns (and A's metrics in a long table)
+  awk -F, 'FNR == 1 { file++ }
+    file == 1 && FNR == 1 { na = NF; for (i = 1; i <= NF; i++) { want[$i] = i; if ($i == "metric" || $i == "name") ma = i }; next }
+    file == 1 { if (ma) keep[$ma] = 1; next }
+    FNR == 1 { same = NF == na; for (i = 1; i <= NF; i++) { if ($i in want) col[want[$i]] = i; if ($i == "metric" || $i == "name") mb = i; same = same && col[i] == i } }
+    FNR > 1 && ma && mb && !($mb in keep) { next }
+    same { print; next }
+    { line = ""; for (i = 1; i <= na; i++) line = line (i > 1 ? "," : "") (col[i] ? $(col[i]) : ""); print line }' "$1" "$2"
+}
 if [ "${1:-}" = "--exact" ]; then
-  [ $# -eq 3 ] || { echo "usage: compare_runs.sh --exact A B" >&2; exit 2; }
+  [ $# -eq 3 ] || { echo "usage: compare_runs.sh --exact [--common] A B" >&2; exit 2; }
   a=$2; b=$3; n=0; bad=0
   list() { (cd "$1" && find . -type f \( -name '*.csv' -o -name '*.md' -o -name 'optimum.ini' \) \
              ! -name report.md ! -path '*/plots/*' | sort); }
   for f in $( (list "$a"; list "$b") | sort -u); do
     n=$((n + 1))
     if [ ! -f "$a/$f" ] || [ ! -f "$b/$f" ]; then echo "missing in one: $f"; bad=$((bad + 1))
+    elif [ "$common" = 1 ] && [ "${f%.md}" != "$f" ]; then n=$((n - 1))
+    elif [ "$common" = 1 ] && [ "${f%.csv}" != "$f" ]; then
+      if ! project "$a/$f" "$b/$f" | cmp -s - "$a/$f"; then echo "differs: $f"; bad=$((bad + 1)); fi
     elif ! cmp -s "$a/$f" "$b/$f"; then echo "differs: $f"; bad=$((bad + 1)); fi
   done
   echo "$n tables compared, $bad differ"
