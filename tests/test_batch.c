@@ -84,7 +84,9 @@ int main(void) {
   CHECK(count_lines(path, ",failed,\"") == 3 && count_lines(path, ",ok,") == 9, "summary statuses");
   CHECK(count_lines(path, ",failed,\"sim.dt: ") == 3, "the reason names the step");
   snprintf(path, sizeof path, "%s/compare.md", d1);
-  CHECK(count_lines(path, "failed: ") == 3 && count_lines(path, "## point") == 6, "compare.md notes the failures");
+  CHECK(count_lines(path, "| on | ") == 3 && count_lines(path, "| sim.dt: ") == 3 && count_lines(path, "## point") == 0 &&
+            count_lines(path, "## Friction effect") == 1,
+        "compare.md: the friction-effect table and the 3 failed cases with their parameters, no per-point blocks");
   snprintf(path, sizeof path, "%s/compare.csv", d1);
   CHECK(count_lines(path, ",max_sway,") == 6 && count_lines(path, "nan") == 0, "compare.csv rows, no NaN");
   snprintf(path, sizeof path, "%s/cases/000000_timeseries.csv", d1);
