@@ -151,6 +151,7 @@ static const csParamInfo REG[] = {
     /* metrics */
     REAL("metrics.residual_window", "s", residual_window, 0, 1e5, CS_LO_OPEN, "residual sway: window after the last drive stops"),
     REAL("metrics.settle_threshold", "rad", settle_threshold, 0, 1.6, CS_LO_OPEN, "settling: sway below this stays settled"),
+    REAL("metrics.sway_limit", "rad", sway_limit, 0, 1.6, CS_LO_OPEN, "validity: a sway beyond this marks a case beyond_model (30 deg default)"),
     ENUM("metrics.target", use_target, "off|on", "report the load's distance to metrics.target_x/y/z at the end"),
     REAL("metrics.target_x", "m", target[0], -100, 100, 0, "target load position x"),
     REAL("metrics.target_y", "m", target[1], -100, 100, 0, "target load position y"),
@@ -260,6 +261,54 @@ void cs_param_format(const csModel *m, const csParamInfo *p, char *buf,
   }
 }
 
+void cs_param_format_unit(const csModel *m, const csParamInfo *p, char *buf, int size) {
+  cs_param_format(m, p, buf, size);
+  if (p->type == CS_PARAM_REAL && strcmp(p->unit, "rad") == 0) {
+    size_t n = strlen(buf);
+    snprintf(buf + n, (size_t)size > n ? (size_t)size - n : 0, " rad");
+  }
+}
+
+int cs_param_bare_angles(const csParamInfo *p, const char *text) {
+  if (!p || p->type != CS_PARAM_REAL || strcmp(p->unit, "rad") != 0) return 0;
+  int n = 0;
+  for (const char *s = text; *s;) {
+    char *end;
+    if (!(isdigit((unsigned char)*s) || ((*s == '-' || *s == '+' || *s == '.') && s[1]))) {
+      /* skip a word (linspace, deg) whole */
+      if (isalpha((unsigned char)*s)) while (isalnum((unsigned char)*s) || *s == '_') s++;
+      else s++;
+      continue;
+    }
+    double v = strtod(s, &end);
+    if (end == s) {
+      s++;
+      continue;
+    }
+    s = end;
+    while (*s == ' ' || *s == '\t') s++;
+    if (!isalpha((unsigned char)*s) && v != 0) n++; /* a number followed by no unit (0 is 0 in any) */
+  }
+  return n;
+}
+
+void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size) {
+  if (p->type == CS_PARAM_ENUM) {
+    if (!cs_param_choice(p, (int)v, buf, size)) snprintf(buf, (size_t)size, "?");
+  } else if (p->type == CS_PARAM_INT) {
+    snprintf(buf, (size_t)size, "%d", (int)v);
+  } else {
+    snprintf(buf, (size_t)size, "%.10g", v);
+  }
+}
+
+void cs_param_text(const csParamInfo *p, double v, char *buf, int size) {
+  if (p->type == CS_PARAM_ENUM || p->type == CS_PARAM_INT) cs_param_text_si(p, v, buf, size);
+  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / 3.14159265358979323846);
+  else if (strcmp(p->unit, "-") == 0) snprintf(buf, (size_t)size, "%.4g", v);
+  else snprintf(buf, (size_t)size, "%.4g %s", v, p->unit);
+}
+
 static csStatus check_bounds(const csParamInfo *p, double v, csError *err) {
   int below = (p->flags & CS_LO_OPEN) ? !(v > p->lo) : !(v >= p->lo);
   if (!isfinite(v) || below || !(v <= p->hi))
@@ -320,6 +369,11 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
   }
   if (!isfinite(v))
     return cs_error_set(err, CS_ERR_PARSE, p->name, "'%s' is not finite", text);
+  /* a bare angle beyond a full turn is almost surely meant in degrees */
+  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * 3.14159265358979323846)
+    return cs_error_set(err, CS_ERR_PARSE, p->name,
+                        "'%s' has no unit and would be %g rad, more than a full turn: did you mean %g deg? "
+                        "(write the unit: '%g deg' or '%g rad')", text, v, v, v, v);
   *out = v;
   return CS_OK;
 }
