@@ -93,6 +93,8 @@ typedef struct {
   double f_start, f_best;       /* objective at the start and at the optimum */
   int feasible;                 /* the optimum meets every constraint */
   int best_start;
+  int starts_run;               /* the starts that ran (starts = auto: until two agreed) */
+  char starts_note[400];        /* starts = auto: why it stopped */
   int nlopt_result;             /* of the best start's last phase */
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */
   int have_init;                /* the first start came from the data (optimize.init) */

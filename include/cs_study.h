@@ -47,7 +47,13 @@ typedef struct {
   int maxeval;               /* per start (and per phase) */
   double maxtime;            /* s per start, 0: no limit */
   double xtol_rel, ftol_rel;
-  int starts;                /* local searches from several starts, in parallel */
+  int starts;                /* local searches from several starts, in parallel;
+                                with starts_auto the most that are drawn */
+  int starts_auto;           /* starts = auto (a least-squares fit's default):
+                                starts one after another until two agree
+                                (CS_STARTS_AGREE_F, CS_STARTS_AGREE_U), the
+                                first fits to the noise, or CS_STARTS_AUTO
+                                have run */
   int nhorizons;             /* fit, least squares: the stages before the whole
                                 records (0: none) */
   double horizon[8];         /* their spans: fractions in (0, 1) of each
@@ -57,6 +63,18 @@ typedef struct {
                                 simulates a mass: crane, spring, force) */
   int init;                  /* csInitMode: where the first start comes from */
 } csOptimSpec;
+
+/* starts = auto: at most this many starts; two agree when their objectives
+ * differ by less than CS_STARTS_AGREE_F (one unit of the noise-normalised
+ * sum of squares: no difference the data can tell) and every variable by
+ * less than CS_STARTS_AGREE_U of its range in the search coordinates; the
+ * first start alone suffices when it fits to the noise, its objective
+ * within CS_STARTS_NOISE_FIT of the records' weights (their mean squared
+ * residuals about 1: no start can do better) */
+#define CS_STARTS_AUTO 8
+#define CS_STARTS_AGREE_F 1.0
+#define CS_STARTS_AGREE_U 1e-3
+#define CS_STARTS_NOISE_FIT 1.05
 
 /* optimize.init: the first start of a fit */
 typedef enum {

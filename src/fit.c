@@ -165,7 +165,8 @@ static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csErr
     return CS_OK;
   }
   if (!w->rig && !(w->rig = cs_rig_sim_create())) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  csRigDrive d = {k->experiment, rec->ndrive, rec->tdrive, rec->drive, rec->nrows, rec->t, rec->inertia};
+  csRigDrive d = {.experiment = k->experiment, .n = rec->ndrive, .t = rec->tdrive, .in = rec->drive,
+                  .nout = rec->nrows, .tout = rec->t, .inertia = rec->inertia};
   csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
   if (s != CS_OK) return s;
   for (int i = 0, j = 0; i < rec->nrows; i++)

@@ -602,6 +602,7 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   const csFitReport *fr = &rep->fit;
   if (rep->init_note[0]) printf("  %s\n", rep->init_note);
   if (rep->tol_note[0]) printf("  %s\n", rep->tol_note);
+  if (rep->starts_note[0]) printf("  %s\n", rep->starts_note);
   printf("  %s\n", fr->verdict_text);
   if (rep->have_best && rep->failed > 0 && rep->fail_count > 0)
     printf("  %d of %d evaluations failed (rejected as steps); the most frequent reason (%d): %s\n", rep->failed,
@@ -691,8 +692,12 @@ static void describe_optim(const csStudy *st) {
   printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
-  printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
-         st->opt.starts > 1 ? "s" : "");
+  if (st->opt.starts_auto)
+    printf(", at most %d evaluations per start, starts = auto (until two agree, at most %d)\n", st->opt.maxeval,
+           st->opt.starts);
+  else
+    printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
+           st->opt.starts > 1 ? "s" : "");
   for (int k = 0; k < st->nvars; k++)
     printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");

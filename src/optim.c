@@ -359,13 +359,51 @@ static int nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOut
   return ok;
 }
 
+/* starts = auto: 1 when starts a and b agree (CS_STARTS_AGREE_F, _U) */
+static int starts_agree(const csStudy *st, const csStartOutcome *a, const csStartOutcome *b) {
+  if (!a->have_best || !b->have_best || !(fabs(a->best_f - b->best_f) < CS_STARTS_AGREE_F)) return 0;
+  for (int k = 0; k < st->nvars; k++) {
+    const csVariable *v = &st->var[k];
+    double range = cs_var_u(v, v->hi) - cs_var_u(v, v->lo);
+    if (!(fabs(a->best_u[k] - b->best_u[k]) <= CS_STARTS_AGREE_U * range)) return 0;
+  }
+  return 1;
+}
+
+/* starts = auto after start k: 1 to stop, the reason into note */
+static int starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
+  double w = 0;
+  for (int r = 0; r < st->nrecords; r++)
+    if (st->record[r].role == CS_ROLE_FIT) w += st->record[r].weight;
+  if (k == 0 && outs[0].have_best && outs[0].best_f <= CS_STARTS_NOISE_FIT * w) {
+    snprintf(note, n, "starts = auto: the first start fits to the noise (objective %.4g, records' weights "
+             "%.4g): no other start can do better", outs[0].best_f, w);
+    return 1;
+  }
+  for (int j = 0; j < k; j++)
+    if (starts_agree(st, &outs[j], &outs[k])) {
+      snprintf(note, n, "starts = auto: starts %d and %d agree (objectives %.6g and %.6g, every variable within %g of "
+               "its range)", j + 1, k + 1, outs[j].best_f, outs[k].best_f, CS_STARTS_AGREE_U);
+      return 1;
+    }
+  if (k + 1 == st->opt.starts)
+    snprintf(note, n, "starts = auto: no two of %d starts agreed (within %g of the objective and %g of each "
+             "variable's range): the best is reported, the search may have missed a better minimum", k + 1,
+             CS_STARTS_AGREE_F, CS_STARTS_AGREE_U);
+  return 0;
+}
+
 /* least squares: the starts one after another on every rank (the same
- * numbers everywhere), the work of each spread over threads and ranks */
+ * numbers everywhere), the work of each spread over threads and ranks;
+ * starts = auto stops when starts_enough says; *ran: the starts run */
 static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
-                      const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir) {
+                      const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir,
+                      int *ran, char *note, size_t nnote) {
   int ok = 1;
+  *ran = 0;
   for (int k = 0; k < st->opt.starts; k++) {
     if (opt->cancel && *opt->cancel) break;
+    *ran = k + 1;
     csLogger lg = {st, opt, open_part(st, dir, k), k, CS_PHASE_SEARCH, &outs[k], all};
     if (!lg.hist && cs_mpi_rank() == 0) ok = 0;
     double u[CS_MAX_VARS], f;
@@ -375,6 +413,7 @@ static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutco
       if (ferror(lg.hist)) ok = 0;
       fclose(lg.hist);
     }
+    if (st->opt.starts_auto && starts_enough(st, outs, k, note, nnote)) break;
   }
   return ok;
 }
@@ -430,7 +469,7 @@ static csStatus tune_files(const csStudy *st, const csOptimOptions *opt, csOptim
 
 /* the counts of the starts and the best one (rank 0 has every start's) */
 static int conclude_starts(const csStudy *st, const csStartOutcome *outs, csOptimReport *rep) {
-  int K = st->opt.starts;
+  int K = rep->starts_run;
   rep->evals = rep->failed = 0;
   for (int k = 0; k < K; k++) {
     rep->evals += outs[k].evals;
@@ -513,11 +552,13 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
   const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;
-  int io_ok = st->opt.lsq ? lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir)
+  rep->starts_run = K;
+  int io_ok = st->opt.lsq ? lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir, &rep->starts_run,
+                                       rep->starts_note, sizeof rep->starts_note)
                           : nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
   if (cs_mpi_size() > 1 && !st->opt.lsq) /* the starts of the other ranks go to rank 0 */
     if (cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv")) io_ok = 0;
-  int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = K;
+  int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = rep->starts_run;
   int start_evals = rep->evals, local_evals = all.evals;
   if (cs_mpi_rank() == 0 && best < 0) {
     int count;

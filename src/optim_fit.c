@@ -457,10 +457,15 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
   }
   char recs[400];
   if (fr->s2 > MISFIT_S2 && misfit_records(st, fr, recs, sizeof recs) > 0) {
+    /* two starts that agree (starts = auto) make a local minimum unlikely */
+    int agreed = strstr(rep->starts_note, " agree (") != NULL;
     int len = snprintf(t, n, "NOT converged to a point the data support: the search stopped where no step improves it, but "
-                   "s^2 = %.3g (the residuals are %.2g times the noise; mean squared residual of %s): a local "
-                   "minimum (more starts, or a start closer to the truth) or a model that cannot follow these data",
-             fr->s2, sqrt(fr->s2), recs);
+                   "s^2 = %.3g (the residuals are %.2g times the noise; mean squared residual of %s): %s",
+             fr->s2, sqrt(fr->s2), recs,
+             agreed ? "two starts agree on it, so most likely a model that cannot follow these data, or a noise "
+                      "given too small"
+                    : "a local minimum (more starts, or a start closer to the truth) or a model that cannot follow "
+                      "these data");
     coloured_channels(st, fr, t + len, n - (size_t)len);
     return;
   }

@@ -308,9 +308,10 @@ static csStatus write_fit_md(const csStudy *st, const double *xbest, const csOpt
   FILE *md = out.f;
   fprintf(md, "# %s: fitted parameters\n\n", st->name);
   fprintf(md, "%s from %d start%s, %d evaluations; objective %.6g at the start, %.6g at the optimum.\n\n",
-          st->opt.lsq ? "Least squares (GSL trust-region Levenberg-Marquardt)" : "NLopt", st->opt.starts,
-          st->opt.starts > 1 ? "s" : "", rep->evals, rep->f_start, rep->f_best);
+          st->opt.lsq ? "Least squares (GSL trust-region Levenberg-Marquardt)" : "NLopt", rep->starts_run,
+          rep->starts_run > 1 ? "s" : "", rep->evals, rep->f_start, rep->f_best);
   if (rep->init_note[0]) fprintf(md, "Optimize.init: %s.\n\n", rep->init_note);
+  if (rep->starts_note[0]) fprintf(md, "Optimize.%s.\n\n", rep->starts_note);
   if (rep->tol_note[0]) fprintf(md, "The integrator's tolerance: %s.\n\n", rep->tol_note);
   fit_verdict(md, st, rep);
   fit_parameters(md, st, xbest, &rep->fit);

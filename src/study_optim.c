@@ -177,12 +177,16 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
   if (strcmp(k, "algorithm") == 0 || strcmp(k, "local") == 0)
     return parse_algorithm(st, e, full, strcmp(k, "local") == 0, err);
   double v;
+  if (strcmp(k, "starts") == 0 && strcmp(e->value, "auto") == 0) {
+    o->starts_auto = 2; /* given */
+    return CS_OK;
+  }
   if (strcmp(k, "maxeval") == 0 || strcmp(k, "starts") == 0) {
     csStatus s = cs_study_number(st, e, &v, err);
     if (s == CS_OK && !(v >= 1 && v <= 1e7 && v == floor(v)))
       s = cs_study_fail(err, st, e->line, full, CS_ERR_BOUNDS, "a whole number from 1 to 1e7");
     if (s == CS_OK && strcmp(k, "maxeval") == 0) o->maxeval = (int)v;
-    else if (s == CS_OK) o->starts = (int)v;
+    else if (s == CS_OK) o->starts = (int)v, o->starts_auto = -1; /* -1: a number given */
     return s;
   }
   if (strcmp(k, "maxtime") == 0 || strcmp(k, "xtol_rel") == 0 || strcmp(k, "ftol_rel") == 0) {
@@ -247,6 +251,13 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
     o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
   }
   if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
+  if (o->starts_auto == 2 && !o->lsq)
+    return cs_study_fail(err, st, 0, "optimize.starts", CS_ERR_INVALID,
+                         "starts = auto runs the starts of a least-squares fit one after another: give a number for "
+                         "%s", st->kindc == CS_KIND_FIT ? "an NLopt algorithm" : "a tune");
+  /* a least-squares fit's default is auto; elsewhere one start */
+  o->starts_auto = o->starts_auto == 2 || (o->starts_auto == 0 && o->lsq && st->kindc == CS_KIND_FIT);
+  if (o->starts_auto) o->starts = CS_STARTS_AUTO;
   if (o->init == CS_INIT_INVERSE && st->kindc != CS_KIND_FIT)
     return cs_study_fail(err, st, 0, "optimize.init", CS_ERR_INVALID, "init = inverse is the start of a fit from its data");
   if (o->lsq && st->ncons > 0)

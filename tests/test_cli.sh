@@ -136,6 +136,18 @@ awk -F, '$1 == "rig.fs" { exit !($3 > 1.49 && $3 < 1.51) }' "$tmp/v_rise/fit.csv
 sed -e 's/^noise = 0.01/noise = 1e-4/' "$tmp/v_rise.ini" > "$tmp/v_s2.ini"
 expect 0 "NOT converged to a point the data support: .* s\^2 = [0-9.]+e\+03" -- "$exe" run "$tmp/v_s2.ini" --out "$tmp/v_s2"
 grep -q "^verdict = not_converged" "$tmp/v_s2/manifest.ini" && ok || bad "manifest.ini: no verdict = not_converged"
+# starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
+# not draws more until two agree; a number keeps its meaning; NLopt and tunes take a number
+grep -q "starts = auto: the first start fits to the noise" "$tmp/v_rise/fit.md" && ok || bad "v_rise: no starts = auto note in fit.md"
+grep -qE "^  starts = auto: starts 1 and [2-8] agree \(objectives" "$tmp/v_s2/report.md" "$tmp/v_s2/fit.md" 2>/dev/null ||
+  "$exe" run "$tmp/v_s2.ini" --out "$tmp/v_s2b" 2>&1 | grep -qE "^  starts = auto: starts [1-7] and [2-8] agree" && ok ||
+  bad "a fit whose first start does not fit the noise did not draw starts until two agreed"
+expect 0 "starts = auto \(until two agree, at most 8\)" -- "$exe" check "$tmp/v_rise.ini"
+sed -e 's/^\[variables\]/[optimize]\nstarts = 3\n\n[variables]/' "$tmp/v_rise.ini" > "$tmp/v_three.ini"
+expect 0 "per start, 3 starts$" -- "$exe" check "$tmp/v_three.ini"
+sed -e 's/^\[variables\]/[optimize]\nalgorithm = LN_BOBYQA\nstarts = auto\n\n[variables]/' "$tmp/v_rise.ini" > "$tmp/v_nla.ini"
+expect 2 "optimize.starts: starts = auto runs the starts of a least-squares fit one after another: give a number for an NLopt algorithm" -- \
+  "$exe" check "$tmp/v_nla.ini"
 # every evaluation fails (RK4 far too coarse for the bristles): failed, exit 1, no value printed as fitted
 sed -e "s#^file = .*#file = $PWD/studies/data/rig_chirp.csv\nrig.integrator = rk4\nrig.dt = 0.002#" -e '/^noise/d' \
   tests/data/optim/verdict.ini > "$tmp/v_fail.ini"
