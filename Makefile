@@ -199,6 +199,8 @@ bench-ident: cranesim
 	if [ -n "$$missing" ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; fi
 	@mkdir -p $(IDENT_DIR)
 	./scripts/bench_ident.sh ./cranesim $(IDENT_DIR) --count $(IDENT_COUNT) --seed $(IDENT_SEED) --sets $(IDENT_SETS)
+	./scripts/bench_coverage.sh ./cranesim --count 20
+	./scripts/bench_crane_ident.sh ./cranesim --count 5 --seed $(IDENT_SEED)
 
 # libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
 # drive-table and --set parsers, seeded from the shipped files:

@@ -8,8 +8,8 @@
 # covers the truth is counted (the goal: 85-100 %).  With white-noise
 # standard errors the ripple makes the intervals too narrow.
 #   bench_coverage.sh CRANESIM [--count 20] [--seed 1] [--ripple 0.01] [--hz 60] [--threads T] [--keep DIR]
-# The truth is the generator's default chirp (sigma0 1e5, sigma1 316,
-# sigma2 0.4, F_c 1, F_s 1.5, v_s 1e-3).  One line a fit, then the coverage.
+# The truth: sigma0 2.2e5, sigma1 150, sigma2 0.7, F_c 1.3, F_s 2.0, v_s
+# 2.5e-3 (away from the generic start).  One line a fit, then the coverage.
 set -u
 exe=$(cd "$(dirname "$1")" && pwd)/$(basename "$1"); shift
 count=20; seed=1; ripple=0.01; hz=60; threads=$(nproc); keep=""
@@ -29,14 +29,18 @@ py=/usr/bin/python3; [ -x "$py" ] || py=python3
 work=${keep:-$(mktemp -d)}
 mkdir -p "$work"
 [ -n "$keep" ] || trap 'rm -rf "$work"' EXIT
-fc=1.0
-truth="rig.sigma0=100000 rig.sigma1=316.227766 rig.sigma2=0.4 rig.fc=1 rig.fs=1.5 rig.vs=0.001"
+# a truth away from the generic start (and from the generator's defaults)
+fc=1.3
+truth="rig.sigma0=220000 rig.sigma1=150 rig.sigma2=0.7 rig.fc=1.3 rig.fs=2.0 rig.vs=0.0025"
+targs="--sigma0 220000 --sigma1 150 --sigma2 0.7 --fc 1.3 --fs 2.0 --vs 0.0025"
 
 printf '%-5s %-14s %s\n' copy verdict "per parameter: error / SE (* outside 2 SE)"
 for k in $(seq 1 "$count"); do
   f=$work/chirp_$k.csv
   if [ ! -s "$f" ]; then
-    "$py" "$here/independent_rig.py" "$work/plain_$k.csv" --seed $((seed * 1000 + k)) --noise 0.01 > /dev/null || exit 1
+    # shellcheck disable=SC2086
+    "$py" "$here/independent_rig.py" "$work/plain_$k.csv" --seed $((seed * 1000 + k)) --noise 0.013 $targs \
+      > /dev/null 2>&1 || exit 1
     # the ripple, its phase drawn from the copy's number
     awk -F, -v a="$ripple" -v fc="$fc" -v hz="$hz" -v k="$k" -v s="$seed" '
       BEGIN { srand(s * 1000 + k); ph = 2 * 3.141592653589793 * rand(); OFS = "," }
@@ -64,7 +68,7 @@ EOF
   rm -rf "$work/out_$k"
   "$exe" run "$work/fit_$k.ini" --threads "$threads" --out "$work/out_$k" > "$work/log_$k" 2>&1
   awk -F, -v truth="$truth" -v k="$k" '
-    BEGIN { n = split(truth, kv, " "); for (i = 1; i <= n; i++) { split(kv[i], p, "="); tru[p[1]] = p[2] } }
+    BEGIN { n = split(truth, kv, " "); for (i = 1; i <= n; i++) { split(kv[i], pv, "="); tru[pv[1]] = pv[2] } }
     FNR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
     { p = $1; v = $3; se = $4; verdict = $col["verdict"]
       z = se > 0 ? (v - tru[p]) / se : "nan"
@@ -74,5 +78,6 @@ EOF
           for (p in cov) print p, cov[p] > "/dev/stderr" }' "$work/out_$k/fit.csv" 2>> "$work/cover.txt"
 done
 echo "coverage of +-2 SE over $count copies (ripple $ripple F_c at $hz Hz, noise 0.01 F_c):"
+cp "$work/cover.txt" "$work/cover_last.txt" 2> /dev/null
 awk '{ n[$1]++; c[$1] += $2 } END { for (p in n) printf "  %-12s %3d of %d (%.0f %%)\n", p, c[p], n[p], 100 * c[p] / n[p] }' \
   "$work/cover.txt" | sort

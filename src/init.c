@@ -932,7 +932,22 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t n
   }
   /* imposed motion: the law along it (an equation error, no simulation);
    * a simulated mass: its cycles shot from their measured starts */
-  int dyn = have_curve && nfit > 0 && tracks.ntrack > 0 && cs_inv_dynamic(&tracks, fit, lo, hi, th, &rms) == 0;
+  /* from the curve's estimate and from the given start, the better kept
+   * (milliseconds each; a poor curve can lead the first into a local minimum) */
+  int dyn = 0;
+  if (nfit > 0 && tracks.ntrack > 0) {
+    double tg[6], rg = INFINITY;
+    memcpy(tg, th, sizeof tg);
+    for (int q = 0; q < 6; q++)
+      if (fit[q]) tg[q] = st->var[jq[q]].start;
+    int a = have_curve && cs_inv_dynamic(&tracks, fit, lo, hi, th, &rms) == 0;
+    int b = cs_inv_dynamic(&tracks, fit, lo, hi, tg, &rg) == 0;
+    if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
+    dyn = a || b;
+  }
+  if (dyn && len == 0)
+    len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,
+                            records > 1 ? "s" : "");
   if (dyn && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N):", rms);
   double th1[6];
