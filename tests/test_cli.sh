@@ -136,6 +136,11 @@ awk -F, '$1 == "rig.fs" { exit !($3 > 1.49 && $3 < 1.51) }' "$tmp/v_rise/fit.csv
 sed -e 's/^noise = 0.01/noise = 1e-4/' "$tmp/v_rise.ini" > "$tmp/v_s2.ini"
 expect 0 "NOT converged to a point the data support: .* s\^2 = [0-9.]+e\+03" -- "$exe" run "$tmp/v_s2.ini" --out "$tmp/v_s2"
 grep -q "^verdict = not_converged" "$tmp/v_s2/manifest.ini" && ok || bad "manifest.ini: no verdict = not_converged"
+# a tolerance the study pins too coarse for finite differences is said before the search, with the one it needs
+sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels = F\nrig.rtol = 1e-2/' \
+  -e 's/^maxeval = 400/maxeval = 14/' -e 's/^starts = 2/starts = 1/' studies/fit_rig.ini > "$tmp/tol.ini"
+expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squares fit: .* the fit needs rig.rtol <= 0.0001" -- \
+  "$exe" run "$tmp/tol.ini" --out "$tmp/tol"
 # starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
 # not draws more until two agree; a number keeps its meaning; NLopt and tunes take a number
 grep -q "starts = auto: the first start fits to the noise" "$tmp/v_rise/fit.md" && ok || bad "v_rise: no starts = auto note in fit.md"
