@@ -98,6 +98,8 @@ typedef struct {
 typedef struct csRigSim csRigSim;
 csRigSim *cs_rig_sim_create(void);
 void cs_rig_sim_free(csRigSim *s);
+/* a flag read at every sample of a run: non-zero stops it, CS_ERR_CANCELLED */
+void cs_rig_sim_set_cancel(csRigSim *s, const volatile int *flag);
 
 /* run the rig r as d says; out[k][CS_RIG_F ..] at sample (or output
  * time) k; the run goes on to the last sample whatever the outputs.  A state that

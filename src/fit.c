@@ -165,6 +165,7 @@ static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csErr
     return CS_OK;
   }
   if (!w->rig && !(w->rig = cs_rig_sim_create())) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  cs_rig_sim_set_cancel(w->rig, w->cancel);
   csRigDrive d = {k->experiment, rec->ndrive, rec->tdrive, rec->drive, rec->nrows, rec->t, rec->inertia};
   csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
   if (s != CS_OK) return s;

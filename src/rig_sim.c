@@ -41,7 +41,15 @@ struct csRigSim {
   int nvbuf;
   int k;                     /* the sample interval last used */
   char msg[256];             /* CVODE's last error message */
+  const volatile int *cancel;/* non-zero: stop at the next sample */
 };
+
+void cs_rig_sim_set_cancel(csRigSim *s, const volatile int *flag) { s->cancel = flag; }
+
+static csStatus rig_cancelled(const csRigSim *s, double t, csError *err) {
+  if (s->cancel && *s->cancel) return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted at t = %g s", t);
+  return CS_OK;
+}
 
 csRigSim *cs_rig_sim_create(void) { return calloc(1, sizeof(csRigSim)); }
 
@@ -186,6 +194,7 @@ static csStatus run_rk4(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_
     }
     t = te;
     csStatus st = check_state(r, y, t, "rig.dt", err);
+    if (st == CS_OK) st = rig_cancelled(s, t, err);
     if (st != CS_OK) return st;
     if (output) outputs(s, t, y, out[j++]);
     k += sample;
@@ -276,6 +285,7 @@ static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RI
       t = te;
     }
     csStatus st = check_state(r, yy, t, "rig.rtol", err);
+    if (st == CS_OK) st = rig_cancelled(s, t, err);
     if (st != CS_OK) return st;
     if (output) outputs(s, t, yy, out[j++]);
     k += sample;

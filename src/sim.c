@@ -214,7 +214,7 @@ static csStatus visit(csSim *s, double w, int sample, long n, csError *err) {
   cs_metrics_update(&s->metrics, s->m, s->d, w);
   if (sample && s->sampler && s->sampler(s->user, s->m, s->d) != 0)
     return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
-  if (s->cancel && n % 256 == 0 && *s->cancel)
+  if (s->cancel && *s->cancel) /* every step: a volatile read costs nothing beside a step */
     return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted at t = %g s", s->d->t);
   if (s->progress && n % 4096 == 0) s->progress(s->progress_user, s->d->t, s->m->duration);
   return CS_OK;
@@ -295,6 +295,10 @@ static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
     }
     if (s->sampler(s->user, m, d) != 0)
       return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
+    /* a step may hold millions of samples (a tiny sim.output_dt): the stop
+     * flag is read at every one, the progress every 4096 */
+    if (s->cancel && *s->cancel) return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted at t = %g s", ts);
+    if (s->progress && *k % 4096 == 0) s->progress(s->progress_user, ts, m->duration);
   }
   return CS_OK;
 }

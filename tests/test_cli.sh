@@ -356,6 +356,13 @@ else
   echo "  note: test_cli: no tmpfs could be mounted here; the full-disk checks ran in test_files (/dev/full) only"
 fi
 
+# issue 22: the stop flag is read at every sample between two integrator
+# steps (a tiny sim.output_dt puts millions of samples in one step)
+t0=$(date +%s.%N)
+expect 130 "INTERRUPTED" -- timeout --preserve-status -s INT 1 "$exe" simulate --set sim.duration=0.05 --set sim.output_dt=1e-8 --out "$e/tiny_dt"
+awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { exit !(b - a < 5) }' && ok || bad "simulate with sim.output_dt = 1e-8 did not stop within 4 s of SIGINT"
+grep -q "state = interrupted" "$e/tiny_dt/manifest.ini" && ok || bad "tiny output_dt interrupted: manifest"
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
