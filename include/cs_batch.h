@@ -29,6 +29,7 @@ typedef struct {
   csProgressFn progress;       /* called after every case (serialised) */
   void *progress_user;
   const volatile int *cancel;  /* stop soon after it becomes non-zero */
+  int overwrite;               /* --overwrite: any folder, started afresh */
 } csBatchOptions;
 
 typedef struct {

@@ -14,10 +14,11 @@
  *
  * A folder that a run writes has one writer at a time: cs_lock_take() holds
  * an advisory lock on DIR/.lock (the operating system drops it when the
- * process dies, so a killed run never leaves it stuck) and keeps a small
- * reserve file, DIR/.reserve, whose space cs_lock_free_reserve() gives back
- * just before the last word of a run (its manifest), so that the manifest
- * can be written even when the disk has filled up. */
+ * process dies, so a killed run never leaves it stuck); cs_lock_reserve()
+ * keeps a reserve file, DIR/.reserve, of the size the run's last words need
+ * (at most a quarter of the free space), whose space cs_lock_free_reserve()
+ * gives back just before them (its manifest), so that the manifest can be
+ * written even when the disk has filled up. */
 #ifndef CS_FILES_H
 #define CS_FILES_H
 
@@ -84,6 +85,9 @@ typedef struct {
 /* take the lock of dir (which must exist); CS_ERR_BUSY with the process id
  * of the holder when another process has it */
 csStatus cs_lock_take(csLock *l, const char *dir, csError *err);
+/* a reserve of about `bytes` (whole 4 KiB blocks, at most a quarter of
+ * the free space, none on a full disk); returns the bytes reserved */
+size_t cs_lock_reserve(csLock *l, size_t bytes);
 /* delete the reserve file: call it right before the run's last write */
 void cs_lock_free_reserve(csLock *l);
 /* drop the lock (and the reserve) */

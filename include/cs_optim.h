@@ -102,6 +102,8 @@ typedef struct {
   int tol_coarse;               /* the study's tolerance is too coarse for them */
   int fail_count;               /* evaluations that failed with the most frequent reason */
   char fail_reason[300];        /* that reason (one example of it) */
+  char history[700];            /* what the history is: "history.csv" or why
+                                   it stayed in parts (manifest.ini says it) */
   csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
 

@@ -16,20 +16,13 @@
 #include "cs_sys.h"
 #include "cs_timeseries.h"
 
+/* the bytes kept free for the manifest at the end (one 4 KiB block and its
+ * temporary twin) */
+#define BATCH_RESERVE ((size_t)8 << 10)
+
 static int file_exists(const char *p) {
   struct stat sb;
   return stat(p, &sb) == 0;
-}
-
-static int dir_is_empty(const char *p) {
-  DIR *d = opendir(p);
-  if (!d) return 1;
-  struct dirent *e;
-  int empty = 1;
-  while ((e = readdir(d)))
-    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) empty = 0;
-  closedir(d);
-  return empty;
 }
 
 /* ---- one case --------------------------------------------------------------- */
@@ -146,14 +139,11 @@ static unsigned long long read_fingerprint(const char *dir) {
   return fp;
 }
 
-static csStatus write_manifest(const csStudy *st, const csBatchReport *r, const char *state, const char *started,
-                               csError *err) {
+static csStatus write_manifest(csResults *res, const csStudy *st, const csBatchReport *r, csRunState state,
+                               const char *reason, int last, csError *err) {
   csManifest mf = {0};
   cs_manifest_set(&mf, "study", "%.95s", st->file);
-  cs_manifest_set(&mf, "name", "%s", st->name);
   cs_manifest_set(&mf, "fingerprint", "%016llx", cs_study_fingerprint(st));
-  cs_manifest_set(&mf, "state", "%s", state);
-  cs_manifest_set(&mf, "started", "%s", started);
   cs_manifest_set(&mf, "threads", "%d", r->threads);
   cs_manifest_set(&mf, "wall_time_s", "%.3f", r->wall);
   cs_manifest_set(&mf, "cases", "%d", r->total);
@@ -162,20 +152,13 @@ static csStatus write_manifest(const csStudy *st, const csBatchReport *r, const 
   cs_manifest_set(&mf, "resumed", "%d", r->resumed);
   cs_manifest_set(&mf, "description", "%.95s", st->description);
   cs_manifest_set(&mf, "ranks", "%d", r->ranks);
-  return cs_manifest_write(&mf, r->dir, err);
+  return last ? cs_results_close(res, state, reason, &mf, err) : cs_results_manifest(res, state, reason, &mf, err);
 }
 
-/* a new folder (never over an existing one), or one to resume whose study
- * and model have not changed */
-static csStatus check_folder(const csStudy *st, const csBatchOptions *opt, const char *dir, csError *err) {
-  if (!opt->resume) {
-    if (file_exists(dir) && !dir_is_empty(dir))
-      return cs_error_set(err, CS_ERR_EXISTS, "--out", "%s exists: --resume continues it, --out DIR writes elsewhere",
-                          dir);
-    return CS_OK;
-  }
+/* a folder to resume: its study and model have not changed */
+static csStatus check_resume(const csStudy *st, const char *dir, csError *err) {
   unsigned long long fp = read_fingerprint(dir);
-  if (!fp) return cs_error_set(err, CS_ERR_IO, "--resume", "%s has no manifest.ini to resume", dir);
+  if (!fp) return cs_error_set(err, CS_ERR_INVALID, "--resume", "%s has no sweep's manifest.ini to resume", dir);
   if (fp != cs_study_fingerprint(st))
     return cs_error_set(err, CS_ERR_INVALID, "--resume",
                         "the study or its model changed since %s was written "
@@ -201,20 +184,22 @@ static csStatus copy_inputs(const csStudy *st, const char *dir, csError *err) {
 
 /* rank 0 (or the only process): check, create and lock the folder, find
  * the cases still to run and write the first manifest */
-static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchReport *rep, csLock *lock,
-                        const char *started, int **pending_out, int *np_out, csError *err) {
+static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchReport *rep, csResults *res,
+                        int **pending_out, int *np_out, csError *err) {
   const char *dir = rep->dir;
   char path[1100];
-  csStatus s = CS_OK;
-  /* a folder to resume is locked before it is read (a run still writing it
-   * may not have its manifest yet); a new one is checked empty first */
-  if (opt->resume && file_exists(dir)) s = cs_lock_take(lock, dir, err); /* a second writer stops here */
-  if (s == CS_OK) s = check_folder(st, opt, dir, err);
+  /* new, resumed (locked before it is read) or overwritten: cs_results_open */
+  csResultsSpec spec = {"sweep", st->name, opt->resume, opt->overwrite, BATCH_RESERVE};
+  csStatus s = cs_results_open(res, dir, &spec, err); /* a second writer stops here */
+  if (s != CS_OK) return s;
+  if (opt->resume) s = check_resume(st, dir, err);
   snprintf(path, sizeof path, "%s/cases", dir);
   if (s == CS_OK) s = cs_mkdir_p(path, err);
-  if (s == CS_OK && lock->fd < 0) s = cs_lock_take(lock, dir, err); /* a second writer stops here */
   if (s == CS_OK && !opt->resume) s = copy_inputs(st, dir, err);
-  if (s != CS_OK) return s;
+  if (s != CS_OK) {
+    cs_results_release(res);
+    return s;
+  }
   int *pending = malloc(sizeof(int) * (size_t)(rep->total > 0 ? rep->total : 1));
   if (!pending) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   int np = 0;
@@ -223,8 +208,9 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
     if (file_exists(path)) rep->resumed++;
     else pending[np++] = k;
   }
-  if ((s = write_manifest(st, rep, "running", started, err)) != CS_OK) {
+  if ((s = write_manifest(res, st, rep, CS_STATE_RUNNING, NULL, 0, err)) != CS_OK) {
     free(pending);
+    cs_results_release(res);
     return s;
   }
   *pending_out = pending;
@@ -233,25 +219,33 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
 }
 
 /* the tables, then the manifest that says what is in the folder */
-static csStatus conclude(const csStudy *st, csBatchReport *rep, csLock *lock, int lost, const char *lost_why,
-                         const char *started, csError *err) {
+static csStatus conclude(const csStudy *st, csBatchReport *rep, csResults *res, int lost, const char *lost_why,
+                         csError *err) {
   csStatus s = cs_tables_write(st, rep->dir, &rep->done, &rep->failed, err);
-  char state[800];
-  if (s != CS_OK) snprintf(state, sizeof state, "failed: the tables could not be written");
-  else if (lost && !rep->cancelled)
-    snprintf(state, sizeof state, "incomplete: %d cases could not be stored (%.600s)", lost,
-             lost_why[0] ? lost_why : "an I/O error");
-  else snprintf(state, sizeof state, "%s", rep->done == rep->total ? "complete" : "incomplete");
+  char reason[800] = "";
+  csRunState state = CS_STATE_COMPLETE;
+  if (s != CS_OK) {
+    state = CS_STATE_FAILED;
+    cs_error_format(err, reason, sizeof reason);
+    size_t n = strlen(reason);
+    snprintf(reason + n, sizeof reason - n, " (the tables could not be written)");
+  } else if (rep->cancelled) {
+    state = CS_STATE_INTERRUPTED;
+    snprintf(reason, sizeof reason, "interrupted: %d of %d cases done; --resume runs the rest", rep->done, rep->total);
+  } else if (lost || rep->done < rep->total) {
+    state = CS_STATE_INCOMPLETE;
+    snprintf(reason, sizeof reason, "%d cases could not be stored (%.600s); --resume runs them", rep->total - rep->done,
+             lost_why[0] ? lost_why : lost ? "a case file could not be written" : "not run");
+  }
   csError merr;
-  cs_lock_free_reserve(lock); /* room for the manifest on a full disk */
-  csStatus ms = write_manifest(st, rep, state, started, s == CS_OK ? err : &merr);
+  csStatus ms = write_manifest(res, st, rep, state, reason, 1, s == CS_OK ? err : &merr);
   if (s == CS_OK) s = ms;
   if (s != CS_OK) return s;
   if (rep->cancelled)
     return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted: %d of %d cases done", rep->done, rep->total);
   if (lost)
     return cs_error_set(err, CS_ERR_IO, "", "%d cases could not be stored (the first: %.600s); --resume runs them again",
-                        lost, lost_why[0] ? lost_why : "an I/O error on another rank");
+                        lost, lost_why[0] ? lost_why : "a case file of another rank could not be written");
   return CS_OK;
 }
 
@@ -260,8 +254,6 @@ static const char *const CASE_FILES[] = {"cases/%06d.csv", "cases/%06d_timeserie
 csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchReport *rep, csError *err) {
   memset(rep, 0, sizeof *rep);
   cs_results_dir(rep->dir, sizeof rep->dir, opt->out, st->name);
-  char started[64];
-  cs_utc_now(started, sizeof started);
   rep->total = cs_study_cases(st);
   rep->ranks = cs_mpi_size();
   rep->threads = cs_thread_count(opt->threads);
@@ -270,13 +262,10 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   if (cs_mpi_rank() > 0) /* the other ranks hear rank 0's go, then run what it hands out */
     return cs_mpi_go(0) ? cs_mpi_work_cases(&work, rep->threads, err) : CS_OK;
   int *pending = NULL, np = 0;
-  csLock lock = {-1, ""};
-  csStatus s = prepare(st, opt, rep, &lock, started, &pending, &np, err);
+  csResults res;
+  csStatus s = prepare(st, opt, rep, &res, &pending, &np, err);
   cs_mpi_go(s == CS_OK); /* the other ranks start, or return */
-  if (s != CS_OK) {
-    cs_lock_release(&lock);
-    return s;
-  }
+  if (s != CS_OK) return s;
   t.done = rep->resumed;
   t.start = cs_wall_clock();
   if (opt->progress) opt->progress(opt->progress_user, t.done, rep->total, 0, 0.0);
@@ -285,7 +274,5 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   free(pending);
   rep->wall = cs_wall_clock() - t.start;
   rep->cancelled = opt->cancel && *opt->cancel;
-  s = conclude(st, rep, &lock, t.lost, t.lost_why, started, err);
-  cs_lock_release(&lock);
-  return s;
+  return conclude(st, rep, &res, t.lost, t.lost_why, err);
 }

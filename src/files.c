@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 /* ---- inputs ------------------------------------------------------------- */
@@ -233,8 +234,6 @@ void cs_csv_text(FILE *f, const char *s) {
 
 /* ---- the lock of a results folder ----------------------------------------- */
 
-enum { RESERVE_BYTES = 64 * 1024 };
-
 static void reserve_path(const csLock *l, char *buf, size_t n) {
   snprintf(buf, n, "%s/.reserve", l->dir);
 }
@@ -266,18 +265,33 @@ csStatus cs_lock_take(csLock *l, const char *dir, csError *err) {
     /* the lock holds all the same; only the process id is not on record */
   }
   l->fd = fd;
-  /* the reserve: best effort (on a disk that is full already there is none) */
+  return CS_OK;
+}
+
+size_t cs_lock_reserve(csLock *l, size_t bytes) {
+  if (l->fd < 0 || bytes == 0) return 0;
+  /* never more than a quarter of the free space: a reserve that fills a
+   * small disk leaves no room for what it was kept for */
+  struct statvfs vs;
+  if (fstatvfs(l->fd, &vs) == 0) {
+    unsigned long long avail = (unsigned long long)vs.f_bavail * vs.f_frsize;
+    if (bytes > avail / 4) bytes = (size_t)(avail / 4);
+  }
+  bytes = bytes / 4096 * 4096;
+  if (bytes == 0) return 0;
   char rp[1100];
   reserve_path(l, rp, sizeof rp);
   int rf = open(rp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (rf >= 0) {
+  size_t got = 0;
+  if (rf >= 0) { /* best effort (on a disk that is full already there is none) */
     static const char zeros[4096];
-    for (int k = 0; k < RESERVE_BYTES / 4096; k++)
-      if (write(rf, zeros, sizeof zeros) != (ssize_t)sizeof zeros) break;
+    while (got < bytes && write(rf, zeros, sizeof zeros) == (ssize_t)sizeof zeros) got += sizeof zeros;
+    if (fsync(rf) != 0) got = 0;
     close(rf);
   }
-  return CS_OK;
+  return got;
 }
+
 
 void cs_lock_free_reserve(csLock *l) {
   if (l->fd < 0) return;

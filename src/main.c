@@ -96,6 +96,8 @@ typedef struct {
   int nset;                  /* --set NAME=VALUE, in order */
   const char *set[256];
   int markdown, ini, resume; /* --markdown, --ini, --resume */
+  int overwrite;             /* --overwrite */
+  double max_output;         /* --max-output BYTES */
   int threads;               /* --threads N */
   const char *columns;       /* synth */
   long every;
@@ -104,7 +106,14 @@ typedef struct {
   const char *noise[CS_SYNTH_MAX_NOISE];
 } options;
 
-enum { O_SET = 1, O_OUT, O_MARKDOWN, O_INI, O_THREADS, O_RESUME, O_COLUMNS, O_EVERY, O_NOISE, O_SEED };
+enum { O_SET = 1, O_OUT, O_MARKDOWN, O_INI, O_THREADS, O_RESUME, O_COLUMNS, O_EVERY, O_NOISE, O_SEED, O_OVERWRITE,
+       O_MAX_OUTPUT };
+
+/* the bytes a folder keeps free for its last words (metrics.csv,
+ * manifest.ini, report.md: a few 4 KiB blocks) */
+#define SIMULATE_RESERVE ((size_t)16 << 10)
+#define FRICTION_RESERVE ((size_t)8 << 10)
+#define DEFAULT_MAX_OUTPUT 4294967296.0 /* 4 GiB */
 
 /* a whole number in [lo, hi] */
 static int whole(const char *text, long long lo, long long hi, long long *v) {
@@ -124,6 +133,14 @@ static int take_option(int c, const char *name, options *o) {
     case O_MARKDOWN: o->markdown = 1; return 0;
     case O_INI: o->ini = 1; return 0;
     case O_RESUME: o->resume = 1; return 0;
+    case O_OVERWRITE: o->overwrite = 1; return 0;
+    case O_MAX_OUTPUT: {
+      char *end;
+      double b = strtod(optarg, &end);
+      if (optarg[0] && *end == '\0' && b >= 1 && isfinite(b)) { o->max_output = b; return 0; }
+      fprintf(stderr, "cranesim: error: --max-output: '%s' is not a number of bytes >= 1\n", optarg);
+      return EXIT_BAD_INPUT;
+    }
     case O_COLUMNS: o->columns = optarg; return 0;
     case O_THREADS:
       if (whole(optarg, 1, 4096, &v)) { o->threads = (int)v; return 0; }
@@ -152,6 +169,7 @@ static int parse_options(int argc, char **argv, const struct option *allowed, in
   memset(o, 0, sizeof *o);
   o->every = 1;
   o->seed = 1;
+  o->max_output = DEFAULT_MAX_OUTPUT;
   opterr = 0;
   optind = 0; /* glibc: start afresh */
   int c, idx = 0;
@@ -177,6 +195,8 @@ static int parse_options(int argc, char **argv, const struct option *allowed, in
 
 #define OPT_SET {"set", required_argument, NULL, O_SET}
 #define OPT_OUT {"out", required_argument, NULL, O_OUT}
+#define OPT_OVERWRITE {"overwrite", no_argument, NULL, O_OVERWRITE}
+#define OPT_MAX_OUTPUT {"max-output", required_argument, NULL, O_MAX_OUTPUT}
 #define OPT_END {NULL, 0, NULL, 0}
 
 /* the model of simulate, friction and params: the file, then --set in order */
@@ -224,18 +244,27 @@ static void integrator_desc(const csModel *m, char *buf, size_t size) {
 
 /* ---- simulate ------------------------------------------------------------------ */
 
-/* manifest.ini and report.md of a simulate folder */
-static csStatus simulate_manifest(const char *dir, const options *o, const csModel *m, const char *integ,
-                                  double wall, csStatus st, csError *err) {
+/* the state of a finished run and why, for its manifest */
+static csRunState run_state(csStatus st, const csError *why, char *reason, size_t n) {
+  reason[0] = '\0';
+  if (st == CS_OK) return CS_STATE_COMPLETE;
+  cs_error_format(why, reason, (int)n);
+  return st == CS_ERR_CANCELLED ? CS_STATE_INTERRUPTED : CS_STATE_FAILED;
+}
+
+/* manifest.ini (the folder closed) and report.md of a simulate folder */
+static csStatus simulate_manifest(csResults *res, const options *o, const csModel *m, const char *integ,
+                                  double wall, csStatus st, const csError *why, csError *err) {
   csManifest mf = {0};
   cs_manifest_set(&mf, "model", "%s", o->file ? o->file : "(the embedded default crane)");
   cs_manifest_set(&mf, "simulated", "%g s, %s", m->duration, integ);
   cs_manifest_set(&mf, "friction", "%s", m->friction ? "on" : "off");
   cs_manifest_set(&mf, "initial", "%s", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
   cs_manifest_set(&mf, "wall_time_s", "%.3f", wall);
-  cs_manifest_set(&mf, "state", "%s", st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "interrupted" : "failed");
-  csStatus s = cs_manifest_write(&mf, dir, err);
-  return s == CS_OK ? cs_report_write(dir, err) : s;
+  char reason[700];
+  csRunState state = run_state(st, why, reason, sizeof reason);
+  csStatus s = cs_results_close(res, state, reason, &mf, err);
+  return s == CS_OK ? cs_report_write(res->dir, err) : s;
 }
 
 static void simulate_summary(const char *dir, const csSim *sim, csStatus st, double wall, const char *integ,
@@ -304,22 +333,26 @@ static void on_sim_progress(void *user, double t, double duration) {
  * When the time series cannot be written (a full disk), the folder's
  * reserve is given up so that metrics.csv and manifest.ini can still say
  * that the run failed and why. */
-static csStatus simulate_files(const char *dir, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
-                               csLock *lock, const char *integ, double wall, csStatus st, const csError *run,
-                               csError *err) {
+static csStatus simulate_files(csResults *res, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
+                               const char *integ, double wall, csStatus st, const csError *run, csError *err) {
   char path[1100];
   csStatus ws = cs_ts_close(w, 1, err);
   const csError *why = run;
   if (ws != CS_OK) {
-    cs_lock_free_reserve(lock);
+    cs_results_free_reserve(res);
     why = err;
     st = ws;
   }
   csError e2;
   cs_error_clear(&e2);
-  snprintf(path, sizeof path, "%s/metrics.csv", dir);
+  snprintf(path, sizeof path, "%s/metrics.csv", res->dir);
   csStatus ms = cs_write_metrics(path, cs_sim_metrics(sim), st == CS_OK ? run : why, &e2);
-  if (ms == CS_OK) ms = simulate_manifest(dir, o, m, integ, wall, st, &e2);
+  csError me;
+  cs_error_clear(&me);
+  if (ms != CS_OK) me = e2; /* the manifest says why metrics.csv is missing */
+  csStatus cs2 = simulate_manifest(res, o, m, integ, wall, ms != CS_OK && st == CS_OK ? ms : st,
+                                   ms != CS_OK && st == CS_OK ? &me : why, &e2);
+  if (ms == CS_OK) ms = cs2;
   if (ws == CS_OK && ms != CS_OK) *err = e2, ws = ms;
   return ws;
 }
@@ -327,7 +360,7 @@ static csStatus simulate_files(const char *dir, const options *o, const csModel 
 static int simulate(const options *po, csModel *pm);
 
 static int cmd_simulate(int argc, char **argv) {
-  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_END};
+  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_OVERWRITE, OPT_MAX_OUTPUT, OPT_END};
   options o;
   csModel m;
   int rc = model_command(argc, argv, opts, &o, &m);
@@ -349,13 +382,17 @@ static int simulate(const options *po, csModel *pm) {
   snprintf(path, sizeof path, "%s/timeseries.csv", dir);
   csTsWriter *w = NULL;
   csSim *sim = NULL;
-  csLock lock = {-1, ""};
-  if (cs_mkdir_p(dir, &err) != CS_OK || cs_lock_take(&lock, dir, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
+  csResults res;
+  csResultsSpec spec = {"simulate", o.file ? o.file : "default", 0, o.overwrite, SIMULATE_RESERVE};
+  int opened = 0;
+  if ((opened = cs_results_open(&res, dir, &spec, &err) == CS_OK) == 0 ||
+      cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
       !(sim = cs_sim_create(&m))) {
     if (w) cs_ts_close(w, 0, NULL);
-    cs_lock_release(&lock);
+    if (opened) cs_results_close(&res, CS_STATE_FAILED, err.msg, NULL, NULL);
     print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    cs_model_release(&m);
+    return exit_of(&err);
   }
   cs_sim_set_sampler(sim, cs_ts_sample, w);
   cs_sim_set_cancel(sim, (const volatile int *)&interrupted);
@@ -374,8 +411,7 @@ static int simulate(const options *po, csModel *pm) {
   if (prog.shown && prog.tty) fputc('\n', stderr);
   csError werr;
   cs_error_clear(&werr);
-  csStatus ws = simulate_files(dir, &o, &m, sim, w, &lock, integ, wall, st, &run, &werr);
-  cs_lock_release(&lock);
+  csStatus ws = simulate_files(&res, &o, &m, sim, w, integ, wall, st, &run, &werr);
   if (st != CS_OK && run.code != CS_ERR_IO) print_error(&run); /* an I/O failure is werr's, below */
   if (st != CS_OK && ws == CS_OK)
     fprintf(stderr, "cranesim: the run %s (%s); %s/metrics.csv says so, timeseries.csv holds the valid part "
@@ -521,7 +557,7 @@ static void friction_summary(const csRig *r, const csRigReport *rep) {
 }
 
 static int cmd_friction(int argc, char **argv) {
-  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_END};
+  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_OVERWRITE, OPT_END};
   options o;
   csModel m;
   int rc = model_command(argc, argv, opts, &o, &m);
@@ -535,11 +571,22 @@ static int cmd_friction(int argc, char **argv) {
   cs_error_clear(&err);
   char dir[1024];
   cs_results_dir(dir, sizeof dir, o.out, "friction");
-  csLock lock = {-1, ""};
-  csStatus s = cs_mkdir_p(dir, &err);
-  if (s == CS_OK) s = cs_lock_take(&lock, dir, &err); /* one writer at a time */
-  if (s == CS_OK) s = cs_rig_experiments(r, dir, (const volatile int *)&interrupted, &rep, &err);
-  cs_lock_release(&lock);
+  csResults res;
+  csResultsSpec spec = {"friction", o.file ? o.file : "default", 0, o.overwrite, FRICTION_RESERVE};
+  double t0 = cs_wall_clock();
+  csStatus s = cs_results_open(&res, dir, &spec, &err); /* one writer at a time */
+  if (s == CS_OK) {
+    s = cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err);
+    if (s == CS_OK) s = cs_rig_experiments(r, dir, (const volatile int *)&interrupted, &rep, &err);
+    csManifest mf = {0};
+    cs_manifest_set(&mf, "model", "%s", o.file ? o.file : "(the embedded default rig)");
+    cs_manifest_set(&mf, "wall_time_s", "%.3f", cs_wall_clock() - t0);
+    char reason[700];
+    csRunState state = run_state(s, &err, reason, sizeof reason);
+    csError merr;
+    csStatus ms = cs_results_close(&res, state, reason, &mf, s == CS_OK ? &err : &merr);
+    if (s == CS_OK) s = ms;
+  }
   cs_model_release(&m);
   if (s != CS_OK) {
     print_error(&err);
@@ -667,7 +714,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
   }
   if (s != CS_OK && rep.evals == 0) {
     print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    return err.code == CS_ERR_IO || err.code == CS_ERR_CANCELLED ? exit_of(&err) : EXIT_BAD_INPUT;
   }
   optim_summary(st, &rep, s == CS_OK);
   if (!rep.have_best && s != CS_ERR_CANCELLED) return EXIT_RUN_FAILED; /* the summary said why */
@@ -795,7 +842,7 @@ static int load_study(const char *file, csStudy **st) {
 }
 
 static int cmd_check(int argc, char **argv) {
-  static const struct option opts[] = {OPT_END};
+  static const struct option opts[] = {OPT_MAX_OUTPUT, OPT_END};
   options o;
   csStudy *st;
   int rc = parse_options(argc, argv, opts, 1, &o);
@@ -841,7 +888,7 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
 }
 
 static int run_sweep(const csStudy *st, const options *o, progress_state *ps) {
-  csBatchOptions opt = {o->threads, o->resume, o->out, progress, ps, &interrupted};
+  csBatchOptions opt = {o->threads, o->resume, o->out, progress, ps, &interrupted, o->overwrite};
   csBatchReport rep;
   csError err;
   cs_error_clear(&err);
@@ -855,7 +902,8 @@ static int run_sweep(const csStudy *st, const options *o, progress_state *ps) {
 
 static int cmd_run(int argc, char **argv) {
   static const struct option opts[] = {{"threads", required_argument, NULL, O_THREADS},
-                                       {"resume", no_argument, NULL, O_RESUME}, OPT_OUT, OPT_END};
+                                       {"resume", no_argument, NULL, O_RESUME}, OPT_OUT, OPT_OVERWRITE,
+                                       OPT_MAX_OUTPUT, OPT_END};
   options o;
   csStudy *st;
   int rc = parse_options(argc, argv, opts, 1, &o);

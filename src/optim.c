@@ -4,6 +4,7 @@
  * and the run that ties them to the files. */
 #include "optim_impl.h"
 
+#include <errno.h>
 #include <math.h>
 #include <nlopt.h>
 #include <stdlib.h>
@@ -17,6 +18,9 @@
 #include "cs_results.h"
 #include "cs_rng.h"
 #include "cs_sys.h"
+
+/* the bytes kept free for the last words (manifest.ini, report.md) */
+#define OPTIM_RESERVE ((size_t)16 << 10)
 
 #define FEASIBLE 1e-6 /* largest scaled constraint violation counted as met */
 
@@ -86,9 +90,9 @@ void cs_log_eval(csLogger *lg, const double *u, const double *x, const csOutcome
   lg->out->evals++;
   if (!o->ok) lg->out->failed++;
   keep_best(lg->out, st->nvars, u, o, viol);
-  if (lg->hist) {
-    cs_history_line(lg->hist, st, lg->start, lg->phase, lg->out->evals, x, o, viol <= FEASIBLE);
-    fflush(lg->hist);
+  if (lg->hist) { /* flushed: the part's temporary file shows the search as it goes */
+    cs_history_line(lg->hist->f, st, lg->start, lg->phase, lg->out->evals, x, o, viol <= FEASIBLE);
+    if (fflush(lg->hist->f) != 0 && !lg->hist->errnum) lg->hist->errnum = errno; /* the reason for its commit */
   }
 #pragma omp critical(cs_optim_progress)
   {
@@ -328,54 +332,38 @@ static int stochastic(const csStudy *st) {
 
 /* the start's part of the history (rank 0 writes it; a worker rank its own
  * copy in its scratch folder for NLopt, none for least squares) */
-static FILE *open_part(const csStudy *st, const char *dir, int k) {
+static csOut *open_part(const csStudy *st, const char *dir, int k, csTally *all) {
   if (st->opt.lsq && cs_mpi_rank() > 0) return NULL;
-  char hp[1100];
-  cs_history_part(dir, k, hp, sizeof hp);
-  FILE *f = fopen(hp, "w");
-  if (f) cs_history_header(f, st);
-  return f;
+  return cs_history_part_open(st, dir, k, all);
 }
 
 /* NLopt: every start this rank owns (start k on rank k mod ranks) on its
- * threads; 0 when a start could not write its history */
-static int nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
-                        const double (*u0)[CS_MAX_VARS], int threads, const csFitNoise *noise, const char *dir) {
-  int K = st->opt.starts, rank = cs_mpi_rank(), nranks = cs_mpi_size(), ok = 1;
+ * threads */
+static void nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
+                         const double (*u0)[CS_MAX_VARS], int threads, const csFitNoise *noise, const char *dir) {
+  int K = st->opt.starts, rank = cs_mpi_rank(), nranks = cs_mpi_size();
   int serial = stochastic(st);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(serial ? 1 : threads)
   for (int k = 0; k < K; k++) {
     if ((serial ? 0 : k % nranks) != rank) continue;
-    csLogger lg = {st, opt, open_part(st, dir, k), k, CS_PHASE_SEARCH, &outs[k], all};
-    if (!lg.hist) {
-      ok = 0;
-      continue;
-    }
-    cs_nlopt_search(&lg, u0[k], 1, noise);
-    if (ferror(lg.hist)) ok = 0;
-    fclose(lg.hist);
+    csLogger lg = {st, opt, open_part(st, dir, k, all), k, CS_PHASE_SEARCH, &outs[k], all};
+    cs_nlopt_search(&lg, u0[k], 1, noise); /* searched also when its history cannot be written: that is said */
+    cs_history_part_close(lg.hist, all);
   }
-  return ok;
 }
 
 /* least squares: the starts one after another on every rank (the same
  * numbers everywhere), the work of each spread over threads and ranks */
-static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
-                      const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir) {
-  int ok = 1;
+static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
+                       const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir) {
   for (int k = 0; k < st->opt.starts; k++) {
     if (opt->cancel && *opt->cancel) break;
-    csLogger lg = {st, opt, open_part(st, dir, k), k, CS_PHASE_SEARCH, &outs[k], all};
-    if (!lg.hist && cs_mpi_rank() == 0) ok = 0;
+    csLogger lg = {st, opt, open_part(st, dir, k, all), k, CS_PHASE_SEARCH, &outs[k], all};
     double u[CS_MAX_VARS], f;
     memcpy(u, u0[k], sizeof u);
     outs[k].result = cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
-    if (lg.hist) {
-      if (ferror(lg.hist)) ok = 0;
-      fclose(lg.hist);
-    }
+    cs_history_part_close(lg.hist, all);
   }
-  return ok;
 }
 
 /* ---- the folder ---------------------------------------------------------------- */
@@ -383,19 +371,16 @@ static int lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutco
 /* rank 0: a new folder (or --overwrite), locked (one writer at a time);
  * the others: a scratch folder for their starts' histories.  Rank 0's
  * verdict goes to every rank. */
-static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csLock *lock,
+static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csResults *res,
                                csError *err) {
   cs_results_dir(rep->dir, sizeof rep->dir, opt->out, st->name);
   csStatus s = CS_OK;
   if (cs_mpi_rank() == 0) {
-    char path[1100];
-    struct stat sb;
-    snprintf(path, sizeof path, "%s/history.csv", rep->dir);
-    s = cs_mkdir_p(rep->dir, err);
-    if (s == CS_OK) s = cs_lock_take(lock, rep->dir, err);
-    if (s == CS_OK && !opt->overwrite && stat(path, &sb) == 0)
-      s = cs_error_set(err, CS_ERR_EXISTS, "--out", "%s holds an optimisation already: --out DIR writes elsewhere",
-                       rep->dir);
+    /* new, or this study's own (rewritten), or --overwrite */
+    csResultsSpec spec = {st->kind, st->name, 0, opt->overwrite, OPTIM_RESERVE};
+    s = cs_results_open(res, rep->dir, &spec, err);
+    if (s == CS_OK && (s = cs_write_optim_manifest(res, st, rep, CS_OK, NULL, 0, err)) != CS_OK)
+      cs_results_release(res);
   }
   if (!cs_mpi_go(s == CS_OK)) return cs_mpi_rank() == 0 ? s : CS_ERR_CANCELLED;
   if (cs_mpi_rank() > 0 && cs_mpi_scratch(rep->dir, sizeof rep->dir) != 0)
@@ -481,10 +466,11 @@ static csTolStudy *choose_tolerance(const csStudy *st, const csOptimOptions *opt
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
   double t_begin = cs_wall_clock();
   memset(rep, 0, sizeof *rep);
-  csLock lock = {-1, ""};
-  csStatus s = prepare_folder(st, opt, rep, &lock, err);
+  csResults res;
+  memset(&res, 0, sizeof res);
+  res.lock.fd = -1;
+  csStatus s = prepare_folder(st, opt, rep, &res, err);
   if (s != CS_OK) {
-    cs_lock_release(&lock);
     if (cs_mpi_rank() > 0) memset(rep, 0, sizeof *rep);
     return cs_mpi_rank() > 0 && s == CS_ERR_CANCELLED ? CS_OK : s;
   }
@@ -498,13 +484,15 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
                                    : NULL;
   if (!u0 || !perm || !outs || !noise || (fit && !works)) {
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
-    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+    s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+    if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
+    return s;
   }
   start_points(st, K, u0, perm);
   if (fit && s == CS_OK) s = data_start(st, rep, works, rep->threads, u0[0], err);
   if (s != CS_OK) {
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
-    cs_lock_release(&lock);
+    if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
     return s;
   }
   csTolStudy *tuned = fit && st->opt.lsq ? choose_tolerance(st, opt, works, u0[0], rep) : NULL;
@@ -512,13 +500,16 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   nlopt_srand((unsigned long)(st->seed ? st->seed : 1));
   csTally all = {.best = INFINITY, .t0 = cs_wall_clock()};
   const double (*U0)[CS_MAX_VARS] = (const double (*)[CS_MAX_VARS])u0;
-  int io_ok = st->opt.lsq ? lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir)
-                          : nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
+  if (st->opt.lsq) lsq_starts(st, opt, outs, &all, U0, works, rep->threads, rep->dir);
+  else nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
+  int lost = 0;
   if (cs_mpi_size() > 1 && !st->opt.lsq) /* the starts of the other ranks go to rank 0 */
-    if (cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv")) io_ok = 0;
+    lost = cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv");
   int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = K;
   int start_evals = rep->evals, local_evals = all.evals;
-  if (cs_mpi_rank() == 0 && best < 0) {
+  if (cs_mpi_rank() == 0 && best < 0 && opt->cancel && *opt->cancel) {
+    s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted after %d evaluations, none of them done", all.evals);
+  } else if (cs_mpi_rank() == 0 && best < 0) {
     int count;
     const char *top = cs_tally_top_reason(&all, &count);
     s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed (%d); the most frequent reason (%d): %.400s",
@@ -536,9 +527,27 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     s = tune_files(st, opt, rep, err);
   }
   if (cs_mpi_rank() == 0) {
-    csStatus hs = cs_history_merge(st, rep->dir, parts, err);
-    if (s == CS_OK) s = hs;
-    if (s == CS_OK && !io_ok) s = cs_error_set(err, CS_ERR_IO, "", "a start could not write its history");
+    /* the parts are merged only when every one is whole: a history.csv
+     * is every evaluation or is not there */
+    csError he;
+    cs_error_clear(&he);
+    if (all.hist_failed)
+      cs_error_set(&he, CS_ERR_IO, "", "%d part%s of the history could not be written (the first: %.500s)",
+                   all.hist_failed, all.hist_failed > 1 ? "s" : "", all.hist_why);
+    else if (lost)
+      cs_error_set(&he, CS_ERR_IO, "", "the history of %d start%s on other ranks did not arrive", lost,
+                   lost > 1 ? "s" : "");
+    else
+      cs_history_merge(st, rep->dir, parts, &he);
+    if (he.code == CS_OK) {
+      snprintf(rep->history, sizeof rep->history, "history.csv, every evaluation");
+    } else {
+      char why[600];
+      cs_error_format(&he, why, sizeof why);
+      snprintf(rep->history, sizeof rep->history, "no history.csv: %.500s; the parts written whole are "
+               "history_startNNN.csv", why);
+      if (s == CS_OK) *err = he, s = CS_ERR_IO;
+    }
   }
   rep->evals = start_evals + all.evals - local_evals; /* the starts of all ranks, and the conclusion */
   free(u0), free(perm), free(outs), free(noise);
@@ -552,8 +561,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   rep->wall = cs_wall_clock() - t_begin; /* the start from the data and the tolerance check too */
   if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   csError merr;
-  cs_write_optim_manifest(st, rep, s, rep->dir, &merr);
-  cs_lock_release(&lock);
+  cs_write_optim_manifest(&res, st, rep, s, err, 1, &merr);
   free(tuned);
   return s;
 }

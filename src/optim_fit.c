@@ -313,16 +313,11 @@ static void search_again(const csStudy *st, const csOptimOptions *opt, csFitWork
   for (int j = 0; j < st->nvars; j++) u[j] = cs_var_u(&st->var[j], rep->x_best[j]);
   csStartOutcome out;
   memset(&out, 0, sizeof out);
-  FILE *hist = NULL;
-  if (cs_mpi_rank() == 0) {
-    char hp[1100];
-    cs_history_part(rep->dir, part, hp, sizeof hp);
-    if ((hist = fopen(hp, "w"))) cs_history_header(hist, st);
-  }
+  csOut *hist = cs_mpi_rank() == 0 ? cs_history_part_open(st, rep->dir, part, all) : NULL;
   csLogger lg = {st, opt, hist, part, CS_PHASE_AGAIN, &out, all};
   if (st->opt.lsq) cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
   else cs_nlopt_search(&lg, u, CS_PHASE_AGAIN, noise);
-  if (hist) fclose(hist);
+  cs_history_part_close(hist, all);
   if (out.have_best) {
     for (int j = 0; j < st->nvars; j++) rep->x_best[j] = cs_var_x(&st->var[j], out.best_u[j]);
     rep->f_best = out.best_f;

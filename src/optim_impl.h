@@ -7,9 +7,11 @@
 
 #include <stdio.h>
 
+#include "cs_files.h"
 #include "cs_fit.h"
 #include "cs_metrics.h"
 #include "cs_optim.h"
+#include "cs_results.h"
 
 /* ---- the search space: u = x, or log10 x for a log variable ---------------- */
 
@@ -55,6 +57,8 @@ typedef struct {
   int nreasons;
   int reason_count[CS_TALLY_REASONS];
   char reason[CS_TALLY_REASONS][300];
+  int hist_failed;           /* history parts that could not be written */
+  char hist_why[600];        /* the first one's path and the system's reason */
 } csTally;
 
 /* the most frequent reason of failure in the tally (NULL: none), its count */
@@ -76,7 +80,7 @@ enum {
 typedef struct {
   const csStudy *st;
   const csOptimOptions *opt;
-  FILE *hist;                /* this search's part of the history, or NULL */
+  csOut *hist;               /* this search's part of the history, or NULL */
   int start, phase;
   csStartOutcome *out;
   csTally *all;
@@ -177,8 +181,17 @@ void cs_history_header(FILE *f, const csStudy *st);
 /* one evaluation as a line of the history */
 void cs_history_line(FILE *f, const csStudy *st, int start, int phase, int eval, const double *x,
                      const csOutcome *o, int feasible);
-/* history.csv from the starts' parts (removed afterwards) */
+/* history.csv from the starts' parts: committed (written whole under a
+ * temporary name, every write checked, synced and renamed; one part is
+ * renamed) before the parts are removed; a part missing is skipped, one that
+ * cannot be read fails the merge and every part stays */
 csStatus cs_history_merge(const csStudy *st, const char *dir, int starts, csError *err);
+/* start k's part of the history, written atomically like every output
+ * (its header first); NULL, and the first failure noted in all, when it
+ * cannot be opened */
+csOut *cs_history_part_open(const csStudy *st, const char *dir, int k, csTally *all);
+/* commit the part (into place under its name) or note why not in all; frees it */
+void cs_history_part_close(csOut *o, csTally *all);
 /* the path of start k's part of the history */
 void cs_history_part(const char *dir, int k, char *buf, size_t n);
 
@@ -191,7 +204,7 @@ csStatus cs_write_compare(const csStudy *st, const csOutcome *a, const csOutcome
 csStatus cs_write_fit(const csStudy *st, csFitWork *w, const double *xbest, const csOptimReport *rep,
                       const char *dir, csError *err);
 /* manifest.ini of an optimisation */
-csStatus cs_write_optim_manifest(const csStudy *st, const csOptimReport *rep, csStatus s, const char *dir,
-                                 csError *err);
+csStatus cs_write_optim_manifest(csResults *res, const csStudy *st, const csOptimReport *rep, csStatus s,
+                                 const csError *why, int last, csError *err);
 
 #endif

@@ -3,10 +3,12 @@
  * fit residuals.csv, fit.csv and fit.md; its manifest. */
 #include "optim_impl.h"
 
+#include <errno.h>
 #include <math.h>
 #include <nlopt.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cs_files.h"
 #include "cs_results.h"
@@ -37,22 +39,89 @@ void cs_history_part(const char *dir, int k, char *buf, size_t n) {
   snprintf(buf, n, "%s/history_start%03d.csv", dir, k);
 }
 
+static void note_history_failure(csTally *all, const csError *e) {
+#pragma omp critical(cs_optim_history)
+  {
+    if (!all->hist_failed++) cs_error_format(e, all->hist_why, sizeof all->hist_why);
+  }
+}
+
+csOut *cs_history_part_open(const csStudy *st, const char *dir, int k, csTally *all) {
+  char hp[1100];
+  cs_history_part(dir, k, hp, sizeof hp);
+  csOut *o = malloc(sizeof *o);
+  csError e;
+  if (!o) {
+    cs_error_set(&e, CS_ERR_NOMEM, "", "out of memory for the history");
+    note_history_failure(all, &e);
+    return NULL;
+  }
+  if (cs_out_open(o, hp, &e) != CS_OK) {
+    free(o);
+    note_history_failure(all, &e);
+    return NULL;
+  }
+  cs_history_header(o->f, st);
+  return o;
+}
+
+void cs_history_part_close(csOut *o, csTally *all) {
+  if (!o) return;
+  csError e;
+  if (cs_out_commit(o, &e) != CS_OK) note_history_failure(all, &e);
+  free(o);
+}
+
+/* copy the rows of part `in` (its header skipped) to out; 0 on a read error */
+static int copy_rows(FILE *in, FILE *out) {
+  char *line = NULL;
+  size_t cap = 0;
+  int first = 1;
+  while (getline(&line, &cap, in) > 0) {
+    if (!first) fputs(line, out);
+    first = 0;
+  }
+  free(line);
+  return !ferror(in);
+}
+
 csStatus cs_history_merge(const csStudy *st, const char *dir, int starts, csError *err) {
+  char hp[1100], final[1100];
+  int there = 0, last = -1;
+  for (int k = 0; k < starts; k++) {
+    cs_history_part(dir, k, hp, sizeof hp);
+    if (access(hp, F_OK) == 0) there++, last = k;
+  }
+  snprintf(final, sizeof final, "%s/history.csv", dir);
+  if (there == 1) { /* one part is the history: renamed, no second copy on a full disk */
+    cs_history_part(dir, last, hp, sizeof hp);
+    if (rename(hp, final) != 0)
+      return cs_error_set(err, CS_ERR_IO, "", "%s: cannot put it in place as %s: %s", hp, final, strerror(errno));
+    return CS_OK;
+  }
   csOut o;
-  csStatus s = cs_out_open_in(&o, dir, "history.csv", err);
+  csStatus s = cs_out_open(&o, final, err);
   if (s != CS_OK) return s;
   cs_history_header(o.f, st);
   for (int k = 0; k < starts; k++) {
-    char hp[1100], line[4096];
     cs_history_part(dir, k, hp, sizeof hp);
     FILE *in = fopen(hp, "r");
     if (!in) continue;
-    if (fgets(line, sizeof line, in))
-      while (fgets(line, sizeof line, in)) fputs(line, o.f);
+    int ok = copy_rows(in, o.f);
     fclose(in);
+    if (!ok) {
+      cs_out_abort(&o);
+      s = cs_error_set(err, CS_ERR_IO, "", "cannot read it: %s", strerror(errno ? errno : EIO));
+      if (err) snprintf(err->file, sizeof err->file, "%.1000s", hp);
+      return s;
+    }
+  }
+  if ((s = cs_out_commit(&o, err)) != CS_OK) return s; /* the parts stay */
+  for (int k = 0; k < starts; k++) {
+    cs_history_part(dir, k, hp, sizeof hp);
     remove(hp);
   }
-  return cs_out_commit(&o, err);
+  return CS_OK;
 }
 
 /* ---- best.csv ------------------------------------------------------------------ */
@@ -328,12 +397,11 @@ csStatus cs_write_fit(const csStudy *st, csFitWork *w, const double *xbest, cons
 
 /* ---- manifest.ini ---------------------------------------------------------------------- */
 
-csStatus cs_write_optim_manifest(const csStudy *st, const csOptimReport *rep, csStatus s, const char *dir,
-                                 csError *err) {
+csStatus cs_write_optim_manifest(csResults *res, const csStudy *st, const csOptimReport *rep, csStatus s,
+                                 const csError *why, int last, csError *err) {
   const char *aname = nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm);
   csManifest mf = {0};
   cs_manifest_set(&mf, "study", "%.120s", st->file);
-  cs_manifest_set(&mf, "kind", "%s", st->kind);
   if (st->opt.lsq)
     cs_manifest_set(&mf, "algorithm", "lsq (GSL trust-region Levenberg-Marquardt)");
   else
@@ -343,11 +411,13 @@ csStatus cs_write_optim_manifest(const csStudy *st, const csOptimReport *rep, cs
   cs_manifest_set(&mf, "failed_evaluations", "%d", rep->failed);
   cs_manifest_set(&mf, "threads", "%d", rep->threads);
   cs_manifest_set(&mf, "wall_time_s", "%.3f", rep->wall);
-  cs_manifest_set(&mf, "state", "%s", s == CS_ERR_CANCELLED ? "interrupted"
-                                      : s != CS_OK       ? "failed"
-                                      : rep->feasible    ? "complete"
-                                                         : "complete, infeasible");
+  if (!last) return cs_results_manifest(res, CS_STATE_RUNNING, NULL, &mf, err);
+  char reason[700] = "";
+  csRunState state = s == CS_OK ? CS_STATE_COMPLETE : s == CS_ERR_CANCELLED ? CS_STATE_INTERRUPTED : CS_STATE_FAILED;
+  if (s != CS_OK && why) cs_error_format(why, reason, sizeof reason);
+  if (rep->have_best && st->ncons > 0) cs_manifest_set(&mf, "feasible", "%s", rep->feasible ? "yes" : "no");
+  if (rep->history[0]) cs_manifest_set(&mf, "history", "%s", rep->history);
   if (st->kindc == CS_KIND_FIT && s != CS_ERR_CANCELLED)
     cs_manifest_set(&mf, "verdict", "%s", rep->have_best ? cs_fit_verdict_word(rep->fit.verdict) : "failed");
-  return cs_manifest_write(&mf, dir, err);
+  return cs_results_close(res, state, reason, &mf, err);
 }

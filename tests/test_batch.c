@@ -105,7 +105,7 @@ int main(void) {
   csBatchReport r3;
   CHECK(cs_batch_run(st, &o, &r3, &err) == CS_ERR_CANCELLED && r3.done == 0, "cancelled run");
   snprintf(path, sizeof path, "%s/manifest.ini", d3);
-  CHECK(count_lines(path, "state = incomplete") == 1, "manifest says incomplete");
+  CHECK(count_lines(path, "state = interrupted") == 1, "manifest says interrupted");
   cancel = 0;
   o.resume = 1;
   CHECK(cs_batch_run(st, &o, &r3, &err) == CS_OK && r3.done == 12 && r3.resumed == 0, "resume from nothing");
@@ -123,8 +123,9 @@ int main(void) {
   /* --resume of a folder whose study has changed is refused */
   CHECK(cs_study_load("tests/data/studies/grid.ini", &st, &err) == CS_OK, "grid");
   CHECK(cs_batch_run(st, &o, &r3, &err) == CS_ERR_INVALID && strstr(err.msg, "changed"), "changed study: %s", err.msg);
-  o.out = root; /* a folder without a manifest */
-  CHECK(cs_batch_run(st, &o, &r3, &err) == CS_ERR_IO, "nothing to resume");
+  o.out = root; /* a folder without a manifest, of files cranesim did not write */
+  CHECK(cs_batch_run(st, &o, &r3, &err) == CS_ERR_EXISTS && strstr(err.msg, "cranesim did not write"),
+        "nothing to resume: %s", err.msg);
   cs_study_free(st);
 
   /* Spearman's rho on known cases */

@@ -102,7 +102,7 @@ for _ in $(seq 1 100); do  # wait until at least one case is stored
 done
 kill -INT "$pid"; wait "$pid"; rc=$?
 [ "$rc" -eq 130 ] && ok || bad "interrupted run exited $rc: $(cat "$tmp/int.log")"
-grep -q "state = incomplete" "$tmp/int/manifest.ini" && ok || bad "manifest after interruption"
+grep -q "state = interrupted" "$tmp/int/manifest.ini" && ok || bad "manifest after interruption"
 n=$(ls "$tmp/int/cases" | grep -c '^[0-9]*\.csv$')
 [ "$n" -ge 1 ] && [ "$n" -lt 8 ] && ok || bad "$n cases stored after the interruption"
 ls "$tmp/int/cases" | grep -q "tmp$" && bad "a half-written case file was left" || ok
@@ -123,7 +123,9 @@ for f in history.csv best.csv optimum.ini fit.csv fit.md residuals.csv manifest.
   [ -s "$tmp/fit/$f" ] && ok || bad "fit: $f missing"
 done
 grep -q "^rig.fs,N,1.49" "$tmp/fit/fit.csv" && grep -q "^rig.sigma0,.*,no," "$tmp/fit/fit.csv" && ok || bad "fit.csv content"
-expect 2 "holds an optimisation already" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
+# a fit may rewrite its own folder (the same study), never another's
+cp "$tmp/fit/manifest.ini" "$tmp/fit_manifest.before"
+expect 0 "rig.sigma0 .*not determined by the data" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
 # one verdict per fit (the steady table: closed form, milliseconds)
 sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" tests/data/optim/verdict.ini > "$tmp/v_rise.ini"
 expect 0 "^  converged: the Gauss-Newton step left" -- "$exe" run "$tmp/v_rise.ini" --out "$tmp/v_rise"
@@ -350,7 +352,7 @@ if mount -t tmpfs -o size=256k tmpfs "$full" 2>/dev/null; then
   printf '[study]\nname = full\ntimeseries = all\n[sim]\nduration = 2\nintegrator = cvode\nrtol = 1e-5\n[sweep]\nload.mass = 500, 600, 700, 800, 900, 1000\n' > "$tmp/full.ini"
   expect 3 "No space left on device" -- "$exe" run "$tmp/full.ini" --out "$full/r"
   grep -q "state = complete" "$full/r/manifest.ini" && bad "full disk: the manifest says complete" || ok
-  grep -qE "^state = (failed|incomplete: .*No space left on device)" "$full/r/manifest.ini" && ok || bad "full disk: the manifest must say what failed: $(cat "$full/r/manifest.ini")"
+  grep -qE "^state = (failed|incomplete)$" "$full/r/manifest.ini" && grep -qE "^reason = .*No space left on device" "$full/r/manifest.ini" && ok || bad "full disk: the manifest must say what failed: $(cat "$full/r/manifest.ini")"
   umount "$full"
 else
   echo "  note: test_cli: no tmpfs could be mounted here; the full-disk checks ran in test_files (/dev/full) only"
@@ -362,6 +364,57 @@ t0=$(date +%s.%N)
 expect 130 "INTERRUPTED" -- timeout --preserve-status -s INT 1 "$exe" simulate --set sim.duration=0.05 --set sim.output_dt=1e-8 --out "$e/tiny_dt"
 awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { exit !(b - a < 5) }' && ok || bad "simulate with sim.output_dt = 1e-8 did not stop within 4 s of SIGINT"
 grep -q "state = interrupted" "$e/tiny_dt/manifest.ini" && ok || bad "tiny output_dt interrupted: manifest"
+
+# issue 22: one results folder open and close for every command. A command
+# rewrites a folder of its own kind and study; another study's or kind's
+# folder, or one with files cranesim did not write, is refused (exit 2)
+# unless --overwrite
+own=$tmp/own; mkdir -p "$own"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+grep -q "^kind = simulate" "$own/sim/manifest.ini" && grep -q "^state = complete" "$own/sim/manifest.ini" && ok || bad "simulate manifest: kind and state"
+expect 2 "$own/sim holds the results of a simulate \(default\), not of this friction \(default\): --out DIR writes elsewhere, --overwrite" -- "$exe" friction --out "$own/sim"
+expect 2 "$tmp/grid holds the results of a sweep \(grid\), not of this fit \(fit_rig_steady\)" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/grid"
+grep -q "^kind = sweep" "$tmp/grid/manifest.ini" && [ ! -e "$tmp/grid/history.csv" ] && ok || bad "a refused fit touched the sweep's folder"
+expect 2 "exists: --resume continues it, --overwrite starts afresh" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid"
+expect 0 "12 of 12 cases done \(0 failed, 12 from an earlier run" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --resume
+expect 0 "12 of 12 cases done \(0 failed, 0 from an earlier run" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --overwrite
+expect 2 "$tmp/fit holds the results of a fit \(fit_rig_steady\), not of this fit \(verdict\)" -- "$exe" run "$tmp/v_rise.ini" --out "$tmp/fit"
+mkdir -p "$own/user"; echo "my notes" > "$own/user/report.md"
+expect 2 "$own/user holds files cranesim did not write \(report.md, and no manifest.ini of cranesim's\)" -- "$exe" simulate --set sim.duration=0.05 --out "$own/user"
+[ "$(cat "$own/user/report.md")" = "my notes" ] && [ ! -e "$own/user/.lock" ] && ok || bad "a refused folder was changed: $(ls -a "$own/user")"
+echo "mine" > "$own/sim/notes.txt"
+expect 2 "$own/sim holds notes.txt, which cranesim's simulate does not write" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/user" --overwrite
+grep -q "^kind = simulate" "$own/user/manifest.ini" && ok || bad "--overwrite: no manifest"
+
+# one vocabulary of manifest states (running, complete, incomplete, failed,
+# interrupted) for every kind, interrupted for every kind
+grep -q "^state = complete" "$tmp/grid/manifest.ini" && grep -q "^state = complete" "$tmp/fit/manifest.ini" && ok || bad "sweep and fit: state = complete"
+grep -q "^state = interrupted" "$e/term/manifest.ini" && ok || bad "simulate interrupted: state"
+expect 130 "interrupted" -- timeout --preserve-status -s INT 2 "$exe" run studies/fit_rig_chirp.ini --out "$own/fit_int"
+grep -q "^state = interrupted" "$own/fit_int/manifest.ini" && grep -q "^kind = fit" "$own/fit_int/manifest.ini" && ok || bad "an interrupted fit's manifest: $(cat "$own/fit_int/manifest.ini")"
+expect 1 "FAILED" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-4 --set sim.duration=0.5 --out "$own/fail"
+grep -q "^state = failed" "$own/fail/manifest.ini" && grep -q "^reason = .*sim.dt" "$own/fail/manifest.ini" && ok || bad "a failed simulate: state and reason"
+
+# the history through the atomic path: on a small disk a history.csv holds
+# every evaluation or is not there, the parts stay whole, the manifest says
+# why; the reserve never takes the last space
+for size in 40k 116k; do
+  mkdir -p "$tmp/hfull"
+  if mount -t tmpfs -o size=$size tmpfs "$tmp/hfull" 2>/dev/null; then
+    expect 3 "No space left on device" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/hfull/f"
+    ev=$(sed -n 's/^evaluations = //p' "$tmp/hfull/f/manifest.ini")
+    if [ -e "$tmp/hfull/f/history.csv" ]; then
+      [ "$(($(wc -l < "$tmp/hfull/f/history.csv") - 1))" -eq "$ev" ] && ok || bad "$size: history.csv holds $(wc -l < "$tmp/hfull/f/history.csv") lines for $ev evaluations"
+    else
+      grep -q "^history = no history.csv: .*No space left on device" "$tmp/hfull/f/manifest.ini" && ok || bad "$size: no history.csv and the manifest does not say why: $(cat "$tmp/hfull/f/manifest.ini")"
+    fi
+    grep -q "^state = failed" "$tmp/hfull/f/manifest.ini" && ok || bad "$size: the manifest must say failed"
+    ls "$tmp/hfull/f" | grep -qE '\.tmp$|^\.reserve$' && bad "$size: a .tmp or the reserve was left: $(ls -a "$tmp/hfull/f")" || ok
+    umount "$tmp/hfull"
+  fi
+done
 
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed

@@ -163,7 +163,10 @@ static void locks(void) {
   char rp[700];
   CHECK(cs_lock_take(&a, root, &err) == CS_OK, "the first writer takes the lock");
   snprintf(rp, sizeof rp, "%s/.reserve", root);
-  CHECK(access(rp, F_OK) == 0, "with a reserve");
+  size_t got = cs_lock_reserve(&a, 10000);
+  struct stat sb;
+  CHECK(got == 8192 && stat(rp, &sb) == 0 && sb.st_size == 8192, "a reserve of whole blocks, as asked: %zu", got);
+  /* (never more than a quarter of the free space: test_cli's 40 KB disk) */
   pid_t pid = fork();
   if (pid == 0) { /* a second process is refused, with the holder's id */
     csLock c;
