@@ -9,6 +9,7 @@
 
 #include "cs_files.h"
 #include "cs_metrics.h"
+#include "cs_study.h"
 
 /* the results folder: out when given (--out), else results/<name> */
 void cs_results_dir(char *buf, size_t size, const char *out, const char *name);
@@ -87,6 +88,14 @@ csStatus cs_results_close(csResults *r, csRunState state, const char *reason, co
 void cs_results_release(csResults *r);
 /* give the reserve back early (before the last files on a full disk) */
 void cs_results_free_reserve(csResults *r);
+
+/* ---- the size of a run's output, before it runs ---------------------------------
+
+ * about what a run will write, in bytes (a time-series value about 13
+ * bytes, as measured on the default manoeuvre), and what most of it is
+ * (into what, for the message of a refusal) */
+double cs_estimate_simulate(const csModel *m, char *what, size_t n);
+double cs_estimate_study(const csStudy *st, char *what, size_t n);
 
 /* the value cells of one comparison row, to CSV and markdown at once:
  * "a,b,diff,rel" and "| a | b | diff | rel |", where diff = a - b and

@@ -47,18 +47,20 @@ static void usage(FILE *f) {
           "cranesim %s - truck-mounted crane dynamics with LuGre joint friction\n"
           "\n"
           "usage:\n"
-          "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR]\n"
+          "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR] [--overwrite] [--max-output BYTES]\n"
           "      simulate the crane (the embedded default without a file); writes\n"
           "      DIR/timeseries.csv and DIR/metrics.csv (DIR: results/<model>)\n"
-          "  cranesim check STUDY.ini\n"
-          "      validate a study without running it; prints its cases\n"
-          "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n"
+          "  cranesim check STUDY.ini [--max-output BYTES]\n"
+          "      validate a study without running it; prints its cases and output size\n"
+          "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR] [--overwrite] [--max-output BYTES]\n"
           "      run a study's cases in parallel into DIR (results/<study name>)\n"
+          "      --overwrite: write into a folder of another study or kind;\n"
+          "      --max-output: refuse a run that would write more (4 GiB)\n"
           "  cranesim report RESULTS_DIR\n"
           "      (re)write RESULTS_DIR/report.md; `make plots RESULTS=DIR` also plots\n"
           "  cranesim synth IN.csv OUT.csv --columns A,NEW=OLD [--every N] [--noise COL=SIGMA]... [--seed S]\n"
           "      synthetic measurements from a time series: columns, rows, noise\n"
-          "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
+          "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR] [--overwrite]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
           "  cranesim params [MODEL.ini] [--set NAME=VALUE]... [--markdown | --ini]\n"
@@ -66,7 +68,10 @@ static void usage(FILE *f) {
           "      writes a complete model file to edit\n"
           "  cranesim metrics [--markdown] | cranesim columns [--markdown]\n"
           "      the metrics of metrics.csv, the columns of timeseries.csv\n"
-          "  cranesim --version | --help\n",
+          "  cranesim --version | --help\n"
+          "\n"
+          "exit status: 0 success, 1 a simulation failed, 2 bad input or usage,\n"
+          "3 an output could not be written, 130 interrupted\n",
           CS_VERSION);
 }
 
@@ -242,6 +247,26 @@ static void integrator_desc(const csModel *m, char *buf, size_t size) {
   else snprintf(buf, size, "%s rtol %g atol %g", names[m->integrator], m->rtol, m->atol);
 }
 
+/* ---- the size of the output ----------------------------------------------------- */
+
+static void bytes_text(double b, char *buf, size_t n) {
+  if (b >= 1e9) snprintf(buf, n, "%.3g GB", b / 1e9);
+  else if (b >= 1e6) snprintf(buf, n, "%.3g MB", b / 1e6);
+  else snprintf(buf, n, "%.3g kB", b / 1e3);
+}
+
+/* 0 when a run's estimated output is within --max-output; else says so
+ * (with the figure and what makes it) and gives the exit status */
+static int output_too_large(double bytes, const char *what, double limit, const char *fix) {
+  if (bytes <= limit) return 0;
+  char a[32], b[32];
+  bytes_text(bytes, a, sizeof a);
+  bytes_text(limit, b, sizeof b);
+  fprintf(stderr, "cranesim: error: --max-output: this run would write about %s (%.4g bytes; %s), more than "
+          "the %s allowed (%.0f bytes): %s, or raise --max-output BYTES\n", a, bytes, what, b, limit, fix);
+  return EXIT_BAD_INPUT;
+}
+
 /* ---- simulate ------------------------------------------------------------------ */
 
 /* the state of a finished run and why, for its manifest */
@@ -380,6 +405,10 @@ static int simulate(const options *po, csModel *pm) {
   csError err;
   cs_error_clear(&err);
   snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+  char what[300];
+  double bytes = cs_estimate_simulate(&m, what, sizeof what);
+  int rc = output_too_large(bytes, what, o.max_output, "a larger sim.output_dt or a shorter sim.duration");
+  if (rc) return rc;
   csTsWriter *w = NULL;
   csSim *sim = NULL;
   csResults res;
@@ -841,6 +870,19 @@ static int load_study(const char *file, csStudy **st) {
   return EXIT_BAD_INPUT;
 }
 
+/* a study's output against --max-output; `say`: print the estimate */
+static int study_output(const csStudy *st, double limit, int say) {
+  char what[300], a[32], b[32];
+  double bytes = cs_estimate_study(st, what, sizeof what);
+  bytes_text(bytes, a, sizeof a);
+  bytes_text(limit, b, sizeof b);
+  if (say) printf("  output: about %s (%s; --max-output %s)\n", a, what, b);
+  const char *fix = st->kindc == CS_KIND_SWEEP && st->timeseries ? "timeseries = none, fewer cases or a larger sim.output_dt"
+                    : st->kindc == CS_KIND_SWEEP                 ? "fewer cases"
+                                                                 : "a smaller optimize.maxeval or fewer starts";
+  return output_too_large(bytes, what, limit, fix);
+}
+
 static int cmd_check(int argc, char **argv) {
   static const struct option opts[] = {OPT_MAX_OUTPUT, OPT_END};
   options o;
@@ -852,9 +894,10 @@ static int cmd_check(int argc, char **argv) {
   }
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
-  printf("%s: ok\n", o.file);
+  rc = study_output(st, o.max_output, 1);
+  if (!rc) printf("%s: ok\n", o.file);
   cs_study_free(st);
-  return 0;
+  return rc;
 }
 
 /* what a sweep did, and its exit status */
@@ -915,7 +958,9 @@ static int cmd_run(int argc, char **argv) {
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
   progress_state ps = {isatty(2), 0, 0.0};
-  if (st->kindc != CS_KIND_SWEEP && o.resume) {
+  if ((rc = study_output(st, o.max_output, 0))) {
+    /* said */
+  } else if (st->kindc != CS_KIND_SWEEP && o.resume) {
     fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
     rc = EXIT_BAD_INPUT;
   } else {

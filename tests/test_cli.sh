@@ -332,7 +332,7 @@ sleep 0.5; kill -TERM "$pid"; wait "$pid"; rc=$?
 grep -q "state = interrupted" "$e/term/manifest.ini" && grep -q '^reason,"interrupted at t = ' "$e/term/metrics.csv" && ok || bad "simulate interrupted: manifest and metrics must say so"
 [ "$(wc -l < "$e/term/timeseries.csv")" -ge 2 ] && ! ls "$e/term" | grep -q '\.tmp$' && ok || bad "simulate interrupted: the time series so far, no .tmp"
 # a long RK4 run says so before it starts
-expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.integrator=rk4 --set sim.duration=1e5 --out "$e/long"
+expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.integrator=rk4 --set sim.duration=1e5 --set sim.output_dt=1 --out "$e/long"
 # strict numbers in tables and data
 printf 't,q\n0,0\n1,\n' > "$e/short_row.csv"
 printf '[drive2]\ntable = short_row.csv rad\n' > "$e/short_row.ini"
@@ -415,6 +415,19 @@ for size in 40k 116k; do
     umount "$tmp/hfull"
   fi
 done
+
+# the output's size is estimated before a run: over --max-output (4 GiB by
+# default) it is refused with the figure; check prints it
+expect 2 "--max-output: this run would write about 9.88e\+03 GB .*timeseries.csv: 2e\+10 rows" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-9 --set sim.output_dt=1e-9 --out "$own/huge"
+[ ! -e "$own/huge" ] && ok || bad "a refused simulate made its folder"
+expect 2 "--max-output: this run would write about 2.47 GB" -- "$exe" simulate --set sim.duration=0.05 --set sim.output_dt=1e-8 --max-output 1e9 --out "$own/huge"
+expect 2 "--max-output: 'lots' is not a number of bytes" -- "$exe" simulate --max-output lots
+printf '[study]\nname = big\ntimeseries = all\n[sim]\nduration = 1\noutput_dt = 1e-6\n[sweep]\nload.mass = 500, 600, 700\n' > "$own/big.ini"
+expect 0 "output: about 1.48 GB \(cases/NNNNNN_timeseries.csv: 3e\+06 rows in all over 3 cases" -- "$exe" check "$own/big.ini"
+expect 2 "--max-output: this run would write about 1.48 GB.*timeseries = none" -- "$exe" check "$own/big.ini" --max-output 1e9
+expect 2 "--max-output: this run would write about 1.48 GB" -- "$exe" run "$own/big.ini" --max-output 1e9 --out "$own/big"
+[ ! -e "$own/big" ] && ok || bad "a refused run made its folder"
+expect 0 "output: about [0-9.]+ MB \(residuals.csv" -- "$exe" check studies/fit_rig_chirp.ini
 
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
