@@ -118,6 +118,13 @@ typedef struct {
   csModel *model;            /* the study's base model with this record's
                                 settings (owned) */
   double duration;           /* s, simulated */
+  double t_origin;           /* s: a rig record on an epoch-like clock is
+                                simulated from its first sample: t and tdrive
+                                are the file's (shifted) times minus this
+                                (0 otherwise); residuals.csv adds it back */
+  char note[600];            /* what its times look like (a Unix clock, a
+                                simulation far longer than the record, a
+                                gap), for cranesim check and run; "" when none */
 } csRecord;
 
 /* the value of channel c at window row i (NaN: missing) */

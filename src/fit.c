@@ -190,7 +190,7 @@ csStatus cs_fit_record(csFitWork *w, int r, const double *x, double *rho, double
       double sigma = w->noise->sigma[r][c];
       if (!isfinite(all[k])) {
         s = cs_error_set(err, CS_ERR_DIVERGED, "", "record %s: the simulated %s is not finite at t = %g s", rec->name,
-                         rec->ch[c].name, rec->t[i]);
+                         rec->ch[c].name, rec->t[i] + rec->t_origin);
         break;
       }
       rho[j] = isfinite(sigma) ? (all[k] - data) / sigma : 0.0;

@@ -778,6 +778,7 @@ static void describe_optim(const csStudy *st) {
       if (rec->ch[c].missing) printf(" (%d missing)", rec->ch[c].missing);
     }
     printf("\n");
+    if (rec->note[0]) printf("    note: %s\n", rec->note);
   }
   if (st->kindc == CS_KIND_FIT) {
     double x[CS_MAX_VARS];

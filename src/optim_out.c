@@ -229,8 +229,10 @@ static csStatus write_residuals(const csStudy *st, csFitWork *w, const double *x
         for (int c = 0; c < rec->nch; c++) {
           double d = cs_record_value(rec, c, i);
           if (isnan(d)) continue;
-          fprintf(f, "%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%.6g\n", rec->name, rec->role == CS_ROLE_FIT ? "fit" : "validate",
-                  rec->ch[c].name, rec->t[i], d, sim[k], sim[k] - d, rho[k]);
+          fprintf(f, rec->t_origin != 0 ? "%s,%s,%s,%.17g,%.10g,%.10g,%.10g,%.6g\n" /* a wall clock's digits */
+                                        : "%s,%s,%s,%.10g,%.10g,%.10g,%.10g,%.6g\n",
+                  rec->name, rec->role == CS_ROLE_FIT ? "fit" : "validate", rec->ch[c].name, rec->t[i] + rec->t_origin,
+                  d, sim[k], sim[k] - d, rho[k]);
           k++;
         }
     free(rho);

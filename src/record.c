@@ -7,6 +7,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -616,6 +617,91 @@ static int merged_times(const csRecord *r, const int *mark, int window, double *
   return m;
 }
 
+/* ---- plausible times ------------------------------------------------------------------- */
+
+#define EPOCH_LIKE 1e6     /* s: a record whose times start later than this (11.6 days) runs on a wall clock */
+#define GAP_REFUSED 1000.0 /* median intervals: a longer gap that is also longer than the rest is refused */
+#define GAP_NOTED 100.0    /* median intervals: a longer one is named in the record's note */
+
+static void add_note(csRecord *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void add_note(csRecord *r, const char *fmt, ...) {
+  size_t n = strlen(r->note);
+  if (n && n + 2 < sizeof r->note) n += (size_t)snprintf(r->note + n, sizeof r->note - n, "; ");
+  if (n + 1 >= sizeof r->note) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(r->note + n, sizeof r->note - n, fmt, ap);
+  va_end(ap);
+}
+
+/* the gaps between the times of file f (its rows in the window, or all
+ * when window = 0): one far longer than the file's median interval and
+ * longer than all the rest of it (an extra last row at t = 1e9) is refused
+ * at its line; a long one is noted */
+static csStatus check_gaps(csStudy *st, csRecord *r, int f, int window, csError *err) {
+  const csTable *D = &r->file[f].tab;
+  if (r->file[f].t_col < 0 || D->nrows < 3) return CS_OK;
+  double *dt = malloc(sizeof(double) * (size_t)D->nrows);
+  int *at = malloc(sizeof(int) * (size_t)D->nrows);
+  if (!dt || !at) {
+    free(dt), free(at);
+    return cs_study_fail(err, st, r->line, r->name, CS_ERR_NOMEM, "out of memory");
+  }
+  int m = 0, prev = -1;
+  for (int i = 0; i < D->nrows; i++) {
+    double ti = row_time(r, f, i);
+    if (window && (ti < r->t_start || ti > r->t_end)) continue;
+    if (prev >= 0) at[m] = i, dt[m++] = ti - row_time(r, f, prev);
+    prev = i;
+  }
+  csStatus s = CS_OK;
+  if (m >= 2) {
+    int big = 0;
+    double span = 0;
+    for (int j = 0; j < m; j++) {
+      span += dt[j];
+      if (dt[j] > dt[big]) big = j;
+    }
+    double gap = dt[big];
+    int line = D->line[at[big]];
+    double before = row_time(r, f, at[big]) - gap;
+    qsort(dt, (size_t)m, sizeof *dt, cmp_double);
+    double med = dt[m / 2];
+    if (med > 0 && gap > GAP_REFUSED * med && gap > span - gap) {
+      char msg[400];
+      snprintf(msg, sizeof msg, "a gap of %g s after t = %g s, %.3g times the file's median interval (%g s) and longer "
+               "than all the rest of it: a stray row? remove it%s", gap, before, gap / med, med,
+               window ? " or end the window before it (t_end)" : " (the rig is simulated over every row of this file)");
+      s = at_data(err, st, D->file, line, "t", CS_ERR_INVALID, msg);
+    } else if (med > 0 && gap > GAP_NOTED * med) {
+      add_note(r, "%s:%d: a gap of %g s after t = %g s (%.3g median intervals)", D->file, line, gap, before, gap / med);
+    }
+  }
+  free(dt), free(at);
+  return s;
+}
+
+/* a channel with no value in the window is that channel's fault, not the window's */
+static csStatus check_present(csStudy *st, csRecord *r, const record_keys *k, csError *err) {
+  for (int c = 0; c < r->nch; c++) {
+    int have = 0, rows = 0;
+    for (int i = 0; i < r->nrows; i++) have += !isnan(cs_record_value(r, c, i));
+    if (have) continue;
+    const csRecordFile *F = &r->file[r->ch[c].file];
+    for (int i = 0; i < F->tab.nrows; i++) rows += !isnan(cs_table_at(&F->tab, i, r->ch[c].col));
+    char full[200];
+    key_name(r, "channels", full, sizeof full);
+    if (rows == 0)
+      return cs_study_fail(err, st, k->cline ? k->cline : r->line, full, CS_ERR_INVALID,
+                           "record %s: channel %s holds no number: every one of its %d cells in %.300s is empty or nan",
+                           r->name, r->ch[c].name, F->tab.nrows, F->tab.file);
+    return cs_study_fail(err, st, k->cline ? k->cline : r->line, full, CS_ERR_INVALID,
+                         "record %s: channel %s has no value in the window [%g, %g] s (its %d values in %.300s lie "
+                         "outside it)", r->name, r->ch[c].name, r->t_start, r->t_end, rows, F->tab.file);
+  }
+  return CS_OK;
+}
+
 /* the window: the merged times of the files with channels, and each
  * channel's values used at its own file's times (NaN at the others') */
 static csStatus select_window(csStudy *st, csRecord *r, const record_keys *k, csError *err) {
@@ -664,6 +750,10 @@ static csStatus select_window(csStudy *st, csRecord *r, const record_keys *k, cs
                            "record %s: %.300s has no sample in the window [%g, %g] s (on its clock, shifted by %g s)",
                            r->name, D->file, r->t_start, r->t_end, r->file[f].t_shift);
   }
+  csStatus s = check_present(st, r, k, err);
+  for (int f = 0; s == CS_OK && timed && f < r->nfiles; f++)
+    if (mark[f]) s = check_gaps(st, r, f, 1, err);
+  if (s != CS_OK) return s;
   r->nres = 0;
   for (size_t i = 0; i < (size_t)r->nrows * (size_t)r->nch; i++) r->nres += !isnan(r->val[i]);
   if (r->nres == 0)
@@ -680,9 +770,16 @@ static csStatus record_drive(csStudy *st, csRecord *r, const record_keys *k, csE
   if (r->in_col < 0) {
     int mark[CS_MAX_FILES] = {0};
     for (int c = 0; c < r->nch; c++) mark[r->ch[c].file] = 1;
+    for (int f = 0; f < r->nfiles; f++) /* the pull runs over every row of them */
+      if (mark[f]) {
+        csStatus gs = check_gaps(st, r, f, 0, err);
+        if (gs != CS_OK) return gs;
+      }
     r->ndrive = merged_times(r, mark, 0, &r->tdrive);
     return r->ndrive >= 0 ? CS_OK : cs_study_fail(err, st, r->line, r->name, CS_ERR_NOMEM, "out of memory");
   }
+  csStatus gs = check_gaps(st, r, r->in_file, 0, err); /* the rig runs over every row of its input */
+  if (gs != CS_OK) return gs;
   const csTable *D = &r->file[r->in_file].tab;
   r->ndrive = D->nrows;
   r->tdrive = malloc(sizeof(double) * (size_t)D->nrows);
@@ -744,13 +841,26 @@ static csStatus record_model(csStudy *st, csRecord *r, const csIni *ini, const r
 /* the simulated span: a crane record its sim.duration, which must cover
  * the window; a rig record its data */
 static csStatus record_span(csStudy *st, csRecord *r, csError *err) {
-  double last = r->t[r->nrows - 1];
+  double last = r->t[r->nrows - 1], first = r->t[0];
   if (r->kind == CS_REC_CRANE) {
     r->duration = r->model->duration;
+    if (first > EPOCH_LIKE)
+      return cs_study_fail(err, st, r->line, "t_shift", CS_ERR_INVALID,
+                           "record %s starts at t = %.10g s, like a Unix clock, and a crane record is simulated from "
+                           "t = 0: t_shift = %.10g puts its first sample at 0", r->name, first, -first);
     if (last > r->duration * (1 + 1e-12))
       return cs_study_fail(err, st, r->line, "sim.duration", CS_ERR_INVALID,
                            "record %s runs to t = %g s, beyond its simulation (sim.duration = %g s): set sim.duration "
                            "(in its section or in [sim]) or t_end", r->name, last, r->duration);
+    if (r->duration > 10 * last && r->duration - last > 1.0)
+      add_note(r, "simulated for %g s (sim.duration), and its data end at t = %g s: sim.duration = %g in its section "
+               "would cost %.0f times less", r->duration, last, last, r->duration / fmax(last, 1e-9));
+    if (r->nrows > 2) {
+      double med = (last - first) / (r->nrows - 1);
+      if (r->model->output_dt > 2 * med)
+        add_note(r, "sampled every %g s (sim.output_dt), its data about every %g s: the simulation is interpolated "
+                 "linearly between its samples; sim.output_dt = %g follows the data", r->model->output_dt, med, med);
+    }
     if (r->t[0] < 0)
       return cs_study_fail(err, st, r->line, "t_shift", CS_ERR_INVALID,
                            "record %s starts at t = %g s, before the simulation: shift it with t_shift", r->name, r->t[0]);
@@ -760,6 +870,21 @@ static csStatus record_span(csStudy *st, csRecord *r, csError *err) {
       return cs_study_fail(err, st, r->line, "t_shift", CS_ERR_INVALID,
                            "record %s: a spring pull starts at t = 0, and its data start before (t = %g s)", r->name,
                            r->tdrive[0]);
+    if (r->tdrive[0] > EPOCH_LIKE) {
+      if (r->kind == CS_REC_RIG_SPRING)
+        return cs_study_fail(err, st, r->line, "t_shift", CS_ERR_INVALID,
+                             "record %s starts at t = %.10g s, like a Unix clock, and a spring pull starts at t = 0: "
+                             "t_shift = %.10g puts its first sample at 0", r->name, r->tdrive[0], -r->tdrive[0]);
+      /* an imposed or measured drive does not care where its clock starts,
+       * but the integrator's steps do (1.6e9 + 1e-3 keeps 7 digits): it is
+       * simulated from its first sample */
+      r->t_origin = r->tdrive[0];
+      for (int i = 0; i < r->nrows; i++) r->t[i] -= r->t_origin;
+      for (int i = 0; i < r->ndrive; i++) r->tdrive[i] -= r->t_origin;
+      r->duration = r->tdrive[r->ndrive - 1];
+      add_note(r, "its times start at t = %.10g s, like a Unix clock: simulated from its first sample (residuals.csv "
+               "keeps the file's times); t_shift = %.10g would put it at 0", r->t_origin, -r->t_origin);
+    }
   }
   return CS_OK;
 }

@@ -429,6 +429,34 @@ expect 2 "--max-output: this run would write about 1.48 GB" -- "$exe" run "$own/
 [ ! -e "$own/big" ] && ok || bad "a refused run made its folder"
 expect 0 "output: about [0-9.]+ MB \(residuals.csv" -- "$exe" check studies/fit_rig_chirp.ini
 
+# plausible times in records: a Unix clock on a rig record is noted and
+# simulated from its first sample (the same result), on a crane record
+# refused naming t_shift; an extra last row at t = 1e9 refused at its line;
+# an all-nan channel blamed on the channel; a simulation far longer than
+# its record noted
+pt=$tmp/ptimes; mkdir -p "$pt"
+awk -F, '/^#/ { next } NR <= 2 || $1 + 0 <= 2 { print }' studies/data/rig_chirp.csv > "$pt/c.csv"
+awk -F, 'NR == 1 { print; next } { printf "%.10f,%s,%s\n", $1 + 1600000000, $2, $3 }' "$pt/c.csv" > "$pt/e.csv"
+{ cat "$pt/c.csv"; echo "1000000000,0,0"; } > "$pt/x.csv"
+awk -F, -v OFS=, 'NR == 1 { print; next } { print $1, $2, "nan" }' "$pt/c.csv" > "$pt/n.csv"
+for f in c e x n; do
+  printf '[study]\nname = r%s\nkind = fit\n[data]\ntarget = rig\nfile = %s.csv\nnoise = 0.01\n[variables]\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n' $f $f > "$pt/$f.ini"
+done
+expect 0 "note: its times start at t = 1600000000 s, like a Unix clock: .*t_shift = -1600000000" -- "$exe" check "$pt/e.ini"
+expect 0 "converged" -- "$exe" run "$pt/c.ini" --out "$pt/oc"
+expect 0 "converged" -- "$exe" run "$pt/e.ini" --out "$pt/oe"
+paste -d, "$pt/oc/fit.csv" "$pt/oe/fit.csv" | awk -F, 'NR > 1 && ($1 == "rig.fc" || $1 == "rig.fs") { n = NF / 2; d = $3 - $(n + 3); if (d < 0) d = -d; if (d > 1e-6 * $3) bad = 1; k++ } END { exit bad || k != 2 }' &&
+  ok || bad "an epoch clock changed the fit: $(cat "$pt/oc/fit.csv" "$pt/oe/fit.csv")"
+sed -n 2p "$pt/oe/residuals.csv" | grep -q ',1600000000,' && ok || bad "residuals.csv must keep the file's times: $(sed -n 2p "$pt/oe/residuals.csv")"
+expect 2 "x.csv:2003: t: a gap of 1e\+09 s after t = 2 s, 1e\+12 times the file's median interval \(0.001 s\) .*a stray row" -- "$exe" check "$pt/x.ini"
+expect 2 "n.ini:[0-9]+: data.channels: record data: channel F holds no number: every one of its 2001 cells in .*n.csv is empty or nan" -- "$exe" check "$pt/n.ini"
+printf 't,psi2\n1600000000,0\n1600000001,0\n' > "$pt/ce.csv"
+printf '[study]\nname = ce\nkind = fit\n[data]\nfile = ce.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$pt/ce.ini"
+expect 2 "ce.ini:[0-9]+: t_shift: record data starts at t = 1600000000 s, like a Unix clock.*t_shift = -1600000000" -- "$exe" check "$pt/ce.ini"
+printf 't,psi2\n0,0\n0.25,0\n0.5,0\n' > "$pt/cs.csv"
+printf '[study]\nname = cs\nkind = fit\n[data]\nfile = cs.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$pt/cs.ini"
+expect 0 "note: simulated for 20 s \(sim.duration\), and its data end at t = 0.5 s" -- "$exe" check "$pt/cs.ini"
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
