@@ -24,6 +24,9 @@ int cs_mpi_size(void);
 /* create a private scratch folder under $TMPDIR (or /tmp) for a rank's
  * files and put its path in dir; 0 on success */
 int cs_mpi_scratch(char *dir, size_t size);
+/* remove a scratch folder of cs_mpi_scratch() and whatever is left in it
+ * (the files of a case or start that was not sent, its cases/ folder) */
+void cs_mpi_scratch_remove(const char *dir);
 
 /* rank 0 tells every rank whether to go on: returns go as rank 0 gave it */
 int cs_mpi_go(int go);
@@ -35,10 +38,12 @@ int cs_mpi_go(int go);
  * other threads take cases from the same queue. */
 
 /* run case k into folder dir (its files under dir): 0 done, 1 failed (a
- * result all the same), -1 not stored */
-typedef int (*csCaseFn)(void *ctx, int k, const char *dir);
-/* a case has ended with result r (serialised) */
-typedef void (*csCaseDoneFn)(void *ctx, int r);
+ * result all the same), -1 not stored (why into why[n]), -2 interrupted
+ * (SIGINT or SIGTERM on the rank that ran it) */
+typedef int (*csCaseFn)(void *ctx, int k, const char *dir, char *why, size_t n);
+/* a case has ended with result r, why it was not stored (serialised) */
+typedef void (*csCaseDoneFn)(void *ctx, int r, const char *why);
+enum { CS_CASE_LOST = -1, CS_CASE_INTERRUPTED = -2 };
 
 typedef struct {
   csCaseFn run;

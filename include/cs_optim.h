@@ -87,6 +87,8 @@ typedef struct {
 typedef struct {
   char dir[1024];
   int evals, failed;            /* evaluations (all starts and phases) */
+  int search_evals;             /* of them, the starts' searches (the rest: the
+                                   conclusion, standard errors and verdict) */
   int threads;
   double wall;                  /* s */
   double x_start[CS_MAX_VARS], x_best[CS_MAX_VARS];

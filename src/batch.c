@@ -88,24 +88,30 @@ typedef struct {
   csBatchReport *rep;
   int done, failed, lost;      /* cases finished in this run (under
                                   critical(cs_progress)) */
+  int interrupted;             /* cases stopped by a signal (on any rank) */
   char lost_why[600];          /* why the first lost case was not stored */
   double start;                /* s, wall clock at the start */
 } run_state;
 
-static void case_done(void *ctx, int r) {
+static void case_done(void *ctx, int r, const char *why) {
   run_state *t = ctx;
   if (r >= 0) t->done++;
   if (r > 0) t->failed++;
-  if (r < 0) t->lost++;
+  if (r == CS_CASE_INTERRUPTED) t->interrupted++;
+  else if (r < 0) t->lost++;
+  if (r == CS_CASE_LOST && why && why[0] && !t->lost_why[0]) snprintf(t->lost_why, sizeof t->lost_why, "%s", why);
   if (t->opt->progress && r >= 0)
     t->opt->progress(t->opt->progress_user, t->done, t->rep->total, t->failed, cs_wall_clock() - t->start);
 }
 
-static int case_run(void *ctx, int k, const char *dir) {
+static int case_run(void *ctx, int k, const char *dir, char *whytext, size_t n) {
   run_state *t = ctx;
   csError why;
   cs_error_clear(&why);
-  return run_case(t->st, dir, k, t->opt->cancel, &why);
+  int r = run_case(t->st, dir, k, t->opt->cancel, &why);
+  if (r < 0 && t->opt->cancel && *t->opt->cancel) return CS_CASE_INTERRUPTED;
+  if (r < 0 && why.msg[0]) cs_error_format(&why, whytext, (int)n);
+  return r;
 }
 
 /* one process: the pending cases over the threads, dynamically */
@@ -114,14 +120,10 @@ static void local_cases(run_state *t, const int *pending, int np) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(t->rep->threads)
   for (int i = 0; i < np; i++) {
     if (opt->cancel && *opt->cancel) continue;
-    csError why;
-    cs_error_clear(&why);
-    int r = run_case(t->st, t->rep->dir, pending[i], opt->cancel, &why);
+    char why[600] = "";
+    int r = case_run(t, pending[i], t->rep->dir, why, sizeof why);
 #pragma omp critical(cs_progress)
-    {
-      if (r < 0 && why.msg[0] && !t->lost_why[0]) cs_error_format(&why, t->lost_why, sizeof t->lost_why);
-      case_done(t, r);
-    }
+    case_done(t, r, why);
   }
 }
 
@@ -220,7 +222,7 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
 
 /* the tables, then the manifest that says what is in the folder */
 static csStatus conclude(const csStudy *st, csBatchReport *rep, csResults *res, int lost, const char *lost_why,
-                         csError *err) {
+                         int remote, csError *err) {
   csStatus s = cs_tables_write(st, rep->dir, &rep->done, &rep->failed, err);
   char reason[800] = "";
   csRunState state = CS_STATE_COMPLETE;
@@ -231,7 +233,8 @@ static csStatus conclude(const csStudy *st, csBatchReport *rep, csResults *res, 
     snprintf(reason + n, sizeof reason - n, " (the tables could not be written)");
   } else if (rep->cancelled) {
     state = CS_STATE_INTERRUPTED;
-    snprintf(reason, sizeof reason, "interrupted: %d of %d cases done; --resume runs the rest", rep->done, rep->total);
+    snprintf(reason, sizeof reason, "interrupted (SIGINT or SIGTERM%s): %d of %d cases done; --resume runs the rest",
+             remote ? " on another rank" : "", rep->done, rep->total);
   } else if (lost || rep->done < rep->total) {
     state = CS_STATE_INCOMPLETE;
     snprintf(reason, sizeof reason, "%d cases could not be stored (%.600s); --resume runs them", rep->total - rep->done,
@@ -242,7 +245,8 @@ static csStatus conclude(const csStudy *st, csBatchReport *rep, csResults *res, 
   if (s == CS_OK) s = ms;
   if (s != CS_OK) return s;
   if (rep->cancelled)
-    return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted: %d of %d cases done", rep->done, rep->total);
+    return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted%s: %d of %d cases done", remote ? " on another rank" : "",
+                        rep->done, rep->total);
   if (lost)
     return cs_error_set(err, CS_ERR_IO, "", "%d cases could not be stored (the first: %.600s); --resume runs them again",
                         lost, lost_why[0] ? lost_why : "a case file of another rank could not be written");
@@ -257,7 +261,7 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   rep->total = cs_study_cases(st);
   rep->ranks = cs_mpi_size();
   rep->threads = cs_thread_count(opt->threads);
-  run_state t = {st, opt, rep, 0, 0, 0, "", 0.0};
+  run_state t = {st, opt, rep, 0, 0, 0, 0, "", 0.0};
   csCaseWork work = {case_run, case_done, &t, CASE_FILES, opt->cancel};
   if (cs_mpi_rank() > 0) /* the other ranks hear rank 0's go, then run what it hands out */
     return cs_mpi_go(0) ? cs_mpi_work_cases(&work, rep->threads, err) : CS_OK;
@@ -273,6 +277,7 @@ csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt, csBatchRepor
   else local_cases(&t, pending, np);
   free(pending);
   rep->wall = cs_wall_clock() - t.start;
-  rep->cancelled = opt->cancel && *opt->cancel;
-  return conclude(st, rep, &res, t.lost, t.lost_why, err);
+  int here = opt->cancel && *opt->cancel;
+  rep->cancelled = here || t.interrupted; /* here, or on another rank */
+  return conclude(st, rep, &res, t.lost, t.lost_why, !here && t.interrupted, err);
 }

@@ -199,7 +199,9 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
       gsl_vector_set(p0, (size_t)j, asin(2 * s - 1));
     }
     gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, (size_t)c.N, (size_t)c.n, &c, 0, 0, 0};
-    int info = 0, maxiter = l->maxeval / (c.n + 1) > 10 ? l->maxeval / (c.n + 1) : 10;
+    /* maxeval in steps of n + 1 evaluations (the point and its difference
+     * columns; a rejected trial costs one more): at least one step */
+    int info = 0, maxiter = l->maxeval / (c.n + 1) > 1 ? l->maxeval / (c.n + 1) : 1;
     status = gsl_multifit_nlinear_init(p0, &fdf, w);
     if (status == GSL_SUCCESS && !c.ok[0]) status = GSL_EDOM; /* no simulation at the start: nothing to descend from */
     if (status == GSL_SUCCESS)

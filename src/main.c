@@ -700,8 +700,10 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
     if (fit) fit_summary(st, rep);
     return;
   }
-  printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n", rep->dir, rep->evals,
-         rep->failed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
+  printf("%s: %d evaluations (%d failed; %d in the search%s) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n",
+         rep->dir, rep->evals, rep->failed, rep->search_evals,
+         rep->evals > rep->search_evals ? ", the others for the verdict and the standard errors" : "", rep->wall,
+         rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
          rep->feasible ? "" : " (constraints NOT met)");
   const csFitReport *fr = &rep->fit;
   int shown = fit && fr->verdict == CS_FIT_CONVERGED;
@@ -763,8 +765,13 @@ static void describe_optim(const csStudy *st) {
   printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
-  printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
-         st->opt.starts > 1 ? "s" : "");
+  if (st->opt.lsq)
+    printf(", at most %d steps of %d evaluations per start and stage (maxeval %d), %d start%s\n",
+           st->opt.maxeval / (st->nvars + 1), st->nvars + 1, st->opt.maxeval, st->opt.starts,
+           st->opt.starts > 1 ? "s" : "");
+  else
+    printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
+           st->opt.starts > 1 ? "s" : "");
   for (int k = 0; k < st->nvars; k++)
     printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
@@ -902,7 +909,7 @@ static int cmd_check(int argc, char **argv) {
 }
 
 /* what a sweep did, and its exit status */
-static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s, const csError *err) {
+static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s, const csError *err, int report) {
   if (s != CS_OK && s != CS_ERR_CANCELLED && rep->done == 0) {
     print_error(err);
     return err->code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
@@ -913,8 +920,8 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
   if (rep->done > rep->resumed && rep->wall > 0) printf(", %.3g cases/s", (rep->done - rep->resumed) / rep->wall);
   printf("\n");
   if (s == CS_OK || s == CS_ERR_CANCELLED) /* after an I/O error the message says what is missing */
-    printf("  tables: %s/summary.csv%s%s, report.md\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
-           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
+    printf("  tables: %s/summary.csv%s%s%s\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
+           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "", report ? ", report.md" : " (no report.md: no case done)");
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted: run again with --resume to finish the missing cases\n");
     return EXIT_INTERRUPTED;
@@ -937,11 +944,12 @@ static int run_sweep(const csStudy *st, const options *o, progress_state *ps) {
   csError err;
   cs_error_clear(&err);
   csStatus s = cs_batch_run(st, &opt, &rep, &err);
+  int report = 0;
   if (rep.done > 0) {
     csError rerr;
-    cs_report_write(rep.dir, &rerr);
+    report = cs_report_write(rep.dir, &rerr) == CS_OK;
   }
-  return sweep_summary(st, &rep, s, &err);
+  return sweep_summary(st, &rep, s, &err, report);
 }
 
 static int cmd_run(int argc, char **argv) {

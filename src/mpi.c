@@ -5,6 +5,7 @@
  * (MPI_THREAD_SERIALIZED). */
 #include "cs_mpi.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,6 +66,26 @@ int cs_mpi_scratch(char *dir, size_t size) {
   const char *tmp = getenv("TMPDIR");
   snprintf(dir, size, "%s/cranesim-rank-XXXXXX", tmp && *tmp ? tmp : "/tmp");
   return mkdtemp(dir) ? 0 : -1;
+}
+
+void cs_mpi_scratch_remove(const char *dir) {
+  if (!dir || !strstr(dir, "cranesim-rank-")) return; /* only a folder of ours */
+  char sub[2][1100];
+  snprintf(sub[0], sizeof sub[0], "%s/cases", dir);
+  snprintf(sub[1], sizeof sub[1], "%s", dir);
+  for (int k = 0; k < 2; k++) {
+    DIR *d = opendir(sub[k]);
+    if (!d) continue;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+      if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || !strcmp(e->d_name, "cases")) continue;
+      char p[2400];
+      snprintf(p, sizeof p, "%.1100s/%.255s", sub[k], e->d_name);
+      unlink(p);
+    }
+    closedir(d);
+    rmdir(sub[k]);
+  }
 }
 
 int cs_mpi_go(int go) {
@@ -175,6 +196,12 @@ enum { TAG_REQUEST = 11, TAG_WORK = 12, TAG_RESULT = 13, TAG_START = 20 };
 
 static int cancelled(const csCaseWork *w) { return w->cancel && *w->cancel; }
 
+/* what a rank sends back with a case's files */
+typedef struct {
+  int k, r;                  /* the case and its result (csCaseFn's) */
+  char why[400];             /* why it was not stored */
+} case_head;
+
 /* rank 0's server thread: hand out cases until every remote thread has
  * been told to stop and every case it took has come back */
 static void serve(const csCaseWork *w, const int *pending, int np, int *next, int remote, const char *dir) {
@@ -199,13 +226,18 @@ static void serve(const csCaseWork *w, const int *pending, int np, int *next, in
       else stopped++;
       MPI_Send(&k, 1, MPI_INT, ms.MPI_SOURCE, TAG_WORK, MPI_COMM_WORLD);
     } else if (ms.MPI_TAG == TAG_RESULT) {
-      int n = 0, head[2] = {-1, -1};
+      int n = 0;
+      case_head head = {-1, CS_CASE_LOST, ""};
       char *msg = recv_message(ms.MPI_SOURCE, TAG_RESULT, &n);
-      int r = msg && store_files(msg, (size_t)n, head, sizeof head, dir) == 0 ? head[1] : -1;
+      int stored = msg && store_files(msg, (size_t)n, &head, sizeof head, dir) == 0;
+      int r = stored ? head.r : head.r == CS_CASE_INTERRUPTED ? head.r : CS_CASE_LOST;
+      head.why[sizeof head.why - 1] = '\0';
+      if (!stored && r == CS_CASE_LOST && !head.why[0])
+        snprintf(head.why, sizeof head.why, "rank %d: its files could not be stored in %.200s", ms.MPI_SOURCE, dir);
       free(msg);
       outstanding--;
 #pragma omp critical(cs_progress)
-      w->done(w->ctx, r);
+      w->done(w->ctx, r, head.why);
     }
   }
 }
@@ -231,9 +263,10 @@ void cs_mpi_serve_cases(const csCaseWork *w, const int *pending, int np, int thr
 #pragma omp critical(cs_queue)
         if (next < np && !cancelled(w)) k = pending[next++];
         if (k < 0) break;
-        int r = w->run(w->ctx, k, dir);
+        char why[400] = "";
+        int r = w->run(w->ctx, k, dir, why, sizeof why);
 #pragma omp critical(cs_progress)
-        w->done(w->ctx, r);
+        w->done(w->ctx, r, why);
       }
     }
   }
@@ -254,15 +287,19 @@ csStatus cs_mpi_work_cases(const csCaseWork *w, int threads, csError *err) {
       MPI_Recv(&k, 1, MPI_INT, 0, TAG_WORK, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     }
     if (k < 0) break;
-    int r = w->run(w->ctx, k, scratch);
-    int head[2] = {k, r};
+    case_head head = {k, 0, ""};
+    head.r = w->run(w->ctx, k, scratch, head.why, sizeof head.why);
+    if (head.why[0]) { /* say which rank */
+      char t[sizeof head.why];
+      snprintf(t, sizeof t, "rank %d: %s", cs_mpi_rank(), head.why);
+      memcpy(head.why, t, sizeof t);
+    }
     char names[8][128];
-    int n = r >= 0 ? case_files(w, k, names, 8) : 0;
+    int n = head.r >= 0 ? case_files(w, k, names, 8) : 0;
 #pragma omp critical(cs_mpi)
-    send_files(TAG_RESULT, head, sizeof head, scratch, names, n);
+    send_files(TAG_RESULT, &head, sizeof head, scratch, names, n);
   }
-  rmdir(cases);
-  rmdir(scratch);
+  if (ok) cs_mpi_scratch_remove(scratch); /* the files of a case that was not sent, too */
   if (!ok) return cs_error_set(err, CS_ERR_IO, "TMPDIR", "rank %d: no scratch folder in %s", cs_mpi_rank(), scratch);
   return CS_OK;
 }

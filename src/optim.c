@@ -486,6 +486,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
     s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
     if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
+    else cs_mpi_scratch_remove(rep->dir);
     return s;
   }
   start_points(st, K, u0, perm);
@@ -493,6 +494,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   if (s != CS_OK) {
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
     if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
+    else cs_mpi_scratch_remove(rep->dir);
     return s;
   }
   csTolStudy *tuned = fit && st->opt.lsq ? choose_tolerance(st, opt, works, u0[0], rep) : NULL;
@@ -550,10 +552,11 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     }
   }
   rep->evals = start_evals + all.evals - local_evals; /* the starts of all ranks, and the conclusion */
+  rep->search_evals = start_evals;
   free(u0), free(perm), free(outs), free(noise);
   free_works(works, rep->threads);
   if (cs_mpi_rank() > 0) { /* done: rank 0 reports */
-    rmdir(rep->dir);
+    cs_mpi_scratch_remove(rep->dir);
     memset(rep, 0, sizeof *rep);
     free(tuned);
     return CS_OK;

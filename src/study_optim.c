@@ -247,6 +247,15 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
     o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
   }
   if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
+  if (o->lsq && o->maxeval < st->nvars + 1) { /* one step is the point and a difference column per variable */
+    int line = 0;
+    for (int i = 0; i < ini->n; i++)
+      if (strcmp(ini->e[i].section, "optimize") == 0 && strcmp(ini->e[i].key, "maxeval") == 0) line = ini->e[i].line;
+    return cs_study_fail(err, st, line, "optimize.maxeval", CS_ERR_BOUNDS,
+                         "maxeval = %d is less than one step of least squares: a step takes n + 1 = %d evaluations "
+                         "(the point and a difference column for each of the %d variables), so at least %d",
+                         o->maxeval, st->nvars + 1, st->nvars, st->nvars + 1);
+  }
   if (o->init == CS_INIT_INVERSE && st->kindc != CS_KIND_FIT)
     return cs_study_fail(err, st, 0, "optimize.init", CS_ERR_INVALID, "init = inverse is the start of a fit from its data");
   if (o->lsq && st->ncons > 0)

@@ -457,6 +457,18 @@ printf 't,psi2\n0,0\n0.25,0\n0.5,0\n' > "$pt/cs.csv"
 printf '[study]\nname = cs\nkind = fit\n[data]\nfile = cs.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$pt/cs.ini"
 expect 0 "note: simulated for 20 s \(sim.duration\), and its data end at t = 0.5 s" -- "$exe" check "$pt/cs.ini"
 
+# true messages: maxeval = 1 runs one evaluation per start (NLopt) or is
+# refused with the minimum (least squares: a step is n + 1 evaluations); a
+# sweep interrupted before its first case does not claim a report.md
+sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^maxeval = .*/maxeval = 1/' studies/fit_rig_steady.ini > "$own/me1.ini"
+expect 0 "4 evaluations \(0 failed; 4 in the search" -- "$exe" run "$own/me1.ini" --out "$own/me1"
+[ "$(awk -F, 'NR > 1 && $2 == 1' "$own/me1/history.csv" | wc -l)" -eq 4 ] && ok || bad "maxeval = 1: the history must hold one search evaluation per start"
+{ cat "$tmp/v_rise.ini"; printf '[optimize]\nmaxeval = 1\n'; } > "$own/lsq1.ini"
+expect 2 "lsq1.ini:[0-9]+: optimize.maxeval: maxeval = 1 is less than one step of least squares: a step takes n \+ 1 = 5 evaluations .*so at least 5" -- "$exe" check "$own/lsq1.ini"
+printf '[study]\nname = slow0\n[sim]\nintegrator = rk4\nduration = 5\n[sweep]\nload.mass = 500, 600\n' > "$own/slow0.ini"
+expect 130 "no report.md: no case done" -- timeout --preserve-status -s INT 1 "$exe" run "$own/slow0.ini" --out "$own/slow0"
+timeout --preserve-status -s INT 1 "$exe" run "$own/slow0.ini" --out "$own/slow0c" 2>&1 | grep -q "tables: .*, report.md$" && bad "0 cases done, and report.md claimed" || ok
+
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
 png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }

@@ -67,5 +67,33 @@ check "MPI build without mpirun exited $rc: $out" '[ $rc -eq 0 ] && same_tables 
 out=$(mpirun -n 2 "$mpiexe" run "$here/data/studies/bad_case.ini" --out "$tmp/bad" 2>&1); rc=$?
 check "bad study under mpirun: rc $rc, $out" '[ $rc -ne 0 ] && grep -q "drive5.delta" <<<"$out"'
 
+# SIGTERM to one rank (a batch system's, a kill): the run stops as
+# interrupted, not as an I/O error; mpirun ends with 130 (rank 0's), the
+# manifest says interrupted on another rank, no scratch folder is left
+mkdir -p "$tmp/scratch"
+printf '[study]\nname = slow\n[sim]\nintegrator = rk4\nduration = 1\n[sweep]\nload.mass = 500, 600, 700, 800, 900, 1000, 1100, 1200\n' > "$tmp/slow.ini"
+TMPDIR=$tmp/scratch mpirun -n 2 "$mpiexe" run "$tmp/slow.ini" --threads 1 --out "$tmp/term" > "$tmp/term.log" 2>&1 & mp=$!
+r1=""
+for _ in $(seq 1 100); do
+  for k in $(pgrep -P "$mp"); do tr '\0' '\n' < "/proc/$k/environ" 2>/dev/null | grep -q '^OMPI_COMM_WORLD_RANK=1$' && r1=$k; done
+  [ -n "$r1" ] && [ -n "$(ls "$tmp/term/cases" 2>/dev/null)" ] && break; sleep 0.1
+done
+[ -n "$r1" ] && kill -TERM "$r1"
+wait "$mp"; rc=$?
+check "SIGTERM to rank 1: mpirun exited $rc, expected 130: $(tail -5 "$tmp/term.log")" '[ $rc -eq 130 ]'
+check "SIGTERM to rank 1: the manifest says interrupted on another rank: $(cat "$tmp/term/manifest.ini")" \
+  'grep -q "^state = interrupted" "$tmp/term/manifest.ini" && grep -q "^reason = interrupted (SIGINT or SIGTERM on another rank)" "$tmp/term/manifest.ini"'
+check "SIGTERM to rank 1: not called an I/O error" '! grep -qi "I/O error\|could not be stored" "$tmp/term.log"'
+check "SIGTERM to rank 1: no scratch folder left: $(ls "$tmp/scratch")" '[ -z "$(ls "$tmp/scratch")" ]'
+# (a Ctrl-C to mpirun itself stops the ranks the same way and the manifest
+# says interrupted, but Open MPI 4's mpirun sets its own exit status to 1
+# when it is interrupted, before the ranks' 130 arrive)
+TMPDIR=$tmp/scratch mpirun -n 2 "$mpiexe" run "$tmp/slow.ini" --threads 1 --out "$tmp/int" > "$tmp/int.log" 2>&1 & mp=$!
+for _ in $(seq 1 100); do [ -n "$(ls "$tmp/int/cases" 2>/dev/null)" ] && break; sleep 0.1; done
+kill -INT "$mp"; wait "$mp"; rc=$?
+check "SIGINT to mpirun: exit $rc (130, or Open MPI's own 1): $(tail -3 "$tmp/int.log")" '[ $rc -eq 130 ] || [ $rc -eq 1 ]'
+check "SIGINT to mpirun: the manifest says interrupted" 'grep -q "^state = interrupted" "$tmp/int/manifest.ini"'
+check "SIGINT to mpirun: no scratch folder left: $(ls "$tmp/scratch")" '[ -z "$(ls "$tmp/scratch")" ]'
+
 echo "test_mpi: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

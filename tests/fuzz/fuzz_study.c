@@ -2,7 +2,8 @@
  * file as `cranesim check` reads it (sections, sweeps, optimisation,
  * measured records).  The file is written in the working folder, where
  * scripts/fuzz.sh puts the data files of the seeds (tests/data/optim/),
- * so that a record's files, channels, clocks and scales are read. */
+ * so that a record's files, channels, clocks and scales are read; it is
+ * removed after every input (none is left when the run ends). */
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -20,5 +21,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   csStudy *st;
   csError err;
   if (cs_study_load(path, &st, &err) == CS_OK) cs_study_free(st);
+  unlink(path);
   return 0;
 }
