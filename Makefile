@@ -186,7 +186,8 @@ bench-ident: cranesim
 	./scripts/bench_ident.sh ./cranesim $(IDENT_DIR) --count $(IDENT_COUNT) --seed $(IDENT_SEED) --sets $(IDENT_SETS)
 
 # libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
-# drive-table and --set parsers, seeded from the shipped files:
+# drive-table and --set parsers and for measured records (a study and its
+# data files in one input), seeded from the shipped files:
 #   make fuzz FUZZ_S=600     each for 600 s (make test runs them for 3 s)
 FUZZ_S     ?= 60
 FUZZ_DIR    = build/fuzz
