@@ -15,8 +15,10 @@ typedef struct {
   double t, u, x, v, F, z;
 } csRigSample;
 
-/* called every `every` steps; return non-zero to stop (CS_ERR_IO) */
+/* called every `every` steps; return non-zero to stop: CS_RIG_STOP_CANCEL
+ * (the stop flag was set: CS_ERR_CANCELLED), anything else CS_ERR_IO */
 typedef int (*csRigSampleFn)(void *user, const csRigSample *s);
+enum { CS_RIG_STOP_CANCEL = 2 };
 
 /* presliding: a triangular force 0 -> +a -> -a -> +a -> -a -> 0 with
  * a = ratio F_s, each quarter ramp lasting tq seconds.  *xmax: largest |x|;
@@ -50,7 +52,7 @@ csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, dou
 
 /* break-away: force u = rate t from rest; the break-away force is the peak
  * of the friction force F before the mass slides (v > 10 v_s) */
-csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
+csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break, const volatile int *cancel,
                           csError *err);
 
 /* the friction force at the times t[0..n-1] when the sliding velocity is
@@ -59,8 +61,10 @@ csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
                         double *F, csError *err);
 
 /* steady state: the friction force after holding v constant until z
- * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v */
-csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err);
+ * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v.
+ * (Both stop with CS_ERR_CANCELLED soon after *cancel becomes non-zero;
+ * cancel may be NULL.) */
+csStatus cs_rig_steady(const csRig *r, double v, double *F, const volatile int *cancel, csError *err);
 
 /* ---- the rig driven as a measured record (fits) ---------------------------------
  * Four experiments: the velocity or the displacement imposed as measured

@@ -85,6 +85,13 @@ static double tri_force(const void *ctx, double t) {
   return 0.0;
 }
 
+/* a sample writer's stop: CS_RIG_STOP_CANCEL is an interruption, anything
+ * else a failed write */
+static csStatus writer_stop(int stop, double t, csError *err) {
+  if (stop == CS_RIG_STOP_CANCEL) return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted at t = %g s", t);
+  return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+}
+
 csStatus cs_rig_presliding(const csRig *r, double ratio, double tq,
                            csRigSampleFn fn, void *user, int every,
                            double *xmax, double *closure, double *fpeak,
@@ -103,8 +110,8 @@ csStatus cs_rig_presliding(const csRig *r, double ratio, double tq,
     if (i == q5) x_at[1] = smp.x;
     *xmax = fmax(*xmax, fabs(smp.x));
     *fpeak = fmax(*fpeak, fabs(smp.F));
-    if (fn && i % every == 0 && fn(user, &smp))
-      return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+    int stop;
+    if (fn && i % every == 0 && (stop = fn(user, &smp)) != 0) return writer_stop(stop, smp.t, err);
     if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *closure = fabs(x_at[1] - x_at[0]);
@@ -147,8 +154,8 @@ csStatus cs_rig_lag(const csRig *r, double v0, double w, int periods,
     }
     prevF = smp.F;
     prevv = smp.v;
-    if (fn && i % every == 0 && fn(user, &smp))
-      return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+    int stop;
+    if (fn && i % every == 0 && (stop = fn(user, &smp)) != 0) return writer_stop(stop, smp.t, err);
     if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *area = fabs(*area);
@@ -181,8 +188,8 @@ csStatus cs_rig_stickslip(const csRig *r, double duration, csRigSampleFn fn,
       if (fabs(smp.v) < 1e-3 * r->pull_speed) stuck++;
     }
     prevv = smp.v;
-    if (fn && i % every == 0 && fn(user, &smp))
-      return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+    int stop;
+    if (fn && i % every == 0 && (stop = fn(user, &smp)) != 0) return writer_stop(stop, smp.t, err);
     if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   *stick_fraction = after ? (double)stuck / (double)after : 0.0;
@@ -209,7 +216,8 @@ csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, dou
     csRigSample smp;
     double t = (double)i * r->dt;
     rig_step(&s, t, r->dt, y, &smp);
-    if (fn && i % every == 0 && fn(user, &smp)) return cs_error_set(err, CS_ERR_IO, "", "the rig writer failed");
+    int stop;
+    if (fn && i % every == 0 && (stop = fn(user, &smp)) != 0) return writer_stop(stop, smp.t, err);
     if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
   }
   return CS_OK;
@@ -223,7 +231,7 @@ static double ramp_force(const void *ctx, double t) {
   return ((const ramp_ctx *)ctx)->rate * t;
 }
 
-csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
+csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break, const volatile int *cancel,
                           csError *err) {
   ramp_ctx c = {rate};
   rig_system s = {r, DRIVE_FORCE, ramp_force, &c};
@@ -238,6 +246,7 @@ csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break,
     *f_break = fmax(*f_break, smp.F);
     if (smp.v > 10.0 * r->lugre.v_s) return CS_OK;
     if (check_finite(r, y, t, err)) return CS_ERR_DIVERGED;
+    if (cancel && i % 1024 == 0 && *cancel) return writer_stop(CS_RIG_STOP_CANCEL, t, err);
   }
   return cs_error_set(err, CS_ERR_INVALID, "rig", "no break-away within %g s",
                       tmax);
@@ -252,7 +261,7 @@ static double const_velocity(const void *ctx, double t) {
   return ((const const_ctx *)ctx)->v;
 }
 
-csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err) {
+csStatus cs_rig_steady(const csRig *r, double v, double *F, const volatile int *cancel, csError *err) {
   const_ctx c = {v};
   rig_system s = {r, DRIVE_VELOCITY, const_velocity, &c};
   double y[3] = {0, 0, 0};
@@ -263,6 +272,7 @@ csStatus cs_rig_steady(const csRig *r, double v, double *F, csError *err) {
   for (long i = 0; i <= n; i++) {
     rig_step(&s, (double)i * r->dt, r->dt, y, &smp);
     if (check_finite(r, y, (double)i * r->dt, err)) return CS_ERR_DIVERGED;
+    if (cancel && i % 1024 == 0 && *cancel) return writer_stop(CS_RIG_STOP_CANCEL, (double)i * r->dt, err);
   }
   *F = smp.F;
   return isfinite(*F) ? CS_OK : cs_error_set(err, CS_ERR_DIVERGED, "rig.dt", "the steady friction at v = %g m/s is not finite", v);

@@ -17,10 +17,12 @@ typedef struct {
   FILE *f;
   double extra;                  /* a column that stays constant through a run */
   int with_extra;
+  const volatile int *cancel;    /* read at every sample */
 } rig_writer;
 
 static int rig_sample(void *user, const csRigSample *s) {
   rig_writer *w = user;
+  if (w->cancel && *w->cancel) return CS_RIG_STOP_CANCEL;
   if (w->with_extra) fprintf(w->f, "%.10g,", w->extra);
   fprintf(w->f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", s->t, s->u, s->x, s->v, s->F, s->z);
   return ferror(w->f) ? 1 : 0;
@@ -43,7 +45,7 @@ static csStatus close_csv(csOut *o, csStatus s, csError *err) {
 }
 
 /* steady state at 80 speeds against the Stribeck curve g(v) sgn v + sigma2 v */
-static csStatus steady(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+static csStatus steady(const csRig *r, const char *dir, const volatile int *cancel, csRigReport *rep, csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "steady.csv", "v,F_sim,F_stribeck", err);
   if (s != CS_OK) return s;
@@ -51,7 +53,7 @@ static csStatus steady(const csRig *r, const char *dir, csRigReport *rep, csErro
   for (int i = -40; i <= 40 && s == CS_OK; i++) {
     if (i == 0) continue;
     double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0), fs;
-    if ((s = cs_rig_steady(r, v, &fs, err)) != CS_OK) break;
+    if ((s = cs_rig_steady(r, v, &fs, cancel, err)) != CS_OK) break;
     double fe = cs_lugre_steady(&r->lugre, v);
     rep->steady_worst = fmax(rep->steady_worst, fabs(fs - fe));
     fprintf(o.f, "%.10g,%.10g,%.10g\n", v, fs, fe);
@@ -59,59 +61,63 @@ static csStatus steady(const csRig *r, const char *dir, csRigReport *rep, csErro
   return close_csv(&o, s, err);
 }
 
-static csStatus presliding(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+static csStatus presliding(const csRig *r, const char *dir, int every, const volatile int *cancel, csRigReport *rep,
+                           csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "presliding.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
-  rig_writer w = {o.f, 0, 0};
+  rig_writer w = {o.f, 0, 0, cancel};
   s = cs_rig_presliding(r, 0.95, 2.0, rig_sample, &w, every, &rep->pre_xmax, &rep->pre_closure, &rep->pre_fpeak, err);
   return close_csv(&o, s, err);
 }
 
-static csStatus lag(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+static csStatus lag(const csRig *r, const char *dir, int every, const volatile int *cancel, csRigReport *rep,
+                           csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "lag.csv", "omega,t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
   static const double W[CS_RIG_LAG_N] = {1, 10, 25};
   for (int k = 0; s == CS_OK && k < CS_RIG_LAG_N; k++) {
     double area;
-    rig_writer w = {o.f, W[k], 1};
+    rig_writer w = {o.f, W[k], 1, cancel};
     rep->lag_omega[k] = W[k];
     s = cs_rig_lag(r, 1e-3, W[k], 3, rig_sample, &w, every / 10 ? every / 10 : 1, &area, &rep->lag_width[k], err);
   }
   return close_csv(&o, s, err);
 }
 
-static csStatus stickslip(const csRig *r, const char *dir, int every, csRigReport *rep, csError *err) {
+static csStatus stickslip(const csRig *r, const char *dir, int every, const volatile int *cancel, csRigReport *rep,
+                           csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "stickslip.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
-  rig_writer w = {o.f, 0, 0};
+  rig_writer w = {o.f, 0, 0, cancel};
   s = cs_rig_stickslip(r, 30.0, rig_sample, &w, every, &rep->stick, &rep->slips, err);
   return close_csv(&o, s, err);
 }
 
 /* the chirp record: 20 s of the velocity swept from 0.2 to 5 Hz, its
  * amplitude from 2 v_s to 100 v_s */
-static csStatus chirp(const csRig *r, const char *dir, int every, csError *err) {
+static csStatus chirp(const csRig *r, const char *dir, int every, const volatile int *cancel, csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "chirp.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
-  rig_writer w = {o.f, 0, 0};
+  rig_writer w = {o.f, 0, 0, cancel};
   s = cs_rig_chirp(r, 20.0, 2.0 * r->lugre.v_s, 100.0 * r->lugre.v_s, 0.2, 5.0, rig_sample, &w, every, err);
   return close_csv(&o, s, err);
 }
 
 /* break-away against the force rate, up to ~50 N/s: beyond that the
  * sigma1 zdot spike of the fast ramp, not the bristle lag, sets the peak */
-static csStatus breakaway(const csRig *r, const char *dir, csRigReport *rep, csError *err) {
+static csStatus breakaway(const csRig *r, const char *dir, const volatile int *cancel, csRigReport *rep,
+                          csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "breakaway.csv", "rate,F_breakaway", err);
   if (s != CS_OK) return s;
   for (int k = 0; s == CS_OK && k < CS_RIG_BREAK_N; k++) {
     double rate = 0.1 * pow(10.0, k / 3.0);
     rep->break_rate[k] = rate;
-    s = cs_rig_breakaway(r, rate, &rep->break_force[k], err);
+    s = cs_rig_breakaway(r, rate, &rep->break_force[k], cancel, err);
     if (s == CS_OK) fprintf(o.f, "%.10g,%.10g\n", rate, rep->break_force[k]);
   }
   return close_csv(&o, s, err);
@@ -129,12 +135,16 @@ csStatus cs_rig_experiments(const csRig *r, const char *dir, const volatile int 
     if (cancel && *cancel)
       return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted; written: %s", done[0] ? done : "nothing");
     switch (k) {
-      case 0: s = steady(r, dir, rep, err); break;
-      case 1: s = presliding(r, dir, every, rep, err); break;
-      case 2: s = lag(r, dir, every, rep, err); break;
-      case 3: s = stickslip(r, dir, every, rep, err); break;
-      case 4: s = breakaway(r, dir, rep, err); break;
-      default: s = chirp(r, dir, every, err); break;
+      case 0: s = steady(r, dir, cancel, rep, err); break;
+      case 1: s = presliding(r, dir, every, cancel, rep, err); break;
+      case 2: s = lag(r, dir, every, cancel, rep, err); break;
+      case 3: s = stickslip(r, dir, every, cancel, rep, err); break;
+      case 4: s = breakaway(r, dir, cancel, rep, err); break;
+      default: s = chirp(r, dir, every, cancel, err); break;
+    }
+    if (s == CS_ERR_CANCELLED && err) { /* say what is complete */
+      size_t n = strlen(err->msg);
+      snprintf(err->msg + n, sizeof err->msg - n, "; written: %s", done[0] ? done : "nothing");
     }
     if (s == CS_OK) snprintf(done + strlen(done), sizeof done - strlen(done), "%s%s", done[0] ? ", " : "", FILES[k]);
   }

@@ -416,6 +416,12 @@ for size in 40k 116k; do
   fi
 done
 
+# ... and in the friction rig's experiments (a tiny rig.dt: each holds millions of steps)
+t0=$(date +%s.%N)
+expect 130 "interrupted at t = .*written: nothing" -- timeout --preserve-status -s INT 1 "$exe" friction --set rig.dt=1e-7 --out "$own/fr_int"
+awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { exit !(b - a < 5) }' && ok || bad "friction with rig.dt = 1e-7 did not stop within 4 s of SIGINT"
+grep -q "^state = interrupted" "$own/fr_int/manifest.ini" && ok || bad "friction interrupted: manifest"
+
 # the output's size is estimated before a run: over --max-output (4 GiB by
 # default) it is refused with the figure; check prints it
 expect 2 "--max-output: this run would write about 9.88e\+03 GB .*timeseries.csv: 2e\+10 rows" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-9 --set sim.output_dt=1e-9 --out "$own/huge"

@@ -29,7 +29,7 @@ int main(void) {
     for (double v = 1e-4; v < 1.0; v *= 3) {
       for (int s = -1; s <= 1; s += 2) {
         double f = 0;
-        cs_rig_steady(&r, s * v, &f, NULL);
+        cs_rig_steady(&r, s * v, &f, NULL, NULL);
         worst = fmax(worst, fabs(f - cs_lugre_steady(&r.lugre, s * v)));
       }
     }
@@ -94,7 +94,7 @@ int main(void) {
     int mono = 1;
     for (int k = 0; k <= 8; k++) {
       double rate = 0.1 * pow(10.0, k / 3.0), fb;
-      CHECK(cs_rig_breakaway(&r, rate, &fb, &err) == CS_OK, "break-away at %g N/s", rate);
+      CHECK(cs_rig_breakaway(&r, rate, &fb, NULL, &err) == CS_OK, "break-away at %g N/s", rate);
       if (fb > prev + 1e-6) mono = 0;
       prev = fb;
       if (k == 0) first = fb;
