@@ -226,17 +226,24 @@ static int load_model(const options *o, csModel *m) {
   return EXIT_BAD_INPUT;
 }
 
-/* the folder of simulate: --out, or results/<the model file's name without
- * .ini>, or results/default */
-static void simulate_dir(const options *o, char *buf, size_t size) {
-  char name[256] = "default";
+/* the name of a model file's runs: its file name without .ini, or
+ * "default" (the folder's owner in its manifest, whatever the path typed) */
+static void model_name(const options *o, char *name, size_t size) {
+  snprintf(name, size, "default");
   if (o->file) {
     const char *b = strrchr(o->file, '/');
     b = b ? b + 1 : o->file;
     int n = (int)strlen(b);
     if (n > 4 && strcmp(b + n - 4, ".ini") == 0) n -= 4;
-    snprintf(name, sizeof name, "%.*s", n, b);
+    snprintf(name, size, "%.*s", n, b);
   }
+}
+
+/* the folder of simulate: --out, or results/<the model file's name without
+ * .ini>, or results/default */
+static void simulate_dir(const options *o, char *buf, size_t size) {
+  char name[256];
+  model_name(o, name, sizeof name);
   cs_results_dir(buf, size, o->out, name);
 }
 
@@ -412,7 +419,9 @@ static int simulate(const options *po, csModel *pm) {
   csTsWriter *w = NULL;
   csSim *sim = NULL;
   csResults res;
-  csResultsSpec spec = {"simulate", o.file ? o.file : "default", 0, o.overwrite, SIMULATE_RESERVE};
+  char owner[256];
+  model_name(&o, owner, sizeof owner);
+  csResultsSpec spec = {"simulate", owner, 0, o.overwrite, SIMULATE_RESERVE};
   int opened = 0;
   if ((opened = cs_results_open(&res, dir, &spec, &err) == CS_OK) == 0 ||
       cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
@@ -601,7 +610,9 @@ static int cmd_friction(int argc, char **argv) {
   char dir[1024];
   cs_results_dir(dir, sizeof dir, o.out, "friction");
   csResults res;
-  csResultsSpec spec = {"friction", o.file ? o.file : "default", 0, o.overwrite, FRICTION_RESERVE};
+  char owner[256];
+  model_name(&o, owner, sizeof owner);
+  csResultsSpec spec = {"friction", owner, 0, o.overwrite, FRICTION_RESERVE};
   double t0 = cs_wall_clock();
   csStatus s = cs_results_open(&res, dir, &spec, &err); /* one writer at a time */
   if (s == CS_OK) {

@@ -192,20 +192,30 @@ static int read_owner(const char *dir, char *kind, size_t nk, char *name, size_t
   return ours;
 }
 
-/* a sweep started afresh: its stored cases removed (only the case files) */
-static void remove_cases(const char *dir) {
-  char cases[1100];
-  snprintf(cases, sizeof cases, "%s/cases", dir);
-  DIR *d = opendir(cases);
+/* remove the files of sub (a folder of dir, or dir itself when "") that
+ * match pattern */
+static void remove_matching(const char *dir, const char *sub, const char *pattern) {
+  char where[1100];
+  snprintf(where, sizeof where, "%s%s%s", dir, sub[0] ? "/" : "", sub);
+  DIR *d = opendir(where);
   if (!d) return;
   struct dirent *e;
   while ((e = readdir(d)))
-    if (fnmatch("[0-9][0-9][0-9][0-9][0-9][0-9]*.csv", e->d_name, 0) == 0) {
-      char p[2300];
-      snprintf(p, sizeof p, "%s/%s", cases, e->d_name);
+    if (fnmatch(pattern, e->d_name, 0) == 0) {
+      char p[2400];
+      snprintf(p, sizeof p, "%.1100s/%.255s", where, e->d_name);
       remove(p);
     }
   closedir(d);
+}
+
+/* a folder rewritten from the start: what an earlier run left that this
+ * one would not replace (a sweep's stored cases, an optimisation's history
+ * parts) goes */
+static void remove_stale(const char *dir, const char *kind) {
+  if (strcmp(kind, "sweep") == 0) remove_matching(dir, "cases", "[0-9][0-9][0-9][0-9][0-9][0-9]*.csv");
+  if (strcmp(kind, "tune") == 0 || strcmp(kind, "fit") == 0)
+    remove_matching(dir, "", "history_start[0-9][0-9][0-9].csv");
 }
 
 /* may spec's run write into dir (which exists)? */
@@ -271,7 +281,7 @@ csStatus cs_results_open(csResults *r, const char *dir, const csResultsSpec *spe
     if (s == CS_OK) s = cs_lock_take(&r->lock, dir, err);
     if (s != CS_OK) return s;
   }
-  if (r->existed && !spec->resume && strcmp(spec->kind, "sweep") == 0) remove_cases(dir);
+  if (r->existed && !spec->resume) remove_stale(dir, spec->kind);
   cs_lock_reserve(&r->lock, spec->reserve);
   return CS_OK;
 }
