@@ -336,13 +336,17 @@ double cs_estimate_study(const csStudy *st, char *what, size_t n) {
   if (st->kindc == CS_KIND_SWEEP) {
     int cases = cs_study_cases(st);
     double row = (st->naxes + CS_METRIC_COUNT) * VALUE_BYTES + 200, ts = 0, rows = 0;
-    for (int k = 0; st->timeseries && k < cases; k++) {
+    int per_case = 0; /* the rows differ from case to case only when a sim.* setting is swept */
+    for (int a = 0; a < st->naxes; a++) per_case |= strncmp(st->axis[a].param->name, "sim.", 4) == 0;
+    int step = per_case && cases > 10000 ? cases / 10000 : 1; /* a sample of at most 10000 of them */
+    for (int k = 0; st->timeseries && per_case && k < cases; k += step) {
       csModel m;
       csError e;
       if (cs_study_case_model(st, k, &m, &e) != CS_OK) continue;
-      rows += ts_rows(&m);
+      rows += ts_rows(&m) * (k + step <= cases ? step : cases - k);
       cs_model_release(&m);
     }
+    if (st->timeseries && !per_case) rows = ts_rows(st->base) * cases;
     ts = rows * CS_TS_COUNT * VALUE_BYTES;
     if (what && st->timeseries)
       snprintf(what, n, "cases/NNNNNN_timeseries.csv: %.4g rows in all over %d cases (timeseries = all)", rows, cases);
