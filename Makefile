@@ -203,7 +203,8 @@ bench-ident: cranesim
 	./scripts/bench_crane_ident.sh ./cranesim --count 5 --seed $(IDENT_SEED)
 
 # libFuzzer harnesses (clang, ASan, UBSan) for the model, study, data-CSV,
-# drive-table and --set parsers, seeded from the shipped files:
+# drive-table and --set parsers and for measured records (a study and its
+# data files in one input), seeded from the shipped files:
 #   make fuzz FUZZ_S=600     each for 600 s (make test runs them for 3 s)
 FUZZ_S     ?= 60
 FUZZ_DIR    = build/fuzz

@@ -87,6 +87,8 @@ typedef struct {
 typedef struct {
   char dir[1024];
   int evals, failed;            /* evaluations (all starts and phases) */
+  int search_evals;             /* of them, the starts' searches (the rest: the
+                                   conclusion, standard errors and verdict) */
   int threads;
   double wall;                  /* s */
   double x_start[CS_MAX_VARS], x_best[CS_MAX_VARS];
@@ -104,6 +106,8 @@ typedef struct {
   int tol_coarse;               /* the study's tolerance is too coarse for them */
   int fail_count;               /* evaluations that failed with the most frequent reason */
   char fail_reason[300];        /* that reason (one example of it) */
+  char history[700];            /* what the history is: "history.csv" or why
+                                   it stayed in parts (manifest.ini says it) */
   csFitReport fit;              /* a fit: residuals and uncertainty */
 } csOptimReport;
 

@@ -165,6 +165,7 @@ static csStatus rig_values(csFitWork *w, const csRecord *rec, double *sim, csErr
     return CS_OK;
   }
   if (!w->rig && !(w->rig = cs_rig_sim_create())) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  cs_rig_sim_set_cancel(w->rig, w->cancel);
   csRigDrive d = {.experiment = k->experiment, .n = rec->ndrive, .t = rec->tdrive, .in = rec->drive,
                   .nout = rec->nrows, .tout = rec->t, .inertia = rec->inertia};
   csStatus s = cs_rig_run(w->rig, rig, &d, w->out, err);
@@ -190,7 +191,7 @@ csStatus cs_fit_record(csFitWork *w, int r, const double *x, double *rho, double
       double sigma = w->noise->sigma[r][c];
       if (!isfinite(all[k])) {
         s = cs_error_set(err, CS_ERR_DIVERGED, "", "record %s: the simulated %s is not finite at t = %g s", rec->name,
-                         rec->ch[c].name, rec->t[i]);
+                         rec->ch[c].name, rec->t[i] + rec->t_origin);
         break;
       }
       rho[j] = isfinite(sigma) ? (all[k] - data) / sigma : 0.0;

@@ -47,18 +47,20 @@ static void usage(FILE *f) {
           "cranesim %s - truck-mounted crane dynamics with LuGre joint friction\n"
           "\n"
           "usage:\n"
-          "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR]\n"
+          "  cranesim simulate [MODEL.ini] [--set NAME=VALUE]... [--out DIR] [--overwrite] [--max-output BYTES]\n"
           "      simulate the crane (the embedded default without a file); writes\n"
           "      DIR/timeseries.csv and DIR/metrics.csv (DIR: results/<model>)\n"
-          "  cranesim check STUDY.ini\n"
-          "      validate a study without running it; prints its cases\n"
-          "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR]\n"
+          "  cranesim check STUDY.ini [--max-output BYTES]\n"
+          "      validate a study without running it; prints its cases and output size\n"
+          "  cranesim run STUDY.ini [--threads N] [--resume] [--out DIR] [--overwrite] [--max-output BYTES]\n"
           "      run a study's cases in parallel into DIR (results/<study name>)\n"
+          "      --overwrite: write into a folder of another study or kind;\n"
+          "      --max-output: refuse a run that would write more (4 GiB)\n"
           "  cranesim report RESULTS_DIR\n"
           "      (re)write RESULTS_DIR/report.md; `make plots RESULTS=DIR` also plots\n"
           "  cranesim synth IN.csv OUT.csv --columns A,NEW=OLD [--every N] [--noise COL=SIGMA]... [--seed S]\n"
           "      synthetic measurements from a time series: columns, rows, noise\n"
-          "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR]\n"
+          "  cranesim friction [MODEL.ini] [--set rig.NAME=VALUE]... [--out DIR] [--overwrite]\n"
           "      the LuGre element on the single-mass rig of Canudas de Wit et\n"
           "      al. (1995); writes CSV files to DIR (results/friction)\n"
           "  cranesim params [MODEL.ini] [--set NAME=VALUE]... [--markdown | --ini]\n"
@@ -66,7 +68,10 @@ static void usage(FILE *f) {
           "      writes a complete model file to edit\n"
           "  cranesim metrics [--markdown] | cranesim columns [--markdown]\n"
           "      the metrics of metrics.csv, the columns of timeseries.csv\n"
-          "  cranesim --version | --help\n",
+          "  cranesim --version | --help\n"
+          "\n"
+          "exit status: 0 success, 1 a simulation failed, 2 bad input or usage,\n"
+          "3 an output could not be written, 130 interrupted\n",
           CS_VERSION);
 }
 
@@ -96,6 +101,8 @@ typedef struct {
   int nset;                  /* --set NAME=VALUE, in order */
   const char *set[256];
   int markdown, ini, resume; /* --markdown, --ini, --resume */
+  int overwrite;             /* --overwrite */
+  double max_output;         /* --max-output BYTES */
   int threads;               /* --threads N */
   const char *columns;       /* synth */
   long every;
@@ -104,7 +111,14 @@ typedef struct {
   const char *noise[CS_SYNTH_MAX_NOISE];
 } options;
 
-enum { O_SET = 1, O_OUT, O_MARKDOWN, O_INI, O_THREADS, O_RESUME, O_COLUMNS, O_EVERY, O_NOISE, O_SEED };
+enum { O_SET = 1, O_OUT, O_MARKDOWN, O_INI, O_THREADS, O_RESUME, O_COLUMNS, O_EVERY, O_NOISE, O_SEED, O_OVERWRITE,
+       O_MAX_OUTPUT };
+
+/* the bytes a folder keeps free for its last words (metrics.csv,
+ * manifest.ini, report.md: a few 4 KiB blocks) */
+#define SIMULATE_RESERVE ((size_t)16 << 10)
+#define FRICTION_RESERVE ((size_t)8 << 10)
+#define DEFAULT_MAX_OUTPUT 4294967296.0 /* 4 GiB */
 
 /* a whole number in [lo, hi] */
 static int whole(const char *text, long long lo, long long hi, long long *v) {
@@ -124,6 +138,14 @@ static int take_option(int c, const char *name, options *o) {
     case O_MARKDOWN: o->markdown = 1; return 0;
     case O_INI: o->ini = 1; return 0;
     case O_RESUME: o->resume = 1; return 0;
+    case O_OVERWRITE: o->overwrite = 1; return 0;
+    case O_MAX_OUTPUT: {
+      char *end;
+      double b = strtod(optarg, &end);
+      if (optarg[0] && *end == '\0' && b >= 1 && isfinite(b)) { o->max_output = b; return 0; }
+      fprintf(stderr, "cranesim: error: --max-output: '%s' is not a number of bytes >= 1\n", optarg);
+      return EXIT_BAD_INPUT;
+    }
     case O_COLUMNS: o->columns = optarg; return 0;
     case O_THREADS:
       if (whole(optarg, 1, 4096, &v)) { o->threads = (int)v; return 0; }
@@ -152,6 +174,7 @@ static int parse_options(int argc, char **argv, const struct option *allowed, in
   memset(o, 0, sizeof *o);
   o->every = 1;
   o->seed = 1;
+  o->max_output = DEFAULT_MAX_OUTPUT;
   opterr = 0;
   optind = 0; /* glibc: start afresh */
   int c, idx = 0;
@@ -177,6 +200,8 @@ static int parse_options(int argc, char **argv, const struct option *allowed, in
 
 #define OPT_SET {"set", required_argument, NULL, O_SET}
 #define OPT_OUT {"out", required_argument, NULL, O_OUT}
+#define OPT_OVERWRITE {"overwrite", no_argument, NULL, O_OVERWRITE}
+#define OPT_MAX_OUTPUT {"max-output", required_argument, NULL, O_MAX_OUTPUT}
 #define OPT_END {NULL, 0, NULL, 0}
 
 /* the model of simulate, friction and params: the file, then --set in order */
@@ -201,17 +226,24 @@ static int load_model(const options *o, csModel *m) {
   return EXIT_BAD_INPUT;
 }
 
-/* the folder of simulate: --out, or results/<the model file's name without
- * .ini>, or results/default */
-static void simulate_dir(const options *o, char *buf, size_t size) {
-  char name[256] = "default";
+/* the name of a model file's runs: its file name without .ini, or
+ * "default" (the folder's owner in its manifest, whatever the path typed) */
+static void model_name(const options *o, char *name, size_t size) {
+  snprintf(name, size, "default");
   if (o->file) {
     const char *b = strrchr(o->file, '/');
     b = b ? b + 1 : o->file;
     int n = (int)strlen(b);
     if (n > 4 && strcmp(b + n - 4, ".ini") == 0) n -= 4;
-    snprintf(name, sizeof name, "%.*s", n, b);
+    snprintf(name, size, "%.*s", n, b);
   }
+}
+
+/* the folder of simulate: --out, or results/<the model file's name without
+ * .ini>, or results/default */
+static void simulate_dir(const options *o, char *buf, size_t size) {
+  char name[256];
+  model_name(o, name, sizeof name);
   cs_results_dir(buf, size, o->out, name);
 }
 
@@ -222,11 +254,39 @@ static void integrator_desc(const csModel *m, char *buf, size_t size) {
   else snprintf(buf, size, "%s rtol %g atol %g", names[m->integrator], m->rtol, m->atol);
 }
 
+/* ---- the size of the output ----------------------------------------------------- */
+
+static void bytes_text(double b, char *buf, size_t n) {
+  if (b >= 1e9) snprintf(buf, n, "%.3g GB", b / 1e9);
+  else if (b >= 1e6) snprintf(buf, n, "%.3g MB", b / 1e6);
+  else snprintf(buf, n, "%.3g kB", b / 1e3);
+}
+
+/* 0 when a run's estimated output is within --max-output; else says so
+ * (with the figure and what makes it) and gives the exit status */
+static int output_too_large(double bytes, const char *what, double limit, const char *fix) {
+  if (bytes <= limit) return 0;
+  char a[32], b[32];
+  bytes_text(bytes, a, sizeof a);
+  bytes_text(limit, b, sizeof b);
+  fprintf(stderr, "cranesim: error: --max-output: this run would write about %s (%.4g bytes; %s), more than "
+          "the %s allowed (%.0f bytes): %s, or raise --max-output BYTES\n", a, bytes, what, b, limit, fix);
+  return EXIT_BAD_INPUT;
+}
+
 /* ---- simulate ------------------------------------------------------------------ */
 
-/* manifest.ini and report.md of a simulate folder */
-static csStatus simulate_manifest(const char *dir, const options *o, const csModel *m, const char *integ,
-                                  double wall, csStatus st, csError *err) {
+/* the state of a finished run and why, for its manifest */
+static csRunState run_state(csStatus st, const csError *why, char *reason, size_t n) {
+  reason[0] = '\0';
+  if (st == CS_OK) return CS_STATE_COMPLETE;
+  cs_error_format(why, reason, (int)n);
+  return st == CS_ERR_CANCELLED ? CS_STATE_INTERRUPTED : CS_STATE_FAILED;
+}
+
+/* manifest.ini (the folder closed) and report.md of a simulate folder */
+static csStatus simulate_manifest(csResults *res, const options *o, const csModel *m, const char *integ,
+                                  double wall, csStatus st, const csError *why, csError *err) {
   csManifest mf = {0};
   cs_manifest_set(&mf, "model", "%s", o->file ? o->file : "(the embedded default crane)");
   cs_manifest_set(&mf, "simulated", "%g s, %s", m->duration, integ);
@@ -234,9 +294,10 @@ static csStatus simulate_manifest(const char *dir, const options *o, const csMod
   cs_manifest_set(&mf, "output_dt", "%g s", m->output_dt);
   cs_manifest_set(&mf, "initial", "%s", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
   cs_manifest_set(&mf, "wall_time_s", "%.3f", wall);
-  cs_manifest_set(&mf, "state", "%s", st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "interrupted" : "failed");
-  csStatus s = cs_manifest_write(&mf, dir, err);
-  return s == CS_OK ? cs_report_write(dir, err) : s;
+  char reason[700];
+  csRunState state = run_state(st, why, reason, sizeof reason);
+  csStatus s = cs_results_close(res, state, reason, &mf, err);
+  return s == CS_OK ? cs_report_write(res->dir, err) : s;
 }
 
 static void simulate_summary(const char *dir, const csSim *sim, csStatus st, double wall, const char *integ,
@@ -305,22 +366,26 @@ static void on_sim_progress(void *user, double t, double duration) {
  * When the time series cannot be written (a full disk), the folder's
  * reserve is given up so that metrics.csv and manifest.ini can still say
  * that the run failed and why. */
-static csStatus simulate_files(const char *dir, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
-                               csLock *lock, const char *integ, double wall, csStatus st, const csError *run,
-                               csError *err) {
+static csStatus simulate_files(csResults *res, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
+                               const char *integ, double wall, csStatus st, const csError *run, csError *err) {
   char path[1100];
   csStatus ws = cs_ts_close(w, 1, err);
   const csError *why = run;
   if (ws != CS_OK) {
-    cs_lock_free_reserve(lock);
+    cs_results_free_reserve(res);
     why = err;
     st = ws;
   }
   csError e2;
   cs_error_clear(&e2);
-  snprintf(path, sizeof path, "%s/metrics.csv", dir);
+  snprintf(path, sizeof path, "%s/metrics.csv", res->dir);
   csStatus ms = cs_write_metrics(path, cs_sim_metrics(sim), st == CS_OK ? run : why, &e2);
-  if (ms == CS_OK) ms = simulate_manifest(dir, o, m, integ, wall, st, &e2);
+  csError me;
+  cs_error_clear(&me);
+  if (ms != CS_OK) me = e2; /* the manifest says why metrics.csv is missing */
+  csStatus cs2 = simulate_manifest(res, o, m, integ, wall, ms != CS_OK && st == CS_OK ? ms : st,
+                                   ms != CS_OK && st == CS_OK ? &me : why, &e2);
+  if (ms == CS_OK) ms = cs2;
   if (ws == CS_OK && ms != CS_OK) *err = e2, ws = ms;
   return ws;
 }
@@ -328,7 +393,7 @@ static csStatus simulate_files(const char *dir, const options *o, const csModel 
 static int simulate(const options *po, csModel *pm);
 
 static int cmd_simulate(int argc, char **argv) {
-  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_END};
+  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_OVERWRITE, OPT_MAX_OUTPUT, OPT_END};
   options o;
   csModel m;
   int rc = model_command(argc, argv, opts, &o, &m);
@@ -348,15 +413,25 @@ static int simulate(const options *po, csModel *pm) {
   csError err;
   cs_error_clear(&err);
   snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+  char what[300];
+  double bytes = cs_estimate_simulate(&m, what, sizeof what);
+  int rc = output_too_large(bytes, what, o.max_output, "a larger sim.output_dt or a shorter sim.duration");
+  if (rc) return rc;
   csTsWriter *w = NULL;
   csSim *sim = NULL;
-  csLock lock = {-1, ""};
-  if (cs_mkdir_p(dir, &err) != CS_OK || cs_lock_take(&lock, dir, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
+  csResults res;
+  char owner[256];
+  model_name(&o, owner, sizeof owner);
+  csResultsSpec spec = {"simulate", owner, 0, o.overwrite, SIMULATE_RESERVE};
+  int opened = 0;
+  if ((opened = cs_results_open(&res, dir, &spec, &err) == CS_OK) == 0 ||
+      cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
       !(sim = cs_sim_create(&m))) {
     if (w) cs_ts_close(w, 0, NULL);
-    cs_lock_release(&lock);
+    if (opened) cs_results_close(&res, CS_STATE_FAILED, err.msg, NULL, NULL);
     print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    cs_model_release(&m);
+    return exit_of(&err);
   }
   cs_sim_set_sampler(sim, cs_ts_sample, w);
   cs_sim_set_cancel(sim, (const volatile int *)&interrupted);
@@ -375,8 +450,7 @@ static int simulate(const options *po, csModel *pm) {
   if (prog.shown && prog.tty) fputc('\n', stderr);
   csError werr;
   cs_error_clear(&werr);
-  csStatus ws = simulate_files(dir, &o, &m, sim, w, &lock, integ, wall, st, &run, &werr);
-  cs_lock_release(&lock);
+  csStatus ws = simulate_files(&res, &o, &m, sim, w, integ, wall, st, &run, &werr);
   if (st != CS_OK && run.code != CS_ERR_IO) print_error(&run); /* an I/O failure is werr's, below */
   if (st != CS_OK && ws == CS_OK)
     fprintf(stderr, "cranesim: the run %s (%s); %s/metrics.csv says so, timeseries.csv holds the valid part "
@@ -522,7 +596,7 @@ static void friction_summary(const csRig *r, const csRigReport *rep) {
 }
 
 static int cmd_friction(int argc, char **argv) {
-  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_END};
+  static const struct option opts[] = {OPT_SET, OPT_OUT, OPT_OVERWRITE, OPT_END};
   options o;
   csModel m;
   int rc = model_command(argc, argv, opts, &o, &m);
@@ -536,11 +610,24 @@ static int cmd_friction(int argc, char **argv) {
   cs_error_clear(&err);
   char dir[1024];
   cs_results_dir(dir, sizeof dir, o.out, "friction");
-  csLock lock = {-1, ""};
-  csStatus s = cs_mkdir_p(dir, &err);
-  if (s == CS_OK) s = cs_lock_take(&lock, dir, &err); /* one writer at a time */
-  if (s == CS_OK) s = cs_rig_experiments(r, dir, (const volatile int *)&interrupted, &rep, &err);
-  cs_lock_release(&lock);
+  csResults res;
+  char owner[256];
+  model_name(&o, owner, sizeof owner);
+  csResultsSpec spec = {"friction", owner, 0, o.overwrite, FRICTION_RESERVE};
+  double t0 = cs_wall_clock();
+  csStatus s = cs_results_open(&res, dir, &spec, &err); /* one writer at a time */
+  if (s == CS_OK) {
+    s = cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err);
+    if (s == CS_OK) s = cs_rig_experiments(r, dir, (const volatile int *)&interrupted, &rep, &err);
+    csManifest mf = {0};
+    cs_manifest_set(&mf, "model", "%s", o.file ? o.file : "(the embedded default rig)");
+    cs_manifest_set(&mf, "wall_time_s", "%.3f", cs_wall_clock() - t0);
+    char reason[700];
+    csRunState state = run_state(s, &err, reason, sizeof reason);
+    csError merr;
+    csStatus ms = cs_results_close(&res, state, reason, &mf, s == CS_OK ? &err : &merr);
+    if (s == CS_OK) s = ms;
+  }
   cs_model_release(&m);
   if (s != CS_OK) {
     print_error(&err);
@@ -629,8 +716,10 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
     if (fit) fit_summary(st, rep);
     return;
   }
-  printf("%s: %d evaluations (%d failed) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n", rep->dir, rep->evals,
-         rep->failed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
+  printf("%s: %d evaluations (%d failed; %d in the search%s) in %.1f s on %d thread%s; objective %.6g -> %.6g%s\n",
+         rep->dir, rep->evals, rep->failed, rep->search_evals,
+         rep->evals > rep->search_evals ? ", the others for the verdict and the standard errors" : "", rep->wall,
+         rep->threads, rep->threads > 1 ? "s" : "", rep->f_start, rep->f_best,
          rep->feasible ? "" : " (constraints NOT met)");
   const csFitReport *fr = &rep->fit;
   int shown = fit && fr->verdict == CS_FIT_CONVERGED;
@@ -672,7 +761,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
   }
   if (s != CS_OK && rep.evals == 0) {
     print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    return err.code == CS_ERR_IO || err.code == CS_ERR_CANCELLED ? exit_of(&err) : EXIT_BAD_INPUT;
   }
   optim_summary(st, &rep, s == CS_OK);
   if (!rep.have_best && s != CS_ERR_CANCELLED) return EXIT_RUN_FAILED; /* the summary said why */
@@ -692,9 +781,13 @@ static void describe_optim(const csStudy *st) {
   printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
-  if (st->opt.starts_auto)
-    printf(", at most %d evaluations per start, starts = auto (until two agree, at most %d)\n", st->opt.maxeval,
-           st->opt.starts);
+  if (st->opt.lsq)
+    printf(", at most %d steps of %d evaluations per start and stage (maxeval %d), ", st->opt.maxeval / (st->nvars + 1),
+           st->nvars + 1, st->opt.maxeval);
+  if (st->opt.lsq && st->opt.starts_auto)
+    printf("starts = auto (until two agree, at most %d)\n", st->opt.starts);
+  else if (st->opt.lsq)
+    printf("%d start%s\n", st->opt.starts, st->opt.starts > 1 ? "s" : "");
   else
     printf(", at most %d evaluations per start, %d start%s\n", st->opt.maxeval, st->opt.starts,
            st->opt.starts > 1 ? "s" : "");
@@ -711,6 +804,7 @@ static void describe_optim(const csStudy *st) {
       if (rec->ch[c].missing) printf(" (%d missing)", rec->ch[c].missing);
     }
     printf("\n");
+    if (rec->note[0]) printf("    note: %s\n", rec->note);
   }
   if (st->kindc == CS_KIND_FIT) {
     double x[CS_MAX_VARS];
@@ -824,8 +918,21 @@ static int list_bare_angles(const char *file, int study, int shown) {
   return shown;
 }
 
+/* a study's output against --max-output; `say`: print the estimate */
+static int study_output(const csStudy *st, double limit, int say) {
+  char what[300], a[32], b[32];
+  double bytes = cs_estimate_study(st, what, sizeof what);
+  bytes_text(bytes, a, sizeof a);
+  bytes_text(limit, b, sizeof b);
+  if (say) printf("  output: about %s (%s; --max-output %s)\n", a, what, b);
+  const char *fix = st->kindc == CS_KIND_SWEEP && st->timeseries ? "timeseries = none, fewer cases or a larger sim.output_dt"
+                    : st->kindc == CS_KIND_SWEEP                 ? "fewer cases"
+                                                                 : "a smaller optimize.maxeval or fewer starts";
+  return output_too_large(bytes, what, limit, fix);
+}
+
 static int cmd_check(int argc, char **argv) {
-  static const struct option opts[] = {OPT_END};
+  static const struct option opts[] = {OPT_MAX_OUTPUT, OPT_END};
   options o;
   csStudy *st;
   int rc = parse_options(argc, argv, opts, 1, &o);
@@ -837,13 +944,14 @@ static int cmd_check(int argc, char **argv) {
   describe_study(st);
   int bare = list_bare_angles(o.file, 1, 0);
   list_bare_angles(st->model_file, 0, bare);
-  printf("%s: ok\n", o.file);
+  rc = study_output(st, o.max_output, 1);
+  if (!rc) printf("%s: ok\n", o.file);
   cs_study_free(st);
-  return 0;
+  return rc;
 }
 
 /* what a sweep did, and its exit status */
-static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s, const csError *err) {
+static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s, const csError *err, int report) {
   if (s != CS_OK && s != CS_ERR_CANCELLED && rep->done == 0) {
     print_error(err);
     return err->code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
@@ -854,8 +962,8 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
   if (rep->done > rep->resumed && rep->wall > 0) printf(", %.3g cases/s", (rep->done - rep->resumed) / rep->wall);
   printf("\n");
   if (s == CS_OK || s == CS_ERR_CANCELLED) /* after an I/O error the message says what is missing */
-    printf("  tables: %s/summary.csv%s%s, report.md\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
-           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
+    printf("  tables: %s/summary.csv%s%s%s\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
+           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "", report ? ", report.md" : " (no report.md: no case done)");
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted: run again with --resume to finish the missing cases\n");
     return EXIT_INTERRUPTED;
@@ -873,21 +981,23 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
 }
 
 static int run_sweep(const csStudy *st, const options *o, progress_state *ps) {
-  csBatchOptions opt = {o->threads, o->resume, o->out, progress, ps, &interrupted};
+  csBatchOptions opt = {o->threads, o->resume, o->out, progress, ps, &interrupted, o->overwrite};
   csBatchReport rep;
   csError err;
   cs_error_clear(&err);
   csStatus s = cs_batch_run(st, &opt, &rep, &err);
+  int report = 0;
   if (rep.done > 0) {
     csError rerr;
-    cs_report_write(rep.dir, &rerr);
+    report = cs_report_write(rep.dir, &rerr) == CS_OK;
   }
-  return sweep_summary(st, &rep, s, &err);
+  return sweep_summary(st, &rep, s, &err, report);
 }
 
 static int cmd_run(int argc, char **argv) {
   static const struct option opts[] = {{"threads", required_argument, NULL, O_THREADS},
-                                       {"resume", no_argument, NULL, O_RESUME}, OPT_OUT, OPT_END};
+                                       {"resume", no_argument, NULL, O_RESUME}, OPT_OUT, OPT_OVERWRITE,
+                                       OPT_MAX_OUTPUT, OPT_END};
   options o;
   csStudy *st;
   int rc = parse_options(argc, argv, opts, 1, &o);
@@ -899,7 +1009,9 @@ static int cmd_run(int argc, char **argv) {
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
   progress_state ps = {isatty(2), 0, 0.0};
-  if (st->kindc != CS_KIND_SWEEP && o.resume) {
+  if ((rc = study_output(st, o.max_output, 0))) {
+    /* said */
+  } else if (st->kindc != CS_KIND_SWEEP && o.resume) {
     fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
     rc = EXIT_BAD_INPUT;
   } else {

@@ -102,7 +102,7 @@ for _ in $(seq 1 100); do  # wait until at least one case is stored
 done
 kill -INT "$pid"; wait "$pid"; rc=$?
 [ "$rc" -eq 130 ] && ok || bad "interrupted run exited $rc: $(cat "$tmp/int.log")"
-grep -q "state = incomplete" "$tmp/int/manifest.ini" && ok || bad "manifest after interruption"
+grep -q "state = interrupted" "$tmp/int/manifest.ini" && ok || bad "manifest after interruption"
 n=$(ls "$tmp/int/cases" | grep -c '^[0-9]*\.csv$')
 [ "$n" -ge 1 ] && [ "$n" -lt 8 ] && ok || bad "$n cases stored after the interruption"
 ls "$tmp/int/cases" | grep -q "tmp$" && bad "a half-written case file was left" || ok
@@ -123,7 +123,9 @@ for f in history.csv best.csv optimum.ini fit.csv fit.md residuals.csv manifest.
   [ -s "$tmp/fit/$f" ] && ok || bad "fit: $f missing"
 done
 grep -q "^rig.fs,N,1.49" "$tmp/fit/fit.csv" && grep -q "^rig.sigma0,.*,no," "$tmp/fit/fit.csv" && ok || bad "fit.csv content"
-expect 2 "holds an optimisation already" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
+# a fit may rewrite its own folder (the same study), never another's
+cp "$tmp/fit/manifest.ini" "$tmp/fit_manifest.before"
+expect 0 "rig.sigma0 .*not determined by the data" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/fit"
 # one verdict per fit (the steady table: closed form, milliseconds)
 sed -e "s#^file = .*#file = $PWD/studies/data/rig_steady.csv#" tests/data/optim/verdict.ini > "$tmp/v_rise.ini"
 expect 0 "^  converged: the Gauss-Newton step left" -- "$exe" run "$tmp/v_rise.ini" --out "$tmp/v_rise"
@@ -347,7 +349,7 @@ sleep 0.5; kill -TERM "$pid"; wait "$pid"; rc=$?
 grep -q "state = interrupted" "$e/term/manifest.ini" && grep -q '^reason,"interrupted at t = ' "$e/term/metrics.csv" && ok || bad "simulate interrupted: manifest and metrics must say so"
 [ "$(wc -l < "$e/term/timeseries.csv")" -ge 2 ] && ! ls "$e/term" | grep -q '\.tmp$' && ok || bad "simulate interrupted: the time series so far, no .tmp"
 # a long RK4 run says so before it starts
-expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.integrator=rk4 --set sim.duration=1e5 --out "$e/long"
+expect 130 "will take about [0-9.]+ (days|hours)" -- timeout --preserve-status -s INT 2 "$exe" simulate --set sim.integrator=rk4 --set sim.duration=1e5 --set sim.output_dt=1 --out "$e/long"
 # strict numbers in tables and data
 printf 't,q\n0,0\n1,\n' > "$e/short_row.csv"
 printf '[drive2]\ntable = short_row.csv rad\n' > "$e/short_row.ini"
@@ -367,11 +369,128 @@ if mount -t tmpfs -o size=256k tmpfs "$full" 2>/dev/null; then
   printf '[study]\nname = full\ntimeseries = all\n[sim]\nduration = 2\nintegrator = cvode\nrtol = 1e-5\n[sweep]\nload.mass = 500, 600, 700, 800, 900, 1000\n' > "$tmp/full.ini"
   expect 3 "No space left on device" -- "$exe" run "$tmp/full.ini" --out "$full/r"
   grep -q "state = complete" "$full/r/manifest.ini" && bad "full disk: the manifest says complete" || ok
-  grep -qE "^state = (failed|incomplete: .*No space left on device)" "$full/r/manifest.ini" && ok || bad "full disk: the manifest must say what failed: $(cat "$full/r/manifest.ini")"
+  grep -qE "^state = (failed|incomplete)$" "$full/r/manifest.ini" && grep -qE "^reason = .*No space left on device" "$full/r/manifest.ini" && ok || bad "full disk: the manifest must say what failed: $(cat "$full/r/manifest.ini")"
   umount "$full"
 else
   echo "  note: test_cli: no tmpfs could be mounted here; the full-disk checks ran in test_files (/dev/full) only"
 fi
+
+# issue 22: the stop flag is read at every sample between two integrator
+# steps (a tiny sim.output_dt puts millions of samples in one step)
+t0=$(date +%s.%N)
+expect 130 "INTERRUPTED" -- timeout --preserve-status -s INT 1 "$exe" simulate --set sim.duration=0.05 --set sim.output_dt=1e-8 --out "$e/tiny_dt"
+awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { exit !(b - a < 5) }' && ok || bad "simulate with sim.output_dt = 1e-8 did not stop within 4 s of SIGINT"
+grep -q "state = interrupted" "$e/tiny_dt/manifest.ini" && ok || bad "tiny output_dt interrupted: manifest"
+
+# issue 22: one results folder open and close for every command. A command
+# rewrites a folder of its own kind and study; another study's or kind's
+# folder, or one with files cranesim did not write, is refused (exit 2)
+# unless --overwrite
+own=$tmp/own; mkdir -p "$own"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+grep -q "^kind = simulate" "$own/sim/manifest.ini" && grep -q "^state = complete" "$own/sim/manifest.ini" && ok || bad "simulate manifest: kind and state"
+expect 2 "$own/sim holds the results of a simulate \(default\), not of this friction \(default\): --out DIR writes elsewhere, --overwrite" -- "$exe" friction --out "$own/sim"
+expect 2 "$tmp/grid holds the results of a sweep \(grid\), not of this fit \(fit_rig_steady\)" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/grid"
+grep -q "^kind = sweep" "$tmp/grid/manifest.ini" && [ ! -e "$tmp/grid/history.csv" ] && ok || bad "a refused fit touched the sweep's folder"
+expect 2 "exists: --resume continues it, --overwrite starts afresh" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid"
+expect 0 "12 of 12 cases done \(0 failed, 12 from an earlier run" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --resume
+expect 0 "12 of 12 cases done \(0 failed, 0 from an earlier run" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --overwrite
+expect 2 "$tmp/fit holds the results of a fit \(fit_rig_steady\), not of this fit \(verdict\)" -- "$exe" run "$tmp/v_rise.ini" --out "$tmp/fit"
+mkdir -p "$own/user"; echo "my notes" > "$own/user/report.md"
+expect 2 "$own/user holds files cranesim did not write \(report.md, and no manifest.ini of cranesim's\)" -- "$exe" simulate --set sim.duration=0.05 --out "$own/user"
+[ "$(cat "$own/user/report.md")" = "my notes" ] && [ ! -e "$own/user/.lock" ] && ok || bad "a refused folder was changed: $(ls -a "$own/user")"
+echo "mine" > "$own/sim/notes.txt"
+expect 2 "$own/sim holds notes.txt, which cranesim's simulate does not write" -- "$exe" simulate --set sim.duration=0.05 --out "$own/sim"
+expect 0 "ok, 0.05 s simulated" -- "$exe" simulate --set sim.duration=0.05 --out "$own/user" --overwrite
+grep -q "^kind = simulate" "$own/user/manifest.ini" && ok || bad "--overwrite: no manifest"
+
+# one vocabulary of manifest states (running, complete, incomplete, failed,
+# interrupted) for every kind, interrupted for every kind
+grep -q "^state = complete" "$tmp/grid/manifest.ini" && grep -q "^state = complete" "$tmp/fit/manifest.ini" && ok || bad "sweep and fit: state = complete"
+grep -q "^state = interrupted" "$e/term/manifest.ini" && ok || bad "simulate interrupted: state"
+expect 130 "interrupted" -- timeout --preserve-status -s INT 2 "$exe" run studies/fit_rig_chirp.ini --out "$own/fit_int"
+grep -q "^state = interrupted" "$own/fit_int/manifest.ini" && grep -q "^kind = fit" "$own/fit_int/manifest.ini" && ok || bad "an interrupted fit's manifest: $(cat "$own/fit_int/manifest.ini")"
+expect 1 "FAILED" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-4 --set sim.duration=0.5 --out "$own/fail"
+grep -q "^state = failed" "$own/fail/manifest.ini" && grep -q "^reason = .*sim.dt" "$own/fail/manifest.ini" && ok || bad "a failed simulate: state and reason"
+
+# the history through the atomic path: on a small disk a history.csv holds
+# every evaluation or is not there, the parts stay whole, the manifest says
+# why; the reserve never takes the last space
+for size in 40k 116k; do
+  mkdir -p "$tmp/hfull"
+  if mount -t tmpfs -o size=$size tmpfs "$tmp/hfull" 2>/dev/null; then
+    expect 3 "No space left on device" -- "$exe" run studies/fit_rig_steady.ini --out "$tmp/hfull/f"
+    ev=$(sed -n 's/^evaluations = //p' "$tmp/hfull/f/manifest.ini")
+    if [ -e "$tmp/hfull/f/history.csv" ]; then
+      [ "$(($(wc -l < "$tmp/hfull/f/history.csv") - 1))" -eq "$ev" ] && ok || bad "$size: history.csv holds $(wc -l < "$tmp/hfull/f/history.csv") lines for $ev evaluations"
+    else
+      grep -q "^history = no history.csv: .*No space left on device" "$tmp/hfull/f/manifest.ini" && ok || bad "$size: no history.csv and the manifest does not say why: $(cat "$tmp/hfull/f/manifest.ini")"
+    fi
+    grep -q "^state = failed" "$tmp/hfull/f/manifest.ini" && ok || bad "$size: the manifest must say failed"
+    ls "$tmp/hfull/f" | grep -qE '\.tmp$|^\.reserve$' && bad "$size: a .tmp or the reserve was left: $(ls -a "$tmp/hfull/f")" || ok
+    umount "$tmp/hfull"
+  fi
+done
+
+# ... and in the friction rig's experiments (a tiny rig.dt: each holds millions of steps)
+t0=$(date +%s.%N)
+expect 130 "interrupted at t = .*written: nothing" -- timeout --preserve-status -s INT 1 "$exe" friction --set rig.dt=1e-7 --out "$own/fr_int"
+awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { exit !(b - a < 5) }' && ok || bad "friction with rig.dt = 1e-7 did not stop within 4 s of SIGINT"
+grep -q "^state = interrupted" "$own/fr_int/manifest.ini" && ok || bad "friction interrupted: manifest"
+
+# the output's size is estimated before a run: over --max-output (4 GiB by
+# default) it is refused with the figure; check prints it
+expect 2 "--max-output: this run would write about 9.88e\+03 GB .*timeseries.csv: 2e\+10 rows" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-9 --set sim.output_dt=1e-9 --out "$own/huge"
+[ ! -e "$own/huge" ] && ok || bad "a refused simulate made its folder"
+expect 2 "--max-output: this run would write about 2.47 GB" -- "$exe" simulate --set sim.duration=0.05 --set sim.output_dt=1e-8 --max-output 1e9 --out "$own/huge"
+expect 2 "--max-output: 'lots' is not a number of bytes" -- "$exe" simulate --max-output lots
+printf '[study]\nname = big\ntimeseries = all\n[sim]\nduration = 1\noutput_dt = 1e-6\n[sweep]\nload.mass = 500, 600, 700\n' > "$own/big.ini"
+expect 0 "output: about 1.48 GB \(cases/NNNNNN_timeseries.csv: 3e\+06 rows in all over 3 cases" -- "$exe" check "$own/big.ini"
+expect 2 "--max-output: this run would write about 1.48 GB.*timeseries = none" -- "$exe" check "$own/big.ini" --max-output 1e9
+expect 2 "--max-output: this run would write about 1.48 GB" -- "$exe" run "$own/big.ini" --max-output 1e9 --out "$own/big"
+[ ! -e "$own/big" ] && ok || bad "a refused run made its folder"
+expect 0 "output: about [0-9.]+ MB \(residuals.csv" -- "$exe" check studies/fit_rig_chirp.ini
+
+# plausible times in records: a Unix clock on a rig record is noted and
+# simulated from its first sample (the same result), on a crane record
+# refused naming t_shift; an extra last row at t = 1e9 refused at its line;
+# an all-nan channel blamed on the channel; a simulation far longer than
+# its record noted
+pt=$tmp/ptimes; mkdir -p "$pt"
+awk -F, '/^#/ { next } NR <= 2 || $1 + 0 <= 2 { print }' studies/data/rig_chirp.csv > "$pt/c.csv"
+awk -F, 'NR == 1 { print; next } { printf "%.10f,%s,%s\n", $1 + 1600000000, $2, $3 }' "$pt/c.csv" > "$pt/e.csv"
+{ cat "$pt/c.csv"; echo "1000000000,0,0"; } > "$pt/x.csv"
+awk -F, -v OFS=, 'NR == 1 { print; next } { print $1, $2, "nan" }' "$pt/c.csv" > "$pt/n.csv"
+for f in c e x n; do
+  printf '[study]\nname = r%s\nkind = fit\n[data]\ntarget = rig\nfile = %s.csv\nnoise = 0.01\n[variables]\nrig.fc = 0.8, 0.1, 3\nrig.fs = 1.2, 0.1, 3\n' $f $f > "$pt/$f.ini"
+done
+expect 0 "note: its times start at t = 1600000000 s, like a Unix clock: .*t_shift = -1600000000" -- "$exe" check "$pt/e.ini"
+expect 0 "converged" -- "$exe" run "$pt/c.ini" --out "$pt/oc"
+expect 0 "converged" -- "$exe" run "$pt/e.ini" --out "$pt/oe"
+paste -d, "$pt/oc/fit.csv" "$pt/oe/fit.csv" | awk -F, 'NR > 1 && ($1 == "rig.fc" || $1 == "rig.fs") { n = NF / 2; d = $3 - $(n + 3); if (d < 0) d = -d; if (d > 1e-6 * $3) bad = 1; k++ } END { exit bad || k != 2 }' &&
+  ok || bad "an epoch clock changed the fit: $(cat "$pt/oc/fit.csv" "$pt/oe/fit.csv")"
+sed -n 2p "$pt/oe/residuals.csv" | grep -q ',1600000000,' && ok || bad "residuals.csv must keep the file's times: $(sed -n 2p "$pt/oe/residuals.csv")"
+expect 2 "x.csv:2003: t: a gap of 1e\+09 s after t = 2 s, 1e\+12 times the file's median interval \(0.001 s\) .*a stray row" -- "$exe" check "$pt/x.ini"
+expect 2 "n.ini:[0-9]+: data.channels: record data: channel F holds no number: every one of its 2001 cells in .*n.csv is empty or nan" -- "$exe" check "$pt/n.ini"
+printf 't,psi2\n1600000000,0\n1600000001,0\n' > "$pt/ce.csv"
+printf '[study]\nname = ce\nkind = fit\n[data]\nfile = ce.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$pt/ce.ini"
+expect 2 "ce.ini:[0-9]+: t_shift: record data starts at t = 1600000000 s, like a Unix clock.*t_shift = -1600000000" -- "$exe" check "$pt/ce.ini"
+printf 't,psi2\n0,0\n0.25,0\n0.5,0\n' > "$pt/cs.csv"
+printf '[study]\nname = cs\nkind = fit\n[data]\nfile = cs.csv\nchannels = psi2\nnoise = 1e-4\n[variables]\nlugre.j2.mu_k = 0.1, 0.05, 0.2\n' > "$pt/cs.ini"
+expect 0 "note: simulated for 20 s \(sim.duration\), and its data end at t = 0.5 s" -- "$exe" check "$pt/cs.ini"
+
+# true messages: maxeval = 1 runs one evaluation per start (NLopt) or is
+# refused with the minimum (least squares: a step is n + 1 evaluations); a
+# sweep interrupted before its first case does not claim a report.md
+sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^maxeval = .*/maxeval = 1/' studies/fit_rig_steady.ini > "$own/me1.ini"
+expect 0 "4 evaluations \(0 failed; 4 in the search" -- "$exe" run "$own/me1.ini" --out "$own/me1"
+[ "$(awk -F, 'NR > 1 && $2 == 1' "$own/me1/history.csv" | wc -l)" -eq 4 ] && ok || bad "maxeval = 1: the history must hold one search evaluation per start"
+{ cat "$tmp/v_rise.ini"; printf '[optimize]\nmaxeval = 1\n'; } > "$own/lsq1.ini"
+expect 2 "lsq1.ini:[0-9]+: optimize.maxeval: maxeval = 1 is less than one step of least squares: a step takes n \+ 1 = 5 evaluations .*so at least 5" -- "$exe" check "$own/lsq1.ini"
+printf '[study]\nname = slow0\n[sim]\nintegrator = rk4\nduration = 5\n[sweep]\nload.mass = 500, 600\n' > "$own/slow0.ini"
+expect 130 "no report.md: no case done" -- timeout --preserve-status -s INT 1 "$exe" run "$own/slow0.ini" --out "$own/slow0"
+timeout --preserve-status -s INT 1 "$exe" run "$own/slow0.ini" --out "$own/slow0c" 2>&1 | grep -q "tables: .*, report.md$" && bad "0 cases done, and report.md claimed" || ok
 
 # figures and reports: every kind of results folder plots; failed cases are
 # reported as failed
