@@ -949,7 +949,7 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t n
     len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,
                             records > 1 ? "s" : "");
   if (dyn && len < nnote)
-    len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N):", rms);
+    len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N)", rms);
   double th1[6];
   memcpy(th1, th, sizeof th);
   /* a spring pull's cycles: F_c and F_s first from the spring force's
@@ -969,9 +969,10 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t n
   if (shot) {
     memcpy(th, th1, sizeof th);
     if (len < nnote)
-      len += (size_t)snprintf(note + len, nnote - len, "; %d cycles shot from their measured starts (RMS %.3g noise):",
-                              shoot.n, rms);
+      len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
+                              dyn ? ", then" : ";", shoot.n, rms);
   }
+  if ((dyn || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || shot); q++)
     if (fit[q]) {
       x[jq[q]] = clamp_to(&st->var[jq[q]], th[q]);

@@ -125,7 +125,7 @@ static const struct {
              "residuals.csv", NULL}},
 };
 /* every kind: its manifest, report, figures and the lock's files */
-static const char *const COMMON_FILES[] = {"manifest.ini", "report.md", "plots/", ".lock", ".reserve", "*.tmp", NULL};
+static const char *const COMMON_FILES[] = {"manifest.ini", "report.md", "report.html", "plots/", ".lock", ".reserve", "*.tmp", NULL};
 
 static int listed(const char *const *pats, const char *name, int is_dir) {
   for (; *pats; pats++) {

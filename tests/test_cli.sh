@@ -151,7 +151,7 @@ grep -qE "^  starts = auto: starts 1 and [2-8] agree \(objectives" "$tmp/v_s2/re
   bad "a fit whose first start does not fit the noise did not draw starts until two agreed"
 expect 0 "starts = auto \(until two agree, at most 8\)" -- "$exe" check "$tmp/v_rise.ini"
 sed -e 's/^\[variables\]/[optimize]\nstarts = 3\n\n[variables]/' "$tmp/v_rise.ini" > "$tmp/v_three.ini"
-expect 0 "per start, 3 starts$" -- "$exe" check "$tmp/v_three.ini"
+expect 0 "\), 3 starts$" -- "$exe" check "$tmp/v_three.ini"
 sed -e 's/^\[variables\]/[optimize]\nalgorithm = LN_BOBYQA\nstarts = auto\n\n[variables]/' "$tmp/v_rise.ini" > "$tmp/v_nla.ini"
 expect 2 "optimize.starts: starts = auto runs the starts of a least-squares fit one after another: give a number for an NLopt algorithm" -- \
   "$exe" check "$tmp/v_nla.ini"
@@ -450,7 +450,7 @@ expect 0 "output: about 1.48 GB \(cases/NNNNNN_timeseries.csv: 3e\+06 rows in al
 expect 2 "--max-output: this run would write about 1.48 GB.*timeseries = none" -- "$exe" check "$own/big.ini" --max-output 1e9
 expect 2 "--max-output: this run would write about 1.48 GB" -- "$exe" run "$own/big.ini" --max-output 1e9 --out "$own/big"
 [ ! -e "$own/big" ] && ok || bad "a refused run made its folder"
-expect 0 "output: about [0-9.]+ MB \(residuals.csv" -- "$exe" check studies/fit_rig_chirp.ini
+expect 0 "output: about [0-9.]+ MB \((residuals|history).csv" -- "$exe" check studies/fit_rig_chirp.ini
 
 # plausible times in records: a Unix clock on a rig record is noted and
 # simulated from its first sample (the same result), on a crane record
