@@ -3,13 +3,17 @@
  * A study is an INI file (same reader as model files):
  *   [study]  name, kind (sweep), description, model (a model file, relative
  *            to the study), compare (none | friction), timeseries (none | all)
- *   [sweep]  mode (grid | zip | lhs | random), seed, samples, and one line
- *            per swept registry parameter:
+ *   [sweep]  mode (grid | zip | lhs | random | sobol | morris), seed,
+ *            samples, levels (morris), from_fit (lhs / random: a fit's
+ *            results folder), and one line per swept registry parameter:
  *              NAME = v1, v2, ...            a list (units allowed)
  *              NAME = linspace(a, b, n)      n values from a to b
  *              NAME = logspace(a, b, n)      n values, equal ratios
- *              NAME = range(a, b)            lhs / random: uniform in [a, b]
- *              NAME = logrange(a, b)         lhs / random: log-uniform
+ *              NAME = range(a, b)            sampled: uniform in [a, b]
+ *              NAME = logrange(a, b)         sampled: log-uniform
+ *              NAME = normal(mean, sd), lognormal(median, factor),
+ *                     triangular(lo, mode, hi)   lhs / random / sobol
+ *            (the sampled kinds: the table of cs_sensitivity.h)
  *   any other [section] key = value sets the registry parameter section.key
  *   of the study's base model (after the model file).
  * Case k is sweep point k / V with variant k % V; V = 2 with compare =
@@ -85,12 +89,21 @@ typedef enum {
   CS_INIT_GIVEN              /* the starts of [variables] */
 } csInitMode;
 
-typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM } csSweepMode;
+/* the sweep modes, in the order of their table in study.c */
+typedef enum { CS_SWEEP_GRID, CS_SWEEP_ZIP, CS_SWEEP_LHS, CS_SWEEP_RANDOM, CS_SWEEP_SOBOL, CS_SWEEP_MORRIS,
+               CS_SWEEP_COUNT } csSweepMode;
+
+/* the mode's word in a study file */
+const char *cs_sweep_mode_name(csSweepMode m);
 
 typedef struct {
   const csParamInfo *param;  /* the swept registry parameter */
   int line;                  /* line in the study file */
-  int sampled;               /* 1: range for lhs/random, 0: list */
+  int sampled;               /* 1: a distribution (lhs, random, sobol,
+                                morris), 0: list */
+  int dist;                  /* csDistKind of a sampled axis */
+  double arg[3];             /* its arguments (parameter's unit) */
+  int fit;                   /* 1: drawn jointly from from_fit's estimate */
   int log;                   /* range on a log scale */
   double lo, hi;             /* range */
   int n;                     /* list length */
@@ -108,7 +121,15 @@ typedef struct {
   int timeseries;            /* write each case's time series */
   csSweepMode mode;
   unsigned long long seed;
-  int samples;               /* lhs / random */
+  int samples;               /* lhs / random; sobol: N; morris: r */
+  int levels;                /* morris: p (default 4) */
+  int levels_line;
+  char from_fit[300];        /* fit.csv of from_fit, "" without */
+  int nfit;                  /* its parameters: the last nfit axes */
+  double fit_mean[CS_MAX_AXES], fit_sd[CS_MAX_AXES]; /* in the search space */
+  double fit_corr[CS_MAX_AXES * CS_MAX_AXES];
+  double *unit;              /* sobol / morris: the unit-cube design,
+                                npoints x naxes */
   int naxes;
   csAxis axis[CS_MAX_AXES];
   int npoints;               /* sweep points */

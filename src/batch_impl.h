@@ -20,4 +20,31 @@ void cs_case_row(FILE *f, const csStudy *st, int k, const csModel *m, const csMe
  * the stored case files; *done and *failed count the stored cases */
 csStatus cs_tables_write(const csStudy *st, const char *dir, int *done, int *failed, csError *err);
 
+/* ---- what tables.c and tables_uq.c share ---- */
+
+enum { ROW_MAX = 16384, FIELDS_MAX = 128 };
+
+typedef struct {
+  int have, ok;
+  double v[CS_METRIC_COUNT + 1]; /* the metrics, then load_end_distance */
+  char reason[400];
+} csCaseVals;
+
+/* the stored row of case k (have = 0 when it is not stored); row: a
+ * ROW_MAX buffer */
+void cs_case_read(const char *dir, const csStudy *st, int k, char *row, csCaseVals *c);
+
+/* markdown: '|' escaped; a value for a person (angles in degrees, four
+ * digits, sign: always signed); the unit shown; "NAME = value, ..." of
+ * point p */
+void cs_md_escape(FILE *f, const char *s);
+void cs_md_value(FILE *md, const char *unit, double v, int sign);
+const char *cs_md_unit(const char *unit);
+void cs_md_point(FILE *md, const csStudy *st, int p);
+
+/* tables_uq.c: stats.csv/.md (lhs, random), sobol.csv/.md, morris.csv/.md */
+csStatus cs_tables_stats(const csStudy *st, const char *dir, csError *err);
+csStatus cs_tables_sobol(const csStudy *st, const char *dir, csError *err);
+csStatus cs_tables_morris(const csStudy *st, const char *dir, csError *err);
+
 #endif

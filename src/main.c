@@ -22,6 +22,7 @@
 #include "cs_report.h"
 #include "cs_results.h"
 #include "cs_rig.h"
+#include "cs_sensitivity.h"
 #include "cs_sim.h"
 #include "cs_study.h"
 #include "cs_synth.h"
@@ -730,14 +731,19 @@ static void describe_study(const csStudy *st) {
     describe_optim(st);
     return;
   }
-  static const char *const modes[] = {"grid", "zip", "lhs", "random"};
-  printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, st->kind, modes[st->mode],
+  printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, st->kind, cs_sweep_mode_name(st->mode),
          st->npoints, st->npoints > 1 ? "s" : "", st->nvariants, st->nvariants > 1 ? "s" : "", cs_study_cases(st),
          cs_study_cases(st) > 1 ? "s" : "");
   for (int a = 0; a < st->naxes; a++) {
     const csAxis *ax = &st->axis[a];
-    if (ax->sampled)
-      printf("  %-28s %s(%g, %g) %s\n", ax->param->name, ax->log ? "logrange" : "range", ax->lo, ax->hi,
+    if (ax->fit)
+      printf("  %-28s from the fit: %g, standard error %g %s%s\n", ax->param->name, ax->arg[0],
+             ax->log ? ax->arg[0] * log(ax->arg[1]) : ax->arg[1], ax->param->unit, ax->log ? " (log scale)" : "");
+    else if (ax->sampled && cs_dist_info(ax->dist)->nargs == 3)
+      printf("  %-28s %s(%g, %g, %g) %s\n", ax->param->name, cs_dist_info(ax->dist)->name, ax->arg[0], ax->arg[1],
+             ax->arg[2], ax->param->unit);
+    else if (ax->sampled)
+      printf("  %-28s %s(%g, %g) %s\n", ax->param->name, cs_dist_info(ax->dist)->name, ax->arg[0], ax->arg[1],
              ax->param->unit);
     else
       printf("  %-28s %d values from %g to %g %s\n", ax->param->name, ax->n, ax->values[0], ax->values[ax->n - 1],
@@ -855,7 +861,10 @@ static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s
   printf("\n");
   if (s == CS_OK || s == CS_ERR_CANCELLED) /* after an I/O error the message says what is missing */
     printf("  tables: %s/summary.csv%s%s, report.md\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
-           st->mode >= CS_SWEEP_LHS ? ", sensitivity.csv, sensitivity.md" : "");
+           st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM ? ", sensitivity.csv, sensitivity.md, stats.csv, stats.md"
+           : st->mode == CS_SWEEP_SOBOL                             ? ", sobol.csv, sobol.md"
+           : st->mode == CS_SWEEP_MORRIS                            ? ", morris.csv, morris.md"
+                                                                    : "");
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted: run again with --resume to finish the missing cases\n");
     return EXIT_INTERRUPTED;

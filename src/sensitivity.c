@@ -107,7 +107,7 @@ static void sobol_point(int k, const double *y, const int *pick, int m, double *
     for (int t = 0; t < m; t++) {
       const double *r = y + (size_t)pick[t] * (k + 2);
       double fa = r[0], fb = r[1], fab = r[2 + i];
-      a += fb * (fab - fa);               /* Saltelli et al. (2010) */
+      a += (fb - mean) * (fab - fa);      /* Saltelli et al. (2010), f(B) centred */
       b += 0.5 * (fa - fab) * (fa - fab); /* Jansen (1999) */
     }
     s1[i] = var > 0 ? a / m / var : NAN;

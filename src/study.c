@@ -10,7 +10,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_csv.h"
+#include "cs_files.h"
 #include "cs_rng.h"
+#include "cs_sensitivity.h"
 
 /* ---- helpers shared by the study readers --------------------------------- */
 
@@ -110,36 +113,66 @@ static csStatus axis_value(const csStudy *st, const csAxis *ax, const char *text
   return s == CS_OK ? s : cs_study_place(err, st, ax->line, s);
 }
 
-/* NAME = linspace(a, b, n) | logspace(a, b, n) | range(a, b) | logrange(a, b) */
+/* argument i of a distribution: a value of the parameter (units allowed),
+ * but a lognormal's factor is a bare number and a normal's sd a bare
+ * number or a value with the parameter's unit */
+static csStatus dist_arg(const csStudy *st, csAxis *ax, int kind, int i, const char *text, csError *err) {
+  int spread = i == 1 && (kind == CS_DIST_NORMAL || kind == CS_DIST_LOGNORMAL);
+  if (spread) {
+    char *e;
+    double v = strtod(text, &e);
+    while (isspace((unsigned char)*e)) e++;
+    if (e != text && !*e && isfinite(v)) {
+      ax->arg[i] = v;
+      return CS_OK;
+    }
+    if (kind == CS_DIST_LOGNORMAL)
+      return cs_study_fail(err, st, ax->line, ax->param->name, CS_ERR_PARSE,
+                           "expected lognormal(median, factor): the factor '%s' is a bare number > 1", text);
+  }
+  return axis_value(st, ax, text, &ax->arg[i], err);
+}
+
+/* NAME = linspace(a, b, n) | logspace(a, b, n), or a distribution of the
+ * table of cs_sensitivity.h: range(a, b), logrange(a, b), normal(mean, sd),
+ * lognormal(median, factor), triangular(lo, mode, hi) */
 static csStatus parse_axis_function(const csStudy *st, const char *fn, int na, char args[3][96],
                                     csAxis *ax, csError *err) {
   const char *name = ax->param->name;
-  int lin = strcmp(fn, "linspace") == 0, lgs = strcmp(fn, "logspace") == 0;
-  int rng = strcmp(fn, "range") == 0, lgr = strcmp(fn, "logrange") == 0;
-  if (!lin && !lgs && !rng && !lgr)
-    return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE,
-                         "unknown function: use linspace(a, b, n), logspace(a, b, n), "
-                         "range(a, b) or logrange(a, b)");
+  int lin = strcmp(fn, "linspace") == 0, lgs = strcmp(fn, "logspace") == 0, kind = -1;
+  const csDistInfo *d = lin || lgs ? NULL : cs_dist_find(fn, &kind);
+  if (!lin && !lgs && !d) {
+    char list[300] = "linspace(a, b, n), logspace(a, b, n)";
+    for (int k = 0; k < CS_DIST_COUNT; k++)
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k == CS_DIST_COUNT - 1 ? " or " : ", ",
+               cs_dist_info(k)->usage);
+    return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE, "unknown function: use %s", list);
+  }
   if (ax->param->type != CS_PARAM_REAL)
     return cs_study_fail(err, st, ax->line, name, CS_ERR_INVALID,
                          "ranges need a real parameter; list the values instead");
-  if (na != ((lin || lgs) ? 3 : 2))
-    return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE, "%s",
-                         (lin || lgs) ? "expected 3 arguments (a, b, n)" : "expected 2 arguments (a, b)");
+  if (d) {
+    if (na != d->nargs) return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE, "expected %s", d->usage);
+    for (int i = 0; i < na; i++) {
+      csStatus s = dist_arg(st, ax, kind, i, args[i], err);
+      if (s != CS_OK) return s;
+    }
+    const char *why = cs_dist_check(kind, ax->arg);
+    if (why) return cs_study_fail(err, st, ax->line, name, CS_ERR_INVALID, "%s", why);
+    ax->sampled = 1;
+    ax->dist = kind;
+    ax->log = kind == CS_DIST_LOGUNIFORM;
+    ax->lo = ax->arg[0];
+    ax->hi = ax->arg[na - 1];
+    return CS_OK;
+  }
+  if (na != 3) return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE, "expected 3 arguments (a, b, n)");
   double a, b;
   csStatus s;
   if ((s = axis_value(st, ax, args[0], &a, err)) != CS_OK || (s = axis_value(st, ax, args[1], &b, err)) != CS_OK)
     return s;
-  if ((lgs || lgr) && !(a > 0 && b > 0))
+  if (lgs && !(a > 0 && b > 0))
     return cs_study_fail(err, st, ax->line, name, CS_ERR_INVALID, "a log scale needs positive bounds");
-  if (rng || lgr) {
-    if (!(b > a)) return cs_study_fail(err, st, ax->line, name, CS_ERR_INVALID, "empty range: need a < b");
-    ax->sampled = 1;
-    ax->log = lgr;
-    ax->lo = a;
-    ax->hi = b;
-    return CS_OK;
-  }
   unsigned long long n;
   if (!whole_number(args[2], 1, 100000, &n))
     return cs_study_fail(err, st, ax->line, name, CS_ERR_PARSE, "n must be a whole number from 1 to 100000");
@@ -190,15 +223,38 @@ static csStatus parse_axis(const csStudy *st, const csIniEntry *e, csAxis *ax, c
 
 /* ---- [sweep] ----------------------------------------------------------------- */
 
-static csStatus parse_sweep_key(csStudy *st, const csIniEntry *e, csError *err) {
+/* the sweep modes: word, 1 when its points are sampled from distributions
+ * (ranges), 1 when it may draw from a fit */
+static const struct {
+  const char *name;
+  int sampled, from_fit;
+} MODES[CS_SWEEP_COUNT] = {
+    [CS_SWEEP_GRID] = {"grid", 0, 0},     [CS_SWEEP_ZIP] = {"zip", 0, 0},
+    [CS_SWEEP_LHS] = {"lhs", 1, 1},       [CS_SWEEP_RANDOM] = {"random", 1, 1},
+    [CS_SWEEP_SOBOL] = {"sobol", 1, 0},   [CS_SWEEP_MORRIS] = {"morris", 1, 0},
+};
+
+const char *cs_sweep_mode_name(csSweepMode m) { return m >= 0 && m < CS_SWEEP_COUNT ? MODES[m].name : "?"; }
+
+static csStatus parse_sweep_key(csStudy *st, const csIniEntry *e, int *fit_line, csError *err) {
   char full[200];
   cs_ini_name(e, full, sizeof full);
   if (strcmp(e->key, "mode") == 0) {
-    static const char *const modes[] = {"grid", "zip", "lhs", "random"};
     int k = 0;
-    while (k < 4 && strcmp(modes[k], e->value) != 0) k++;
-    if (k == 4) return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "mode is grid, zip, lhs or random");
+    while (k < CS_SWEEP_COUNT && strcmp(MODES[k].name, e->value) != 0) k++;
+    if (k == CS_SWEEP_COUNT)
+      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "mode is grid, zip, lhs, random, sobol or morris");
     st->mode = (csSweepMode)k;
+    return CS_OK;
+  }
+  if (strcmp(e->key, "from_fit") == 0) {
+    if (!e->value[0]) return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "from_fit names a fit's results folder");
+    char path[300];
+    cs_study_path(st, e->value, path, sizeof path);
+    size_t n = strlen(path);
+    if (n < 7 || strcmp(path + n - 7, "fit.csv") != 0) snprintf(st->from_fit, sizeof st->from_fit, "%.290s/fit.csv", path);
+    else snprintf(st->from_fit, sizeof st->from_fit, "%s", path);
+    *fit_line = e->line;
     return CS_OK;
   }
   unsigned long long v;
@@ -214,6 +270,13 @@ static csStatus parse_sweep_key(csStudy *st, const csIniEntry *e, csError *err) 
     st->samples = (int)v;
     return CS_OK;
   }
+  if (strcmp(e->key, "levels") == 0) {
+    if (!whole_number(e->value, 2, 1000, &v) || v % 2)
+      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "levels is an even whole number from 2 to 1000");
+    st->levels = (int)v;
+    st->levels_line = e->line;
+    return CS_OK;
+  }
   if (st->naxes == CS_MAX_AXES)
     return cs_study_fail(err, st, e->line, full, CS_ERR_INVALID, "too many swept parameters (16 at most)");
   for (int a = 0; a < st->naxes; a++)
@@ -225,14 +288,130 @@ static csStatus parse_sweep_key(csStudy *st, const csIniEntry *e, csError *err) 
   return s;
 }
 
+/* the column of a header field, -1 when missing */
+static int column_of(char **fld, int n, const char *name) {
+  for (int i = 0; i < n; i++)
+    if (strcmp(fld[i], name) == 0) return i;
+  return -1;
+}
+
+/* from_fit: the fitted parameters become axes drawn jointly from the fit's
+ * estimate, standard errors and correlations (log variables on a log
+ * scale); a fit that did not converge, or whose data do not determine a
+ * parameter, is refused with the reason */
+static csStatus read_fit(csStudy *st, int line, csError *err) {
+  const char *key = "sweep.from_fit";
+  if (!MODES[st->mode].from_fit)
+    return cs_study_fail(err, st, line, key, CS_ERR_INVALID,
+                         "from_fit is for mode = random or lhs (the Sobol and Morris estimators assume "
+                         "independent inputs; a fit's parameters are correlated)");
+  char *text = NULL;
+  size_t len = 0;
+  csStatus s = cs_file_read(st->from_fit, CS_LIMIT_INI, "the fit's fit.csv", &text, &len, err);
+  if (s != CS_OK) return cs_study_place(err, st, line, s);
+  enum { MAXF = 64 };
+  char *fld[MAXF], *save = NULL, *ln = strtok_r(text, "\n", &save);
+  int nh = ln ? cs_csv_split(ln, fld, MAXF) : 0;
+  int cp = column_of(fld, nh, "parameter"), cv = column_of(fld, nh, "value"), cs = column_of(fld, nh, "std_error");
+  int cd = column_of(fld, nh, "determined"), cl = column_of(fld, nh, "log"), cverd = column_of(fld, nh, "verdict");
+  int first_corr = cl >= 0 ? cl + 1 : -1, ncorr = 0; /* corr_* follow log */
+  while (first_corr >= 0 && first_corr + ncorr < nh && strncmp(fld[first_corr + ncorr], "corr_", 5) == 0) ncorr++;
+  if (cp < 0 || cv < 0 || cs < 0 || cd < 0 || cl < 0 || cverd < 0 || first_corr >= nh || strncmp(fld[first_corr], "corr_", 5) != 0) {
+    free(text);
+    return cs_study_fail(err, st, line, key, CS_ERR_PARSE,
+                         "%s is not a fit.csv of this version (it needs the columns parameter, value, std_error, "
+                         "determined, log, corr_* and verdict): run the fit again",
+                         st->from_fit);
+  }
+  int k = 0;
+  s = CS_OK;
+  while (s == CS_OK && (ln = strtok_r(NULL, "\n", &save))) {
+    if (!ln[0] || ln[0] == '\r') continue;
+    int nf = cs_csv_split(ln, fld, MAXF);
+    if (nf < nh) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: a row with %d fields, the header has %d", st->from_fit, nf, nh);
+      break;
+    }
+    if (strcmp(fld[cverd], "converged") != 0) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID,
+                        "the fit in %s did not converge (verdict: %s): its standard errors do not hold; "
+                        "fit again until it converges", st->from_fit, fld[cverd]);
+      break;
+    }
+    if (strcmp(fld[cd], "yes") != 0) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID,
+                        "the fit in %s does not determine %s (determined: %s): its data cannot tell its value, "
+                        "so there is no distribution to draw it from", st->from_fit, fld[cp], fld[cd]);
+      break;
+    }
+    const csParamInfo *p = cs_param_find(fld[cp]);
+    char *e1, *e2;
+    double v = strtod(fld[cv], &e1), se = strtod(fld[cs], &e2);
+    if (!p || p->type != CS_PARAM_REAL || e1 == fld[cv] || e2 == fld[cs] || !(se > 0) || !isfinite(v)) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: parameter %s has no value with a standard error",
+                        st->from_fit, fld[cp]);
+      break;
+    }
+    if (st->naxes == CS_MAX_AXES) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID, "too many swept parameters (16 at most)");
+      break;
+    }
+    for (int a = 0; a < st->naxes && s == CS_OK; a++)
+      if (st->axis[a].param == p)
+        s = cs_study_fail(err, st, st->axis[a].line, p->name, CS_ERR_PARSE,
+                          "swept twice: from_fit draws it already");
+    if (s != CS_OK) break;
+    int lg = atoi(fld[cl]) != 0;
+    if (lg && !(v > 0)) {
+      s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: %s is on a log scale but not positive", st->from_fit, p->name);
+      break;
+    }
+    csAxis *ax = &st->axis[st->naxes++];
+    memset(ax, 0, sizeof *ax);
+    ax->param = p;
+    ax->line = line;
+    ax->sampled = 1;
+    ax->fit = 1;
+    ax->log = lg;
+    ax->dist = lg ? CS_DIST_LOGNORMAL : CS_DIST_NORMAL;
+    ax->arg[0] = v;
+    ax->arg[1] = lg ? exp(se / v) : se; /* delta method: sd of log x = se / x */
+    st->fit_mean[k] = lg ? log(v) : v;
+    st->fit_sd[k] = lg ? se / v : se;
+    /* the correlations with every fitted parameter, in the file's order */
+    for (int j = 0; j < ncorr && j < CS_MAX_AXES; j++) {
+      char *e3;
+      double r = strtod(fld[first_corr + j], &e3);
+      st->fit_corr[k * CS_MAX_AXES + j] = e3 != fld[first_corr + j] && fabs(r) <= 1 ? r : NAN;
+    }
+    k++;
+  }
+  free(text);
+  if (s == CS_OK && k == 0)
+    s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s lists no fitted parameter", st->from_fit);
+  if (s == CS_OK && k != ncorr)
+    s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: %d parameters but %d correlation columns", st->from_fit, k, ncorr);
+  for (int i = 0; s == CS_OK && i < k; i++)
+    for (int j = 0; j < k; j++)
+      if (!isfinite(st->fit_corr[i * CS_MAX_AXES + j]))
+        s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: the correlation of %s with %s is missing", st->from_fit,
+                          st->axis[st->naxes - k + i].param->name, st->axis[st->naxes - k + j].param->name);
+  if (s == CS_OK) st->nfit = k;
+  return s;
+}
+
 static csStatus parse_sweep(csStudy *st, const csIni *ini, int *sweep_line, csError *err) {
   csStatus s = CS_OK;
+  int fit_line = 0;
   for (int i = 0; i < ini->n && s == CS_OK; i++) {
     const csIniEntry *e = &ini->e[i];
     if (strcmp(e->section, "sweep") != 0) continue;
     if (!*sweep_line) *sweep_line = e->line;
-    s = parse_sweep_key(st, e, err);
+    s = parse_sweep_key(st, e, &fit_line, err);
   }
+  if (s == CS_OK && st->levels && st->mode != CS_SWEEP_MORRIS)
+    return cs_study_fail(err, st, st->levels_line, "sweep.levels", CS_ERR_INVALID, "levels is for mode = morris");
+  if (s == CS_OK && st->from_fit[0]) s = read_fit(st, fit_line, err);
   if (s == CS_OK && st->compare_friction) {
     for (int a = 0; a < st->naxes; a++)
       if (strcmp(st->axis[a].param->name, "friction") == 0)
@@ -251,8 +430,8 @@ static csStatus count_listed(csStudy *st, int sweep_line, long *np, csError *err
   for (int a = 0; a < na; a++)
     if (st->axis[a].sampled)
       return cs_study_fail(err, st, st->axis[a].line, st->axis[a].param->name, CS_ERR_INVALID,
-                           "range() and logrange() are for mode = lhs or random; "
-                           "use linspace() or logspace() in a grid or zip");
+                           "%s() is for mode = lhs, random, sobol or morris; "
+                           "use linspace() or logspace() in a grid or zip", cs_dist_info(st->axis[a].dist)->name);
   *np = 1;
   if (st->mode == CS_SWEEP_GRID) {
     for (int a = 0; a < na; a++) {
@@ -269,15 +448,33 @@ static csStatus count_listed(csStudy *st, int sweep_line, long *np, csError *err
   return CS_OK;
 }
 
-/* the number of points of a sampled (lhs, random) sweep */
+/* the number of points of a sampled (lhs, random, sobol, morris) sweep */
 static csStatus count_sampled(csStudy *st, int sweep_line, long *np, csError *err) {
-  for (int a = 0; a < st->naxes; a++)
-    if (!st->axis[a].sampled)
-      return cs_study_fail(err, st, st->axis[a].line, st->axis[a].param->name, CS_ERR_INVALID,
-                           "mode = lhs or random samples ranges: write range(a, b) or logrange(a, b)");
+  const char *mode = cs_sweep_mode_name(st->mode);
+  for (int a = 0; a < st->naxes; a++) {
+    const csAxis *ax = &st->axis[a];
+    if (!ax->sampled)
+      return cs_study_fail(err, st, ax->line, ax->param->name, CS_ERR_INVALID,
+                           "mode = %s samples distributions: write range(a, b), logrange(a, b)%s", mode,
+                           st->mode == CS_SWEEP_MORRIS ? " or triangular(lo, mode, hi)"
+                                                       : ", normal(mean, sd), lognormal(median, factor) or "
+                                                         "triangular(lo, mode, hi)");
+    if (st->mode == CS_SWEEP_MORRIS && !cs_dist_info(ax->dist)->bounded)
+      return cs_study_fail(err, st, ax->line, ax->param->name, CS_ERR_INVALID,
+                           "mode = morris steps over a grid of levels between finite bounds: write range(a, b), "
+                           "logrange(a, b) or triangular(lo, mode, hi)");
+  }
   if (st->samples < 1)
-    return cs_study_fail(err, st, sweep_line, "sweep.samples", CS_ERR_INVALID, "lhs and random need samples >= 1");
-  *np = st->samples;
+    return cs_study_fail(err, st, sweep_line, "sweep.samples", CS_ERR_INVALID, "%s needs samples >= 1%s", mode,
+                         st->mode == CS_SWEEP_MORRIS ? " (the trajectories)" : "");
+  int k = st->naxes;
+  if ((st->mode == CS_SWEEP_SOBOL || st->mode == CS_SWEEP_MORRIS) && k < 1)
+    return cs_study_fail(err, st, sweep_line, "sweep", CS_ERR_INVALID, "mode = %s needs a swept parameter", mode);
+  long per = st->mode == CS_SWEEP_SOBOL ? k + 2 : st->mode == CS_SWEEP_MORRIS ? k + 1 : 1;
+  *np = (long)st->samples * per;
+  if (*np * st->nvariants > 10000000)
+    return cs_study_fail(err, st, sweep_line, "sweep.samples", CS_ERR_INVALID, "more than 1e7 cases");
+  if (st->mode == CS_SWEEP_MORRIS && !st->levels) st->levels = 4;
   return CS_OK;
 }
 
@@ -292,23 +489,65 @@ static csStatus sample_axis(csStudy *st, int a, unsigned long long *rng, csError
   for (int p = 0; p < np; p++) {
     double u = cs_rng_uniform(rng);
     double f = st->mode == CS_SWEEP_LHS ? (perm[p] + u) / (double)np : u;
-    st->point[(size_t)p * na + a] = ax->log ? ax->lo * pow(ax->hi / ax->lo, f) : ax->lo + (ax->hi - ax->lo) * f;
+    st->point[(size_t)p * na + a] = cs_dist_quantile(ax->dist, ax->arg, f);
   }
   free(perm);
+  return CS_OK;
+}
+
+/* the fitted parameters (the last nfit axes) drawn jointly from the fit:
+ * normal in the search space, from a generator of their own so that the
+ * other axes draw what they would without them */
+static csStatus sample_fit(csStudy *st, int sweep_line, csError *err) {
+  int k = st->nfit, np = st->npoints, na = st->naxes, a0 = na - k;
+  double corr[CS_MAX_AXES * CS_MAX_AXES];
+  for (int i = 0; i < k; i++)
+    for (int j = 0; j < k; j++) corr[i * k + j] = st->fit_corr[i * CS_MAX_AXES + j];
+  double *x = malloc(sizeof(double) * (size_t)np * (size_t)k);
+  if (!x) return cs_study_fail(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
+  csStatus s = cs_mvn_draws(np, k, st->fit_mean, st->fit_sd, corr, st->mode == CS_SWEEP_LHS,
+                            st->seed ^ 0x66697463ULL /* "fitc" */, x, err);
+  if (s != CS_OK) {
+    free(x);
+    char msg[400];
+    snprintf(msg, sizeof msg, "%.200s: %.190s", st->from_fit, err ? err->msg : "");
+    return cs_study_fail(err, st, st->axis[a0].line, "sweep.from_fit", s, "%s", msg);
+  }
+  for (int p = 0; p < np; p++)
+    for (int i = 0; i < k; i++) {
+      double v = x[(size_t)p * k + i];
+      st->point[(size_t)p * na + a0 + i] = st->axis[a0 + i].log ? exp(v) : v;
+    }
+  free(x);
+  return CS_OK;
+}
+
+/* sobol and morris: the unit-cube design, then each axis's quantiles */
+static csStatus sample_design(csStudy *st, int sweep_line, csError *err) {
+  int np = st->npoints, na = st->naxes;
+  st->unit = malloc(sizeof(double) * (size_t)np * (size_t)na);
+  if (!st->unit) return cs_study_fail(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
+  csStatus s = st->mode == CS_SWEEP_SOBOL ? cs_sobol_design(st->samples, na, st->unit, err)
+                                          : cs_morris_design(st->samples, na, st->levels, st->seed, st->unit, err);
+  if (s != CS_OK) return cs_study_place(err, st, sweep_line, s);
+  for (int p = 0; p < np; p++)
+    for (int a = 0; a < na; a++)
+      st->point[(size_t)p * na + a] = cs_dist_quantile(st->axis[a].dist, st->axis[a].arg, st->unit[(size_t)p * na + a]);
   return CS_OK;
 }
 
 static csStatus expand(csStudy *st, int sweep_line, csError *err) {
   int na = st->naxes;
   long np = 1;
-  int listed = st->mode == CS_SWEEP_GRID || st->mode == CS_SWEEP_ZIP;
+  int listed = !MODES[st->mode].sampled;
   csStatus s = listed ? count_listed(st, sweep_line, &np, err) : count_sampled(st, sweep_line, &np, err);
   if (s != CS_OK) return s;
   st->npoints = (int)np;
   st->point = calloc((size_t)np * (size_t)(na ? na : 1), sizeof(double));
   if (!st->point) return cs_study_fail(err, st, sweep_line, "sweep", CS_ERR_NOMEM, "out of memory");
+  if (st->mode == CS_SWEEP_SOBOL || st->mode == CS_SWEEP_MORRIS) return sample_design(st, sweep_line, err);
   unsigned long long rng = st->seed;
-  for (int a = 0; a < na && s == CS_OK; a++) {
+  for (int a = 0; a < na - st->nfit && s == CS_OK; a++) {
     const csAxis *ax = &st->axis[a];
     if (st->mode == CS_SWEEP_GRID) {
       long inner = 1; /* the first axis varies slowest */
@@ -320,6 +559,7 @@ static csStatus expand(csStudy *st, int sweep_line, csError *err) {
       s = sample_axis(st, a, &rng, err);
     }
   }
+  if (s == CS_OK && st->nfit) s = sample_fit(st, sweep_line, err);
   return s;
 }
 
@@ -501,6 +741,7 @@ void cs_study_free(csStudy *st) {
   free(st->record);
   for (int a = 0; a < st->naxes; a++) free(st->axis[a].values);
   free(st->point);
+  free(st->unit);
   if (st->base) cs_model_release(st->base);
   free(st->base);
   free(st->text);

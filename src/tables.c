@@ -73,7 +73,6 @@ static int read_case_row(const char *dir, int k, char *row, int size) {
 
 /* ---- tables ------------------------------------------------------------- */
 
-enum { ROW_MAX = 16384, FIELDS_MAX = 128 };
 
 static csStatus write_summary(const csStudy *st, const char *dir, int *done,
                               int *failed, csError *err) {
@@ -104,7 +103,7 @@ static csStatus write_summary(const csStudy *st, const char *dir, int *done,
   return cs_out_commit(&out, err);
 }
 
-static void md_escape(FILE *f, const char *s) {
+void cs_md_escape(FILE *f, const char *s) {
   for (; *s; s++) {
     if (*s == '|') fputc('\\', f);
     fputc(*s, f);
@@ -113,14 +112,8 @@ static void md_escape(FILE *f, const char *s) {
 
 /* ---- compare = friction: every case read back ---------------------------------- */
 
-typedef struct {
-  int have, ok;
-  double v[CS_METRIC_COUNT + 1]; /* the metrics, then load_end_distance */
-  char reason[400];
-} csCaseVals;
-
 /* the metric values of case k (NaN: empty cell) */
-static void read_case(const char *dir, const csStudy *st, int k, char *row, csCaseVals *c) {
+void cs_case_read(const char *dir, const csStudy *st, int k, char *row, csCaseVals *c) {
   int base = 2 + st->compare_friction + st->naxes; /* status column */
   char *fld[FIELDS_MAX];
   memset(c, 0, sizeof *c);
@@ -139,7 +132,7 @@ static void read_case(const char *dir, const csStudy *st, int k, char *row, csCa
 }
 
 /* a value for a person: angles in degrees, four significant digits */
-static void md_value(FILE *md, const char *unit, double v, int sign) {
+void cs_md_value(FILE *md, const char *unit, double v, int sign) {
   if (!isfinite(v)) {
     fprintf(md, "–");
     return;
@@ -148,10 +141,10 @@ static void md_value(FILE *md, const char *unit, double v, int sign) {
   fprintf(md, sign ? "%+.4g" : "%.4g", v);
 }
 
-static const char *md_unit(const char *unit) { return strcmp(unit, "rad") == 0 ? "deg" : unit; }
+const char *cs_md_unit(const char *unit) { return strcmp(unit, "rad") == 0 ? "deg" : unit; }
 
 /* "load.mass = 500 kg, rope.length = 2 m" of point p */
-static void md_point(FILE *md, const csStudy *st, int p) {
+void cs_md_point(FILE *md, const csStudy *st, int p) {
   for (int a = 0; a < st->naxes; a++) {
     char v[96];
     cs_param_text(st->axis[a].param, st->point[p * st->naxes + a], v, (int)sizeof v);
@@ -199,29 +192,29 @@ static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const
       if (fabs(dd) > fabs(dbig)) dbig = dd;
       if (isfinite(rr) && fabs(rr) > fabs(rbig)) rbig = rr;
     }
-    fprintf(md, "| %s | %s | ", in->name, md_unit(in->unit));
+    fprintf(md, "| %s | %s | ", in->name, cs_md_unit(in->unit));
     if (n == 0) {
       fprintf(md, "– | – | – | – | – | – | %s |\n", need_settled ? "no point settled with and without friction"
                                                                   : "no point with both cases");
       continue;
     }
     for (int v = 0; v < 2; v++) {
-      md_value(md, in->unit, lo[v], 0);
+      cs_md_value(md, in->unit, lo[v], 0);
       fprintf(md, " … ");
-      md_value(md, in->unit, hi[v], 0);
+      cs_md_value(md, in->unit, hi[v], 0);
       fprintf(md, " | ");
     }
-    md_value(md, in->unit, median(d, n), 1);
+    cs_md_value(md, in->unit, median(d, n), 1);
     fprintf(md, " | ");
     if (rel && nr) fprintf(md, "%+.1f %%", 100 * median(r, nr));
     else fprintf(md, "–");
     fprintf(md, " | ");
-    md_value(md, in->unit, dbig, 1);
+    cs_md_value(md, in->unit, dbig, 1);
     fprintf(md, " | ");
     if (rel && nr) fprintf(md, "%+.1f %%", 100 * rbig);
     else fprintf(md, "–");
     fprintf(md, " | point %d: ", worst);
-    md_point(md, st, worst);
+    cs_md_point(md, st, worst);
     fprintf(md, " |\n");
   }
 }
@@ -248,7 +241,7 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
     free(r0), free(c), free(use), free(work);
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
-  for (int k = 0; k < 2 * np; k++) read_case(dir, st, k, r0, &c[k]);
+  for (int k = 0; k < 2 * np; k++) cs_case_read(dir, st, k, r0, &c[k]);
   free(r0);
   csStatus s = cs_out_open2(&oc, &om, dir, "compare.csv", "compare.md", err);
   if (s != CS_OK) {
@@ -351,7 +344,7 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
       for (int v = 0; v < 2; v++) any |= c[2 * p + v].ok && c[2 * p + v].v[CS_METRIC_beyond_model] == 1;
       if (!any) continue;
       fprintf(md, "| %d | ", p);
-      md_point(md, st, p);
+      cs_md_point(md, st, p);
       fprintf(md, " | ");
       md_marks(md, &c[2 * p]);
       fprintf(md, " | ");
@@ -364,9 +357,9 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
     for (int k = 0; k < 2 * np; k++) {
       if (!c[k].have || c[k].ok) continue;
       fprintf(md, "| %d | %d | %s | ", k, k / 2, k % 2 ? "off" : "on");
-      md_point(md, st, k / 2);
+      cs_md_point(md, st, k / 2);
       fprintf(md, " | ");
-      md_escape(md, c[k].reason);
+      cs_md_escape(md, c[k].reason);
       fprintf(md, " |\n");
     }
   }
@@ -447,5 +440,8 @@ csStatus cs_tables_write(const csStudy *st, const char *dir, int *done, int *fai
   if (s == CS_OK && st->compare_friction) s = write_compare(st, dir, err);
   if (s == CS_OK && (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM) && st->npoints >= 3)
     s = write_sensitivity(st, dir, err);
+  if (s == CS_OK && (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM)) s = cs_tables_stats(st, dir, err);
+  if (s == CS_OK && st->mode == CS_SWEEP_SOBOL) s = cs_tables_sobol(st, dir, err);
+  if (s == CS_OK && st->mode == CS_SWEEP_MORRIS) s = cs_tables_morris(st, dir, err);
   return s;
 }
