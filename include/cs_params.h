@@ -17,7 +17,10 @@
  * registry lists it, cs_param_set() refuses it */
 typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM, CS_PARAM_FILE } csParamType;
 
-enum { CS_LO_OPEN = 1 }; /* flags: the lower bound itself is not allowed */
+/* flags: CS_LO_OPEN: the lower bound itself is not allowed; CS_ALIAS:
+ * a group of fields other entries own (left out of the fingerprint, which
+ * they already cover) */
+enum { CS_LO_OPEN = 1, CS_ALIAS = 2 };
 
 typedef struct {
   const char *name;     /* dotted name, e.g. "rope.stiffness" */

@@ -409,7 +409,7 @@ static void params_ini(const csModel *m) {
       const char *dot = strrchr(p->name, '.');
       int ns = dot ? (int)(dot - p->name) : 0;
       if ((pass == 0) != (dot == NULL)) continue;
-      if (p->count > 1 && strncmp(p->name, "lugre.", 6) == 0) continue; /* groups */
+      if ((p->count > 1 && strncmp(p->name, "lugre.", 6) == 0) || (p->flags & CS_ALIAS)) continue; /* groups */
       if (strncmp(p->name, "lugre.j", 7) == 0 && ns == 8) continue;       /* per joint */
       if (p->type == CS_PARAM_FILE) continue;                             /* tables */
       snprintf(sec, sizeof sec, "%.*s", ns, p->name);

@@ -119,6 +119,8 @@ static const csParamInfo REG[] = {
     /* supports: 1-4 wheels (+y first, front then rear), 5-6 outriggers */
     SUPPORT("support1", 0), SUPPORT("support2", 1), SUPPORT("support3", 2),
     SUPPORT("support4", 3), SUPPORT("support5", 4), SUPPORT("support6", 5),
+    GROUP("outriggers.sz", "N/m", support[4].stiff[2], 2, sizeof(csSupport), 0, 1e12, CS_ALIAS,
+          "vertical stiffness of both outriggers (support5.sz and support6.sz together)"),
     ENUM("supports.unilateral", unilateral, "off|on", "supports can lift off (no pull), or linear as in the paper"),
 
     /* drives and their driving functions */
@@ -417,6 +419,7 @@ static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
   for (int i = 0; i < NREG; i++) {
     const csParamInfo *p = &REG[i];
+    if (p->flags & CS_ALIAS) continue;
     if (p->type == CS_PARAM_FILE) {
       const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
       h = fnv(h, &pr->ntable, sizeof pr->ntable);
