@@ -183,6 +183,42 @@ sweep_figures() {
   done
 }
 
+# ---- sobol: first-order beside total index per headline metric -------------
+# sobol.csv: metric,parameter,S1,S1_lo,S1_hi,ST,ST_lo,ST_hi,samples,of
+HEADLINE=(max_sway residual_sway settling_time tdr2_peak tdr3_peak tdr4_peak tdr5_peak rope_tension_peak fsz_min tip_margin)
+sobol_figures() {
+  local name=$1
+  for m in "${HEADLINE[@]}"; do
+    awk -F, -v m="$m" 'NR > 1 && $1 == m { print $2 "," $3 "," $4 "," $5 "," $6 "," $7 "," $8; n = $9; of = $10 }
+                       END { if (n != "") print n "," of > "/dev/stderr" }' "$dir/sobol.csv" > "$tmp/sobol_$m.dat" 2> "$tmp/sobol_$m.n"
+    [ -s "$tmp/sobol_$m.dat" ] || continue
+    local used; used=$(cut -d, -f1 "$tmp/sobol_$m.n"); local of; of=$(cut -d, -f2 "$tmp/sobol_$m.n")
+    gp "set datafile nocolumnheaders; set output '$out/sobol_$m.png';
+        set title '$name: Sobol indices of $m (95 % bootstrap intervals; $used of $of samples)';
+        set style data histogram; set style histogram errorbars gap 2 lw 1.5; set style fill solid 0.7 border -1;
+        set yrange [-0.05:1.05]; set ylabel 'index'; set xtics rotate by -20; set key top right;
+        plot '$tmp/sobol_$m.dat' using 2:3:4:xtic(1) lc rgb '#1b9e77' title 'first order S1',
+             '' using 5:6:7 lc rgb '#d95f02' title 'total ST'"
+  done
+}
+
+# ---- morris: mu* against sigma per headline metric ----------------------------
+# morris.csv: metric,unit,parameter,mu,mu_star,sigma,se_mu_star,effects
+morris_figures() {
+  local name=$1
+  for m in "${HEADLINE[@]}"; do
+    awk -F, -v m="$m" 'NR > 1 && $1 == m && $5 != "" && $6 != "" {
+        f = ($2 == "rad") ? 180 / 3.141592653589793 : 1; print $3 "," $5 * f "," $6 * f }' "$dir/morris.csv" > "$tmp/morris_$m.dat"
+    [ -s "$tmp/morris_$m.dat" ] || continue
+    local lab; lab=$(label_of "$m")
+    gp "set datafile nocolumnheaders; set output '$out/morris_$m.png';
+        set title '$name: Morris screening of $lab'; set xlabel 'mu* (mean |elementary effect|)'; set ylabel 'sigma';
+        set xrange [0:*]; set yrange [0:*]; set offsets graph 0, graph 0.25, graph 0.1, 0; unset key;
+        plot '$tmp/morris_$m.dat' using 2:3 with points pt 7 ps 1.5 lc rgb '#1b9e77',
+             '' using 2:3:1 with labels offset 1, 0.7 left font ',9'"
+  done
+}
+
 # ---- the friction rig -------------------------------------------------------
 friction_figures() {
   gp "set output '$out/rig_presliding.png'; set title 'LuGre presliding: friction force against displacement';
@@ -288,6 +324,8 @@ elif [ -f "$dir/summary.csv" ]; then
     done
   fi
   sweep_figures "$name"
+  [ -f "$dir/sobol.csv" ] && sobol_figures "$name"
+  [ -f "$dir/morris.csv" ] && morris_figures "$name"
 else
   echo "plot.sh: $dir is not a cranesim results folder" >&2; exit 2
 fi

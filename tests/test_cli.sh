@@ -444,5 +444,66 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR == 3 { exit !($c["be
   && ok || bad "summary.csv: the 4 s slew without friction is beyond the model"
 grep -qE "^\| 1 \| off \| 525 \| 4 \| 4 \| [0-9.]+ \|.*\| lifts off, beyond the model" "$tmp/effect/report.md" && ok || bad "report.md summary: marks and 4 digits"
 
+# global sensitivity: sobol indices the same on 1 and 2 threads and after
+# a SIGKILL and --resume; morris; distributions; from_fit and its refusals
+sob=tests/data/studies/sobol_small.ini
+expect 0 "40 cases" -- "$exe" check "$sob"
+expect 0 "40 of 40 cases done \(0 failed" -- "$exe" run "$sob" --out "$tmp/sob1" --threads 1
+expect 0 "sobol.csv, sobol.md" -- "$exe" run "$sob" --out "$tmp/sob2" --threads 2
+for f in sobol.csv sobol.md summary.csv; do cmp -s "$tmp/sob1/$f" "$tmp/sob2/$f" && ok || bad "sobol: $f differs between 1 and 2 threads"; done
+[ "$(grep -c '^max_sway,' "$tmp/sob1/sobol.csv")" -eq 3 ] && ok || bad "sobol.csv: 3 indices of max_sway"
+grep -q "^On 8 of 8 samples" "$tmp/sob1/sobol.md" && ok || bad "sobol.md: the samples the indices rest on"
+awk -F, 'NR > 1 && $1 == "max_sway" && $2 == "rope.length" { exit !($3 > 0.3 && $6 >= $3 - 0.05 && $4 < $3 && $5 > $3) } ' "$tmp/sob1/sobol.csv" \
+  && ok || bad "sobol: the rope drives the sway: $(grep '^max_sway,rope' "$tmp/sob1/sobol.csv")"
+"$exe" run "$sob" --out "$tmp/sobk" --threads 1 > /dev/null 2>&1 & victim=$!
+for _ in $(seq 1 200); do [ "$(ls "$tmp/sobk/cases" 2>/dev/null | grep -c '^[0-9]*\.csv$')" -ge 3 ] && break; sleep 0.05; done
+kill -KILL "$victim"; wait "$victim" 2>/dev/null
+n=$(ls "$tmp/sobk/cases" | grep -c '^[0-9]*\.csv$')
+[ "$n" -ge 1 ] && [ "$n" -lt 40 ] && ok || bad "sobol: $n cases stored when killed"
+expect 0 "40 of 40 cases done \(0 failed, $n from an earlier run\)" -- "$exe" run "$sob" --out "$tmp/sobk" --resume --threads 2
+for f in sobol.csv sobol.md summary.csv; do cmp -s "$tmp/sob1/$f" "$tmp/sobk/$f" && ok || bad "sobol: $f differs after SIGKILL and --resume"; done
+expect 0 "16 of 16 cases done" -- "$exe" run tests/data/studies/morris_small.ini --out "$tmp/mor" --threads 2
+awk -F, 'NR > 1 && $1 == "max_sway" { n++; if (!($5 >= 0 && $8 == 4)) bad = 1 } END { exit bad || n != 3 }' "$tmp/mor/morris.csv" \
+  && ok || bad "morris.csv: mu* of 3 parameters on 4 effects each"
+grep -q "^## max_sway \[deg\]" "$tmp/mor/morris.md" && ok || bad "morris.md: a table per headline metric"
+u=$tmp/uq; mkdir -p "$u/fit"
+sweep() { # file mode lines...
+  local f=$1 mode=$2; shift 2
+  printf '[study]\nname = uq\ncompare = friction\n[sim]\nduration = 3\nrtol = 1e-6\n[drive2]\nt0 = 0\nduration = 3\n[sweep]\nmode = %s\nseed = 5\n' "$mode" > "$f"
+  printf '%s\n' "$@" >> "$f"
+}
+fitcsv() { # verdict determined
+  { echo "parameter,unit,value,std_error,rel_std_error,determined,at_bound,start,lo,hi,log,corr_lugre.j2.mu_k,corr_lugre.j2.mu_s,verdict"
+    echo "lugre.j2.mu_k,-,0.1,0.004,0.04,$2,no,0.13,0.05,0.3,0,1.0000,-0.5000,$1"
+    echo "lugre.j2.mu_s,-,0.15,0.006,0.04,yes,no,0.2,0.05,0.4,1,-0.5000,1.0000,$1"; } > "$u/fit/fit.csv"
+}
+fitcsv converged yes
+sweep "$u/uq.ini" lhs "samples = 6" "from_fit = fit" "load.mass = lognormal(1000, 1.2)"
+expect 0 "lugre.j2.mu_s +from the fit: 0.15, standard error 0.006 - \(log scale\)" -- "$exe" check "$u/uq.ini"
+expect 0 "12 of 12 cases done" -- "$exe" run "$u/uq.ini" --out "$u/r" --threads 2
+grep -qE "^\| tdr2_peak \| [-+][0-9.e+-]+ % \(95 %: [-+][0-9.e+-]+ … [-+][0-9.e+-]+ %\)" "$u/r/stats.md" && ok || bad "stats.md: friction effect with its interval: $(grep tdr2_peak "$u/r/stats.md")"
+awk -F, 'NR > 1 && $1 == "max_sway" { n++ } END { exit n != 4 }' "$u/r/stats.csv" && ok || bad "stats.csv: max_sway on, off, effect, effect_rel"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 { if ($c["lugre.j2.mu_k"] == 0.1 || $c["lugre.j2.mu_k"] == "") bad = 1 } END { exit bad }' "$u/r/summary.csv" \
+  && ok || bad "from_fit: drawn values in summary.csv"
+fitcsv "NOT converged" yes
+expect 2 "uq.ini:14: sweep.from_fit: the fit in .*fit.csv did not converge \(verdict: NOT converged\)" -- "$exe" check "$u/uq.ini"
+fitcsv converged no
+expect 2 "sweep.from_fit: the fit in .*fit.csv does not determine lugre.j2.mu_k" -- "$exe" check "$u/uq.ini"
+fitcsv converged yes
+sweep "$u/s.ini" sobol "samples = 4" "from_fit = fit"
+expect 2 "from_fit is for mode = random or lhs" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" lhs "samples = 4" "from_fit = fit" "lugre.j2.mu_k = range(0.05, 0.1)"
+expect 2 "s.ini:15: lugre.j2.mu_k: swept twice: from_fit draws it already" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" morris "samples = 2" "load.mass = normal(1000, 100)"
+expect 2 "s.ini:14: load.mass: mode = morris steps over a grid of levels between finite bounds" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" random "samples = 2" "load.mass = normal(1000, 0)"
+expect 2 "s.ini:14: load.mass: the standard deviation must be > 0" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" random "samples = 2" "load.mass = triangular(500, 2000, 1500)"
+expect 2 "s.ini:14: load.mass: the mode must lie in \[lo, hi\]" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" grid "load.mass = normal(1000, 10)"
+expect 2 "s.ini:13: load.mass: normal\(\) is for mode = lhs, random, sobol or morris" -- "$exe" check "$u/s.ini"
+sweep "$u/s.ini" sobol "samples = 2" "levels = 4" "load.mass = range(500, 600)"
+expect 2 "s.ini:14: sweep.levels: levels is for mode = morris" -- "$exe" check "$u/s.ini"
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
