@@ -53,6 +53,8 @@ static void include_md(FILE *out, const char *dir, const char *name) {
 
 static const char *caption(const char *png) {
   static const struct { const char *part, *text; } C[] = {
+      {"sobol_", "Sobol indices: first order beside total, with 95 % bootstrap intervals"},
+      {"morris_", "Morris screening: mu* against sigma"},
       {"fig3_trajectory", "Load trajectory in the x-y plane (the paper's Fig. 3)"},
       {"fig4_drives", "Drive torques of joints 2-4 and drive force of joint 5 (the paper's Fig. 4)"},
       {"sway", "Rope angle from the vertical"},
@@ -390,6 +392,9 @@ csStatus cs_report_write(const char *dir, csError *err) {
   include_md(out, dir, "fit.md");
   include_md(out, dir, "compare.md");
   include_md(out, dir, "sensitivity.md");
+  include_md(out, dir, "stats.md");
+  include_md(out, dir, "sobol.md");
+  include_md(out, dir, "morris.md");
   section_rig(out, dir, line, LINE_MAX);
   section_figures(out, dir);
   section_cases(out, dir);

@@ -3,7 +3,8 @@
 # (one thread per rank) gives the tables and case files of a single-process
 # run byte for byte, and so does a fit whose starts are spread over the
 # ranks; --resume under mpirun completes a run whose cases were partly
-# removed; the MPI build also runs without mpirun.
+# removed; a sobol sweep's indices are those of one process; the MPI
+# build also runs without mpirun.
 #   test_mpi.sh PLAIN_EXE MPI_EXE
 set -u
 exe=$1; mpiexe=$2
@@ -45,6 +46,15 @@ check "resumed tables identical" 'same_tables "$tmp/single" "$tmp/ranks"'
 # three ranks, two threads on rank 0: the same tables again
 out=$(mpirun -n 3 "$mpiexe" run "$study" --threads 1 --out "$tmp/three" 2>&1); rc=$?
 check "mpirun -n 3 exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/three"'
+
+# a sobol sweep over 2 ranks: the indices of a single-process run
+sob=$here/data/studies/sobol_small.ini
+"$exe" run "$sob" --threads 2 --out "$tmp/sob1" >/dev/null 2>&1
+out=$(mpirun -n 2 "$mpiexe" run "$sob" --threads 1 --out "$tmp/sob2" 2>&1); rc=$?
+check "sobol under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+for f in sobol.csv sobol.md summary.csv; do
+  check "sobol over 2 ranks: $f identical" 'cmp -s "$tmp/sob1/$f" "$tmp/sob2/$f"'
+done
 
 # fits over 2 ranks give the files of a one-process fit: BOBYQA's 4
 # starts spread over the ranks (fit_rig_steady), and least squares with the
