@@ -319,6 +319,9 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
               "change = change / |without|, for metrics whose relative change means something (the "
               "others, signed margins and times, get the change alone); angles in degrees.\n\n");
   effect_table(md, st, c, use, work);
+  if (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM)
+    fprintf(md, "\nOver drawn points the ranges above are the draws' extremes: stats.md gives each effect's median "
+                "with the interval holding 95 %% of the draws.\n");
   /* validity */
   fprintf(md, "\n## Validity\n\nlifts off: a support force went below 0 (linear supports pull; a "
               "real wheel would leave the ground). beyond the model: the support forces' centre of "

@@ -106,6 +106,15 @@ static int gather(const csStudy *st, const csCaseVals *c, int i, int v, double *
   return n;
 }
 
+/* a relative change as a signed percentage without exponents: +18.3 %,
+ * +0.071 %, +5731 % */
+static void md_percent(FILE *md, double r) {
+  double v = 100 * r, a = fabs(v);
+  if (a >= 100) fprintf(md, "%+.0f %%", v);
+  else if (a >= 1) fprintf(md, "%+.1f %%", v);
+  else fprintf(md, "%+.2g %%", v);
+}
+
 csStatus cs_tables_stats(const csStudy *st, const char *dir, csError *err) {
   csCaseVals *c = read_all(st, dir);
   double *w = malloc(sizeof(double) * (size_t)(st->npoints > 0 ? st->npoints : 1));
@@ -180,8 +189,13 @@ csStatus cs_tables_stats(const csStudy *st, const char *dir, csError *err) {
       int nr = rel ? gather(st, c, i, 3, w) : 0;
       csSummary r = summarize(w, nr);
       fprintf(md, "| %s | ", in->name);
-      if (nr) fprintf(md, "%+.3g %% (95 %%: %+.3g … %+.3g %%)", 100 * r.q[1], 100 * r.q[0], 100 * r.q[2]);
-      else fprintf(md, "–");
+      if (nr) {
+        md_percent(md, r.q[1]), fprintf(md, " (95 %%: ");
+        md_percent(md, r.q[0]), fprintf(md, " … ");
+        md_percent(md, r.q[2]), fprintf(md, ")");
+      } else {
+        fprintf(md, "–");
+      }
       fprintf(md, " | ");
       if (n) {
         cs_md_value(md, in->unit, a.q[1], 1), fprintf(md, " %s (95 %%: ", cs_md_unit(in->unit));

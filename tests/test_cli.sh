@@ -481,7 +481,7 @@ fitcsv converged yes
 sweep "$u/uq.ini" lhs "samples = 6" "from_fit = fit" "load.mass = lognormal(1000, 1.2)"
 expect 0 "lugre.j2.mu_s +from the fit: 0.15, standard error 0.006 - \(log scale\)" -- "$exe" check "$u/uq.ini"
 expect 0 "12 of 12 cases done" -- "$exe" run "$u/uq.ini" --out "$u/r" --threads 2
-grep -qE "^\| tdr2_peak \| [-+][0-9.e+-]+ % \(95 %: [-+][0-9.e+-]+ … [-+][0-9.e+-]+ %\)" "$u/r/stats.md" && ok || bad "stats.md: friction effect with its interval: $(grep tdr2_peak "$u/r/stats.md")"
+grep -qE "^\| tdr2_peak \| [-+][0-9.e+-]+ % \(95 %: [-+][0-9.e+-]+ % … [-+][0-9.e+-]+ %\)" "$u/r/stats.md" && ok || bad "stats.md: friction effect with its interval: $(grep tdr2_peak "$u/r/stats.md")"
 awk -F, 'NR > 1 && $1 == "max_sway" { n++ } END { exit n != 4 }' "$u/r/stats.csv" && ok || bad "stats.csv: max_sway on, off, effect, effect_rel"
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 { if ($c["lugre.j2.mu_k"] == 0.1 || $c["lugre.j2.mu_k"] == "") bad = 1 } END { exit bad }' "$u/r/summary.csv" \
   && ok || bad "from_fit: drawn values in summary.csv"
