@@ -57,6 +57,22 @@ static void test_sobol(void) {
   NOTE("interval widths N = 1024 over N = 4096: %.2f on average (1/sqrt(N): 2)", ratio);
   CHECK(ratio > 1.6 && ratio < 2.5, "interval widths shrink by %g from N = 1024 to 4096, not about 2", ratio);
   for (int j = 0; j < 6; j++) CHECK(ws[j] / w[j] > 1.3 && ws[j] / w[j] < 3.0, "width ratio %d: %g", j, ws[j] / w[j]);
+  /* the design: row 2 + i of a sample is A with column i from B */
+  {
+    int n = 16, k = 4, bad = 0;
+    double *u = malloc(sizeof(double) * (size_t)n * (k + 2) * k);
+    csError err;
+    cs_sobol_design(n, k, u, &err);
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < k; i++)
+        for (int c = 0; c < k; c++) {
+          const double *s = u + (size_t)j * (k + 2) * k, *ab = s + (size_t)(2 + i) * k;
+          bad += ab[c] != (c == i ? s[k + c] : s[c]);
+          bad += !(s[c] > 0 && s[c] < 1);
+        }
+    CHECK(bad == 0, "%d entries of the Saltelli design are not A with one column of B, inside (0, 1)", bad);
+    free(u);
+  }
   /* a failed case drops its whole sample */
   {
     int n = 64, k = 3, rows = n * (k + 2), used = 0;
