@@ -447,6 +447,8 @@ grep -qE "^\| 1 \| off \| 525 \| 4 \| 4 \| [0-9.]+ \|.*\| lifts off, beyond the 
 # global sensitivity: sobol indices the same on 1 and 2 threads and after
 # a SIGKILL and --resume; morris; distributions; from_fit and its refusals
 sob=tests/data/studies/sobol_small.ini
+expect 0 "study sobol_crane \(sweep, sobol\): 2048 sweep points" -- "$exe" check studies/sobol_crane.ini
+expect 0 "study morris_crane \(sweep, morris\): 140 sweep points" -- "$exe" check studies/morris_crane.ini
 expect 0 "40 cases" -- "$exe" check "$sob"
 expect 0 "40 of 40 cases done \(0 failed" -- "$exe" run "$sob" --out "$tmp/sob1" --threads 1
 expect 0 "sobol.csv, sobol.md" -- "$exe" run "$sob" --out "$tmp/sob2" --threads 2
