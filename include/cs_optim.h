@@ -113,9 +113,10 @@ typedef struct {
 
 /* a fit's first start (optimize.init): the variables' starts into x, and
  * where the data give them (init = inverse, or auto with a rig record)
- * the inverse model's estimate, said in note
- * (empty: the given start) */
-csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, csError *err);
+ * the inverse model's estimate, said in note (empty: the given start);
+ * x_curve (NULL: not wanted) the estimate before its refinements (the
+ * law along imposed motion, the shot cycles), x itself when none ran */
+csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, char *note, size_t n, csError *err);
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,
                       csError *err);

@@ -858,7 +858,7 @@ static int var_index(const csStudy *st, const char *name) {
 
 static double clamp_to(const csVariable *v, double x) { return fmin(fmax(x, v->lo), v->hi); }
 
-csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t nnote, csError *err) {
+csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, char *note, size_t nnote, csError *err) {
   note[0] = '\0';
   csInvSamples s;
   csInvTracks tracks;
@@ -965,6 +965,7 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t n
     shoot_reset(&shoot);
     shoot.features = 0;
   }
+  if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
   int shot = (have_curve || have_stiff) && nfit > 0 && shoot.n > 0 && shoot_fit(&shoot, fit, lo, hi, th1, &rms) == 0;
   if (shot) {
     memcpy(th, th1, sizeof th);

@@ -76,6 +76,6 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
  * x (clamped into their bounds), the others left as given; what was done
  * into note (empty: nothing).  CS_OK, or an error when out of memory. */
-csStatus cs_fit_inverse_start(const csStudy *st, double *x, char *note, size_t nnote, csError *err);
+csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, char *note, size_t nnote, csError *err);
 
 #endif

@@ -215,27 +215,30 @@ static void start_points(const csStudy *st, int K, double (*u0)[CS_MAX_VARS], in
 
 /* a fit's first start from its data (optimize.init, init.c): u0 and
  * rep->x_start; auto takes it when a fit record simulates the rig's mass */
-csStatus cs_fit_data_start(const csStudy *st, double *x, char *note, size_t n, csError *err) {
+csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, char *note, size_t n, csError *err) {
   note[0] = '\0';
   for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
+  if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars);
   int want = st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
   for (int r = 0; r < st->nrecords && st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_AUTO; r++) {
     const csRecord *rec = &st->record[r];
     want |= rec->role == CS_ROLE_FIT && rec->kind != CS_REC_CRANE;
   }
-  return want ? cs_fit_inverse_start(st, x, note, n, err) : CS_OK;
+  return want ? cs_fit_inverse_start(st, x, x_curve, note, n, err) : CS_OK;
 }
 
-/* the objectives at the given start and at x (the data's) */
-static void two_objectives(const csStudy *st, csFitWork *const *works, int threads, const double *x, double f[2]) {
+/* the objectives at the given start, at x (the data's) and at y (the
+ * data's before its refinements) */
+static void three_objectives(const csStudy *st, csFitWork *const *works, int threads, const double *x,
+                             const double *y, double f[3]) {
   int N = cs_fit_size(st);
-  double pts[2][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * 2);
-  int ok[2] = {0, 0};
-  for (int k = 0; k < st->nvars; k++) pts[0][k] = st->var[k].start, pts[1][k] = x[k];
-  f[0] = f[1] = INFINITY;
+  double pts[3][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * 3);
+  int ok[3] = {0, 0, 0};
+  for (int k = 0; k < st->nvars; k++) pts[0][k] = st->var[k].start, pts[1][k] = x[k], pts[2][k] = y[k];
+  f[0] = f[1] = f[2] = INFINITY;
   if (!R) return;
-  cs_fit_batch(works, threads, 2, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
-  for (int p = 0; p < 2; p++) {
+  cs_fit_batch(works, threads, 3, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
+  for (int p = 0; p < 3; p++) {
     double a = 0;
     for (int i = 0; ok[p] && i < N; i++) a += R[(size_t)p * N + i] * R[(size_t)p * N + i];
     if (ok[p] && isfinite(a)) f[p] = a;
@@ -281,15 +284,23 @@ static void sigma1_scan(const csStudy *st, csFitWork *const *works, int threads,
 
 static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *const *works, int threads, double *u0,
                            csError *err) {
-  double x[CS_MAX_VARS], f[2];
-  csStatus s = cs_fit_data_start(st, x, rep->init_note, sizeof rep->init_note, err);
+  double x[CS_MAX_VARS], y[CS_MAX_VARS], f[3];
+  csStatus s = cs_fit_data_start(st, x, y, rep->init_note, sizeof rep->init_note, err);
   if (s != CS_OK || !rep->init_note[0]) return s;
+  int refined = memcmp(x, y, sizeof(double) * (size_t)st->nvars) != 0;
   sigma1_scan(st, works, threads, x, rep->init_note, sizeof rep->init_note);
-  /* the safer of the two: a data start the records follow less well than
-   * the given one is not taken (the equation error is only a guess of the
-   * output error) */
-  two_objectives(st, works, threads, x, f);
+  /* the safest of three: a data start the records follow less well than
+   * the given one is not taken (an equation error, or cycles shot from
+   * their own starts, only guess the output error), nor a refinement that
+   * they follow less well than the curve's estimate it began from */
+  three_objectives(st, works, threads, x, refined ? y : x, f);
   size_t len = strlen(rep->init_note);
+  if (refined && f[2] < f[1]) {
+    memcpy(x, y, sizeof x);
+    len += (size_t)snprintf(rep->init_note + len, sizeof rep->init_note - len,
+                            "; the refinements not taken (objective %.4g after them, %.4g before)", f[1], f[2]);
+    f[1] = f[2];
+  }
   if (!(f[1] <= f[0])) {
     snprintf(rep->init_note + len, sizeof rep->init_note - len,
              "; not taken: the objective there is %.4g, at the given start %.4g", f[1], f[0]);
