@@ -10,6 +10,20 @@
  * constant deceleration.  Tables: monotone cubic (Fritsch-Carlson)
  * interpolation, held constant outside the table. */
 void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot);
+/* with a shaper (p->shaper.nimp > 0) the moves' sum (or the table) is
+ * replaced by sum_i a_i (the same at t - t_i); q0 stays */
+
+/* a shaper's impulses: times t[] (s) and amplitudes a[] of kind (csShaperKind)
+ * for an undamped natural frequency f (Hz, > 0), damping ratio zeta (0 <= zeta
+ * < 1) and, for EI, the residual vibration vtol; returns their number (0 for
+ * none).  With the damped period T_d = 1 / (f sqrt(1 - zeta^2)) and
+ * K = exp(-zeta pi / sqrt(1 - zeta^2)):
+ *   ZV:  [1, K] / (1 + K) at [0, T_d/2]
+ *   ZVD: [1, 2K, K^2] / (1 + K)^2 at [0, T_d/2, T_d]
+ *   EI:  [(1 + V)/4, (1 - V)/2, (1 + V)/4] at [0, T_d/2, T_d] (the undamped
+ *        form; zeta only changes T_d) */
+int cs_shaper_impulses(int kind, double f, double zeta, double vtol, double *t,
+                       double *a);
 
 /* time at which the last move (or the table) has ended */
 double cs_drive_end(const csProfile *p);

@@ -82,9 +82,29 @@ typedef struct {
                                 accelerating (and again decelerating) */
 } csMove;
 
+/* an input shaper on a drive's driving function (Singer and Seering 1990,
+ * Singhose): the reference becomes the sum of copies of the moves (or the
+ * table) shifted by imp_t[i] and scaled by imp_a[i] (the amplitudes add up
+ * to 1) */
+enum { CS_SHAPER_MAX = 3 };
+typedef enum { CS_SHAPER_NONE = 0, CS_SHAPER_ZV = 1, CS_SHAPER_ZVD = 2, CS_SHAPER_EI = 3 } csShaperKind;
+typedef struct {
+  int kind;                  /* csShaperKind */
+  double frequency;          /* Hz, undamped natural frequency (0: the load's
+                                pendulum, cs_pendulum_frequency) */
+  double damping;            /* -, damping ratio zeta of the mode */
+  double vtol;               /* -, EI: residual vibration allowed at the
+                                design frequency */
+  /* derived by cs_model_finalize(): */
+  int nimp;                  /* impulses (0: no shaper) */
+  double imp_t[CS_SHAPER_MAX]; /* s, impulse times */
+  double imp_a[CS_SHAPER_MAX]; /* -, impulse amplitudes */
+} csShaper;
+
 typedef struct {
   double q0;                 /* rad or m, reference before the moves */
   csMove move[CS_MAX_MOVES];
+  csShaper shaper;           /* applied to the moves or the table */
   int ntable;                /* > 0: q_dr from the table, q0 and moves unused */
   const double *table;       /* ntable x 3, row-major: t (s, increasing), q
                                 (rad or m), slope (rad/s or m/s, monotone
@@ -194,6 +214,12 @@ static inline int cs_face_joint(int f) { return f < CS_F5 ? f / 3 : 3; }
 
 /* fill m with the embedded default crane of MODEL.md and default settings */
 void cs_model_default(csModel *m);
+
+/* the natural frequency (Hz) of the load's pendulum, linearised: a point
+ * mass on the rope stretched by its static load, L = l_r0 + m g / s_r,
+ * f = sqrt(g / L) / (2 pi) (the crane's own motion and the rope's
+ * damping left out) */
+double cs_pendulum_frequency(const csModel *m);
 
 /* check cross-parameter consistency and compute the derived fields */
 csStatus cs_model_finalize(csModel *m, csError *err);

@@ -20,7 +20,9 @@ typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM, CS_PARAM_FILE } csPar
 /* flags: CS_LO_OPEN: the lower bound itself is not allowed; CS_ALIAS:
  * a group of fields other entries own (left out of the fingerprint, which
  * they already cover) */
-enum { CS_LO_OPEN = 1, CS_ALIAS = 2 };
+/* CS_SHAPER_KEY: a drive shaper's setting, in the fingerprint only when a
+ * drive has a shaper (cs_param_hash) */
+enum { CS_LO_OPEN = 1, CS_ALIAS = 2, CS_SHAPER_KEY = 4 };
 
 typedef struct {
   const char *name;     /* dotted name, e.g. "rope.stiffness" */

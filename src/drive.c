@@ -3,6 +3,10 @@
 
 #include <math.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 /* one move: displacement and rate at t */
 static void move_eval(const csMove *mv, double t, double *q, double *qd) {
   *q = *qd = 0.0;
@@ -49,33 +53,35 @@ static int table_find(const csProfile *p, double t) {
   return lo;
 }
 
-void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
-  if (p->ntable > 0) {
-    const double *tab = p->table;
-    int n = p->ntable;
-    if (t <= tab[0] || n == 1) {
-      *q = tab[1];
-      *qdot = 0.0;
-      return;
-    }
-    if (t >= tab[3 * (n - 1)]) {
-      *q = tab[3 * (n - 1) + 1];
-      *qdot = 0.0;
-      return;
-    }
-    int k = table_find(p, t);
-    const double *a = tab + 3 * k, *b = a + 3;
-    double h = b[0] - a[0], s = (t - a[0]) / h;
-    double y0 = a[1], y1 = b[1];
-    double m0 = a[2] * h, m1 = b[2] * h;
-    double s2 = s * s, s3 = s2 * s;
-    *q = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 +
-         (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1;
-    *qdot = ((6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 +
-             (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1) / h;
+/* the table at t: monotone cubic, held outside */
+static void table_eval(const csProfile *p, double t, double *q, double *qdot) {
+  const double *tab = p->table;
+  int n = p->ntable;
+  if (t <= tab[0] || n == 1) {
+    *q = tab[1];
+    *qdot = 0.0;
     return;
   }
-  double sq = p->q0, sqd = 0.0;
+  if (t >= tab[3 * (n - 1)]) {
+    *q = tab[3 * (n - 1) + 1];
+    *qdot = 0.0;
+    return;
+  }
+  int k = table_find(p, t);
+  const double *a = tab + 3 * k, *b = a + 3;
+  double h = b[0] - a[0], s = (t - a[0]) / h;
+  double y0 = a[1], y1 = b[1];
+  double m0 = a[2] * h, m1 = b[2] * h;
+  double s2 = s * s, s3 = s2 * s;
+  *q = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 +
+       (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1;
+  *qdot = ((6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 +
+           (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1) / h;
+}
+
+/* the sum of the moves at t, started from q0 */
+static void moves_eval(const csProfile *p, double q0, double t, double *q, double *qdot) {
+  double sq = q0, sqd = 0.0;
   for (int k = 0; k < CS_MAX_MOVES; k++) {
     double a, b;
     move_eval(&p->move[k], t, &a, &b);
@@ -86,15 +92,61 @@ void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
   *qdot = sqd;
 }
 
+void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot) {
+  const csShaper *sh = &p->shaper;
+  if (sh->nimp == 0) { /* unshaped: exactly as without shapers */
+    if (p->ntable > 0) table_eval(p, t, q, qdot);
+    else moves_eval(p, p->q0, t, q, qdot);
+    return;
+  }
+  double sq = p->ntable > 0 ? 0.0 : p->q0, sqd = 0.0;
+  for (int i = 0; i < sh->nimp; i++) {
+    double a, b;
+    if (p->ntable > 0) table_eval(p, t - sh->imp_t[i], &a, &b);
+    else moves_eval(p, 0.0, t - sh->imp_t[i], &a, &b);
+    sq += sh->imp_a[i] * a;
+    sqd += sh->imp_a[i] * b;
+  }
+  *q = sq;
+  *qdot = sqd;
+}
+
+int cs_shaper_impulses(int kind, double f, double zeta, double vtol, double *t,
+                       double *a) {
+  if (kind == CS_SHAPER_NONE || !(f > 0.0)) return 0;
+  double rz = sqrt(1.0 - zeta * zeta);
+  double Td = 1.0 / (f * rz), K = exp(-zeta * M_PI / rz);
+  t[0] = 0.0;
+  t[1] = 0.5 * Td;
+  t[2] = Td;
+  if (kind == CS_SHAPER_ZV) {
+    a[0] = 1.0 / (1.0 + K);
+    a[1] = K / (1.0 + K);
+    return 2;
+  }
+  if (kind == CS_SHAPER_ZVD) {
+    double d = (1.0 + K) * (1.0 + K);
+    a[0] = 1.0 / d;
+    a[1] = 2.0 * K / d;
+    a[2] = K * K / d;
+    return 3;
+  }
+  a[0] = 0.25 * (1.0 + vtol);
+  a[1] = 0.5 * (1.0 - vtol);
+  a[2] = 0.25 * (1.0 + vtol);
+  return 3;
+}
+
 double cs_drive_end(const csProfile *p) {
-  if (p->ntable > 0) return p->table[3 * (p->ntable - 1)];
+  double shift = p->shaper.nimp > 0 ? p->shaper.imp_t[p->shaper.nimp - 1] : 0.0;
+  if (p->ntable > 0) return p->table[3 * (p->ntable - 1)] + shift;
   double e = 0.0;
   for (int k = 0; k < CS_MAX_MOVES; k++) {
     const csMove *mv = &p->move[k];
     if (mv->kind != CS_MOVE_NONE && mv->delta != 0.0)
       e = fmax(e, mv->t0 + fmax(mv->duration, 0.0));
   }
-  return e;
+  return e > 0.0 ? e + shift : e;
 }
 
 /* the secant slope of interval k of a table */

@@ -67,6 +67,7 @@ static void default_drives(csModel *m) {
     r->move[0] = (csMove){CS_MOVE_QUINTIC, 1.0, 8.0, dq[j], 0.25};
     for (int k = 1; k < CS_MAX_MOVES; k++)
       r->move[k] = (csMove){CS_MOVE_NONE, 0.0, 0.0, 0.0, 0.25};
+    r->shaper = (csShaper){.kind = CS_SHAPER_NONE, .frequency = 0.0, .damping = 0.0, .vtol = 0.05};
   }
 
   /* joint geometry */
@@ -229,7 +230,18 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
     m->face_r[3 * j + 2] = m->thrust_k[j];
   }
   m->face_r[CS_F5] = 1.0;
+  /* the shapers' impulses, at the frequency given or the pendulum's */
+  for (int j = 0; j < CS_ND; j++) {
+    csShaper *sh = &m->drive[j].ref.shaper;
+    double f = sh->frequency > 0.0 ? sh->frequency : cs_pendulum_frequency(m);
+    sh->nimp = cs_shaper_impulses(sh->kind, f, sh->damping, sh->vtol, sh->imp_t, sh->imp_a);
+  }
   return CS_OK;
+}
+
+double cs_pendulum_frequency(const csModel *m) {
+  double L = m->rope_l0 + m->load_mass * m->gravity / m->rope_stiff;
+  return sqrt(m->gravity / L) / (2.0 * 3.14159265358979323846);
 }
 
 void cs_model_copy(csModel *dst, const csModel *src) {

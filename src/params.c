@@ -55,7 +55,15 @@
   MOVE(s, ".", i, 0, "1", u, hi - lo), MOVE(s, ".move2.", i, 1, "2", u, hi - lo), \
   MOVE(s, ".move3.", i, 2, "3", u, hi - lo), MOVE(s, ".move4.", i, 3, "4", u, hi - lo), \
   {s ".table", "file", CS_PARAM_FILE, OFF(drive[i].ref), 1, 0, 0, 0, 0, NULL, \
-   "'FILE.csv [rad|deg|m]': (t, q) points replacing q0 and the moves"}
+   "'FILE.csv [rad|deg|m]': (t, q) points replacing q0 and the moves"}, \
+  {s ".shaper.kind", "-", CS_PARAM_ENUM, OFF(drive[i].ref.shaper.kind), 1, 0, 0, 0, CS_SHAPER_KEY, "none|zv|zvd|ei", \
+   "input shaper convolved with the moves (or the table): none, zero vibration, ZV and derivative, extra insensitive"}, \
+  {s ".shaper.frequency", "Hz", CS_PARAM_REAL, OFF(drive[i].ref.shaper.frequency), 1, 0, 0, 100, CS_SHAPER_KEY, NULL, \
+   "shaper: undamped natural frequency of the mode (0: the load's pendulum sqrt(g/L)/(2 pi), L the statically stretched rope)"}, \
+  {s ".shaper.damping", "-", CS_PARAM_REAL, OFF(drive[i].ref.shaper.damping), 1, 0, 0, 0.9, CS_SHAPER_KEY, NULL, \
+   "shaper: damping ratio zeta of the mode"}, \
+  {s ".shaper.vtol", "-", CS_PARAM_REAL, OFF(drive[i].ref.shaper.vtol), 1, 0, 0, 0.5, CS_SHAPER_KEY, NULL, \
+   "shaper ei: residual vibration allowed at the design frequency (fraction of the unshaped)"}
 
 /* revolute joint geometry */
 #define RJOINT(s, i)                                                         \
@@ -417,9 +425,14 @@ static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
 }
 
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
+  /* the shapers' keys count only when a drive has one: a model without
+   * shapers keeps the fingerprint it had before they existed */
+  int shaped = 0;
+  for (int j = 0; j < CS_ND; j++) shaped |= m->drive[j].ref.shaper.kind != CS_SHAPER_NONE;
   for (int i = 0; i < NREG; i++) {
     const csParamInfo *p = &REG[i];
     if (p->flags & CS_ALIAS) continue;
+    if ((p->flags & CS_SHAPER_KEY) && !shaped) continue;
     if (p->type == CS_PARAM_FILE) {
       const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
       h = fnv(h, &pr->ntable, sizeof pr->ntable);
