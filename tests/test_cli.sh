@@ -27,6 +27,20 @@ expect 2 "--set: sim.duration: 'soon' is not a number" -- "$exe" simulate --set 
 expect 2 "needs a value" -- "$exe" simulate --set
 expect 2 "unknown option '--sett'" -- "$exe" simulate --sett a=1
 expect 2 "tests/data/bad_unknown.ini:5: rope.lenght: unknown parameter" -- "$exe" simulate tests/data/bad_unknown.ini
+# input shapers: a ZV shaper on the slew lowers the default run's residual
+# sway; a bad kind is refused with its key (and file and line in a file)
+expect 2 "--set: drive2.shaper.kind: 'zw' is not one of none\|zv\|zvd\|ei" -- "$exe" simulate --set drive2.shaper.kind=zw
+printf '[drive2]\nshaper.kind = zv\nshaper.frequency = -1\n' > "$tmp/bad_shaper.ini"
+expect 2 "bad_shaper.ini:3: drive2.shaper.frequency: value -1 Hz is out of bounds" -- "$exe" simulate "$tmp/bad_shaper.ini"
+if "$exe" simulate --out "$tmp/sh_none" > /dev/null 2>&1 &&
+   "$exe" simulate --set drive2.shaper.kind=zv --out "$tmp/sh_zv" > /dev/null 2>&1; then
+  r0=$(awk -F, '$1 == "residual_sway" {print $2}' "$tmp/sh_none/metrics.csv")
+  r1=$(awk -F, '$1 == "residual_sway" {print $2}' "$tmp/sh_zv/metrics.csv")
+  awk -v a="$r1" -v b="$r0" 'BEGIN {exit !(a > 0 && a < 0.7 * b)}' && ok \
+    || bad "drive2.shaper.kind=zv: residual_sway $r1 not below 0.7 x the unshaped $r0"
+else
+  bad "simulate with drive2.shaper.kind=zv failed"
+fi
 expect 2 "tests/data/bad_syntax.ini:3: malformed line" -- "$exe" simulate tests/data/bad_syntax.ini
 expect 2 "tests/data/bad_bounds.ini:3: load.mass: value -3" -- "$exe" simulate tests/data/bad_bounds.ini
 expect 2 "tests/data/bad_duplicate.ini:4: rope.length: set twice" -- "$exe" simulate tests/data/bad_duplicate.ini
