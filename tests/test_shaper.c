@@ -116,7 +116,7 @@ int main(void) {
     CHECK(residual(&p, f, z, tend) / r0 < roff / 3, "zvd less sensitive than zv");
   }
   /* EI (undamped): V at the design frequency, zero at the two frequencies
-   * f (1 +- sqrt(...)) around it; below V between them */
+   * where cos(pi f'/f) = -(1 - V)/(1 + V), f (1 +- 0.14); below V between them */
   shaped(&p, CS_SHAPER_NONE, f, 0, V);
   double r0 = residual(&p, f, 0, 20.0);
   shaped(&p, CS_SHAPER_EI, f, 0, V);
