@@ -92,6 +92,23 @@ int main(void) {
   cs_drive_eval(&p, 30.0, &q, &qd);
   CHECK(fabs(q - 1.25) < 1e-15 && qd == 0, "reaches q0 + delta: %.17g", q);
 
+  /* a table shaped the same way: no q0, the copies of the table */
+  static double tab[3 * 3] = {1.0, 0.5, 0, 2.0, 1.0, 0, 3.0, 2.0, 0};
+  cs_drive_table_slopes(3, tab);
+  csProfile pt;
+  memset(&pt, 0, sizeof pt);
+  pt.ntable = 3;
+  pt.table = tab;
+  csProfile ptab = pt;
+  pt.shaper.nimp = cs_shaper_impulses(CS_SHAPER_ZV, 0.5, 0.0, V, pt.shaper.imp_t, pt.shaper.imp_a);
+  cs_drive_eval(&pt, 2.5, &q, &qd);
+  cs_drive_eval(&ptab, 2.5, &q1, &qd1);
+  cs_drive_eval(&ptab, 1.5, &q2, &qd2);
+  CHECK(fabs(q - 0.5 * (q1 + q2)) < 1e-15 && fabs(qd - 0.5 * (qd1 + qd2)) < 1e-15, "a shaped table %g", q);
+  cs_drive_eval(&pt, 0.0, &q, &qd);
+  CHECK(q == 0.5 && qd == 0, "a shaped table starts at its first point");
+  CHECK(cs_drive_end(&pt) == 4.0, "a shaped table ends T/2 later");
+
   /* zero residual vibration at the design frequency: < 1e-6 of the
    * unshaped move's, undamped and damped */
   const double zetas[2] = {0.0, zeta};
