@@ -645,5 +645,21 @@ expect 2 "s.ini:13: load.mass: normal\(\) is for mode = lhs, random, sobol or mo
 sweep "$u/s.ini" sobol "samples = 2" "levels = 4" "load.mass = range(500, 600)"
 expect 2 "s.ini:14: sweep.levels: levels is for mode = morris" -- "$exe" check "$u/s.ini"
 
+# scripts/shaper_table.sh reproduces issue 25's rows (ZV and ZVD designed at
+# T = 3.53 s, the untuned start) and writes the table of docs/usage.md
+if scripts/shaper_table.sh "$exe" > "$tmp/shaper_table.md" 2> "$tmp/shaper_table.err"; then
+  grep -qE "^\| ZV at T = 3.53 s.* \| 0.0086 \| 0.0114 \| 0.0136 \| 0.0140 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the ZV row is not issue 25's: $(grep '^| ZV at T' "$tmp/shaper_table.md")"
+  grep -qE "^\| ZVD at T = 3.53 s.* \| 0.0163 \| 0.0233 \| 0.0292 \| 0.0561 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the ZVD row is not issue 25's"
+  grep -qE "^\| the untuned start .* \| 0.0466 \| 0.0975 \| 0.1766 \| 0.2712 \| 9.00 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the untuned row is not issue 25's"
+  while IFS= read -r line; do
+    grep -qF -- "$line" docs/usage.md || { bad "docs/usage.md lacks shaper_table.sh's row: $line"; break; }
+  done < "$tmp/shaper_table.md"
+else
+  bad "scripts/shaper_table.sh failed: $(cat "$tmp/shaper_table.err")"
+fi
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
