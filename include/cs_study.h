@@ -14,6 +14,8 @@
  *              NAME = normal(mean, sd), lognormal(median, factor),
  *                     triangular(lo, mode, hi)   lhs / random / sobol
  *            (the sampled kinds: the table of cs_sensitivity.h)
+ *   [scenarios] (a tune) one line per parameter: a list, linspace() or
+ *            logspace() as in [sweep]; the grid of them
  *   any other [section] key = value sets the registry parameter section.key
  *   of the study's base model (after the model file).
  * Case k is sweep point k / V with variant k % V; V = 2 with compare =
@@ -38,8 +40,12 @@ typedef struct {
   int line;
 } csVariable;
 
-/* [objective] METRIC = weight; [constraints] METRIC = <= limit | >= limit */
-typedef struct { int metric; double weight; } csTerm;
+/* [objective] METRIC = weight[, max | mean | quantile(q)] (the aggregate
+ * over a tune's [scenarios]; a bare weight: the mean, which without
+ * scenarios is the one value); [constraints] METRIC = <= limit | >= limit
+ * (met in every scenario) */
+typedef enum { CS_AGG_MEAN = 0, CS_AGG_MAX = 1, CS_AGG_QUANTILE = 2 } csAggregate;
+typedef struct { int metric; double weight; int agg; double q; } csTerm;
 typedef struct { int metric; int upper; double limit; int line; } csConstraint;
 
 /* [optimize]: the search */
@@ -142,6 +148,12 @@ typedef struct {
   csTerm term[CS_MAX_TERMS];
   csConstraint con[CS_MAX_TERMS];
   csOptimSpec opt;
+  /* a tune's [scenarios]: a grid (the first axis slowest) over parameters
+   * other than the variables; every evaluation runs every scenario */
+  int nscen_axes;
+  csAxis scen_axis[CS_MAX_AXES];
+  int nscen;                 /* scenarios (0: none) */
+  double *scen_point;        /* nscen x nscen_axes values */
   int nrecords;              /* fit: the measured records */
   csRecord *record;
   char *text;                /* the study file's bytes */
@@ -161,6 +173,11 @@ csStatus cs_study_case_model(const csStudy *s, int k, csModel *m, csError *err);
  * in the parameters' units) */
 csStatus cs_study_point_model(const csStudy *s, const double *x, csModel *m,
                               csError *err);
+
+/* tune with [scenarios]: the finalized model of scenario k with the
+ * variables at x */
+csStatus cs_study_scenario_model(const csStudy *s, int k, const double *x, csModel *m,
+                                 csError *err);
 
 /* fit: the finalized model of record r with the variables at x */
 csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csModel *m,

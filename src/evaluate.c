@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_sensitivity.h"
 #include "cs_sim.h"
 #include "cs_timeseries.h"
 
@@ -21,6 +22,11 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
   memset(e, 0, sizeof *e);
   e->st = st;
   e->cancel = cancel;
+  e->scenario = -1;
+  if (st->kindc == CS_KIND_TUNE && st->nscen > 0) {
+    e->scen_metric = malloc(sizeof(double) * (size_t)st->nscen * CS_METRIC_COUNT);
+    return e->scen_metric != NULL;
+  }
   if (st->kindc != CS_KIND_FIT) return 1;
   e->fit = cs_fit_work_create(st, noise, cancel);
   return e->fit != NULL;
@@ -29,6 +35,7 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
 void cs_eval_free(csEvaluator *e) {
   cs_sim_free(e->sim);
   cs_fit_work_free(e->fit);
+  free(e->scen_metric);
   memset(e, 0, sizeof *e);
 }
 
@@ -59,6 +66,73 @@ static csStatus tune_objective(const csStudy *st, csOutcome *o, csError *err) {
   return CS_OK;
 }
 
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+double cs_aggregate(int agg, double q, double *v, int n) {
+  if (n <= 0) return NAN;
+  if (agg == CS_AGG_MAX) {
+    double m = v[0];
+    for (int i = 1; i < n; i++) m = v[i] > m || isnan(v[i]) ? v[i] : m;
+    return m;
+  }
+  if (agg == CS_AGG_QUANTILE) {
+    for (int i = 0; i < n; i++)
+      if (!isfinite(v[i])) return NAN;
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return cs_quantile_sorted(v, n, q);
+  }
+  double s = 0;
+  for (int i = 0; i < n; i++) s += v[i];
+  return s / n;
+}
+
+/* a tune over its scenarios: every scenario's simulation, the terms'
+ * aggregates, the worst case of each constraint, the mean metrics */
+static csStatus tune_scenarios(csEvaluator *e, const double *x, csOutcome *o, csError *err) {
+  const csStudy *st = e->st;
+  int n = st->nscen;
+  for (int k = 0; k < n; k++) {
+    csOutcome ok;
+    memset(&ok, 0, sizeof ok);
+    csStatus s = cs_study_scenario_model(st, k, x, &e->m, err);
+    if (s == CS_OK) s = simulate(e, &ok, NULL, err);
+    if (s != CS_OK) {
+      char msg[600];
+      snprintf(msg, sizeof msg, "scenario %d: %s", k, err ? err->msg : "");
+      if (err) snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+      return s;
+    }
+    memcpy(e->scen_metric + (size_t)k * CS_METRIC_COUNT, ok.metric, sizeof ok.metric);
+  }
+  double *v = malloc(sizeof(double) * (size_t)n);
+  if (!v) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  for (int i = 0; i < CS_METRIC_COUNT; i++) {
+    for (int k = 0; k < n; k++) v[k] = e->scen_metric[(size_t)k * CS_METRIC_COUNT + i];
+    o->metric[i] = cs_aggregate(CS_AGG_MEAN, 0, v, n);
+  }
+  o->f = 0;
+  for (int t = 0; t < st->nterms; t++) {
+    const csTerm *tm = &st->term[t];
+    for (int k = 0; k < n; k++) v[k] = e->scen_metric[(size_t)k * CS_METRIC_COUNT + tm->metric];
+    o->f += tm->weight * cs_aggregate(tm->agg, tm->q, v, n);
+  }
+  for (int c = 0; c < st->ncons; c++) {
+    const csConstraint *cn = &st->con[c];
+    double scale = fabs(cn->limit) > 0 ? fabs(cn->limit) : 1.0;
+    for (int k = 0; k < n; k++) {
+      double m = e->scen_metric[(size_t)k * CS_METRIC_COUNT + cn->metric];
+      v[k] = (cn->upper ? m - cn->limit : cn->limit - m) / scale;
+    }
+    o->c[c] = cs_aggregate(CS_AGG_MAX, 0, v, n);
+  }
+  free(v);
+  if (!isfinite(o->f)) return cs_error_set(err, CS_ERR_INVALID, "", "a metric of the objective does not apply");
+  return CS_OK;
+}
+
 /* a fit's objective: the squared norm of its fit vector */
 static csStatus fit_objective(csEvaluator *e, const double *x, csOutcome *o, csError *err) {
   int N = cs_fit_size(e->st);
@@ -80,7 +154,10 @@ void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const 
   csStatus s = CS_OK;
   if (st->kindc == CS_KIND_FIT && !plain) {
     s = fit_objective(e, x, o, &err);
-  } else if ((s = cs_study_point_model(st, x, &e->m, &err)) == CS_OK) {
+  } else if (st->kindc == CS_KIND_TUNE && st->nscen > 0 && !plain) {
+    s = tune_scenarios(e, x, o, &err);
+  } else if ((s = st->kindc == CS_KIND_TUNE && e->scenario >= 0 ? cs_study_scenario_model(st, e->scenario, x, &e->m, &err)
+                                                                 : cs_study_point_model(st, x, &e->m, &err)) == CS_OK) {
     s = simulate(e, o, ts_path, &err);
     if (s == CS_OK && !plain) s = tune_objective(st, o, &err);
   }

@@ -734,7 +734,7 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
   if (fit) fit_summary(st, rep);
   if (written)
     printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
-           fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
+           fit ? ", fit.csv, fit.md, residuals.csv" : st->nscen > 0 ? ", compare.md, scenarios.csv" : ", compare.md");
 }
 
 static void optim_notice(void *user, const char *text) {

@@ -456,8 +456,9 @@ static csStatus tune_files(const csStudy *st, const csOptimOptions *opt, csOptim
   cs_eval_at(&e, rep->x_best, 1, &b, pb);
   a.f = rep->f_start;
   b.f = rep->f_best;
+  csStatus s = st->nscen > 0 ? cs_write_scenarios(st, &e, rep->x_start, rep->x_best, rep->dir, err) : CS_OK;
   cs_eval_free(&e);
-  csStatus s = cs_write_compare(st, &a, &b, rep->dir, err);
+  if (s == CS_OK) s = cs_write_compare(st, &a, &b, rep->dir, err);
   if (s == CS_OK) s = cs_write_best(st, rep, rep->dir, err);
   if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
   return s;

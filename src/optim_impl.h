@@ -29,6 +29,11 @@ typedef struct {
                                 (the integrator re-initialised, not made anew) */
   csFitWork *fit;            /* a fit's records (fit) */
   const volatile int *cancel;
+  int scenario;              /* a tune with [scenarios], plain evaluations:
+                                -1 (cs_eval_init's) the base model itself,
+                                k >= 0 scenario k */
+  double *scen_metric;       /* nscen x CS_METRIC_COUNT: the metrics of
+                                every scenario of the last evaluation */
 } csEvaluator;
 
 /* the outcome at a point: objective, constraints (<= 0 feasible), metrics */
@@ -100,8 +105,17 @@ void cs_eval_free(csEvaluator *e);
 /* evaluate at x (the parameters' units); a tune (or a fit with plain =
  * 1) simulates and takes the metrics, writing the time series to ts_path
  * when it is not NULL; a fit computes its residuals.  A failure scores
- * CS_OPTIM_PENALTY and violates every constraint. */
+ * CS_OPTIM_PENALTY and violates every constraint.  A tune with
+ * [scenarios] runs every scenario (plain = 0): each term aggregates its
+ * metric over them (cs_aggregate), each constraint is its worst
+ * scenario's, o->metric the mean over them and e->scen_metric each's; a
+ * failed scenario fails the point.  With plain = 1 it runs the one model
+ * e->scenario says. */
 void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const char *ts_path);
+
+/* a term's aggregate of v[n] (reordered): mean, max or the q-quantile
+ * (R's type 7) */
+double cs_aggregate(int agg, double q, double *v, int n);
 
 /* ---- least squares (lsq.c) ------------------------------------------------------- */
 
@@ -175,6 +189,10 @@ csStatus cs_uncertainty(const csStudy *st, csFitWork *const *works, int threads,
                         csOptimReport *rep, csError *err);
 
 /* ---- the files (optim_out.c) ---------------------------------------------------- */
+/* scenarios.csv of a tune with [scenarios]: every metric of every scenario
+ * at the start and at the optimum (evaluated again with e) */
+csStatus cs_write_scenarios(const csStudy *st, csEvaluator *e, const double *x_start, const double *x_best,
+                            const char *dir, csError *err);
 
 /* the header of history.csv (and of each start's part) */
 void cs_history_header(FILE *f, const csStudy *st);

@@ -210,6 +210,38 @@ csStatus cs_write_compare(const csStudy *st, const csOutcome *a, const csOutcome
   return cs_out_commit2(&oc, &om, err);
 }
 
+/* ---- scenarios.csv ------------------------------------------------------------------ */
+
+csStatus cs_write_scenarios(const csStudy *st, csEvaluator *e, const double *x_start, const double *x_best,
+                            const char *dir, csError *err) {
+  csOut o;
+  csStatus s = cs_out_open_in(&o, dir, "scenarios.csv", err);
+  if (s != CS_OK) return s;
+  FILE *f = o.f;
+  fprintf(f, "point,scenario");
+  for (int a = 0; a < st->nscen_axes; a++) fprintf(f, ",%s", st->scen_axis[a].param->name);
+  fprintf(f, ",status");
+  for (int i = 0; i < CS_METRIC_COUNT; i++) fprintf(f, ",%s", cs_metric_info(i)->name);
+  fputc('\n', f);
+  int saved = e->scenario;
+  for (int p = 0; p < 2; p++)
+    for (int k = 0; k < st->nscen; k++) {
+      csOutcome r;
+      e->scenario = k;
+      cs_eval_at(e, p ? x_best : x_start, 1, &r, NULL);
+      fprintf(f, "%s,%d", p ? "optimum" : "start", k);
+      for (int a = 0; a < st->nscen_axes; a++) fprintf(f, ",%.10g", st->scen_point[(size_t)k * st->nscen_axes + a]);
+      fprintf(f, ",%s", r.ok ? "ok" : "failed");
+      for (int i = 0; i < CS_METRIC_COUNT; i++) {
+        if (r.ok && isfinite(r.metric[i])) fprintf(f, ",%.10g", r.metric[i]);
+        else fputc(',', f);
+      }
+      fputc('\n', f);
+    }
+  e->scenario = saved;
+  return cs_out_commit(&o, err);
+}
+
 /* ---- residuals.csv, fit.csv, fit.md --------------------------------------------------- */
 
 /* residuals.csv: every record at the optimum, one row per sample of a

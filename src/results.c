@@ -120,7 +120,7 @@ static const struct {
     {"sweep", {"study.ini", "model.ini", "cases/", "summary.csv", "compare.csv", "compare.md", "sensitivity.csv",
                "sensitivity.md", "stats.csv", "stats.md", "sobol.csv", "sobol.md", "morris.csv", "morris.md", NULL}},
     {"tune", {"history.csv", "history_start[0-9][0-9][0-9].csv", "best.csv", "optimum.ini", "compare.csv",
-              "compare.md", "start_timeseries.csv", "best_timeseries.csv", NULL}},
+              "compare.md", "start_timeseries.csv", "best_timeseries.csv", "scenarios.csv", NULL}},
     {"fit", {"history.csv", "history_start[0-9][0-9][0-9].csv", "best.csv", "optimum.ini", "fit.csv", "fit.md",
              "residuals.csv", NULL}},
 };

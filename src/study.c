@@ -422,6 +422,55 @@ static csStatus parse_sweep(csStudy *st, const csIni *ini, int *sweep_line, csEr
   return s;
 }
 
+/* ---- [scenarios] of a tune ------------------------------------------------------ */
+
+enum { CS_MAX_SCENARIOS = 10000 };
+
+static csStatus parse_scenarios(csStudy *st, const csIni *ini, csError *err) {
+  int line = 0;
+  for (int i = 0; i < ini->n; i++) {
+    const csIniEntry *e = &ini->e[i];
+    if (strcmp(e->section, "scenarios") != 0) continue;
+    if (st->kindc != CS_KIND_TUNE)
+      return cs_study_fail(err, st, e->line, "scenarios", CS_ERR_INVALID, "[scenarios] is for kind = tune");
+    if (!line) line = e->line;
+    if (st->nscen_axes == CS_MAX_AXES)
+      return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "16 scenario parameters at most");
+    csAxis *ax = &st->scen_axis[st->nscen_axes];
+    memset(ax, 0, sizeof *ax);
+    csStatus s = parse_axis(st, e, ax, err);
+    if (ax->values || ax->sampled) st->nscen_axes++; /* freed with the study */
+    if (s != CS_OK) return s;
+    if (ax->sampled)
+      return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID,
+                           "a scenario axis is a list, linspace() or logspace() (sampled scenarios are not supported)");
+    for (int a = 0; a + 1 < st->nscen_axes; a++)
+      if (st->scen_axis[a].param == ax->param)
+        return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "given twice in [scenarios]");
+    for (int k = 0; k < st->nvars; k++)
+      if (st->var[k].param == ax->param)
+        return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "a variable cannot be a scenario parameter too");
+  }
+  if (!st->nscen_axes) return CS_OK;
+  long n = 1;
+  for (int a = 0; a < st->nscen_axes; a++) {
+    n *= st->scen_axis[a].n;
+    if (n > CS_MAX_SCENARIOS)
+      return cs_study_fail(err, st, line, "scenarios", CS_ERR_INVALID, "more than %d scenarios", CS_MAX_SCENARIOS);
+  }
+  int na = st->nscen_axes;
+  size_t cells = (size_t)n * (size_t)na;
+  st->scen_point = cells <= (size_t)CS_MAX_SCENARIOS * CS_MAX_AXES ? malloc(sizeof(double) * cells) : NULL;
+  if (!st->scen_point) return cs_study_fail(err, st, line, "scenarios", CS_ERR_NOMEM, "out of memory");
+  st->nscen = (int)n;
+  for (int a = 0; a < na; a++) {
+    long inner = 1; /* the first axis varies slowest */
+    for (int b = a + 1; b < na; b++) inner *= st->scen_axis[b].n;
+    for (long p = 0; p < n; p++) st->scen_point[p * na + a] = st->scen_axis[a].values[(p / inner) % st->scen_axis[a].n];
+  }
+  return CS_OK;
+}
+
 /* ---- expansion ---------------------------------------------------------------- */
 
 /* the number of points of a grid or zip sweep */
@@ -623,7 +672,8 @@ static int is_optim_section(const char *section) {
 
 /* the sections that set the base model: all but the study's own */
 static int is_model_section(const char *section) {
-  return strcmp(section, "study") != 0 && strcmp(section, "sweep") != 0 && !is_optim_section(section);
+  return strcmp(section, "study") != 0 && strcmp(section, "sweep") != 0 && strcmp(section, "scenarios") != 0 &&
+         !is_optim_section(section);
 }
 
 static csStatus check_sections(csStudy *st, const csIni *ini, csError *err) {
@@ -646,6 +696,14 @@ static csStatus check_models(const csStudy *st, csError *err) {
     double x[CS_MAX_VARS];
     for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
     s = cs_study_point_model(st, x, &m, err);
+    for (int k = 0; s == CS_OK && k < st->nscen; k++) {
+      s = cs_study_scenario_model(st, k, x, &m, err);
+      if (s != CS_OK && err) {
+        char msg[600];
+        snprintf(msg, sizeof msg, "%s (scenario %d at the start)", err->msg, k);
+        snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+      }
+    }
     for (int r = 0; s == CS_OK && r < st->nrecords; r++) {
       s = cs_study_record_model(st, r, x, &m, err);
       if (s != CS_OK && err) {
@@ -699,6 +757,7 @@ static csStatus parse_all(csStudy *st, const csIni *ini, csError *err) {
   if (s == CS_OK && st->kindc == CS_KIND_FIT) s = cs_study_parse_data(st, ini, err);
   if (s == CS_OK && st->kindc == CS_KIND_FIT) default_horizons(st);
   if (s == CS_OK) s = check_sections(st, ini, err);
+  if (s == CS_OK) s = parse_scenarios(st, ini, err);
   int sweep_line = 0;
   if (s == CS_OK) s = parse_sweep(st, ini, &sweep_line, err);
   if (s == CS_OK) s = expand(st, sweep_line, err);
@@ -741,6 +800,8 @@ void cs_study_free(csStudy *st) {
   free(st->record);
   for (int a = 0; a < st->naxes; a++) free(st->axis[a].values);
   free(st->point);
+  for (int a = 0; a < st->nscen_axes; a++) free(st->scen_axis[a].values);
+  free(st->scen_point);
   free(st->unit);
   if (st->base) cs_model_release(st->base);
   free(st->base);
@@ -778,6 +839,19 @@ csStatus cs_study_point_model(const csStudy *st, const double *x, csModel *m, cs
   return with_variables(st, st->base, x, m, err);
 }
 
+csStatus cs_study_scenario_model(const csStudy *st, int k, const double *x, csModel *m, csError *err) {
+  if (k < 0 || k >= st->nscen) return cs_error_set(err, CS_ERR_ARG, "", "no scenario %d", k);
+  csModel *b = malloc(sizeof *b);
+  if (!b) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  cs_model_copy(b, st->base);
+  csStatus s = CS_OK;
+  for (int a = 0; s == CS_OK && a < st->nscen_axes; a++)
+    s = cs_param_set_value(b, st->scen_axis[a].param, st->scen_point[(size_t)k * st->nscen_axes + a], err);
+  if (s == CS_OK) s = with_variables(st, b, x, m, err);
+  free(b);
+  return s;
+}
+
 csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csModel *m, csError *err) {
   return with_variables(st, st->record[r].model, x, m, err);
 }
@@ -790,5 +864,10 @@ unsigned long long cs_study_fingerprint(const csStudy *st) {
     h = (h ^ b[i]) * 1099511628211ULL;
   h = (h ^ (unsigned long long)st->nvariants) * 1099511628211ULL;
   h = (h ^ (unsigned long long)st->timeseries) * 1099511628211ULL;
+  if (st->nscen > 0) { /* a tune's scenarios (none: the fingerprint as before) */
+    b = (const unsigned char *)st->scen_point;
+    for (size_t i = 0; i < sizeof(double) * (size_t)st->nscen * (size_t)st->nscen_axes; i++)
+      h = (h ^ b[i]) * 1099511628211ULL;
+  }
   return h;
 }

@@ -88,6 +88,41 @@ static csStatus parse_constraint(csStudy *st, const csIniEntry *e, int k, csErro
   return CS_OK;
 }
 
+/* METRIC = weight[, max | mean | quantile(q)] */
+static csStatus parse_term(csStudy *st, const csIniEntry *e, int k, csError *err) {
+  char full[200];
+  cs_ini_name(e, full, sizeof full);
+  const char *v = e->value;
+  char *end;
+  double w = strtod(v, &end);
+  if (end == v || !isfinite(w)) return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "expected a number");
+  while (isspace((unsigned char)*end)) end++;
+  csTerm t = {k, w, CS_AGG_MEAN, 0.0};
+  if (*end == ',') {
+    char word[64];
+    snprintf(word, sizeof word, "%s", end + 1);
+    cs_study_trim(word);
+    char *qe = NULL;
+    double q = strncmp(word, "quantile(", 9) == 0 ? strtod(word + 9, &qe) : -1;
+    if (qe) while (isspace((unsigned char)*qe)) qe++;
+    if (strcmp(word, "max") == 0) {
+      t.agg = CS_AGG_MAX;
+    } else if (strcmp(word, "mean") == 0) {
+      t.agg = CS_AGG_MEAN;
+    } else if (qe && qe != word + 9 && strcmp(qe, ")") == 0 && q >= 0 && q <= 1) {
+      t.agg = CS_AGG_QUANTILE;
+      t.q = q;
+    } else {
+      return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE,
+                           "'%s': expected weight[, max | mean | quantile(q)] with 0 <= q <= 1", e->value);
+    }
+  } else if (*end) {
+    return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "expected weight[, max | mean | quantile(q)]");
+  }
+  st->term[st->nterms++] = t;
+  return CS_OK;
+}
+
 static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
   for (int i = 0; i < ini->n; i++) {
     const csIniEntry *e = &ini->e[i];
@@ -98,8 +133,7 @@ static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
     int k;
     csStatus s = metric_of(st, e, &k, err);
     if (s == CS_OK && obj) {
-      double w;
-      if ((s = cs_study_number(st, e, &w, err)) == CS_OK) st->term[st->nterms++] = (csTerm){k, w};
+      s = parse_term(st, e, k, err);
     } else if (s == CS_OK) {
       s = parse_constraint(st, e, k, err);
     }
