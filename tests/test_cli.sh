@@ -661,5 +661,62 @@ else
   bad "scripts/shaper_table.sh failed: $(cat "$tmp/shaper_table.err")"
 fi
 
+# a tune with [scenarios]: the same files on 1 and 2 threads, scenarios.csv
+# with every scenario at the start and the optimum, the objective the worst
+# scenario's residual sway plus the time term; a bad aggregate is refused
+cat > "$tmp/tune_sc.ini" <<'INI'
+[study]
+name = tune_sc
+kind = tune
+[sim]
+duration = 16
+rtol = 1e-4
+atol = 1e-5
+output_dt = 0.05
+[drive2]
+delta = 45 deg
+move2.kind = quintic
+move2.t0 = 1
+move2.duration = 8
+move2.delta = 45 deg
+[drive3]
+delta = 0
+[drive5]
+delta = 0
+[metrics]
+residual_window = 5
+[scenarios]
+rope.length = 2.5, 3.5
+load.mass = 800, 1200
+[variables]
+drive2.move2.t0 = 1, 1, 8
+[objective]
+residual_sway = 1, max
+t_drive_end = 0.002
+[constraints]
+tdr2_peak = <= 14000
+[optimize]
+algorithm = LN_COBYLA
+maxeval = 6
+starts = 2
+seed = 1
+INI
+if "$exe" run "$tmp/tune_sc.ini" --threads 1 --out "$tmp/sc1" > /dev/null 2>&1 &&
+   "$exe" run "$tmp/tune_sc.ini" --threads 2 --out "$tmp/sc2" > /dev/null 2>&1; then
+  same=1
+  for f in best.csv scenarios.csv history.csv compare.csv optimum.ini; do cmp -s "$tmp/sc1/$f" "$tmp/sc2/$f" || same=0; done
+  [ $same = 1 ] && ok || bad "a tune with scenarios differs on 1 and 2 threads"
+  [ "$(grep -c '^start,' "$tmp/sc1/scenarios.csv")" = 4 ] && [ "$(grep -c '^optimum,' "$tmp/sc1/scenarios.csv")" = 4 ] && ok \
+    || bad "scenarios.csv: not 4 scenarios at the start and the optimum"
+  f0=$(awk -F, '$1 == "objective" {print $3}' "$tmp/sc1/best.csv")
+  awk -F, -v f="$f0" 'NR == 1 {for (i = 1; i <= NF; i++) if ($i == "residual_sway") c = i}
+    $1 == "start" && $c > m {m = $c} END {d = m + 0.002 * 9 - f; exit !(d < 1e-9 && d > -1e-9)}' "$tmp/sc1/scenarios.csv" && ok \
+    || bad "a tune with scenarios: the start's objective $f0 is not the worst residual sway + 0.002 x 9 s"
+else
+  bad "a tune with [scenarios] failed"
+fi
+sed 's/^residual_sway = 1, max/residual_sway = 1, worst/' "$tmp/tune_sc.ini" > "$tmp/tune_sc_bad.ini"
+expect 2 "tune_sc_bad.ini:27: objective.residual_sway: '1, worst': expected weight\[, max \| mean \| quantile\(q\)\]" -- "$exe" check "$tmp/tune_sc_bad.ini"
+
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

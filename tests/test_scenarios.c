@@ -1,0 +1,129 @@
+/* test_scenarios.c - a tune's [scenarios]: the grid, the models of its
+ * scenarios, the aggregates of the objective's terms (mean, max,
+ * quantile) and the constraints' worst case, against each scenario run on
+ * its own; the errors of the section and of the terms' words. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "optim_impl.h"
+#include "study_check.h"
+
+static char root[] = "/tmp/cs_test_scenXXXXXX";
+
+static const char *BASE =
+    "[study]\nname = sc\nkind = tune\n"                                          /* 1-3 */
+    "[sim]\nduration = 12\nintegrator = cvode\nrtol = 1e-5\natol = 1e-6\n"       /* 4-8 */
+    "output_dt = 0.05\n"                                                          /* 9 */
+    "[drive2]\nduration = 6\n[drive3]\ndelta = 0\n[drive5]\ndelta = 0\n"          /* 10-15 */
+    "[metrics]\nresidual_window = 4\n"                                            /* 16-17 */
+    "[variables]\ndrive2.duration = 6, 4, 8\n"                                   /* 18-19 */
+    "[optimize]\nalgorithm = LN_COBYLA\nmaxeval = 3\n"                            /* 20-22 */
+    "[constraints]\ntdr2_peak = <= 20000\n";                                      /* 23-24 */
+
+/* the study BASE plus text (from line 25) in file name */
+static void write_study(const char *name, const char *text, char *path, size_t n) {
+  snprintf(path, n, "%s/%s", root, name);
+  char all[4000];
+  snprintf(all, sizeof all, "%s%s", BASE, text);
+  check_write_text(path, all);
+}
+
+static void expect_bad(const char *name, const char *text, int line, const char *key, const char *words) {
+  char path[300];
+  write_study(name, text, path, sizeof path);
+  csStudy *st = NULL;
+  csError err;
+  cs_error_clear(&err);
+  csStatus s = cs_study_load(path, &st, &err);
+  char msg[1200];
+  cs_error_format(&err, msg, sizeof msg);
+  CHECK(s != CS_OK, "%s: loaded", name);
+  CHECK(err.line == line && strcmp(err.key, key) == 0 && strstr(msg, words), "%s: %s", name, msg);
+  if (s == CS_OK) cs_study_free(st);
+}
+
+int main(void) {
+  if (!mkdtemp(root)) return 1;
+
+  /* the aggregates */
+  double v[5] = {3, 1, 4, 1, 5};
+  CHECK(cs_aggregate(CS_AGG_MEAN, 0, v, 5) == 14.0 / 5, "mean");
+  CHECK(cs_aggregate(CS_AGG_MAX, 0, v, 5) == 5, "max");
+  double w[5] = {3, 1, 4, 1, 5};
+  CHECK(fabs(cs_aggregate(CS_AGG_QUANTILE, 0.5, w, 5) - 3) < 1e-15, "median");
+  double u[5] = {3, 1, 4, 1, 5};
+  CHECK(fabs(cs_aggregate(CS_AGG_QUANTILE, 0.9, u, 5) - 4.6) < 1e-12, "quantile(0.9), type 7: %g",
+        cs_aggregate(CS_AGG_QUANTILE, 0.9, u, 5));
+  double z[2] = {1, NAN};
+  CHECK(isnan(cs_aggregate(CS_AGG_MAX, 0, z, 2)), "max of a metric that does not apply");
+
+  /* a grid of 2 x 2 scenarios, the first axis slowest */
+  char path[300];
+  write_study("ok.ini",
+              "[scenarios]\nrope.length = 2.5, 3.5\nload.mass = 800, 1200\n"
+              "[objective]\nresidual_sway = 1, max\nmax_sway = 0.5, quantile(0.75)\ntdr2_peak = 1e-6\n",
+              path, sizeof path);
+  csStudy *st = check_load_study(path);
+  if (!st) return check_done("test_scenarios");
+  CHECK(st->nscen == 4 && st->nscen_axes == 2, "4 scenarios: %d", st->nscen);
+  CHECK(st->scen_point[0] == 2.5 && st->scen_point[1] == 800 && st->scen_point[2] == 2.5 && st->scen_point[3] == 1200 &&
+        st->scen_point[4] == 3.5 && st->scen_point[7] == 1200, "grid order");
+  CHECK(st->term[0].agg == CS_AGG_MAX && st->term[1].agg == CS_AGG_QUANTILE && st->term[1].q == 0.75 &&
+        st->term[2].agg == CS_AGG_MEAN, "the terms' aggregates");
+  csModel m;
+  csError err;
+  double x[1] = {6.0};
+  CHECK(cs_study_scenario_model(st, 2, x, &m, &err) == CS_OK && m.rope_l0 == 3.5 && m.load_mass == 800 &&
+        m.drive[0].ref.move[0].duration == 6.0, "scenario 2's model");
+
+  /* an evaluation over the scenarios against each scenario on its own */
+  csEvaluator e;
+  CHECK(cs_eval_init(&e, st, NULL, NULL), "evaluator");
+  csOutcome all, one[4];
+  cs_eval_at(&e, x, 0, &all, NULL);
+  CHECK(all.ok, "the scenarios ran: %s", all.reason);
+  double rs[4], ms[4], tq[4], worst = -HUGE_VAL;
+  for (int k = 0; k < 4; k++) {
+    e.scenario = k;
+    cs_eval_at(&e, x, 1, &one[k], NULL);
+    CHECK(one[k].ok, "scenario %d alone", k);
+    rs[k] = one[k].metric[cs_metric_find("residual_sway")];
+    ms[k] = one[k].metric[cs_metric_find("max_sway")];
+    tq[k] = one[k].metric[cs_metric_find("tdr2_peak")];
+    worst = fmax(worst, (tq[k] - 20000) / 20000);
+  }
+  double f = fmax(fmax(rs[0], rs[1]), fmax(rs[2], rs[3]));
+  double msort[4];
+  memcpy(msort, ms, sizeof ms);
+  f += 0.5 * cs_aggregate(CS_AGG_QUANTILE, 0.75, msort, 4);
+  f += 1e-6 * (tq[0] + tq[1] + tq[2] + tq[3]) / 4;
+  NOTE("residual sway per scenario %.4g %.4g %.4g %.4g; objective %.6g", rs[0], rs[1], rs[2], rs[3], all.f);
+  CHECK(fabs(all.f - f) <= 1e-12 * fabs(f), "the objective is the terms' aggregates: %.15g, %.15g", all.f, f);
+  CHECK(all.c[0] == worst, "the constraint is the worst scenario's: %g, %g", all.c[0], worst);
+  CHECK(rs[0] != rs[3], "the scenarios differ");
+  /* the same point again: the same numbers */
+  csOutcome again;
+  cs_eval_at(&e, x, 0, &again, NULL);
+  CHECK(again.f == all.f && again.c[0] == all.c[0], "deterministic");
+  cs_eval_free(&e);
+  cs_study_free(st);
+
+  /* errors name file, line and key */
+  expect_bad("agg.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, worst\n", 28,
+             "objective.residual_sway", "max | mean | quantile(q)");
+  expect_bad("q.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, quantile(1.5)\n", 28,
+             "objective.residual_sway", "0 <= q <= 1");
+  expect_bad("var.ini", "[scenarios]\ndrive2.duration = 5, 6\n[objective]\nresidual_sway = 1\n", 26,
+             "drive2.duration", "a variable cannot be a scenario parameter");
+  expect_bad("sampled.ini", "[scenarios]\nrope.length = range(2, 3)\n[objective]\nresidual_sway = 1\n", 26,
+             "rope.length", "list, linspace() or logspace()");
+  expect_bad("unknown.ini", "[scenarios]\nrope.lenght = 2, 3\n[objective]\nresidual_sway = 1\n", 26, "rope.lenght",
+             "unknown parameter");
+  char cmd[400];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", root);
+  if (system(cmd) != 0) NOTE("could not remove %s", root);
+  return check_done("test_scenarios");
+}
