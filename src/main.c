@@ -795,6 +795,12 @@ static void describe_optim(const csStudy *st) {
   for (int k = 0; k < st->nvars; k++)
     printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
+  if (st->nscen > 0) {
+    printf("  %d scenarios, every one at each evaluation:", st->nscen);
+    for (int a = 0; a < st->nscen_axes; a++)
+      printf("%s %s (%d)", a ? " x" : "", st->scen_axis[a].param->name, st->scen_axis[a].n);
+    printf("\n");
+  }
   for (int r = 0; r < st->nrecords; r++) {
     const csRecord *rec = &st->record[r];
     printf("  record %s (%s, %s): %s, %d rows in the window, channel%s", rec->name,
