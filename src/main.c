@@ -734,7 +734,7 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
   if (fit) fit_summary(st, rep);
   if (written)
     printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
-           fit ? ", fit.csv, fit.md, residuals.csv" : ", compare.md");
+           fit ? ", fit.csv, fit.md, residuals.csv" : st->nscen > 0 ? ", compare.md, scenarios.csv" : ", compare.md");
 }
 
 static void optim_notice(void *user, const char *text) {
@@ -795,6 +795,12 @@ static void describe_optim(const csStudy *st) {
   for (int k = 0; k < st->nvars; k++)
     printf("  %-28s start %g in [%g, %g] %s%s\n", st->var[k].param->name, st->var[k].start, st->var[k].lo,
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
+  if (st->nscen > 0) {
+    printf("  %d scenarios, every one at each evaluation:", st->nscen);
+    for (int a = 0; a < st->nscen_axes; a++)
+      printf("%s %s (%d)", a ? " x" : "", st->scen_axis[a].param->name, st->scen_axis[a].n);
+    printf("\n");
+  }
   for (int r = 0; r < st->nrecords; r++) {
     const csRecord *rec = &st->record[r];
     printf("  record %s (%s, %s): %s, %d rows in the window, channel%s", rec->name,

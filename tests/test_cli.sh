@@ -27,6 +27,20 @@ expect 2 "--set: sim.duration: 'soon' is not a number" -- "$exe" simulate --set 
 expect 2 "needs a value" -- "$exe" simulate --set
 expect 2 "unknown option '--sett'" -- "$exe" simulate --sett a=1
 expect 2 "tests/data/bad_unknown.ini:5: rope.lenght: unknown parameter" -- "$exe" simulate tests/data/bad_unknown.ini
+# input shapers: a ZV shaper on the slew lowers the default run's residual
+# sway; a bad kind is refused with its key (and file and line in a file)
+expect 2 "--set: drive2.shaper.kind: 'zw' is not one of none\|zv\|zvd\|ei" -- "$exe" simulate --set drive2.shaper.kind=zw
+printf '[drive2]\nshaper.kind = zv\nshaper.frequency = -1\n' > "$tmp/bad_shaper.ini"
+expect 2 "bad_shaper.ini:3: drive2.shaper.frequency: value -1 Hz is out of bounds" -- "$exe" simulate "$tmp/bad_shaper.ini"
+if "$exe" simulate --out "$tmp/sh_none" > /dev/null 2>&1 &&
+   "$exe" simulate --set drive2.shaper.kind=zv --out "$tmp/sh_zv" > /dev/null 2>&1; then
+  r0=$(awk -F, '$1 == "residual_sway" {print $2}' "$tmp/sh_none/metrics.csv")
+  r1=$(awk -F, '$1 == "residual_sway" {print $2}' "$tmp/sh_zv/metrics.csv")
+  awk -v a="$r1" -v b="$r0" 'BEGIN {exit !(a > 0 && a < 0.7 * b)}' && ok \
+    || bad "drive2.shaper.kind=zv: residual_sway $r1 not below 0.7 x the unshaped $r0"
+else
+  bad "simulate with drive2.shaper.kind=zv failed"
+fi
 expect 2 "tests/data/bad_syntax.ini:3: malformed line" -- "$exe" simulate tests/data/bad_syntax.ini
 expect 2 "tests/data/bad_bounds.ini:3: load.mass: value -3" -- "$exe" simulate tests/data/bad_bounds.ini
 expect 2 "tests/data/bad_duplicate.ini:4: rope.length: set twice" -- "$exe" simulate tests/data/bad_duplicate.ini
@@ -630,6 +644,79 @@ sweep "$u/s.ini" grid "load.mass = normal(1000, 10)"
 expect 2 "s.ini:13: load.mass: normal\(\) is for mode = lhs, random, sobol or morris" -- "$exe" check "$u/s.ini"
 sweep "$u/s.ini" sobol "samples = 2" "levels = 4" "load.mass = range(500, 600)"
 expect 2 "s.ini:14: sweep.levels: levels is for mode = morris" -- "$exe" check "$u/s.ini"
+
+# scripts/shaper_table.sh reproduces issue 25's rows (ZV and ZVD designed at
+# T = 3.53 s, the untuned start) and writes the table of docs/usage.md
+if scripts/shaper_table.sh "$exe" > "$tmp/shaper_table.md" 2> "$tmp/shaper_table.err"; then
+  grep -qE "^\| ZV at T = 3.53 s.* \| 0.0086 \| 0.0114 \| 0.0136 \| 0.0140 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the ZV row is not issue 25's: $(grep '^| ZV at T' "$tmp/shaper_table.md")"
+  grep -qE "^\| ZVD at T = 3.53 s.* \| 0.0163 \| 0.0233 \| 0.0292 \| 0.0561 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the ZVD row is not issue 25's"
+  grep -qE "^\| the untuned start .* \| 0.0466 \| 0.0975 \| 0.1766 \| 0.2712 \| 9.00 \|$" "$tmp/shaper_table.md" && ok \
+    || bad "shaper_table.sh: the untuned row is not issue 25's"
+  while IFS= read -r line; do
+    grep -qF -- "$line" docs/usage.md || { bad "docs/usage.md lacks shaper_table.sh's row: $line"; break; }
+  done < "$tmp/shaper_table.md"
+else
+  bad "scripts/shaper_table.sh failed: $(cat "$tmp/shaper_table.err")"
+fi
+
+# a tune with [scenarios]: the same files on 1 and 2 threads, scenarios.csv
+# with every scenario at the start and the optimum, the objective the worst
+# scenario's residual sway plus the time term; a bad aggregate is refused
+cat > "$tmp/tune_sc.ini" <<'INI'
+[study]
+name = tune_sc
+kind = tune
+[sim]
+duration = 16
+rtol = 1e-4
+atol = 1e-5
+output_dt = 0.05
+[drive2]
+delta = 45 deg
+move2.kind = quintic
+move2.t0 = 1
+move2.duration = 8
+move2.delta = 45 deg
+[drive3]
+delta = 0
+[drive5]
+delta = 0
+[metrics]
+residual_window = 5
+[scenarios]
+rope.length = 2.5, 3.5
+load.mass = 800, 1200
+[variables]
+drive2.move2.t0 = 1, 1, 8
+[objective]
+residual_sway = 1, max
+t_drive_end = 0.002
+[constraints]
+tdr2_peak = <= 14000
+[optimize]
+algorithm = LN_COBYLA
+maxeval = 6
+starts = 2
+seed = 1
+INI
+if "$exe" run "$tmp/tune_sc.ini" --threads 1 --out "$tmp/sc1" > /dev/null 2>&1 &&
+   "$exe" run "$tmp/tune_sc.ini" --threads 2 --out "$tmp/sc2" > /dev/null 2>&1; then
+  same=1
+  for f in best.csv scenarios.csv history.csv compare.csv optimum.ini; do cmp -s "$tmp/sc1/$f" "$tmp/sc2/$f" || same=0; done
+  [ $same = 1 ] && ok || bad "a tune with scenarios differs on 1 and 2 threads"
+  [ "$(grep -c '^start,' "$tmp/sc1/scenarios.csv")" = 4 ] && [ "$(grep -c '^optimum,' "$tmp/sc1/scenarios.csv")" = 4 ] && ok \
+    || bad "scenarios.csv: not 4 scenarios at the start and the optimum"
+  f0=$(awk -F, '$1 == "objective" {print $3}' "$tmp/sc1/best.csv")
+  awk -F, -v f="$f0" 'NR == 1 {for (i = 1; i <= NF; i++) if ($i == "residual_sway") c = i}
+    $1 == "start" && $c > m {m = $c} END {d = m + 0.002 * 9 - f; exit !(d < 1e-9 && d > -1e-9)}' "$tmp/sc1/scenarios.csv" && ok \
+    || bad "a tune with scenarios: the start's objective $f0 is not the worst residual sway + 0.002 x 9 s"
+else
+  bad "a tune with [scenarios] failed"
+fi
+sed 's/^residual_sway = 1, max/residual_sway = 1, worst/' "$tmp/tune_sc.ini" > "$tmp/tune_sc_bad.ini"
+expect 2 "tune_sc_bad.ini:27: objective.residual_sway: '1, worst': expected weight\[, max \| mean \| quantile\(q\)\]" -- "$exe" check "$tmp/tune_sc_bad.ini"
 
 echo "test_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
