@@ -35,6 +35,7 @@ truth="rig.sigma0=220000 rig.sigma1=150 rig.sigma2=0.7 rig.fc=1.3 rig.fs=2.0 rig
 targs="--sigma0 220000 --sigma1 150 --sigma2 0.7 --fc 1.3 --fs 2.0 --vs 0.0025"
 
 printf '%-5s %-14s %s\n' copy verdict "per parameter: error / SE (* outside 2 SE)"
+: > "$work/cover.txt"
 for k in $(seq 1 "$count"); do
   f=$work/chirp_$k.csv
   if [ ! -s "$f" ]; then
@@ -78,6 +79,5 @@ EOF
           for (p in cov) print p, cov[p] > "/dev/stderr" }' "$work/out_$k/fit.csv" 2>> "$work/cover.txt"
 done
 echo "coverage of +-2 SE over $count copies (ripple $ripple F_c at $hz Hz, noise 0.01 F_c):"
-cp "$work/cover.txt" "$work/cover_last.txt" 2> /dev/null
 awk '{ n[$1]++; c[$1] += $2 } END { for (p in n) printf "  %-12s %3d of %d (%.0f %%)\n", p, c[p], n[p], 100 * c[p] / n[p] }' \
   "$work/cover.txt" | sort
