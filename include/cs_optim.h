@@ -96,6 +96,7 @@ typedef struct {
   int feasible;                 /* the optimum meets every constraint */
   int best_start;
   int starts_run;               /* the starts that ran (starts = auto: until two agreed) */
+  int interrupted;              /* a fit stopped by a signal before its end */
   char starts_note[400];        /* starts = auto: why it stopped */
   int nlopt_result;             /* of the best start's last phase */
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */

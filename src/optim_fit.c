@@ -432,6 +432,11 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
     return;
   }
   fr->verdict = CS_FIT_NOT_CONVERGED;
+  if (rep->interrupted) {
+    snprintf(t, n, "NOT converged: interrupted before the fit ended; the values are those of the best point so far, "
+                   "without standard errors: run it again to finish");
+    return;
+  }
   if (!fr->have_jacobian) {
     if (fr->dof <= 0)
       snprintf(t, n, "NOT converged: as many parameters as residuals, so nothing can be said of the fit; add data");
@@ -497,7 +502,10 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   cs_eval_free(&e);
   double ubest[CS_MAX_VARS];
   for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
-  csStatus s = polish(st, works, threads, opt, rep, ubest, err);
+  /* interrupted: no Jacobian from simulations that stop at once */
+  rep->interrupted = opt->cancel && *opt->cancel;
+  csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, rep, ubest, err);
+  if (rep->interrupted) fr->have_jacobian = 0;
   if (cs_mpi_rank() > 0) return CS_OK;
   if (s != CS_OK) { /* no standard errors, but the values stand */
     fr->have_jacobian = 0;

@@ -157,6 +157,9 @@ sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels
   -e 's/^maxeval = 400/maxeval = 14/' -e 's/^starts = 2/starts = 1/' studies/fit_rig.ini > "$tmp/tol.ini"
 expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squares fit: .* the fit needs rig.rtol <= 0.0001" -- \
   "$exe" run "$tmp/tol.ini" --out "$tmp/tol"
+# a fit stopped by a signal says so in its verdict, and takes no Jacobian from simulations that stop at once
+expect 130 "NOT converged: interrupted before the fit ended; the values are those of the best point so far" -- \
+  timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int"
 # starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
 # not draws more until two agree; a number keeps its meaning; NLopt and tunes take a number
 grep -q "starts = auto: the first start fits to the noise" "$tmp/v_rise/fit.md" && ok || bad "v_rise: no starts = auto note in fit.md"
