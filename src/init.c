@@ -858,6 +858,73 @@ static int var_index(const csStudy *st, const char *name) {
 
 static double clamp_to(const csVariable *v, double x) { return fmin(fmax(x, v->lo), v->hi); }
 
+/* the curve's estimate in x refined: the whole law along imposed motion
+ * (tracks), or a simulated mass's cycles shot (shoot); what was done
+ * appended to note (len of it so far); the note's new length */
+static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, shoot_list *shoot, int have_curve,
+                     int have_stiff, int records, char *note, size_t nnote, size_t len) {
+  static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
+  const csLuGre *L = &st->base->rig.lugre;
+  double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
+  int fit[6], nfit = 0, jq[6];
+  for (int q = 0; q < 6; q++) {
+    jq[q] = var_index(st, names[q]);
+    fit[q] = jq[q] >= 0;
+    nfit += fit[q];
+    if (fit[q]) th[q] = x[jq[q]], lo[q] = st->var[jq[q]].lo, hi[q] = st->var[jq[q]].hi;
+    else lo[q] = hi[q] = th[q];
+  }
+  /* imposed motion: the law along it (an equation error, no simulation);
+   * a simulated mass: its cycles shot from their measured starts */
+  /* from the curve's estimate and from the given start, the better kept
+   * (milliseconds each; a poor curve can lead the first into a local minimum) */
+  int dyn = 0;
+  if (nfit > 0 && tracks->ntrack > 0) {
+    double tg[6], rg = INFINITY;
+    memcpy(tg, th, sizeof tg);
+    for (int q = 0; q < 6; q++)
+      if (fit[q]) tg[q] = st->var[jq[q]].start;
+    int a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, &rms) == 0;
+    int b = cs_inv_dynamic(tracks, fit, lo, hi, tg, &rg) == 0;
+    if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
+    dyn = a || b;
+  }
+  if (dyn && len == 0)
+    len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,
+                            records > 1 ? "s" : "");
+  if (dyn && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N)", rms);
+  double th1[6];
+  memcpy(th1, th, sizeof th);
+  /* a spring pull's cycles: F_c and F_s first from the spring force's
+   * extremes in each cycle (breakaway, and where the slip stops), which
+   * do not depend on when the slips happen; then every sample */
+  int springs = shoot->n > 0, fit1[6] = {0};
+  for (int g = 0; g < shoot->n; g++) springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot->seg[g].umin);
+  fit1[3] = fit[3], fit1[4] = fit[4];
+  if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
+    shoot->features = 1;
+    double r1;
+    if (shoot_fit(shoot, fit1, lo, hi, th1, &r1) != 0) memcpy(th1, th, sizeof th);
+    shoot_reset(shoot);
+    shoot->features = 0;
+  }
+  int shot = (have_curve || have_stiff) && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fit, lo, hi, th1, &rms) == 0;
+  if (shot) {
+    memcpy(th, th1, sizeof th);
+    if (len < nnote)
+      len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
+                              dyn ? ", then" : ";", shoot->n, rms);
+  }
+  if ((dyn || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
+  for (int q = 0; q < 6 && (dyn || shot); q++)
+    if (fit[q]) {
+      x[jq[q]] = clamp_to(&st->var[jq[q]], th[q]);
+      if (len < nnote) len += (size_t)snprintf(note + len, nnote - len, " %s %.4g", names[q], x[jq[q]]);
+    }
+  return len;
+}
+
 csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, char *note, size_t nnote, csError *err) {
   note[0] = '\0';
   csInvSamples s;
@@ -919,66 +986,8 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, cha
   else if (have_curve && !whole && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
   /* then the whole law along the measured motion, from there */
-  static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
-  const csLuGre *L = &st->base->rig.lugre;
-  double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
-  int fit[6], nfit = 0, jq[6];
-  for (int q = 0; q < 6; q++) {
-    jq[q] = var_index(st, names[q]);
-    fit[q] = jq[q] >= 0;
-    nfit += fit[q];
-    if (fit[q]) th[q] = x[jq[q]], lo[q] = st->var[jq[q]].lo, hi[q] = st->var[jq[q]].hi;
-    else lo[q] = hi[q] = th[q];
-  }
-  /* imposed motion: the law along it (an equation error, no simulation);
-   * a simulated mass: its cycles shot from their measured starts */
-  /* from the curve's estimate and from the given start, the better kept
-   * (milliseconds each; a poor curve can lead the first into a local minimum) */
-  int dyn = 0;
-  if (nfit > 0 && tracks.ntrack > 0) {
-    double tg[6], rg = INFINITY;
-    memcpy(tg, th, sizeof tg);
-    for (int q = 0; q < 6; q++)
-      if (fit[q]) tg[q] = st->var[jq[q]].start;
-    int a = have_curve && cs_inv_dynamic(&tracks, fit, lo, hi, th, &rms) == 0;
-    int b = cs_inv_dynamic(&tracks, fit, lo, hi, tg, &rg) == 0;
-    if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
-    dyn = a || b;
-  }
-  if (dyn && len == 0)
-    len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,
-                            records > 1 ? "s" : "");
-  if (dyn && len < nnote)
-    len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N)", rms);
-  double th1[6];
-  memcpy(th1, th, sizeof th);
-  /* a spring pull's cycles: F_c and F_s first from the spring force's
-   * extremes in each cycle (breakaway, and where the slip stops), which
-   * do not depend on when the slips happen; then every sample */
-  int springs = shoot.n > 0, fit1[6] = {0};
-  for (int g = 0; g < shoot.n; g++) springs &= shoot.seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot.seg[g].umin);
-  fit1[3] = fit[3], fit1[4] = fit[4];
-  if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
-    shoot.features = 1;
-    double r1;
-    if (shoot_fit(&shoot, fit1, lo, hi, th1, &r1) != 0) memcpy(th1, th, sizeof th);
-    shoot_reset(&shoot);
-    shoot.features = 0;
-  }
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
-  int shot = (have_curve || have_stiff) && nfit > 0 && shoot.n > 0 && shoot_fit(&shoot, fit, lo, hi, th1, &rms) == 0;
-  if (shot) {
-    memcpy(th, th1, sizeof th);
-    if (len < nnote)
-      len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
-                              dyn ? ", then" : ";", shoot.n, rms);
-  }
-  if ((dyn || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
-  for (int q = 0; q < 6 && (dyn || shot); q++)
-    if (fit[q]) {
-      x[jq[q]] = clamp_to(&st->var[jq[q]], th[q]);
-      if (len < nnote) len += (size_t)snprintf(note + len, nnote - len, " %s %.4g", names[q], x[jq[q]]);
-    }
+  refine(st, x, &tracks, &shoot, have_curve, have_stiff, records, note, nnote, len);
   shoot_free(&shoot);
   cs_inv_tracks_free(&tracks);
   cs_inv_samples_free(&s);
