@@ -101,7 +101,7 @@ csStatus cs_out_open(csOut *o, const char *path, csError *err) {
       return io_error(err, path, "%s", "is a symbolic link to nothing: remove it or write elsewhere");
     if (strlen(real) >= sizeof o->path - 8)
       return io_error(err, path, "%s", "the link's target path is too long");
-    snprintf(o->path, sizeof o->path, "%s", real);
+    memcpy(o->path, real, strlen(real) + 1); /* it fits: checked above */
   }
   if (stat(o->path, &sb) == 0) {
     if (S_ISFIFO(sb.st_mode) || S_ISCHR(sb.st_mode)) direct = 1;
