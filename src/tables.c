@@ -172,7 +172,7 @@ static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const
   for (int i = 0; i < CS_METRIC_COUNT; i++) {
     const csMetricInfo *in = cs_metric_info(i);
     if (!(in->kind & CS_MK_HEAD)) continue;
-    int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL, n = 0, nr = 0, worst = -1;
+    int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL, n = 0, nr = 0, worst = -1, worst_abs = -1;
     /* a settling time means something only where the load settled */
     int need_settled = i == CS_METRIC_settling_time;
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, big = -1, dbig = 0, rbig = 0;
@@ -189,7 +189,7 @@ static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const
       if (isfinite(rr)) r[nr++] = rr;
       double size = rel ? fabs(rr) : fabs(dd);
       if (isfinite(size) && size > big) big = size, worst = p;
-      if (fabs(dd) > fabs(dbig)) dbig = dd;
+      if (worst_abs < 0 || fabs(dd) > fabs(dbig)) dbig = dd, worst_abs = p;
       if (isfinite(rr) && fabs(rr) > fabs(rbig)) rbig = rr;
     }
     fprintf(md, "| %s | %s | ", in->name, cs_md_unit(in->unit));
@@ -213,6 +213,8 @@ static void effect_table(FILE *md, const csStudy *st, const csCaseVals *c, const
     fprintf(md, " | ");
     if (rel && nr) fprintf(md, "%+.1f %%", 100 * rbig);
     else fprintf(md, "–");
+    /* no relative change anywhere (every case without friction at 0): where the change is */
+    if (worst < 0) worst = worst_abs;
     fprintf(md, " | point %d: ", worst);
     cs_md_point(md, st, worst);
     fprintf(md, " |\n");
