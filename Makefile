@@ -163,8 +163,9 @@ endif
 sanitize:
 	$(MAKE) SAN=1 test
 
+# (a sanitizer build, SAN=1, leaves ./cranesim alone and runs its own)
 run: cranesim
-	./cranesim simulate --out results/default
+	$(if $(filter 0,$(SAN)),./cranesim,$(BUILD)/cranesim) simulate --out results/default
 
 # figures and report of a results folder: make plots RESULTS=results/paper
 plots: cranesim
