@@ -158,8 +158,12 @@ sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels
 expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squares fit: .* the fit needs rig.rtol <= 0.0001" -- \
   "$exe" run "$tmp/tol.ini" --out "$tmp/tol"
 # a fit stopped by a signal says so in its verdict, and takes no Jacobian from simulations that stop at once
-expect 130 "NOT converged: interrupted before the fit ended; the values are those of the best point so far" -- \
-  timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int"
+# (on a fast machine the signal comes during the search, on a slow one before its first evaluation: both say
+# interrupted, exit 130, and neither blames a Jacobian)
+out=$(timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
+[ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted" <<<"$out" &&
+  ! grep -q "the Jacobian at the end point could not be taken" <<<"$out" && ok ||
+  bad "an interrupted fit (exit $rc) did not say so, or blamed a Jacobian: $out"
 # starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
 # not draws more until two agree; a number keeps its meaning; NLopt and tunes take a number
 grep -q "starts = auto: the first start fits to the noise" "$tmp/v_rise/fit.md" && ok || bad "v_rise: no starts = auto note in fit.md"
