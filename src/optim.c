@@ -228,17 +228,18 @@ csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, char *
 }
 
 /* the objectives at the given start, at x (the data's) and at y (the
- * data's before its refinements) */
+ * data's before its refinements; NULL: none, f[2] = inf) */
 static void three_objectives(const csStudy *st, csFitWork *const *works, int threads, const double *x,
                              const double *y, double f[3]) {
   int N = cs_fit_size(st);
+  int P = y ? 3 : 2;
   double pts[3][CS_MAX_VARS], *R = malloc(sizeof(double) * (size_t)N * 3);
   int ok[3] = {0, 0, 0};
-  for (int k = 0; k < st->nvars; k++) pts[0][k] = st->var[k].start, pts[1][k] = x[k], pts[2][k] = y[k];
+  for (int k = 0; k < st->nvars; k++) pts[0][k] = st->var[k].start, pts[1][k] = x[k], pts[2][k] = y ? y[k] : x[k];
   f[0] = f[1] = f[2] = INFINITY;
   if (!R) return;
-  cs_fit_batch(works, threads, 3, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
-  for (int p = 0; p < 3; p++) {
+  cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])pts, R, ok, NULL);
+  for (int p = 0; p < P; p++) {
     double a = 0;
     for (int i = 0; ok[p] && i < N; i++) a += R[(size_t)p * N + i] * R[(size_t)p * N + i];
     if (ok[p] && isfinite(a)) f[p] = a;
@@ -293,7 +294,7 @@ static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *con
    * the given one is not taken (an equation error, or cycles shot from
    * their own starts, only guess the output error), nor a refinement that
    * they follow less well than the curve's estimate it began from */
-  three_objectives(st, works, threads, x, refined ? y : x, f);
+  three_objectives(st, works, threads, x, refined ? y : NULL, f);
   size_t len = strlen(rep->init_note);
   if (refined && f[2] < f[1]) {
     memcpy(x, y, sizeof x);
