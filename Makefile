@@ -26,6 +26,7 @@ ifeq ($(OPENMP),1)
   LDFLAGS += -fopenmp
   BUILD   := $(BUILD)/omp
 else
+  CFLAGS  += -Wno-unknown-pragmas   # the OpenMP pragmas, ignored on purpose
   BUILD   := $(BUILD)/serial
 endif
 ifeq ($(MPI),1)

@@ -153,6 +153,11 @@ typedef struct {
   int nscen_axes;
   csAxis scen_axis[CS_MAX_AXES];
   int nscen;                 /* scenarios (0: none) */
+  csSweepMode scen_mode;     /* grid (lists), lhs or random (distributions
+                                drawn once: the same scenarios at every
+                                evaluation) */
+  int scen_samples;          /* lhs / random: the scenarios drawn */
+  unsigned long long scen_seed;
   double *scen_point;        /* nscen x nscen_axes values */
   int nrecords;              /* fit: the measured records */
   csRecord *record;
@@ -173,6 +178,10 @@ csStatus cs_study_case_model(const csStudy *s, int k, csModel *m, csError *err);
  * in the parameters' units) */
 csStatus cs_study_point_model(const csStudy *s, const double *x, csModel *m,
                               csError *err);
+
+/* the smallest and largest value of scenario axis a over the scenarios */
+double cs_study_scen_min(const csStudy *s, int a);
+double cs_study_scen_max(const csStudy *s, int a);
 
 /* tune with [scenarios]: the finalized model of scenario k with the
  * variables at x */

@@ -88,6 +88,7 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   /* CVodeInit the first time, CVodeReInit for a later run */
   int flag = c->started ? CVodeReInit(c->mem, t0, c->y) : CVodeInit(c->mem, cv_rhs, t0, c->y);
   c->jac_rhs = 0; /* the counters of CVODE restart too */
+  c->nrec = 0;    /* a failure of the last run is not this one's */
   memset(c->kink, 0, sizeof c->kink);
   memset(c->iter_rate, 0, sizeof c->iter_rate);
   c->J_last_valid = 0;

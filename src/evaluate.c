@@ -7,9 +7,24 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_mpi.h"
 #include "cs_sensitivity.h"
 #include "cs_sim.h"
 #include "cs_timeseries.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* one thread's part of an evaluation over a tune's scenarios: its own
+ * model and simulation, and the first scenario that failed on it */
+struct csEvalSlot {
+  csModel m;
+  struct csSim *sim;
+  int failed;                /* the lowest failed scenario, or -1 */
+  csStatus status;
+  csError err;
+};
 
 double cs_var_u(const csVariable *v, double x) { return v->log ? log10(x) : x; }
 
@@ -23,6 +38,7 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
   e->st = st;
   e->cancel = cancel;
   e->scenario = -1;
+  e->threads = 1;
   if (st->kindc == CS_KIND_TUNE && st->nscen > 0) {
     e->scen_metric = malloc(sizeof(double) * (size_t)st->nscen * CS_METRIC_COUNT);
     return e->scen_metric != NULL;
@@ -32,26 +48,46 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
   return e->fit != NULL;
 }
 
+static void free_slots(csEvaluator *e) {
+  for (int t = 0; e->slot && t < e->threads; t++) cs_sim_free(e->slot[t].sim);
+  free(e->slot);
+  e->slot = NULL;
+}
+
+void cs_eval_set_threads(csEvaluator *e, int threads, int ranks) {
+  free_slots(e);
+  e->threads = threads > 1 && e->st->kindc == CS_KIND_TUNE && e->st->nscen > 1 ? threads : 1;
+  e->ranks = ranks && cs_mpi_size() > 1;
+  if (e->threads > 1 && !(e->slot = calloc((size_t)e->threads, sizeof *e->slot))) e->threads = 1;
+}
+
 void cs_eval_free(csEvaluator *e) {
+  free_slots(e);
   cs_sim_free(e->sim);
   cs_fit_work_free(e->fit);
   free(e->scen_metric);
   memset(e, 0, sizeof *e);
 }
 
-/* a simulation of e->m (the evaluator's one csSim, run again): its
+/* a simulation of *m (by *simp, made on m once and run again): its
  * metrics, and its time series into ts_path */
-static csStatus simulate(csEvaluator *e, csOutcome *o, const char *ts_path, csError *err) {
-  if (!e->sim && !(e->sim = cs_sim_create(&e->m))) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  csSim *sim = e->sim;
+static csStatus simulate_on(csModel *m, struct csSim **simp, const volatile int *cancel, csOutcome *o,
+                            const char *ts_path, csError *err) {
+  if (!*simp && !(*simp = cs_sim_create(m))) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  csSim *sim = *simp;
   csTsWriter *w = ts_path ? cs_ts_open(ts_path, err) : NULL;
   cs_sim_set_sampler(sim, w ? cs_ts_sample : NULL, w);
-  cs_sim_set_cancel(sim, e->cancel);
+  cs_sim_set_cancel(sim, cancel);
   csStatus s = cs_sim_run(sim, err);
   const csMetrics *mt = cs_sim_metrics(sim);
   for (int i = 0; i < CS_METRIC_COUNT; i++) o->metric[i] = cs_metric_value(mt, i);
   if (w) cs_ts_close(w, 1, NULL);
   return s;
+}
+
+/* the evaluator's own model and simulation */
+static csStatus simulate(csEvaluator *e, csOutcome *o, const char *ts_path, csError *err) {
+  return simulate_on(&e->m, &e->sim, e->cancel, o, ts_path, err);
 }
 
 /* the weighted sum of metrics and the scaled constraint values of a tune */
@@ -89,23 +125,91 @@ double cs_aggregate(int agg, double q, double *v, int n) {
   return s / n;
 }
 
+/* scenario k into the metrics of e->scen_metric, on model m and *sim */
+static csStatus run_scenario(csEvaluator *e, int k, const double *x, csModel *m, struct csSim **sim, csError *err) {
+  csOutcome ok;
+  memset(&ok, 0, sizeof ok);
+  csStatus s = cs_study_scenario_model(e->st, k, x, m, err);
+  if (s == CS_OK) s = simulate_on(m, sim, e->cancel, &ok, NULL, err);
+  if (s == CS_OK) memcpy(e->scen_metric + (size_t)k * CS_METRIC_COUNT, ok.metric, sizeof ok.metric);
+  return s;
+}
+
+/* every scenario (over the threads and, with e->ranks, the MPI ranks):
+ * the lowest failed one's status and error, whatever ran where */
+static csStatus run_scenarios(csEvaluator *e, const double *x, int *failed, csError *err) {
+  int n = e->st->nscen, rank = e->ranks ? cs_mpi_rank() : 0, ranks = e->ranks ? cs_mpi_size() : 1;
+  *failed = -1;
+  if (e->threads <= 1 && ranks == 1) { /* one after another, to the first failure */
+    for (int k = 0; k < n; k++) {
+      csStatus s = run_scenario(e, k, x, &e->m, &e->sim, err);
+      if (s != CS_OK) return *failed = k, s;
+    }
+    return CS_OK;
+  }
+  int nt = e->threads > 1 ? e->threads : 1;
+  for (int t = 0; t < nt && e->slot; t++) e->slot[t].failed = -1;
+  int *st_k = calloc((size_t)n, sizeof(int)); /* each scenario's status (shared over ranks) */
+  char (*why)[300] = ranks > 1 ? calloc((size_t)n, sizeof *why) : NULL;
+  if (!st_k || (ranks > 1 && !why)) {
+    free(st_k), free(why);
+    return *failed = 0, cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (nt > 1)
+  for (int k = 0; k < n; k++) {
+    if (k % ranks != rank) continue;
+#ifdef _OPENMP
+    int t = nt > 1 ? omp_get_thread_num() : 0;
+#else
+    int t = 0;
+#endif
+    csError ek;
+    cs_error_clear(&ek);
+    struct csEvalSlot *sl = e->slot ? &e->slot[t] : NULL;
+    csStatus s = sl ? run_scenario(e, k, x, &sl->m, &sl->sim, &ek) : run_scenario(e, k, x, &e->m, &e->sim, &ek);
+    st_k[k] = (int)s;
+    if (s != CS_OK && why) cs_error_format(&ek, why[k], sizeof why[k]);
+    if (s != CS_OK && sl && (sl->failed < 0 || k < sl->failed)) sl->failed = k, sl->status = s, sl->err = ek;
+    if (s != CS_OK && !sl && *failed < 0) *failed = k, *err = ek; /* one thread: k rises */
+  }
+  if (ranks > 1) { /* every rank gets every scenario's metrics and status */
+    size_t *off = malloc(sizeof(size_t) * (size_t)n), *len = malloc(sizeof(size_t) * (size_t)n);
+    if (off && len) {
+      for (int k = 0; k < n; k++) off[k] = sizeof(double) * CS_METRIC_COUNT * (size_t)k, len[k] = sizeof(double) * CS_METRIC_COUNT;
+      cs_mpi_share_jobs(e->scen_metric, off, len, n);
+      for (int k = 0; k < n; k++) off[k] = sizeof(int) * (size_t)k, len[k] = sizeof(int);
+      cs_mpi_share_jobs(st_k, off, len, n);
+      for (int k = 0; k < n; k++) off[k] = sizeof why[0] * (size_t)k, len[k] = sizeof why[0];
+      cs_mpi_share_jobs(why, off, len, n);
+    }
+    free(off), free(len);
+  }
+  csStatus s = CS_OK;
+  for (int k = 0; k < n && s == CS_OK; k++)
+    if (st_k[k] != CS_OK) {
+      *failed = k;
+      s = (csStatus)st_k[k];
+      struct csEvalSlot *sl = NULL;
+      for (int t = 0; e->slot && t < nt; t++)
+        if (e->slot[t].failed == k) sl = &e->slot[t];
+      if (sl) *err = sl->err;
+      else if (why && (e->slot || k % ranks != rank)) cs_error_set(err, s, "", "%s", why[k]); /* on another rank */
+    }
+  free(st_k), free(why);
+  return s;
+}
+
 /* a tune over its scenarios: every scenario's simulation, the terms'
  * aggregates, the worst case of each constraint, the mean metrics */
 static csStatus tune_scenarios(csEvaluator *e, const double *x, csOutcome *o, csError *err) {
   const csStudy *st = e->st;
-  int n = st->nscen;
-  for (int k = 0; k < n; k++) {
-    csOutcome ok;
-    memset(&ok, 0, sizeof ok);
-    csStatus s = cs_study_scenario_model(st, k, x, &e->m, err);
-    if (s == CS_OK) s = simulate(e, &ok, NULL, err);
-    if (s != CS_OK) {
-      char msg[600];
-      snprintf(msg, sizeof msg, "scenario %d: %s", k, err ? err->msg : "");
-      if (err) snprintf(err->msg, sizeof err->msg, "%.500s", msg);
-      return s;
-    }
-    memcpy(e->scen_metric + (size_t)k * CS_METRIC_COUNT, ok.metric, sizeof ok.metric);
+  int n = st->nscen, failed;
+  csStatus s = run_scenarios(e, x, &failed, err);
+  if (s != CS_OK) {
+    char msg[600];
+    snprintf(msg, sizeof msg, "scenario %d: %s", failed, err ? err->msg : "");
+    if (err) snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+    return s;
   }
   double *v = malloc(sizeof(double) * (size_t)n);
   if (!v) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");

@@ -797,7 +797,13 @@ static void describe_optim(const csStudy *st) {
            st->var[k].hi, st->var[k].param->unit, st->var[k].log ? ", log scale" : "");
   if (st->nscen > 0) {
     printf("  %d scenarios, every one at each evaluation:", st->nscen);
-    for (int a = 0; a < st->nscen_axes; a++)
+    if (st->scen_mode != CS_SWEEP_GRID) { /* drawn once (mode, seed): the same ones at every evaluation */
+      printf(" %s draws (seed %llu) of", cs_sweep_mode_name(st->scen_mode), st->scen_seed);
+      for (int a = 0; a < st->nscen_axes; a++)
+        printf("%s %s in [%g, %g]", a ? "," : "", st->scen_axis[a].param->name,
+               cs_study_scen_min(st, a), cs_study_scen_max(st, a));
+    }
+    for (int a = 0; st->scen_mode == CS_SWEEP_GRID && a < st->nscen_axes; a++)
       printf("%s %s (%d)", a ? " x" : "", st->scen_axis[a].param->name, st->scen_axis[a].n);
     printf("\n");
   }

@@ -11,6 +11,9 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "cs_files.h"
 #include "cs_mpi.h"
@@ -186,6 +189,7 @@ void cs_nlopt_search(csLogger *lg, const double *u0, int phase0, const csFitNois
   memset(&r, 0, sizeof r);
   r.log = *lg;
   if (!cs_eval_init(&r.ev, st, noise, lg->opt->cancel)) return;
+  cs_eval_set_threads(&r.ev, lg->threads, lg->ranks);
   double u[CS_MAX_VARS];
   memcpy(u, u0, sizeof u);
   r.log.phase = phase0;
@@ -344,25 +348,41 @@ static int stochastic(const csStudy *st) {
 }
 
 /* the start's part of the history (rank 0 writes it; a worker rank its own
- * copy in its scratch folder for NLopt, none for least squares) */
-static csOut *open_part(const csStudy *st, const char *dir, int k, csTally *all) {
-  if (st->opt.lsq && cs_mpi_rank() > 0) return NULL;
+ * copy in its scratch folder for NLopt, none for least squares or a search
+ * run on every rank in lockstep) */
+static csOut *open_part(const csStudy *st, const char *dir, int k, csTally *all, int lockstep) {
+  if ((st->opt.lsq || lockstep) && cs_mpi_rank() > 0) return NULL;
   return cs_history_part_open(st, dir, k, all);
 }
 
+/* a tune with scenarios on several ranks runs each start on every rank in
+ * lockstep, its scenarios spread over the ranks and threads */
+static int lockstep(const csStudy *st) { return !st->opt.lsq && st->nscen > 1 && cs_mpi_size() > 1; }
+
 /* NLopt: every start this rank owns (start k on rank k mod ranks) on its
- * threads */
+ * threads; the threads a start does not need go to its scenarios (a tune
+ * with [scenarios]); lockstep: every start on every rank, one at a time */
 static void nlopt_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
                          const double (*u0)[CS_MAX_VARS], int threads, const csFitNoise *noise, const char *dir) {
   int K = st->opt.starts, rank = cs_mpi_rank(), nranks = cs_mpi_size();
-  int serial = stochastic(st);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(serial ? 1 : threads)
+  int serial = stochastic(st), lock = lockstep(st), mine = 0;
+  for (int k = 0; k < K; k++) mine += lock || (serial ? 0 : k % nranks) == rank;
+  int team = serial || lock ? 1 : mine < threads ? (mine > 0 ? mine : 1) : threads;
+  int per = st->nscen > 1 ? threads / team : 1;
+#ifdef _OPENMP
+  int levels = omp_get_max_active_levels();
+  if (per > 1 && levels < 2) omp_set_max_active_levels(2);
+#endif
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team)
   for (int k = 0; k < K; k++) {
-    if ((serial ? 0 : k % nranks) != rank) continue;
-    csLogger lg = {st, opt, open_part(st, dir, k, all), k, CS_PHASE_SEARCH, &outs[k], all};
+    if (!lock && (serial ? 0 : k % nranks) != rank) continue;
+    csLogger lg = {st, opt, open_part(st, dir, k, all, lock), k, CS_PHASE_SEARCH, &outs[k], all, per, lock};
     cs_nlopt_search(&lg, u0[k], 1, noise); /* searched also when its history cannot be written: that is said */
     cs_history_part_close(lg.hist, all);
   }
+#ifdef _OPENMP
+  omp_set_max_active_levels(levels);
+#endif
 }
 
 /* starts = auto: 1 when starts a and b agree (CS_STARTS_AGREE_F, _U) */
@@ -409,7 +429,7 @@ static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutc
   for (int k = 0; k < st->opt.starts; k++) {
     if (opt->cancel && *opt->cancel) break;
     *ran = k + 1;
-    csLogger lg = {st, opt, open_part(st, dir, k, all), k, CS_PHASE_SEARCH, &outs[k], all};
+    csLogger lg = {st, opt, open_part(st, dir, k, all, 0), k, CS_PHASE_SEARCH, &outs[k], all, 1, 0};
     double u[CS_MAX_VARS], f;
     memcpy(u, u0[k], sizeof u);
     outs[k].result = cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
@@ -561,7 +581,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
                sizeof rep->starts_note);
   else nlopt_starts(st, opt, outs, &all, U0, rep->threads, noise, rep->dir);
   int lost = 0;
-  if (cs_mpi_size() > 1 && !st->opt.lsq) /* the starts of the other ranks go to rank 0 */
+  if (cs_mpi_size() > 1 && !st->opt.lsq && !lockstep(st)) /* the starts of the other ranks go to rank 0 */
     lost = cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv");
   int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = rep->starts_run;
   int start_evals = rep->evals, local_evals = all.evals;

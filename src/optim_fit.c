@@ -314,7 +314,7 @@ static void search_again(const csStudy *st, const csOptimOptions *opt, csFitWork
   csStartOutcome out;
   memset(&out, 0, sizeof out);
   csOut *hist = cs_mpi_rank() == 0 ? cs_history_part_open(st, rep->dir, part, all) : NULL;
-  csLogger lg = {st, opt, hist, part, CS_PHASE_AGAIN, &out, all};
+  csLogger lg = {st, opt, hist, part, CS_PHASE_AGAIN, &out, all, 1, 0};
   if (st->opt.lsq) cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
   else cs_nlopt_search(&lg, u, CS_PHASE_AGAIN, noise);
   cs_history_part_close(hist, all);

@@ -34,6 +34,12 @@ typedef struct {
                                 k >= 0 scenario k */
   double *scen_metric;       /* nscen x CS_METRIC_COUNT: the metrics of
                                 every scenario of the last evaluation */
+  int threads;               /* threads over a tune's scenarios (1: one
+                                after another; cs_eval_set_threads) */
+  int ranks;                 /* 1: the scenarios over the MPI ranks too
+                                (every rank evaluates the same points) */
+  struct csEvalSlot *slot;   /* threads > 1: each thread's model and
+                                simulation */
 } csEvaluator;
 
 /* the outcome at a point: objective, constraints (<= 0 feasible), metrics */
@@ -89,6 +95,10 @@ typedef struct {
   int start, phase;
   csStartOutcome *out;
   csTally *all;
+  int threads;               /* threads of one evaluation (a tune's
+                                scenarios); 0 or 1: one */
+  int ranks;                 /* 1: every rank runs this search in lockstep
+                                and a tune's scenarios go over the ranks */
 } csLogger;
 
 /* record one evaluation at u (the search space) = x (the units) */
@@ -101,6 +111,10 @@ void cs_nlopt_search(csLogger *lg, const double *u0, int phase0, const csFitNois
 /* 1 on success, 0 when out of memory; a fit's residuals divide by noise */
 int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, const volatile int *cancel);
 void cs_eval_free(csEvaluator *e);
+/* a tune's scenarios on `threads` threads (and over the MPI ranks when
+ * ranks, every rank then evaluating the same points); the numbers do not
+ * depend on either */
+void cs_eval_set_threads(csEvaluator *e, int threads, int ranks);
 
 /* evaluate at x (the parameters' units); a tune (or a fit with plain =
  * 1) simulates and takes the metrics, writing the time series to ts_path

@@ -426,24 +426,82 @@ static csStatus parse_sweep(csStudy *st, const csIni *ini, int *sweep_line, csEr
 
 enum { CS_MAX_SCENARIOS = 10000 };
 
+/* [scenarios] mode, samples or seed: 1 when e is one of them */
+static int scenario_setting(csStudy *st, const csIniEntry *e, csStatus *s, csError *err) {
+  unsigned long long v;
+  *s = CS_OK;
+  if (strcmp(e->key, "mode") == 0) {
+    if (strcmp(e->value, "grid") == 0) st->scen_mode = CS_SWEEP_GRID;
+    else if (strcmp(e->value, "lhs") == 0) st->scen_mode = CS_SWEEP_LHS;
+    else if (strcmp(e->value, "random") == 0) st->scen_mode = CS_SWEEP_RANDOM;
+    else *s = cs_study_fail(err, st, e->line, "scenarios.mode", CS_ERR_PARSE, "mode is grid, lhs or random");
+  } else if (strcmp(e->key, "samples") == 0) {
+    if (!whole_number(e->value, 1, CS_MAX_SCENARIOS, &v))
+      *s = cs_study_fail(err, st, e->line, "scenarios.samples", CS_ERR_PARSE, "samples is a whole number from 1 to %d",
+                         CS_MAX_SCENARIOS);
+    else st->scen_samples = (int)v;
+  } else if (strcmp(e->key, "seed") == 0) {
+    if (!whole_number(e->value, 0, ~0ULL, &v))
+      *s = cs_study_fail(err, st, e->line, "scenarios.seed", CS_ERR_PARSE, "seed is a whole number >= 0");
+    else st->scen_seed = v;
+  } else {
+    return 0;
+  }
+  return 1;
+}
+
+/* the scenarios of a grid: every combination, the first axis slowest */
+static void scenario_grid(csStudy *st) {
+  int na = st->nscen_axes;
+  for (int a = 0; a < na; a++) {
+    long inner = 1;
+    for (int b = a + 1; b < na; b++) inner *= st->scen_axis[b].n;
+    for (long p = 0; p < st->nscen; p++)
+      st->scen_point[p * na + a] = st->scen_axis[a].values[(p / inner) % st->scen_axis[a].n];
+  }
+}
+
+/* the scenarios drawn: lhs one in each of n strata per axis (shuffled),
+ * random uniform draws, through each axis's quantile function */
+static csStatus scenario_draws(csStudy *st, int line, csError *err) {
+  int na = st->nscen_axes, n = st->nscen;
+  int *perm = malloc(sizeof(int) * (size_t)n);
+  if (!perm) return cs_study_fail(err, st, line, "scenarios", CS_ERR_NOMEM, "out of memory");
+  unsigned long long rng = st->scen_seed;
+  for (int a = 0; a < na; a++) {
+    cs_rng_shuffle(perm, n, &rng);
+    for (int p = 0; p < n; p++) {
+      double u = cs_rng_uniform(&rng);
+      double f = st->scen_mode == CS_SWEEP_LHS ? (perm[p] + u) / (double)n : u;
+      st->scen_point[(size_t)p * na + a] = cs_dist_quantile(st->scen_axis[a].dist, st->scen_axis[a].arg, f);
+    }
+  }
+  free(perm);
+  return CS_OK;
+}
+
 static csStatus parse_scenarios(csStudy *st, const csIni *ini, csError *err) {
   int line = 0;
+  st->scen_mode = CS_SWEEP_GRID;
+  st->scen_seed = 1;
   for (int i = 0; i < ini->n; i++) {
     const csIniEntry *e = &ini->e[i];
     if (strcmp(e->section, "scenarios") != 0) continue;
     if (st->kindc != CS_KIND_TUNE)
       return cs_study_fail(err, st, e->line, "scenarios", CS_ERR_INVALID, "[scenarios] is for kind = tune");
     if (!line) line = e->line;
+    csStatus s;
+    if (scenario_setting(st, e, &s, err)) {
+      if (s != CS_OK) return s;
+      continue;
+    }
     if (st->nscen_axes == CS_MAX_AXES)
       return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "16 scenario parameters at most");
     csAxis *ax = &st->scen_axis[st->nscen_axes];
     memset(ax, 0, sizeof *ax);
-    csStatus s = parse_axis(st, e, ax, err);
+    s = parse_axis(st, e, ax, err);
     if (ax->values || ax->sampled) st->nscen_axes++; /* freed with the study */
     if (s != CS_OK) return s;
-    if (ax->sampled)
-      return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID,
-                           "a scenario axis is a list, linspace() or logspace() (sampled scenarios are not supported)");
     for (int a = 0; a + 1 < st->nscen_axes; a++)
       if (st->scen_axis[a].param == ax->param)
         return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "given twice in [scenarios]");
@@ -451,24 +509,38 @@ static csStatus parse_scenarios(csStudy *st, const csIni *ini, csError *err) {
       if (st->var[k].param == ax->param)
         return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "a variable cannot be a scenario parameter too");
   }
-  if (!st->nscen_axes) return CS_OK;
-  long n = 1;
-  for (int a = 0; a < st->nscen_axes; a++) {
+  int sampled = st->scen_mode != CS_SWEEP_GRID, na = st->nscen_axes;
+  if (!na) return line && (sampled || st->scen_samples)
+                      ? cs_study_fail(err, st, line, "scenarios", CS_ERR_INVALID, "[scenarios] has no parameter")
+                      : CS_OK;
+  for (int a = 0; a < na; a++) {
+    const csAxis *ax = &st->scen_axis[a];
+    if (sampled && !ax->sampled)
+      return cs_study_fail(err, st, ax->line, ax->param->name, CS_ERR_INVALID,
+                           "mode = %s draws from distributions: write range(a, b), logrange(a, b), normal(mean, sd), "
+                           "lognormal(median, factor) or triangular(lo, mode, hi)", cs_sweep_mode_name(st->scen_mode));
+    if (!sampled && ax->sampled)
+      return cs_study_fail(err, st, ax->line, ax->param->name, CS_ERR_INVALID,
+                           "a grid's axis is a list, linspace() or logspace(); distributions are drawn with "
+                           "mode = lhs or random and samples = N in [scenarios]");
+  }
+  if (sampled && st->scen_samples < 1)
+    return cs_study_fail(err, st, line, "scenarios.samples", CS_ERR_INVALID, "mode = %s needs samples = N",
+                         cs_sweep_mode_name(st->scen_mode));
+  if (!sampled && st->scen_samples)
+    return cs_study_fail(err, st, line, "scenarios.samples", CS_ERR_INVALID, "samples is for mode = lhs or random");
+  long n = sampled ? st->scen_samples : 1;
+  for (int a = 0; !sampled && a < na; a++) {
     n *= st->scen_axis[a].n;
     if (n > CS_MAX_SCENARIOS)
       return cs_study_fail(err, st, line, "scenarios", CS_ERR_INVALID, "more than %d scenarios", CS_MAX_SCENARIOS);
   }
-  int na = st->nscen_axes;
   size_t cells = (size_t)n * (size_t)na;
   st->scen_point = cells <= (size_t)CS_MAX_SCENARIOS * CS_MAX_AXES ? malloc(sizeof(double) * cells) : NULL;
   if (!st->scen_point) return cs_study_fail(err, st, line, "scenarios", CS_ERR_NOMEM, "out of memory");
   st->nscen = (int)n;
-  for (int a = 0; a < na; a++) {
-    long inner = 1; /* the first axis varies slowest */
-    for (int b = a + 1; b < na; b++) inner *= st->scen_axis[b].n;
-    for (long p = 0; p < n; p++) st->scen_point[p * na + a] = st->scen_axis[a].values[(p / inner) % st->scen_axis[a].n];
-  }
-  return CS_OK;
+  if (!sampled) scenario_grid(st);
+  return sampled ? scenario_draws(st, line, err) : CS_OK;
 }
 
 /* ---- expansion ---------------------------------------------------------------- */
@@ -838,6 +910,18 @@ static csStatus with_variables(const csStudy *st, const csModel *base, const dou
 csStatus cs_study_point_model(const csStudy *st, const double *x, csModel *m, csError *err) {
   return with_variables(st, st->base, x, m, err);
 }
+
+static double scen_extreme(const csStudy *s, int a, int sign) {
+  double v = sign * -INFINITY;
+  for (int k = 0; k < s->nscen; k++) {
+    double x = s->scen_point[(size_t)k * s->nscen_axes + a];
+    v = sign > 0 ? fmax(v, x) : fmin(v, x);
+  }
+  return v;
+}
+
+double cs_study_scen_min(const csStudy *s, int a) { return scen_extreme(s, a, -1); }
+double cs_study_scen_max(const csStudy *s, int a) { return scen_extreme(s, a, 1); }
 
 csStatus cs_study_scenario_model(const csStudy *st, int k, const double *x, csModel *m, csError *err) {
   if (k < 0 || k >= st->nscen) return cs_error_set(err, CS_ERR_ARG, "", "no scenario %d", k);

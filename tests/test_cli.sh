@@ -722,6 +722,25 @@ if "$exe" run "$tmp/tune_sc.ini" --threads 1 --out "$tmp/sc1" > /dev/null 2>&1 &
 else
   bad "a tune with [scenarios] failed"
 fi
+# one start: its scenarios go over the threads inside each evaluation, the
+# same files on 1 and 2 threads; a scenario that fails (the friction loop
+# allowed one iteration) fails the point with the lowest failed scenario
+# named, the same on any thread count
+sed 's/^starts = 2/starts = 1/' "$tmp/tune_sc.ini" > "$tmp/tune_sc1.ini"
+sed -e 's/^starts = 2/starts = 1/' -e 's/^maxeval = 6/maxeval = 2/' \
+    -e 's/^load.mass = 800, 1200/friction.fp_maxit = 50, 1, 1\nfriction.fp_tol = 1e-14/' "$tmp/tune_sc.ini" > "$tmp/tune_scf.ini"
+if "$exe" run "$tmp/tune_sc1.ini" --threads 1 --out "$tmp/sc11" > /dev/null 2>&1 &&
+   "$exe" run "$tmp/tune_sc1.ini" --threads 2 --out "$tmp/sc12" > /dev/null 2>&1; then
+  same=1
+  for f in best.csv scenarios.csv history.csv; do cmp -s "$tmp/sc11/$f" "$tmp/sc12/$f" || same=0; done
+  [ $same = 1 ] && ok || bad "one start's scenarios on 2 threads differ from 1 thread's"
+else
+  bad "a one-start tune with [scenarios] failed"
+fi
+"$exe" run "$tmp/tune_scf.ini" --threads 1 --out "$tmp/scf1" > /dev/null 2>&1
+"$exe" run "$tmp/tune_scf.ini" --threads 2 --out "$tmp/scf2" > /dev/null 2>&1
+grep -q 'scenario 1: CVODE gave up' "$tmp/scf1/history.csv" 2>/dev/null && cmp -s "$tmp/scf1/history.csv" "$tmp/scf2/history.csv" \
+  && ok || bad "a failed scenario: not named as scenario 1 the same on 1 and 2 threads"
 sed 's/^residual_sway = 1, max/residual_sway = 1, worst/' "$tmp/tune_sc.ini" > "$tmp/tune_sc_bad.ini"
 expect 2 "tune_sc_bad.ini:27: objective.residual_sway: '1, worst': expected weight\[, max \| mean \| quantile\(q\)\]" -- "$exe" check "$tmp/tune_sc_bad.ini"
 

@@ -108,8 +108,55 @@ int main(void) {
   csOutcome again;
   cs_eval_at(&e, x, 0, &again, NULL);
   CHECK(again.f == all.f && again.c[0] == all.c[0], "deterministic");
+  /* the scenarios of one evaluation on 2 and 3 threads: the same bits */
+  double *m1 = malloc(sizeof(double) * 4 * CS_METRIC_COUNT);
+  if (m1) memcpy(m1, e.scen_metric, sizeof(double) * 4 * CS_METRIC_COUNT);
+  for (int nt = 2; nt <= 3 && m1; nt++) {
+    csOutcome par;
+    cs_eval_set_threads(&e, nt, 0);
+    CHECK(e.threads == nt, "%d threads over the scenarios: %d", nt, e.threads);
+    cs_eval_at(&e, x, 0, &par, NULL);
+    CHECK(par.ok && par.f == all.f && par.c[0] == all.c[0] &&
+              memcmp(m1, e.scen_metric, sizeof(double) * 4 * CS_METRIC_COUNT) == 0,
+          "the scenarios on %d threads: objective %.17g, one thread's %.17g", nt, par.f, all.f);
+  }
+  free(m1);
   cs_eval_free(&e);
   cs_study_free(st);
+
+  /* drawn scenarios: lhs puts one draw in each of the n strata of every
+   * axis; the same seed draws the same scenarios, another seed others */
+  write_study("lhs.ini",
+              "[scenarios]\nmode = lhs\nsamples = 8\nseed = 5\nrope.length = range(2, 6)\n"
+              "load.mass = logrange(200, 1600)\n[objective]\nresidual_sway = 1, max\n",
+              path, sizeof path);
+  st = check_load_study(path);
+  if (st) {
+    CHECK(st->nscen == 8 && st->nscen_axes == 2 && st->scen_mode == CS_SWEEP_LHS, "8 drawn scenarios: %d", st->nscen);
+    int seen[2][8] = {{0}};
+    for (int k = 0; k < st->nscen; k++) {
+      double L = st->scen_point[k * 2], M = st->scen_point[k * 2 + 1];
+      int sL = (int)floor((L - 2) / 4 * 8), sM = (int)floor(log(M / 200) / log(8) * 8);
+      if (sL >= 0 && sL < 8) seen[0][sL]++;
+      if (sM >= 0 && sM < 8) seen[1][sM]++;
+    }
+    int strata = 1;
+    for (int a = 0; a < 2; a++)
+      for (int b = 0; b < 8; b++) strata &= seen[a][b] == 1;
+    CHECK(strata, "lhs: one draw in each stratum of each axis");
+    double first = st->scen_point[0];
+    cs_study_free(st);
+    st = check_load_study(path);
+    CHECK(st && st->scen_point[0] == first, "the same seed, the same draws");
+    if (st) cs_study_free(st);
+    write_study("lhs2.ini",
+                "[scenarios]\nmode = lhs\nsamples = 8\nseed = 6\nrope.length = range(2, 6)\n"
+                "load.mass = logrange(200, 1600)\n[objective]\nresidual_sway = 1, max\n",
+                path, sizeof path);
+    st = check_load_study(path);
+    CHECK(st && st->scen_point[0] != first, "another seed, other draws");
+    if (st) cs_study_free(st);
+  }
 
   /* errors name file, line and key */
   expect_bad("agg.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, worst\n", 28,
@@ -120,6 +167,14 @@ int main(void) {
              "drive2.duration", "a variable cannot be a scenario parameter");
   expect_bad("sampled.ini", "[scenarios]\nrope.length = range(2, 3)\n[objective]\nresidual_sway = 1\n", 26,
              "rope.length", "list, linspace() or logspace()");
+  expect_bad("lhslist.ini", "[scenarios]\nmode = lhs\nsamples = 4\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1\n",
+             28, "rope.length", "draws from distributions");
+  expect_bad("nosamples.ini", "[scenarios]\nmode = random\nrope.length = range(2, 3)\n[objective]\nresidual_sway = 1\n",
+             26, "scenarios.samples", "needs samples = N");
+  expect_bad("gridsamples.ini", "[scenarios]\nsamples = 4\nrope.length = 2, 3\n[objective]\nresidual_sway = 1\n",
+             26, "scenarios.samples", "for mode = lhs or random");
+  expect_bad("mode.ini", "[scenarios]\nmode = sobol\nrope.length = 2, 3\n[objective]\nresidual_sway = 1\n",
+             26, "scenarios.mode", "grid, lhs or random");
   expect_bad("unknown.ini", "[scenarios]\nrope.lenght = 2, 3\n[objective]\nresidual_sway = 1\n", 26, "rope.lenght",
              "unknown parameter");
   char cmd[400];
