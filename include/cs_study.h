@@ -15,7 +15,9 @@
  *                     triangular(lo, mode, hi)   lhs / random / sobol
  *            (the sampled kinds: the table of cs_sensitivity.h)
  *   [scenarios] (a tune) one line per parameter: a list, linspace() or
- *            logspace() as in [sweep]; the grid of them
+ *            logspace() as in [sweep], the grid of them; or mode = lhs |
+ *            random, samples = N, seed = S and a distribution per line,
+ *            drawn once (the same scenarios at every evaluation)
  *   any other [section] key = value sets the registry parameter section.key
  *   of the study's base model (after the model file).
  * Case k is sweep point k / V with variant k % V; V = 2 with compare =
@@ -148,8 +150,9 @@ typedef struct {
   csTerm term[CS_MAX_TERMS];
   csConstraint con[CS_MAX_TERMS];
   csOptimSpec opt;
-  /* a tune's [scenarios]: a grid (the first axis slowest) over parameters
-   * other than the variables; every evaluation runs every scenario */
+  /* a tune's [scenarios]: a grid (the first axis slowest) or a sample over
+   * parameters other than the variables; every evaluation runs every
+   * scenario */
   int nscen_axes;
   csAxis scen_axis[CS_MAX_AXES];
   int nscen;                 /* scenarios (0: none) */

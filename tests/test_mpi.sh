@@ -69,6 +69,43 @@ for name in fit_rig_steady fit_rig; do
   done
 done
 
+# a tune with [scenarios] over 2 ranks: each start runs on both ranks in
+# lockstep, its scenarios spread over them; the files of one process
+cat > "$tmp/tune_sc.ini" <<'INI'
+[study]
+name = tune_sc
+kind = tune
+[sim]
+duration = 14
+rtol = 1e-4
+atol = 1e-5
+output_dt = 0.05
+[drive2]
+delta = 45 deg
+[drive3]
+delta = 0
+[drive5]
+delta = 0
+[metrics]
+residual_window = 4
+[scenarios]
+rope.length = 2.5, 3.5, 4.5
+[variables]
+drive2.duration = 8, 5, 10
+[objective]
+residual_sway = 1, max
+[optimize]
+algorithm = LN_COBYLA
+maxeval = 5
+starts = 2
+INI
+"$exe" run "$tmp/tune_sc.ini" --threads 1 --out "$tmp/sc_1" >/dev/null 2>&1
+out=$(mpirun -n 2 "$mpiexe" run "$tmp/tune_sc.ini" --threads 1 --out "$tmp/sc_2" 2>&1); rc=$?
+check "a tune with scenarios under mpirun exited $rc: $out" '[ $rc -eq 0 ]'
+for f in history.csv best.csv scenarios.csv optimum.ini; do
+  check "a tune with scenarios over 2 ranks: $f identical" 'cmp -s "$tmp/sc_1/$f" "$tmp/sc_2/$f"'
+done
+
 # the MPI build without mpirun is a one-process run
 out=$("$mpiexe" run "$study" --threads 2 --out "$tmp/alone" 2>&1); rc=$?
 check "MPI build without mpirun exited $rc: $out" '[ $rc -eq 0 ] && same_tables "$tmp/single" "$tmp/alone"'
