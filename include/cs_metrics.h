@@ -35,6 +35,9 @@ typedef struct {
   double t_max_sway;        /* s, when it occurred */
   double residual_sway;     /* rad, largest sway in the window after the
                                last drive has stopped */
+  double residual_radial;   /* rad, its largest component in the boom's
+                               vertical plane (the load swinging out and in) */
+  double residual_tangential; /* rad, and across it (swinging sideways) */
   double t_drive_end;       /* s, when the last drive move ends */
   double t_last_above;      /* s, last time the sway was >= the threshold */
   double tdr_peak[CS_ND];   /* N m | N, peak |drive torque/force| */
@@ -87,6 +90,10 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
   X(t_max_sway, "s", ABS, "time of the largest sway", mt->t_max_sway)                             \
   X(residual_sway, "rad", HREL, "largest sway within metrics.residual_window after the last drive stops", \
     mt->residual_sway)                                                                       \
+  X(residual_sway_radial, "rad", REL, "largest residual sway in the boom's vertical plane (out and in: the slew's centrifugal part)", \
+    mt->residual_radial)                                                                     \
+  X(residual_sway_tangential, "rad", REL, "largest residual sway across the boom's vertical plane (sideways: what a slew excites directly)", \
+    mt->residual_tangential)                                                                 \
   X(settling_time, "s", HABS, "time after the last drive stops until the sway stays below metrics.settle_threshold", \
     fmax(0.0, mt->t_last_above - mt->t_drive_end))                                           \
   X(settled, "-", MARK, "1 if the sway was below the threshold at the end, else 0",                \

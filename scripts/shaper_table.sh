@@ -11,10 +11,16 @@
 #     chosen so that every shaped profile ends at 13.27 s as the tuned one;
 #   - the same shapers with drive2.shaper.frequency = 0: designed at the
 #     model's pendulum of each rope length (a different end time per length);
-#   - one 90 deg quintic of 12.27 s, and the untuned start (8 s).
+#   - one 90 deg quintic of 12.27 s, and the untuned start (8 s);
+#   - with RESULTS_DIR (results/tune_slew_robust by default, when it has a
+#     best.csv): the robust tune of studies/tune_slew_robust.ini, run on that
+#     study's own model (three 30 deg moves) at each rope length, 1000 kg.
+#   shaper_table.sh CRANESIM [RESULTS_DIR]
 # Takes about 15 s.
 set -eu
-exe=${1:?usage: scripts/shaper_table.sh CRANESIM}
+exe=${1:?usage: scripts/shaper_table.sh CRANESIM [RESULTS_DIR]}
+robust=${2:-results/tune_slew_robust}
+here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cat > "$tmp/slew.ini" <<'INI'
 [sim]
@@ -81,3 +87,13 @@ for k in zv zvd ei; do
 done
 row "one 90° quintic, 12.27 s" --set drive2.duration=12.27
 row "the untuned start (one 90° move, 8 s)"
+if [ -f "$robust/best.csv" ]; then
+  # the robust study's model (every section but the study's own), its optimum
+  awk '/^\[/ {keep = $0 !~ /^\[(study|scenarios|variables|objective|constraints|optimize)\]/} keep' \
+    "$here/../studies/tune_slew_robust.ini" > "$tmp/robust.ini"
+  cp "$tmp/slew.ini" "$tmp/slew_plain.ini"; cp "$tmp/robust.ini" "$tmp/slew.ini"
+  # shellcheck disable=SC2046
+  row "robust tune (tune_slew_robust's optimum, designed for rope 2–6 m, load 200–1500 kg)" \
+    $(awk -F, 'NR > 1 && $1 != "objective" {printf " --set %s=%s", $1, $4}' "$robust/best.csv")
+  cp "$tmp/slew_plain.ini" "$tmp/slew.ini"
+fi

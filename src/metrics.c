@@ -163,8 +163,16 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
     mt->max_sway = sway;
     mt->t_max_sway = t;
   }
-  if (t >= mt->t_drive_end && t <= mt->t_drive_end + m->residual_window)
+  if (t >= mt->t_drive_end && t <= mt->t_drive_end + m->residual_window) {
     mt->residual_sway = fmax(mt->residual_sway, sway);
+    /* the rope's angle split along the boom's azimuth (chassis yaw + slew)
+     * and across it */
+    double az = d->y[CS_PSI1] + d->y[CS_PSI2], dx = d->y[CS_XL] - d->tip[0], dy = d->y[CS_YL] - d->tip[1],
+           dz = d->tip[2] - d->y[CS_ZL];
+    double rad = dx * cos(az) + dy * sin(az), tan_ = dy * cos(az) - dx * sin(az);
+    mt->residual_radial = fmax(mt->residual_radial, fabs(atan2(rad, dz)));
+    mt->residual_tangential = fmax(mt->residual_tangential, fabs(atan2(tan_, dz)));
+  }
   if (sway >= m->settle_threshold) mt->t_last_above = t;
   for (int j = 0; j < CS_ND; j++) {
     mt->tdr_peak[j] = fmax(mt->tdr_peak[j], fabs(d->tdr[j]));

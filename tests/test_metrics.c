@@ -50,6 +50,25 @@ int main(void) {
   double rs = 0;
   for (int k = 5; k <= 8; k++) rs = fmax(rs, atan2(fabs(0.05 * sin(k)), 3));
   CHECK(fabs(mt.residual_sway - rs) < 1e-15, "residual sway %g, expected %g", mt.residual_sway, rs);
+  /* the boom points along x (azimuth 0): the offset along x is all radial */
+  CHECK(mt.residual_radial == mt.residual_sway && mt.residual_tangential == 0, "radial %g, tangential %g of %g",
+        mt.residual_radial, mt.residual_tangential, mt.residual_sway);
+  {
+    /* azimuth 0.1 + 0.5 rad (chassis yaw + slew); an offset of 0.3 m out
+     * along it and 0.4 m across, 1.2 m below: atan2(0.3, 1.2), atan2(0.4, 1.2) */
+    csMetrics m2;
+    cs_metrics_init(&m2, &m);
+    static csData d2;
+    d2.t = 0.6;
+    d2.y[CS_PSI1] = 0.1, d2.y[CS_PSI2] = 0.5;
+    double az = 0.6;
+    d2.tip[0] = 1, d2.tip[1] = 2, d2.tip[2] = 5;
+    d2.y[CS_XL] = 1 + 0.3 * cos(az) - 0.4 * sin(az), d2.y[CS_YL] = 2 + 0.3 * sin(az) + 0.4 * cos(az), d2.y[CS_ZL] = 3.8;
+    cs_metrics_update(&m2, &m, &d2, 0.0);
+    CHECK(fabs(m2.residual_radial - atan2(0.3, 1.2)) < 1e-14 && fabs(m2.residual_tangential - atan2(0.4, 1.2)) < 1e-14 &&
+              fabs(m2.residual_sway - atan2(0.5, 1.2)) < 1e-14,
+          "radial %.15g tangential %.15g sway %.15g", m2.residual_radial, m2.residual_tangential, m2.residual_sway);
+  }
   /* settling: the last state with sway >= 0.01 after 0.5 s */
   double tl = 0;
   for (int k = 0; k <= 10; k++) if (atan2(fabs(0.05 * sin(k)), 3) >= 0.01) tl = 0.1 * k;

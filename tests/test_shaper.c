@@ -10,6 +10,7 @@
 #include "cs_drive.h"
 #include "cs_model.h"
 #include "cs_params.h"
+#include "cs_sim.h"
 
 static const double PI = 3.14159265358979323846;
 
@@ -48,6 +49,27 @@ static void shaped(csProfile *p, int kind, double f, double zeta, double vtol) {
   p->move[0] = (csMove){CS_MOVE_QUINTIC, 0.5, 2.0, 1.0, 0.25};
   p->shaper.kind = kind;
   p->shaper.nimp = cs_shaper_impulses(kind, f, zeta, vtol, p->shaper.imp_t, p->shaper.imp_a);
+}
+
+/* the crane (friction off, boom and telescope held, rope 3 m) slewing by
+ * delta deg in 6 s from t = 1 s with the shaper kind (at the model's
+ * pendulum): the residual sway's radial and tangential parts over 8 s */
+static int crane_slew(double delta, const char *kind, double *radial, double *tangential) {
+  static csModel m;
+  csError err;
+  char dv[32];
+  snprintf(dv, sizeof dv, "%g deg", delta);
+  cs_model_default(&m);
+  int ok = cs_param_set(&m, "friction", "off", &err) == CS_OK && cs_param_set(&m, "drive2.delta", dv, &err) == CS_OK &&
+           cs_param_set(&m, "drive2.duration", "6", &err) == CS_OK && cs_param_set(&m, "drive3.delta", "0", &err) == CS_OK &&
+           cs_param_set(&m, "drive5.delta", "0", &err) == CS_OK && cs_param_set(&m, "rope.length", "3", &err) == CS_OK &&
+           cs_param_set(&m, "sim.duration", "16", &err) == CS_OK && cs_param_set(&m, "metrics.residual_window", "8", &err) == CS_OK &&
+           cs_param_set(&m, "drive2.shaper.kind", kind, &err) == CS_OK && cs_model_finalize(&m, &err) == CS_OK;
+  csSim *s = ok ? cs_sim_create(&m) : NULL;
+  ok = s && cs_sim_run(s, &err) == CS_OK;
+  if (ok) *radial = cs_sim_metrics(s)->residual_radial, *tangential = cs_sim_metrics(s)->residual_tangential;
+  cs_sim_free(s);
+  return ok;
 }
 
 int main(void) {
@@ -164,6 +186,21 @@ int main(void) {
   CHECK(fabs(cs_drive_end(&m.drive[0].ref) - (9.0 + 0.5 / fp)) < 1e-12, "the slew ends T/2 later");
   CHECK(cs_param_set(&m, "drive2.shaper.frequency", "0.5 Hz", &err) == CS_OK && cs_model_finalize(&m, &err) == CS_OK &&
         fabs(sh->imp_t[1] - 1.0) < 1e-15, "a given frequency");
+  /* on the crane: a small slew's residual sway across the boom grows with
+   * the slew (the tip's acceleration R psi2''), its part along the boom
+   * with the square (the centripetal R psi2'^2); ZV at the model's
+   * pendulum removes the part across the boom, not the centripetal one
+   * (a squared rate is not the sum of the shaped copies) */
+  double r2, t2, r4, t4, rzv, tz;
+  CHECK(crane_slew(2, "none", &r2, &t2) && crane_slew(4, "none", &r4, &t4) && crane_slew(2, "zv", &rzv, &tz),
+        "the crane slews");
+  NOTE("residual sway of 2 and 4 deg slews: across %.4g, %.4g; along %.4g, %.4g; with zv at 2 deg %.4g, %.4g", t2, t4,
+       r2, r4, tz, rzv);
+  CHECK(fabs(t4 / t2 - 2) < 0.15, "across the boom: linear in the slew (ratio %g)", t4 / t2);
+  CHECK(fabs(r4 / r2 - 4) < 0.5, "along the boom: quadratic in the slew (ratio %g)", r4 / r2);
+  CHECK(tz < 0.1 * t2, "zv removes the sway across the boom: %g of %g", tz, t2);
+  CHECK(rzv > 0.2 * r2, "zv leaves the centripetal part: %g of %g", rzv, r2);
+
   /* the fingerprint counts the shaper keys only with a shaper */
   csModel a0, a1;
   cs_model_default(&a0);
