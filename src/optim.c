@@ -118,7 +118,26 @@ typedef struct {
   double cache_u[CS_MAX_VARS];
   int cached;
   csOutcome last;
+  nlopt_opt o;               /* the run of this phase */
+  double t0;                 /* when it began (lockstep: optimize.maxtime) */
 } nl_ctx;
+
+/* 1 when the search stops before evaluating at u: interrupted, or (a
+ * search in lockstep over the ranks, r->ev.ranks) when rank 0 says so, for
+ * an interruption or optimize.maxtime there, so that every rank makes the
+ * same evaluations and stops at the same one */
+static int nl_stop(nl_ctx *r, const double *u) {
+  const csStudy *st = r->ev.st;
+  int stop = r->log.opt->cancel && *r->log.opt->cancel;
+  if (!r->ev.ranks) return stop;
+  if (r->cached && memcmp(u, r->cache_u, sizeof(double) * (size_t)st->nvars) == 0) return 0; /* no evaluation */
+  stop |= st->opt.maxtime > 0 && cs_wall_clock() - r->t0 > st->opt.maxtime;
+  if (!cs_mpi_go(!stop)) {
+    if (r->o) nlopt_force_stop(r->o);
+    return 1;
+  }
+  return 0;
+}
 
 /* the outcome at u (the search space), evaluated once per point */
 static const csOutcome *at_u(nl_ctx *r, const double *u) {
@@ -138,7 +157,7 @@ static double nl_objective(unsigned n, const double *u, double *grad, void *data
   (void)n;
   (void)grad;
   nl_ctx *r = data;
-  if (r->log.opt->cancel && *r->log.opt->cancel) return CS_OPTIM_PENALTY;
+  if (nl_stop(r, u)) return CS_OPTIM_PENALTY;
   return at_u(r, u)->f;
 }
 
@@ -148,6 +167,7 @@ static double nl_constraint(unsigned n, const double *u, double *grad, void *dat
   (void)n;
   (void)grad;
   const con_ref *c = data;
+  if (nl_stop(c->r, u)) return CS_OPTIM_PENALTY;
   return at_u(c->r, u)->c[c->k];
 }
 
@@ -171,7 +191,9 @@ static int nl_phase(nl_ctx *r, int algorithm, double *u) {
     nlopt_add_inequality_constraint(o, nl_constraint, &refs[k], FEASIBLE);
   }
   nlopt_set_maxeval(o, st->opt.maxeval);
-  if (st->opt.maxtime > 0) nlopt_set_maxtime(o, st->opt.maxtime);
+  r->o = o;
+  r->t0 = cs_wall_clock();
+  if (st->opt.maxtime > 0 && !r->ev.ranks) nlopt_set_maxtime(o, st->opt.maxtime); /* lockstep: nl_stop */
   nlopt_set_xtol_rel(o, st->opt.xtol_rel);
   nlopt_set_ftol_rel(o, st->opt.ftol_rel);
   /* a first step of a tenth of each range */
@@ -179,6 +201,7 @@ static int nl_phase(nl_ctx *r, int algorithm, double *u) {
   for (int k = 0; k < n; k++) dx[k] = 0.1 * (hi[k] - lo[k]);
   nlopt_set_initial_step(o, dx);
   int res = nlopt_optimize(o, u, &fval);
+  r->o = NULL;
   nlopt_destroy(o);
   return res;
 }
