@@ -8,9 +8,11 @@
 #     drive2.shaper.kind, each at the same motion end as the robust optimum
 #     (the move's duration = that end - 1 s - the shaper's length), designed
 #     at the frequency that minimises its own worst case over every point of
-#     the table (a scan of 0.18-0.36 Hz in steps of 0.01 Hz): the fairest
+#     the table (a scan of 0.16-0.42 Hz in steps of 0.01 Hz; the pendulum spans 0.20-0.35 Hz): the fairest
 #     fixed design of each;
-#   - one 90 deg quintic ending at the same time, and the study's start.
+#   - one 90 deg quintic ending at the same time, the study's start, and
+#     tune_slew's optimum (tuned for rope 3 m and 1000 kg alone; its own
+#     motion time).
 # Columns: the worst residual sway (rad) over the study's grid (rope 2, 3, 4,
 # 5, 6 m x load 200, 1500 kg), the worst over points between its nodes (rope
 # 2.5, 3.5, 4.5, 5.5 m x load 525, 850, 1175 kg), the largest slew torque over
@@ -32,6 +34,9 @@ for L in 2.5 3.5 4.5 5.5; do for M in 525 850 1175; do between="$between $L:$M";
 # the robust optimum's settings, from best.csv
 robust=$(awk -F, 'NR > 1 && $1 != "objective" {printf " --set %s=%s", $1, $4}' "$res/best.csv")
 start=$(awk -F, 'NR > 1 && $1 != "objective" {printf " --set %s=%s", $1, $3}' "$res/best.csv")
+# tune_slew's optimum (scripts/shaper_table.sh): two 45 deg moves
+point="--set drive2.delta=45deg --set drive2.duration=7.356 --set drive2.move2.t0=5.830"
+point="$point --set drive2.move2.duration=7.439 --set drive2.move2.delta=45deg --set drive2.move3.kind=none"
 # the one-move profiles: the study's three moves replaced by one 90 deg move
 one="--set drive2.delta=90deg --set drive2.move2.kind=none --set drive2.move3.kind=none --set drive2.move4.kind=none"
 
@@ -39,14 +44,14 @@ one="--set drive2.delta=90deg --set drive2.move2.kind=none --set drive2.move3.ki
 run_jobs() {
   # shellcheck disable=SC2016
   xargs -P "$(nproc)" -L 1 sh -c '
-    tag=$1; L=$2; M=$3; shift 4; d=$(mktemp -d)
-    if "$0" simulate "$base" --set rope.length=$L --set load.mass=$M "$@" --out "$d/r" > /dev/null 2>&1; then
+    tag=$1; L=$2; M=$3; shift 3; d=$(mktemp -d)
+    if "$0" simulate "$base" --set rope.length=$L --set load.mass=$M "$@" --out "$d/r" > /dev/null 2> "$d/err"; then
       awk -F, -v t="$tag" -v L="$L" -v M="$M" "\$1 == \"residual_sway\" {r = \$2} \$1 == \"tdr2_peak\" {q = \$2}
         \$1 == \"t_drive_end\" {e = \$2} END {printf \"%s %s %s %.6f %.0f %.3f\\n\", t, L, M, r, q, e}" "$d/r/metrics.csv"
     else
-      echo "$tag $L $M failed"
+      echo "$tag $L $M failed: $(grep -m1 error "$d/err")"
     fi
-    rm -rf "$d"' "$exe" _ 
+    rm -rf "$d"' "$exe"
 }
 export base="$tmp/base.ini"
 points() { for p in $grid $between; do echo "${p%:*} ${p#*:}"; done; }
@@ -58,9 +63,10 @@ T=$(awk '{print $6}' "$tmp/end.txt")
     echo "robust $L $M $robust"
     echo "start $L $M $start"
     echo "quintic $L $M $one --set drive2.duration=$(awk -v T="$T" 'BEGIN {printf "%.6f", T - 1}')"
+    echo "point $L $M $point"
   done
   for k in zv zvd ei; do
-    for f in $(seq 0.18 0.01 0.36); do
+    for f in $(seq 0.16 0.01 0.42); do
       len=$(awk -v f="$f" -v k=$k 'BEGIN {print (k == "zv" ? 0.5 : 1) / f}')
       D=$(awk -v T="$T" -v l="$len" 'BEGIN {printf "%.6f", T - 1 - l}')
       points | while read -r L M; do
@@ -71,7 +77,8 @@ T=$(awk '{print $6}' "$tmp/end.txt")
 } > "$tmp/jobs.txt"
 run_jobs < "$tmp/jobs.txt" > "$tmp/all.txt"
 if grep -q failed "$tmp/all.txt"; then
-  echo "robust_table.sh: runs failed:" >&2; grep failed "$tmp/all.txt" >&2; exit 1
+  echo "robust_table.sh: $(grep -c failed "$tmp/all.txt") runs failed, the first:" >&2
+  grep failed "$tmp/all.txt" | head -5 >&2; exit 1
 fi
 # per tag: the worst over the grid, over the points between, the torque, the end
 awk -v grid="$grid" '
@@ -91,3 +98,4 @@ for k in zv zvd ei; do
 done
 row quintic "one 90° quintic ending at the same time"
 row start "the study's start (three 30° moves together: one 90° quintic of 12 s)"
+row point "tune_slew's optimum (tuned for rope 3 m, 1000 kg alone)"

@@ -161,7 +161,7 @@ expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squ
 # (on a fast machine the signal comes during the search, on a slow one before its first evaluation: both say
 # interrupted, exit 130, and neither blames a Jacobian)
 out=$(timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
-[ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted" <<<"$out" &&
+[ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted|error: interrupted after" <<<"$out" &&
   ! grep -q "the Jacobian at the end point could not be taken" <<<"$out" && ok ||
   bad "an interrupted fit (exit $rc) did not say so, or blamed a Jacobian: $out"
 # starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
@@ -654,7 +654,8 @@ expect 2 "s.ini:14: sweep.levels: levels is for mode = morris" -- "$exe" check "
 
 # scripts/shaper_table.sh reproduces issue 25's rows (ZV and ZVD designed at
 # T = 3.53 s, the untuned start) and writes the table of docs/usage.md
-if scripts/shaper_table.sh "$exe" > "$tmp/shaper_table.md" 2> "$tmp/shaper_table.err"; then
+# (without the robust study's results: its row is the README's, from its run)
+if scripts/shaper_table.sh "$exe" "$tmp/no_robust_results" > "$tmp/shaper_table.md" 2> "$tmp/shaper_table.err"; then
   grep -qE "^\| ZV at T = 3.53 s.* \| 0.0086 \| 0.0114 \| 0.0136 \| 0.0140 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
     || bad "shaper_table.sh: the ZV row is not issue 25's: $(grep '^| ZV at T' "$tmp/shaper_table.md")"
   grep -qE "^\| ZVD at T = 3.53 s.* \| 0.0163 \| 0.0233 \| 0.0292 \| 0.0561 \| 13.27 \|$" "$tmp/shaper_table.md" && ok \
