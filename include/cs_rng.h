@@ -5,6 +5,8 @@
 
 #include <math.h>
 
+#include "cs_math.h"
+
 /* the next 64 random bits; *s is the state */
 static inline unsigned long long cs_rng_next(unsigned long long *s) {
   unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
@@ -21,7 +23,7 @@ static inline double cs_rng_uniform(unsigned long long *s) {
 /* standard normal (Box-Muller) */
 static inline double cs_rng_gauss(unsigned long long *s) {
   double u = cs_rng_uniform(s), v = cs_rng_uniform(s);
-  return sqrt(-2.0 * log(u)) * cos(2.0 * 3.14159265358979323846 * v);
+  return sqrt(-2.0 * log(u)) * cos(2.0 * CS_PI * v);
 }
 
 /* perm = a random permutation of 0 .. n-1 (Fisher-Yates from the top) */

@@ -12,6 +12,7 @@
 
 #include "cs_csv.h"
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_params.h"
 
 /* reader state: inih pulls the text line by line through reader(), so
@@ -163,7 +164,7 @@ csStatus cs_config_load_table(csModel *m, int j, const char *path,
                               const char *unit, csError *err) {
   int prismatic = j == 3;
   double scale = 1.0;
-  if (strcmp(unit, "deg") == 0 && !prismatic) scale = 3.14159265358979323846 / 180.0;
+  if (strcmp(unit, "deg") == 0 && !prismatic) scale = CS_PI / 180.0;
   else if (!(strcmp(unit, "rad") == 0 && !prismatic) && !(strcmp(unit, "m") == 0 && prismatic))
     return cs_error_set(err, CS_ERR_PARSE, "", "table unit '%s' does not fit a %s "
                         "drive (use %s)", unit, prismatic ? "prismatic" : "revolute",

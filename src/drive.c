@@ -3,9 +3,8 @@
 
 #include <math.h>
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
+#include "cs_math.h"
+
 
 /* one move: displacement and rate at t */
 static void move_eval(const csMove *mv, double t, double *q, double *qd) {
@@ -115,7 +114,7 @@ int cs_shaper_impulses(int kind, double f, double zeta, double vtol, double *t,
                        double *a) {
   if (kind == CS_SHAPER_NONE || !(f > 0.0)) return 0;
   double rz = sqrt(1.0 - zeta * zeta);
-  double Td = 1.0 / (f * rz), K = exp(-zeta * M_PI / rz);
+  double Td = 1.0 / (f * rz), K = exp(-zeta * CS_PI / rz);
   t[0] = 0.0;
   t[1] = 0.5 * Td;
   t[2] = Td;

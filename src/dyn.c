@@ -9,6 +9,7 @@
 #include "cs_friction.h"
 #include "cs_kin.h"
 #include "cs_linalg.h"
+#include "cs_math.h"
 
 /* supports, rope and drives at (t, q, qd); the kinematics must be current */
 static void applied_forces(const csModel *m, csData *d, double t, const double *q,
@@ -323,7 +324,7 @@ void cs_rhs_describe(const csModel *m, const csData *d, double t, const double *
     else if (!isfinite(d->rope_tension)) ADD_("the rope tension is not finite");
     else ADD_("the accelerations are not finite");
   }
-  const double *q = y, *qd = y + CS_NQ, R = 180.0 / 3.14159265358979323846;
+  const double *q = y, *qd = y + CS_NQ, R = 180.0 / CS_PI;
   double dx = d->tip[0] - y[CS_XL], dy = d->tip[1] - y[CS_YL], dz = d->tip[2] - y[CS_ZL];
   double fmin = INFINITY;
   for (int i = 0; i < CS_NS; i++) fmin = fmin < d->support_force[i][2] ? fmin : d->support_force[i][2];

@@ -15,6 +15,7 @@
 #include "cs_batch.h"
 #include "cs_config.h"
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_metrics.h"
 #include "cs_mpi.h"
 #include "cs_optim.h"
@@ -41,7 +42,7 @@ static void on_signal(int sig) {
   interrupted = 1;
 }
 
-static const double RAD2DEG = 180.0 / 3.14159265358979323846;
+static const double RAD2DEG = 180.0 / CS_PI;
 
 static void usage(FILE *f) {
   fprintf(f,

@@ -6,7 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const double DEG = 3.14159265358979323846 / 180.0;
+#include "cs_math.h"
+
+static const double DEG = CS_PI / 180.0;
 
 static void lugre_default(csLuGre *l) {
   l->sigma0 = 1e5;
@@ -241,7 +243,7 @@ csStatus cs_model_finalize(csModel *m, csError *err) {
 
 double cs_pendulum_frequency(const csModel *m) {
   double L = m->rope_l0 + m->load_mass * m->gravity / m->rope_stiff;
-  return sqrt(m->gravity / L) / (2.0 * 3.14159265358979323846);
+  return sqrt(m->gravity / L) / (2.0 * CS_PI);
 }
 
 void cs_model_copy(csModel *dst, const csModel *src) {

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_math.h"
+
 #define OFF(f) offsetof(csModel, f)
 #define INF HUGE_VAL
 #define REAL(n, u, f, lo, hi, fl, d) \
@@ -314,7 +316,7 @@ void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size) {
 
 void cs_param_text(const csParamInfo *p, double v, char *buf, int size) {
   if (p->type == CS_PARAM_ENUM || p->type == CS_PARAM_INT) cs_param_text_si(p, v, buf, size);
-  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / 3.14159265358979323846);
+  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / CS_PI);
   else if (strcmp(p->unit, "-") == 0) snprintf(buf, (size_t)size, "%.4g", v);
   else snprintf(buf, (size_t)size, "%.4g %s", v, p->unit);
 }
@@ -370,7 +372,7 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
     unit[n - 1] = '\0';
   if (unit[0]) {
     if (strcmp(p->unit, "rad") == 0 && strcmp(unit, "deg") == 0)
-      v *= 3.14159265358979323846 / 180.0;
+      v *= CS_PI / 180.0;
     else if (strcmp(unit, p->unit) != 0)
       return cs_error_set(err, CS_ERR_PARSE, p->name,
                           "'%s': unit '%s' is not accepted (the unit is %s%s)",
@@ -380,7 +382,7 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
   if (!isfinite(v))
     return cs_error_set(err, CS_ERR_PARSE, p->name, "'%s' is not finite", text);
   /* a bare angle beyond a full turn is almost surely meant in degrees */
-  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * 3.14159265358979323846)
+  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * CS_PI)
     return cs_error_set(err, CS_ERR_PARSE, p->name,
                         "'%s' has no unit and would be %g rad, more than a full turn: did you mean %g deg? "
                         "(write the unit: '%g deg' or '%g rad')", text, v, v, v, v);

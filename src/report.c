@@ -10,6 +10,7 @@
 
 #include "cs_csv.h"
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_metrics.h"
 #include "cs_params.h"
 
@@ -123,7 +124,7 @@ static void put_number(FILE *out, const char *text, const char *unit) {
     fputs(text[0] ? text : "–", out);
     return;
   }
-  if (unit && strcmp(unit, "rad") == 0) v *= 180.0 / 3.14159265358979323846;
+  if (unit && strcmp(unit, "rad") == 0) v *= 180.0 / CS_PI;
   fprintf(out, "%.4g", v);
 }
 

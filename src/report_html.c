@@ -12,6 +12,7 @@
 
 #include "cs_csv.h"
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_metrics.h"
 #include "cs_params.h"
 
@@ -165,7 +166,7 @@ static void full_summary(FILE *o, const char *dir) {
       char *e;
       double x = strtod(v, &e);
       fputs("<td>", o);
-      if (rad[c] && e != v && !*e) fprintf(o, "%.6g", x * 180.0 / 3.14159265358979323846);
+      if (rad[c] && e != v && !*e) fprintf(o, "%.6g", x * 180.0 / CS_PI);
       else esc(o, v, strlen(v));
       fputs("</td>", o);
     }

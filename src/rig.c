@@ -6,6 +6,7 @@
 
 #include "cs_friction.h"
 #include "cs_integrate.h"
+#include "cs_math.h"
 
 typedef enum { DRIVE_FORCE, DRIVE_SPRING, DRIVE_VELOCITY } drive_kind;
 
@@ -132,7 +133,7 @@ csStatus cs_rig_lag(const csRig *r, double v0, double w, int periods,
                     double *width, csError *err) {
   lag_ctx c = {v0, w};
   rig_system s = {r, DRIVE_VELOCITY, lag_velocity, &c};
-  double period = 2.0 * 3.14159265358979323846 / w;
+  double period = 2.0 * CS_PI / w;
   long n = lround(periods * period / r->dt), last = lround((periods - 1) * period / r->dt);
   double y[3] = {0, 0, 0}, prevF = 0, prevv = 0;
   /* rising branch (first half of the last period: v falls, then rises) */
@@ -203,7 +204,7 @@ typedef struct { double a0, a1, f0, f1, T; } chirp_ctx;
 static double chirp_velocity(const void *ctx, double t) {
   const chirp_ctx *c = ctx;
   double a = c->a0 + (c->a1 - c->a0) * t / c->T;
-  return a * sin(2.0 * 3.14159265358979323846 * (c->f0 * t + (c->f1 - c->f0) * t * t / (2.0 * c->T)));
+  return a * sin(2.0 * CS_PI * (c->f0 * t + (c->f1 - c->f0) * t * t / (2.0 * c->T)));
 }
 
 csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, double f0, double f1,

@@ -11,6 +11,7 @@
 
 #include "cs_csv.h"
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_metrics.h"
 #include "cs_results.h"
 #include "cs_stats.h"
@@ -137,7 +138,7 @@ void cs_md_value(FILE *md, const char *unit, double v, int sign) {
     fprintf(md, "–");
     return;
   }
-  if (strcmp(unit, "rad") == 0) v *= 180.0 / 3.14159265358979323846;
+  if (strcmp(unit, "rad") == 0) v *= 180.0 / CS_PI;
   fprintf(md, sign ? "%+.4g" : "%.4g", v);
 }
 

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cs_files.h"
+#include "cs_math.h"
 #include "cs_sensitivity.h"
 
 enum { SOBOL_BOOT = 1000 };
@@ -54,7 +55,7 @@ static void md_failed(FILE *md, const csStudy *st, const csCaseVals *c) {
 }
 
 static double to_shown(const char *unit, double v) {
-  return strcmp(unit, "rad") == 0 ? v * 180.0 / 3.14159265358979323846 : v;
+  return strcmp(unit, "rad") == 0 ? v * 180.0 / CS_PI : v;
 }
 
 /* ---- stats ------------------------------------------------------------------------ */

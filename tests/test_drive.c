@@ -7,6 +7,7 @@
 #include "check.h"
 #include "cs_config.h"
 #include "cs_drive.h"
+#include "cs_math.h"
 
 /* the rate must be the derivative of the reference */
 static double rate_error(const csProfile *p, double t0, double t1) {
@@ -67,7 +68,7 @@ int main(void) {
   CHECK(cs_config_load_table(&tm, 0, "/tmp/cs_test_table.csv", "deg", &err) == CS_OK, "table: %s", err.msg);
   p = tm.drive[0].ref;
   CHECK(p.ntable == 5, "points %d", p.ntable);
-  double rad = 3.14159265358979323846 / 180;
+  double rad = CS_PI / 180;
   int through = 1, mono = 1;
   double prev = -1;
   for (int k = 0; k < 5; k++) {

@@ -8,6 +8,7 @@
 #include "cs_friction.h"
 #include "cs_kin.h"
 #include "cs_integrate.h"
+#include "cs_math.h"
 #include "cs_sim.h"
 
 /* the conservative crane: no friction, no damping, drives held still */
@@ -183,7 +184,7 @@ int main(void) {
    * its friction must be consistent with its own accelerations */
   {
     cs_model_default(&m);
-    m.drive[0].ref.move[0] = (csMove){CS_MOVE_QUINTIC, 0.2, 1.5, 20 * 3.14159265358979 / 180, 0.25};
+    m.drive[0].ref.move[0] = (csMove){CS_MOVE_QUINTIC, 0.2, 1.5, 20 * CS_PI / 180, 0.25};
     m.drive[1].ref.move[0].delta = 0;
     m.drive[2].ref.move[0].delta = 0;
     m.drive[3].ref.move[0] = (csMove){CS_MOVE_QUINTIC, 0.2, 1.5, 0.15, 0.25};

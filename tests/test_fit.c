@@ -14,6 +14,7 @@
 #include "study_check.h"
 #include "cs_fit.h"
 #include "cs_friction.h"
+#include "cs_math.h"
 #include "cs_optim.h"
 #include "cs_params.h"
 #include "cs_rig.h"
@@ -21,8 +22,6 @@
 #include "cs_config.h"
 #include "cs_sim.h"
 #include "cs_timeseries.h"
-
-#define M_PI 3.14159265358979323846
 
 static char root[] = "/tmp/cs_test_fitXXXXXX";
 
@@ -99,10 +98,10 @@ static void rig_kinds(void) {
   double *u = malloc(sizeof(double) * n);
   for (int k = 0; k < n; k++) { /* 6 s: a chirp of the velocity, its displacement, a force */
     t[k] = 1e-3 * k;
-    double ph = 2 * M_PI * (0.3 * t[k] + 0.25 * t[k] * t[k]);
+    double ph = 2 * CS_PI * (0.3 * t[k] + 0.25 * t[k] * t[k]);
     v[k] = 5e-3 * sin(ph) + 1e-3;
     x[k] = k ? x[k - 1] + 0.5e-3 * (v[k] + v[k - 1]) : 0.0;
-    u[k] = 1.4 * sin(2 * M_PI * 0.5 * t[k]) + 0.4 * sin(2 * M_PI * 1.7 * t[k]);
+    u[k] = 1.4 * sin(2 * CS_PI * 0.5 * t[k]) + 0.4 * sin(2 * CS_PI * 1.7 * t[k]);
   }
   static const int F[] = {CS_RIG_F}, XV[] = {CS_RIG_X, CS_RIG_V}, X[] = {CS_RIG_X};
   csRigDrive dv = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v};
@@ -236,10 +235,10 @@ static void several_records(void) {
   int n = 3001;
   double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n);
   static const int F[] = {CS_RIG_F};
-  for (int k = 0; k < n; k++) t[k] = 1e-3 * k, v[k] = 4e-3 * sin(2 * M_PI * 1.5 * t[k]);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k, v[k] = 4e-3 * sin(2 * CS_PI * 1.5 * t[k]);
   csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v};
   rig_record("a.csv", &d, "v", "F", F, 1, 0.01);
-  for (int k = 0; k < n; k++) v[k] = 2e-2 * sin(2 * M_PI * 0.4 * t[k]) - 3e-3;
+  for (int k = 0; k < n; k++) v[k] = 2e-2 * sin(2 * CS_PI * 0.4 * t[k]) - 3e-3;
   rig_record("b.csv", &d, "v", "F", F, 1, 0.02);
   rig_record("c.csv", &d, "v", "F", F, 1, 0.03);
   const char *head = "[study]\nname = m\nkind = fit\n";
@@ -373,7 +372,7 @@ static void spring_period(void) {
   /* CVODE at the default rig.rtol against RK4 at 1e-6 s on an imposed chirp */
   for (int k = 0; k < 10001; k++) t[k] = 1e-3 * k;
   double *v = malloc(sizeof(double) * 10001), (*ref)[CS_RIG_NOUT] = malloc(sizeof *ref * 10001);
-  for (int k = 0; k < 10001; k++) v[k] = 5e-3 * sin(2 * M_PI * (0.2 * t[k] + 0.12 * t[k] * t[k]));
+  for (int k = 0; k < 10001; k++) v[k] = 5e-3 * sin(2 * CS_PI * (0.2 * t[k] + 0.12 * t[k] * t[k]));
   csRigDrive dv = {.experiment = CS_RIG_IMPOSED_V, .n = 10001, .t = t, .in = v};
   csRig rr = m.rig;
   rr.integrator = CS_RIG_RK4;
@@ -400,7 +399,7 @@ static void spring_period(void) {
  * recovers the friction; the same record fitted as friction alone does not */
 static void inertia(void) {
   const int n = 3001;
-  const double h = 1e-3, A = 0.02, w = 2 * M_PI * 2, m = 2.5;
+  const double h = 1e-3, A = 0.02, w = 2 * CS_PI * 2, m = 2.5;
   char path[600];
   for (int disp = 0; disp < 2; disp++) {
     snprintf(path, sizeof path, "%s/inertia_%d.csv", root, disp);
@@ -448,7 +447,7 @@ static void inertia(void) {
   }
   /* a record made behind a mass of 2.5 kg, a chirp of the velocity */
   double *t = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
-  for (int k = 0; k < n; k++) t[k] = h * k, v[k] = 8e-3 * sin(2 * M_PI * (0.5 * t[k] + 0.4 * t[k] * t[k]));
+  for (int k = 0; k < n; k++) t[k] = h * k, v[k] = 8e-3 * sin(2 * CS_PI * (0.5 * t[k] + 0.4 * t[k] * t[k]));
   csRig r = truth();
   r.mass = m;
   csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = n, .t = t, .in = v, .inertia = 1};

@@ -1,13 +1,13 @@
 /* test_friction.c - the LuGre element and the joint friction formulas of the
  * paper on cases with hand-computed answers. */
 #include <math.h>
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
+#ifndef M_E
 #define M_E 2.7182818284590452354
 #endif
 
 #include "check.h"
 #include "cs_friction.h"
+#include "cs_math.h"
 
 int main(void) {
   static csModel m;

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "cs_math.h"
 #include "cs_rig.h"
 #include "init_impl.h"
 
@@ -122,7 +123,7 @@ int main(void) {
     r.integrator = CS_RIG_CVODE, r.rtol = 1e-11, r.atol = 1e-13;
     for (int i = 0; i < N; i++) {
       t[i] = 1e-3 * i;
-      double a = 2e-3 * pow(50.0, t[i] / 20.0), ph = 2 * 3.141592653589793 * (0.2 * t[i] + 0.5 * (4.8 / 20.0) * t[i] * t[i] / 2);
+      double a = 2e-3 * pow(50.0, t[i] / 20.0), ph = 2 * CS_PI * (0.2 * t[i] + 0.5 * (4.8 / 20.0) * t[i] * t[i] / 2);
       v[i] = a * sin(ph);
     }
     csRigDrive d = {.experiment = CS_RIG_IMPOSED_V, .n = N, .t = t, .in = v};

@@ -6,9 +6,6 @@
  * printed local transforms factor by factor.  cs_kin_compute() must give
  * the same numbers. */
 #include <math.h>
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +13,7 @@
 #include "cs_dyn.h"
 #include "cs_kin.h"
 #include "cs_linalg.h"
+#include "cs_math.h"
 
 static void mul(const double a[4][4], const double b[4][4], double c[4][4]) {
   double t[4][4];
@@ -139,7 +137,7 @@ int main(void) {
   /* the initial pose of MODEL.md: tip at about (6.58, 0, 6.00) */
   {
     double q[CS_NQ] = {0}, qd[CS_NQ] = {0};
-    q[CS_PSI3] = -60 * M_PI / 180; q[CS_PSI4] = -30 * M_PI / 180; q[CS_Z5] = 1.5;
+    q[CS_PSI3] = -60 * CS_PI / 180; q[CS_PSI4] = -30 * CS_PI / 180; q[CS_Z5] = 1.5;
     cs_kin_compute(&m, d, q, qd);
     CHECK(fabs(d->tip[0] - 6.5832) < 1e-3 && fabs(d->tip[1]) < 1e-12 &&
           fabs(d->tip[2] - 6.0009) < 1e-3,

@@ -5,6 +5,7 @@
 
 #include "check.h"
 #include "cs_friction.h"
+#include "cs_math.h"
 #include "cs_params.h"
 
 int main(void) {
@@ -47,7 +48,7 @@ int main(void) {
   CHECK(cs_param_set(&m, "rope.length", "4.5", &err) == CS_OK && m.rope_l0 == 4.5, "rope.length");
   CHECK(cs_param_set(&m, "rope.length", " 5 m ", &err) == CS_OK && m.rope_l0 == 5, "value with its unit");
   CHECK(cs_param_set(&m, "column.alpha", "75 deg", &err) == CS_OK &&
-        fabs(m.alpha2 - 75 * 3.14159265358979323846 / 180) < 1e-15, "degrees for a rad parameter");
+        fabs(m.alpha2 - 75 * CS_PI / 180) < 1e-15, "degrees for a rad parameter");
   CHECK(cs_param_set(&m, "friction", "off", &err) == CS_OK && m.friction == 0, "enum off");
   CHECK(cs_param_set(&m, "sim.initial", "unloaded", &err) == CS_OK && m.initial == CS_INIT_UNLOADED, "enum");
   CHECK(cs_param_set(&m, "friction.fp_maxit", "20", &err) == CS_OK && m.fp_maxit == 20, "int");

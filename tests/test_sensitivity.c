@@ -6,13 +6,13 @@
 #include <stdlib.h>
 
 #include "check.h"
+#include "cs_math.h"
 #include "cs_sensitivity.h"
 
-static const double PI = 3.14159265358979323846;
 
 /* Ishigami on [-pi, pi]^3 from the unit cube */
 static double ishigami(const double *u) {
-  double x1 = -PI + 2 * PI * u[0], x2 = -PI + 2 * PI * u[1], x3 = -PI + 2 * PI * u[2];
+  double x1 = -CS_PI + 2 * CS_PI * u[0], x2 = -CS_PI + 2 * CS_PI * u[1], x3 = -CS_PI + 2 * CS_PI * u[2];
   return sin(x1) + 7 * sin(x2) * sin(x2) + 0.1 * pow(x3, 4) * sin(x1);
 }
 
@@ -32,8 +32,8 @@ static void sobol_at(int n, csSobolIndex *idx, double *w) {
 
 static void test_sobol(void) {
   /* exact: V = a^2/8 + b pi^4/5 + b^2 pi^8/18 + 1/2 */
-  double a = 7, b = 0.1, V = a * a / 8 + b * pow(PI, 4) / 5 + b * b * pow(PI, 8) / 18 + 0.5;
-  double V1 = 0.5 * pow(1 + b * pow(PI, 4) / 5, 2), V2 = a * a / 8, V13 = b * b * pow(PI, 8) * (1.0 / 18 - 1.0 / 50);
+  double a = 7, b = 0.1, V = a * a / 8 + b * pow(CS_PI, 4) / 5 + b * b * pow(CS_PI, 8) / 18 + 0.5;
+  double V1 = 0.5 * pow(1 + b * pow(CS_PI, 4) / 5, 2), V2 = a * a / 8, V13 = b * b * pow(CS_PI, 8) * (1.0 / 18 - 1.0 / 50);
   double S1[3] = {V1 / V, V2 / V, 0}, ST[3] = {(V1 + V13) / V, V2 / V, V13 / V};
   CHECK(fabs(S1[0] - 0.314) < 5e-4 && fabs(S1[1] - 0.442) < 5e-4 && fabs(ST[2] - 0.244) < 5e-4,
         "exact Ishigami indices %g %g %g", S1[0], S1[1], ST[2]);

@@ -8,16 +8,16 @@
 
 #include "check.h"
 #include "cs_drive.h"
+#include "cs_math.h"
 #include "cs_model.h"
 #include "cs_params.h"
 
-static const double PI = 3.14159265358979323846;
 
 /* RK4 of the pendulum from rest at u(0) to time tend (dt a divisor of
  * tend); its residual amplitude about u(tend) at tend (the envelope of a
  * damped free oscillation, at the same time for every profile) */
 static double residual(const csProfile *p, double f, double zeta, double tend) {
-  double w = 2 * PI * f, wd = w * sqrt(1 - zeta * zeta), dt = 1e-3;
+  double w = 2 * CS_PI * f, wd = w * sqrt(1 - zeta * zeta), dt = 1e-3;
   double x, v = 0, qd;
   cs_drive_eval(p, 0.0, &x, &qd);
   int n = (int)lround(tend / dt);
@@ -55,7 +55,7 @@ int main(void) {
   const double f = 0.28, zeta = 0.08, V = 0.05;
 
   /* closed forms */
-  double rz = sqrt(1 - zeta * zeta), Td = 1 / (f * rz), K = exp(-zeta * PI / rz);
+  double rz = sqrt(1 - zeta * zeta), Td = 1 / (f * rz), K = exp(-zeta * CS_PI / rz);
   CHECK(cs_shaper_impulses(CS_SHAPER_NONE, f, zeta, V, t, a) == 0, "none: no impulses");
   CHECK(cs_shaper_impulses(CS_SHAPER_ZV, 0.0, zeta, V, t, a) == 0, "no frequency: no impulses");
   CHECK(cs_shaper_impulses(CS_SHAPER_ZV, f, zeta, V, t, a) == 2, "zv: two impulses");
@@ -156,7 +156,7 @@ int main(void) {
   CHECK(cs_param_set(&m, "drive2.shaper.kind", "zw", &err) != CS_OK && strcmp(err.key, "drive2.shaper.kind") == 0,
         "a bad kind names its key: %s", err.key);
   CHECK(cs_model_finalize(&m, &err) == CS_OK, "finalize");
-  double L = m.rope_l0 + m.load_mass * m.gravity / m.rope_stiff, fp = sqrt(m.gravity / L) / (2 * PI);
+  double L = m.rope_l0 + m.load_mass * m.gravity / m.rope_stiff, fp = sqrt(m.gravity / L) / (2 * CS_PI);
   CHECK(fabs(cs_pendulum_frequency(&m) - fp) < 1e-15, "pendulum frequency %g", fp);
   const csShaper *sh = &m.drive[0].ref.shaper;
   CHECK(sh->nimp == 2 && fabs(sh->imp_t[1] - 0.5 / fp) < 1e-12, "drive2: zv at the pendulum's %g Hz", fp);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "cs_math.h"
 #include "cs_study.h"
 #include "cs_params.h"
 #include "study_impl.h"
@@ -47,7 +48,7 @@ int main(void) {
   csStudy *st;
   csError err;
   static csModel m;
-  const double deg = 3.14159265358979323846 / 180;
+  const double deg = CS_PI / 180;
 
   /* grid: 3 x 2 x 2 = 12 cases, the first axis slowest */
   if (cs_study_load(S "grid.ini", &st, &err) != CS_OK) {
