@@ -82,10 +82,15 @@ n=$("$exe" params | wc -l)
 [ "$("$exe" columns | wc -l)" -eq "$(head -n1 "$tmp/run/timeseries.csv" | tr ',' '\n' | wc -l)" ] && ok || bad "columns list against the time-series header"
 
 # friction rig writes its CSV files
-expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
+# (the summary, whose last line is the chirp's, says what the files hold)
+expect 0 "chirp: .* swept from 0\.2 to 5 Hz in 20 s, a from 2 to 100 v_s" -- "$exe" friction --out "$tmp/fr"
 for f in steady presliding lag stickslip breakaway; do
   [ -s "$tmp/fr/$f.csv" ] && ok || bad "friction: $f.csv missing"
 done
+# the chirp record is 20 s at 1 kHz: 20001 samples from t = 0 to t = 20 s
+awk -F, 'NR == 1 { next } NR == 2 { first = $1 } { n++; last = $1 } END { exit !(n == 20001 && first == 0 && last == 20) }' \
+  "$tmp/fr/chirp.csv" && ok ||
+  bad "friction: chirp.csv is not 20 s at 1 kHz: $(($(wc -l < "$tmp/fr/chirp.csv") - 1)) samples, the last $(tail -n 1 "$tmp/fr/chirp.csv")"
 # a rising Stribeck curve (F_s < F_c) is a curve: accepted (a fit's search may cross it)
 expect 0 "F_s 0.5 N" -- "$exe" friction --set rig.fs=0.5 --out "$tmp/rising"
 awk -F, 'NR > 1 && $1 > 0 { if (n++ && $2 <= last) bad = 1; last = $2 } END { exit bad || n < 10 }' "$tmp/rising/steady.csv" &&
