@@ -53,20 +53,6 @@ static void reference_run(const csModel *m, const char *name, csTable *t) {
   CHECK(cs_csv_read(path, 1 << 30, &co, t, &err) == CS_OK, "read back %s", name);
 }
 
-static void expect_bad(const char *file, csStatus code, int line, const char *key) {
-  csStudy *st;
-  csError err;
-  cs_error_clear(&err);
-  csStatus s = cs_study_load(file, &st, &err);
-  char msg[1024];
-  cs_error_format(&err, msg, sizeof msg);
-  CHECK(s == code, "%s: %s, expected %s (%s)", file, cs_status_name(s), cs_status_name(code), msg);
-  if (line) CHECK(err.line == line, "%s: line %d, expected %d (%s)", file, err.line, line, msg);
-  if (key) CHECK(strcmp(err.key, key) == 0, "%s: key '%s', expected '%s' (%s)", file, err.key, key, msg);
-  NOTE("%s", msg);
-  if (s == CS_OK) cs_study_free(st);
-}
-
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   char path[700], study[512], out[512];
@@ -365,21 +351,21 @@ int main(void) {
   }
 
   /* 6. bad settings */
-  expect_bad("tests/data/optim/bad_algorithm.ini", CS_ERR_PARSE, 10, "optimize.algorithm");
-  expect_bad("tests/data/optim/bad_bounds.ini", CS_ERR_INVALID, 8, "rig.fc");
-  expect_bad("tests/data/optim/bad_start.ini", CS_ERR_INVALID, 8, "rig.fc");
-  expect_bad("tests/data/optim/bad_missing.ini", CS_ERR_IO, 0, NULL);
-  expect_bad("tests/data/optim/bad_malformed.ini", CS_ERR_PARSE, 3, NULL);
-  expect_bad("tests/data/optim/bad_channel.ini", CS_ERR_INVALID, 6, "data.channels");
-  expect_bad("tests/data/optim/bad_constrained.ini", CS_ERR_INVALID, 0, "optimize.algorithm");
-  expect_bad("tests/data/optim/bad_metric.ini", CS_ERR_UNKNOWN_KEY, 7, "residual_swing");
-  expect_bad("tests/data/optim/bad_noobjective.ini", CS_ERR_INVALID, 0, "objective");
-  expect_bad("tests/data/optim/bad_constraint_syntax.ini", CS_ERR_PARSE, 9, "tdr2_peak");
-  expect_bad("tests/data/optim/bad_horizons_order.ini", CS_ERR_INVALID, 10, "optimize.horizons");
-  expect_bad("tests/data/optim/bad_horizons_one.ini", CS_ERR_BOUNDS, 10, "optimize.horizons");
-  expect_bad("tests/data/optim/bad_horizons_range.ini", CS_ERR_BOUNDS, 10, "optimize.horizons");
-  expect_bad("tests/data/optim/bad_horizons_text.ini", CS_ERR_PARSE, 10, "optimize.horizons");
-  expect_bad("tests/data/optim/bad_horizons_nlopt.ini", CS_ERR_INVALID, 0, "optimize.horizons");
+  check_study_bad("tests/data/optim/bad_algorithm.ini", NULL, CS_ERR_PARSE, 10, "optimize.algorithm", NULL);
+  check_study_bad("tests/data/optim/bad_bounds.ini", NULL, CS_ERR_INVALID, 8, "rig.fc", NULL);
+  check_study_bad("tests/data/optim/bad_start.ini", NULL, CS_ERR_INVALID, 8, "rig.fc", NULL);
+  check_study_bad("tests/data/optim/bad_missing.ini", "tests/data/optim/nothere.csv", CS_ERR_IO, 0, NULL, NULL);
+  check_study_bad("tests/data/optim/bad_malformed.ini", "tests/data/optim/malformed.csv", CS_ERR_PARSE, 3, NULL, NULL);
+  check_study_bad("tests/data/optim/bad_channel.ini", NULL, CS_ERR_INVALID, 6, "data.channels", NULL);
+  check_study_bad("tests/data/optim/bad_constrained.ini", NULL, CS_ERR_INVALID, 0, "optimize.algorithm", NULL);
+  check_study_bad("tests/data/optim/bad_metric.ini", NULL, CS_ERR_UNKNOWN_KEY, 7, "residual_swing", NULL);
+  check_study_bad("tests/data/optim/bad_noobjective.ini", NULL, CS_ERR_INVALID, 0, "objective", NULL);
+  check_study_bad("tests/data/optim/bad_constraint_syntax.ini", NULL, CS_ERR_PARSE, 9, "tdr2_peak", NULL);
+  check_study_bad("tests/data/optim/bad_horizons_order.ini", NULL, CS_ERR_INVALID, 10, "optimize.horizons", NULL);
+  check_study_bad("tests/data/optim/bad_horizons_one.ini", NULL, CS_ERR_BOUNDS, 10, "optimize.horizons", NULL);
+  check_study_bad("tests/data/optim/bad_horizons_range.ini", NULL, CS_ERR_BOUNDS, 10, "optimize.horizons", NULL);
+  check_study_bad("tests/data/optim/bad_horizons_text.ini", NULL, CS_ERR_PARSE, 10, "optimize.horizons", NULL);
+  check_study_bad("tests/data/optim/bad_horizons_nlopt.ini", NULL, CS_ERR_INVALID, 0, "optimize.horizons", NULL);
 
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);

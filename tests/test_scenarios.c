@@ -31,18 +31,12 @@ static void write_study(const char *name, const char *text, char *path, size_t n
   check_write_text(path, all);
 }
 
-static void expect_bad(const char *name, const char *text, int line, const char *key, const char *words) {
+/* the study BASE plus text refused with code at line, for key, saying words */
+static void expect_bad_text(const char *name, const char *text, csStatus code, int line, const char *key,
+                            const char *words) {
   char path[300];
   write_study(name, text, path, sizeof path);
-  csStudy *st = NULL;
-  csError err;
-  cs_error_clear(&err);
-  csStatus s = cs_study_load(path, &st, &err);
-  char msg[1200];
-  cs_error_format(&err, msg, sizeof msg);
-  CHECK(s != CS_OK, "%s: loaded", name);
-  CHECK(err.line == line && strcmp(err.key, key) == 0 && strstr(msg, words), "%s: %s", name, msg);
-  if (s == CS_OK) cs_study_free(st);
+  check_study_bad(path, NULL, code, line, key, words);
 }
 
 int main(void) {
@@ -112,16 +106,16 @@ int main(void) {
   cs_study_free(st);
 
   /* errors name file, line and key */
-  expect_bad("agg.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, worst\n", 28,
-             "objective.residual_sway", "max | mean | quantile(q)");
-  expect_bad("q.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, quantile(1.5)\n", 28,
-             "objective.residual_sway", "0 <= q <= 1");
-  expect_bad("var.ini", "[scenarios]\ndrive2.duration = 5, 6\n[objective]\nresidual_sway = 1\n", 26,
-             "drive2.duration", "a variable cannot be a scenario parameter");
-  expect_bad("sampled.ini", "[scenarios]\nrope.length = range(2, 3)\n[objective]\nresidual_sway = 1\n", 26,
-             "rope.length", "list, linspace() or logspace()");
-  expect_bad("unknown.ini", "[scenarios]\nrope.lenght = 2, 3\n[objective]\nresidual_sway = 1\n", 26, "rope.lenght",
-             "unknown parameter");
+  expect_bad_text("agg.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, worst\n",
+                  CS_ERR_PARSE, 28, "objective.residual_sway", "max | mean | quantile(q)");
+  expect_bad_text("q.ini", "[scenarios]\nrope.length = 2.5, 3.5\n[objective]\nresidual_sway = 1, quantile(1.5)\n",
+                  CS_ERR_PARSE, 28, "objective.residual_sway", "0 <= q <= 1");
+  expect_bad_text("var.ini", "[scenarios]\ndrive2.duration = 5, 6\n[objective]\nresidual_sway = 1\n", CS_ERR_INVALID,
+                  26, "drive2.duration", "a variable cannot be a scenario parameter");
+  expect_bad_text("sampled.ini", "[scenarios]\nrope.length = range(2, 3)\n[objective]\nresidual_sway = 1\n",
+                  CS_ERR_INVALID, 26, "rope.length", "list, linspace() or logspace()");
+  expect_bad_text("unknown.ini", "[scenarios]\nrope.lenght = 2, 3\n[objective]\nresidual_sway = 1\n",
+                  CS_ERR_UNKNOWN_KEY, 26, "rope.lenght", "unknown parameter");
   char cmd[400];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);
   if (system(cmd) != 0) NOTE("could not remove %s", root);

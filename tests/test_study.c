@@ -4,26 +4,13 @@
 #include <string.h>
 
 #include "check.h"
+#include "study_check.h"
 #include "cs_math.h"
 #include "cs_study.h"
 #include "cs_params.h"
 #include "study_impl.h"
 
 #define S "tests/data/studies/"
-
-static void expect_bad(const char *file, csStatus code, int line, const char *key) {
-  csStudy *st;
-  csError err;
-  cs_error_clear(&err);
-  csStatus s = cs_study_load(file, &st, &err);
-  char msg[1024];
-  cs_error_format(&err, msg, sizeof msg);
-  CHECK(s == code, "%s: %s, expected %s (%s)", file, cs_status_name(s), cs_status_name(code), msg);
-  if (line) CHECK(err.line == line, "%s: line %d, expected %d (%s)", file, err.line, line, msg);
-  if (key) CHECK(strcmp(err.key, key) == 0, "%s: key '%s', expected '%s'", file, err.key, key);
-  CHECK(strstr(msg, file) != NULL, "%s: the message names the file: %s", file, msg);
-  NOTE("%s", msg);
-}
 
 /* a sweep or variable value: trimmed and read by the registry; one too long
  * for its buffer is refused, never cut short */
@@ -108,20 +95,20 @@ int main(void) {
   cs_study_free(st);
 
   /* bad studies */
-  expect_bad(S "bad_name.ini", CS_ERR_UNKNOWN_KEY, 5, "load.mas");
-  expect_bad(S "bad_zip.ini", CS_ERR_INVALID, 6, "rope.length");
-  expect_bad(S "bad_lhs_list.ini", CS_ERR_INVALID, 6, "load.mass");
-  expect_bad(S "bad_grid_range.ini", CS_ERR_INVALID, 5, "load.mass");
-  expect_bad(S "bad_bounds.ini", CS_ERR_BOUNDS, 4, "load.mass");
-  expect_bad(S "bad_compare.ini", CS_ERR_INVALID, 5, "friction");
-  expect_bad(S "bad_kind.ini", CS_ERR_PARSE, 3, "study.kind");
-  expect_bad(S "bad_key.ini", CS_ERR_UNKNOWN_KEY, 3, "study.colour");
-  expect_bad(S "bad_range.ini", CS_ERR_INVALID, 6, "load.mass");
-  expect_bad(S "bad_log.ini", CS_ERR_INVALID, 5, "rope.damping");
-  expect_bad(S "bad_model_key.ini", CS_ERR_UNKNOWN_KEY, 4, "rope.lenght");
-  expect_bad(S "bad_args.ini", CS_ERR_PARSE, 5, "load.mass");
-  expect_bad(S "bad_noname.ini", CS_ERR_INVALID, 0, "study.name");
-  expect_bad(S "bad_case.ini", CS_ERR_INVALID, 0, "drive5.delta");
-  expect_bad(S "no_such_study.ini", CS_ERR_IO, 0, NULL);
+  check_study_bad(S "bad_name.ini", NULL, CS_ERR_UNKNOWN_KEY, 5, "load.mas", NULL);
+  check_study_bad(S "bad_zip.ini", NULL, CS_ERR_INVALID, 6, "rope.length", NULL);
+  check_study_bad(S "bad_lhs_list.ini", NULL, CS_ERR_INVALID, 6, "load.mass", NULL);
+  check_study_bad(S "bad_grid_range.ini", NULL, CS_ERR_INVALID, 5, "load.mass", NULL);
+  check_study_bad(S "bad_bounds.ini", NULL, CS_ERR_BOUNDS, 4, "load.mass", NULL);
+  check_study_bad(S "bad_compare.ini", NULL, CS_ERR_INVALID, 5, "friction", NULL);
+  check_study_bad(S "bad_kind.ini", NULL, CS_ERR_PARSE, 3, "study.kind", NULL);
+  check_study_bad(S "bad_key.ini", NULL, CS_ERR_UNKNOWN_KEY, 3, "study.colour", NULL);
+  check_study_bad(S "bad_range.ini", NULL, CS_ERR_INVALID, 6, "load.mass", NULL);
+  check_study_bad(S "bad_log.ini", NULL, CS_ERR_INVALID, 5, "rope.damping", NULL);
+  check_study_bad(S "bad_model_key.ini", NULL, CS_ERR_UNKNOWN_KEY, 4, "rope.lenght", NULL);
+  check_study_bad(S "bad_args.ini", NULL, CS_ERR_PARSE, 5, "load.mass", NULL);
+  check_study_bad(S "bad_noname.ini", NULL, CS_ERR_INVALID, 0, "study.name", NULL);
+  check_study_bad(S "bad_case.ini", NULL, CS_ERR_INVALID, 0, "drive5.delta", NULL);
+  check_study_bad(S "no_such_study.ini", NULL, CS_ERR_IO, 0, NULL, NULL);
   return check_done("test_study");
 }
