@@ -1,5 +1,6 @@
 # cranesim - plain Makefile.  `make` builds ./cranesim, `make test` builds and
-# runs every test, `make deps` installs missing Debian packages.
+# runs every test (`make test T=friction` one of them), `make deps` installs
+# missing Debian packages.
 #   OPENMP=0   serial build (every test passes without OpenMP)
 #   SAN=1      address and undefined-behaviour sanitizers (or `make sanitize`)
 #   MPI=1      Open MPI build: `mpirun -n N ./cranesim run STUDY.ini` spreads
@@ -148,17 +149,28 @@ $(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
 	$(CC) $(CFLAGS) -Itests -Isrc $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 # run every test binary, then the command-line tests and (in the default
-# OpenMP build) the MPI test against the MPI build; one closing line
+# OpenMP build) the MPI test against the MPI build; one closing line.
+# make test T=NAME runs one test and builds only what it needs: T=friction
+# (or T=test_friction) tests/test_friction.c; T=cli tests/test_cli.sh, and
+# so T=report_html, fresh_make, mpi, fuzz
+T_NAME   = $(patsubst %.c,%,$(patsubst %.sh,%,$(patsubst test_%,%,$(T))))
+TEST_RUN = $(if $(T),$(filter $(BUILD)/tests/test_$(T_NAME),$(TEST_BIN)),$(TEST_BIN))
 ifeq ($(OPENMP)$(SAN)$(MPI),100)
+ifneq ($(if $(T),$(filter mpi,$(T_NAME)),all),)
 MPI_EXE  = build/omp-mpi/cranesim
+endif
+ifneq ($(if $(T),$(filter fuzz,$(T_NAME)),all),)
 FUZZ_RUN = $(FUZZ_DIR)
 endif
-test: $(TEST_DEPS_OK) $(TEST_BIN) $(BUILD)/cranesim
+endif
+test: $(TEST_DEPS_OK) $(TEST_RUN) $(BUILD)/cranesim
 ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
+endif
+ifneq ($(FUZZ_RUN),)
 	@$(MAKE) --no-print-directory $(FUZZERS) > /dev/null
 endif
-	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim "$(MPI_EXE)" "$(FUZZ_RUN)"
+	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim "$(MPI_EXE)" "$(FUZZ_RUN)" "$(T)"
 
 sanitize:
 	$(MAKE) SAN=1 test
