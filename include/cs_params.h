@@ -80,7 +80,18 @@ void cs_param_text(const csParamInfo *p, double v, char *buf, int size);
 /* the enum choice k of p as text, NULL past the end */
 int cs_param_choice(const csParamInfo *p, int k, char *buf, int size);
 
-/* h updated (FNV-1a) with every registry value of m and its drive tables:
+/* the one hash of cranesim, 64-bit FNV-1a (the model's and a study's
+ * fingerprints): h updated with the n bytes at p, or with the word w in
+ * one step (not byte by byte: the study fingerprint's counts, as they have
+ * always been hashed).  CS_FNV_OFFSET is the start the fingerprints have
+ * always used: one digit short of FNV's offset basis 14695981039346656037,
+ * kept so that a resumed folder's fingerprint still matches. */
+#define CS_FNV_OFFSET 1469598103934665603ULL
+#define CS_FNV_PRIME 1099511628211ULL
+unsigned long long cs_fnv1a(unsigned long long h, const void *p, size_t n);
+unsigned long long cs_fnv1a_word(unsigned long long h, unsigned long long w);
+
+/* h updated (cs_fnv1a) with every registry value of m and its drive tables:
  * two models that run the same hash the same */
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h);
 

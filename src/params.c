@@ -420,11 +420,13 @@ csStatus cs_param_set(csModel *m, const char *name, const char *value,
   return cs_param_set_value(m, p, v, err);
 }
 
-static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
+unsigned long long cs_fnv1a(unsigned long long h, const void *p, size_t n) {
   const unsigned char *b = p;
-  for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 1099511628211ULL;
+  for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * CS_FNV_PRIME;
   return h;
 }
+
+unsigned long long cs_fnv1a_word(unsigned long long h, unsigned long long w) { return (h ^ w) * CS_FNV_PRIME; }
 
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
   /* the shapers' keys count only when a drive has one: a model without
@@ -437,12 +439,12 @@ unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
     if ((p->flags & CS_SHAPER_KEY) && !shaped) continue;
     if (p->type == CS_PARAM_FILE) {
       const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
-      h = fnv(h, &pr->ntable, sizeof pr->ntable);
-      if (pr->ntable > 0) h = fnv(h, pr->table, sizeof(double) * 3 * (size_t)pr->ntable);
+      h = cs_fnv1a(h, &pr->ntable, sizeof pr->ntable);
+      if (pr->ntable > 0) h = cs_fnv1a(h, pr->table, sizeof(double) * 3 * (size_t)pr->ntable);
       continue;
     }
     size_t size = p->type == CS_PARAM_REAL ? sizeof(double) : sizeof(int);
-    for (int k = 0; k < p->count; k++) h = fnv(h, (const char *)m + p->offset + (size_t)k * p->stride, size);
+    for (int k = 0; k < p->count; k++) h = cs_fnv1a(h, (const char *)m + p->offset + (size_t)k * p->stride, size);
   }
   return h;
 }

@@ -858,16 +858,11 @@ csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csMode
 
 unsigned long long cs_study_fingerprint(const csStudy *st) {
   /* FNV-1a over the base model's parameters and tables, and the points */
-  unsigned long long h = cs_param_hash(st->base, 1469598103934665603ULL);
-  const unsigned char *b = (const unsigned char *)st->point;
-  for (size_t i = 0; i < sizeof(double) * (size_t)st->npoints * (size_t)(st->naxes ? st->naxes : 1); i++)
-    h = (h ^ b[i]) * 1099511628211ULL;
-  h = (h ^ (unsigned long long)st->nvariants) * 1099511628211ULL;
-  h = (h ^ (unsigned long long)st->timeseries) * 1099511628211ULL;
-  if (st->nscen > 0) { /* a tune's scenarios (none: the fingerprint as before) */
-    b = (const unsigned char *)st->scen_point;
-    for (size_t i = 0; i < sizeof(double) * (size_t)st->nscen * (size_t)st->nscen_axes; i++)
-      h = (h ^ b[i]) * 1099511628211ULL;
-  }
+  unsigned long long h = cs_param_hash(st->base, CS_FNV_OFFSET);
+  h = cs_fnv1a(h, st->point, sizeof(double) * (size_t)st->npoints * (size_t)(st->naxes ? st->naxes : 1));
+  h = cs_fnv1a_word(h, (unsigned long long)st->nvariants);
+  h = cs_fnv1a_word(h, (unsigned long long)st->timeseries);
+  if (st->nscen > 0) /* a tune's scenarios (none: the fingerprint as before) */
+    h = cs_fnv1a(h, st->scen_point, sizeof(double) * (size_t)st->nscen * (size_t)st->nscen_axes);
   return h;
 }

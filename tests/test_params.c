@@ -102,5 +102,13 @@ int main(void) {
   cs_model_default(&m);
   cs_param_set(&m, "drive5.delta", "2.5", &err);
   CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID, "telescope beyond its guide");
+  /* the one hash is FNV-1a: the published 64-bit vectors ("" and "a",
+   * "foobar" from FNV's offset basis) */
+  CHECK(cs_fnv1a(14695981039346656037ULL, "", 0) == 14695981039346656037ULL, "FNV-1a of nothing");
+  CHECK(cs_fnv1a(14695981039346656037ULL, "a", 1) == 0xaf63dc4c8601ec8cULL, "FNV-1a of 'a': %016llx",
+        cs_fnv1a(14695981039346656037ULL, "a", 1));
+  CHECK(cs_fnv1a(14695981039346656037ULL, "foobar", 6) == 0x85944171f73967e8ULL, "FNV-1a of 'foobar': %016llx",
+        cs_fnv1a(14695981039346656037ULL, "foobar", 6));
+  CHECK(cs_fnv1a_word(7, 0x61) == cs_fnv1a(7, "a", 1), "a word below 256 hashes as its byte");
   return check_done("test_params");
 }
