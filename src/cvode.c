@@ -12,6 +12,15 @@
 #include "cs_dyn.h"
 #include "cs_integrate.h"
 
+/* the failures CVODE tolerates within one step before it gives up, raised
+ * from SUNDIALS' defaults (7 error-test and 10 convergence failures) when
+ * CVODE came in (14142bd) and not tuned since: each failure retries the
+ * step smaller, and a stick transient may need many, for a recoverable
+ * right-hand side (the friction loop, CS_RHS_FRICTION) counts as a
+ * convergence failure */
+#define CV_MAX_ERR_FAILS 20
+#define CV_MAX_CONV_FAILS 50
+
 /* cs_rhs()'s code as CVODE wants it: 0 ok, 1 recoverable (a smaller step
  * may help), -1 fatal (the mass matrix is not positive definite) */
 int cs_cvode_code(int rc) {
@@ -105,8 +114,8 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   if (flag == CV_SUCCESS) flag = CVodeSetInitStep(c->mem, c->m->dt);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(c->mem, c->m->max_steps);
   if (flag == CV_SUCCESS) flag = CVodeSetStopTime(c->mem, t_stop);
-  if (flag == CV_SUCCESS) flag = CVodeSetMaxErrTestFails(c->mem, 20);
-  if (flag == CV_SUCCESS) flag = CVodeSetMaxConvFails(c->mem, 50);
+  if (flag == CV_SUCCESS) flag = CVodeSetMaxErrTestFails(c->mem, CV_MAX_ERR_FAILS);
+  if (flag == CV_SUCCESS) flag = CVodeSetMaxConvFails(c->mem, CV_MAX_CONV_FAILS);
   if (flag == CV_SUCCESS) flag = CVodeSetMaxOrd(c->mem, c->m->max_order);
   if (flag == CV_SUCCESS) flag = CVodeSetNonlinConvCoef(c->mem, c->m->nls_coef);
   /* BDF of order 3 to 5 is unstable near the imaginary axis, and the crane

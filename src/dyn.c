@@ -149,6 +149,15 @@ static int all_finite(const double *v, int n) {
   return 1;
 }
 
+/* the friction loop's under-relaxed restarts (5742fe4: the fixed point
+ * diverges in stick transients, mu ~ 9 on the telescope pads): a pass is
+ * given up after FP_GROWING successive growing changes (it diverges), and
+ * the next one halves the relaxation w, down to the last above FP_W_MIN
+ * (1/32: five relaxed passes after the plain one); none converged is a
+ * recoverable failure of the right-hand side (CS_RHS_FRICTION) */
+#define FP_GROWING 4
+#define FP_W_MIN (1.0 / 64)
+
 /* the friction of bristle states z at the joint rates of the last
  * cs_forces(): LuGre values, the friction loop, qddot (d->qacc); needs
  * d->acc0, d->AinvE and the affine reactions of the same state */
@@ -169,12 +178,12 @@ static int friction_solve(const csModel *m, csData *d, const double *q,
   double sf[CS_ND], next[CS_ND];
   int converged = 0, it = 0;
   /* w = 2 marks the warm pass (a plain one, wk = 1) */
-  for (double w = d->warm_valid ? 2.0 : 1.0; !converged && w > 1.0 / 64; w *= 0.5) {
+  for (double w = d->warm_valid ? 2.0 : 1.0; !converged && w > FP_W_MIN; w *= 0.5) {
     double prev_diff = INFINITY, wk = w > 1.0 ? 1.0 : w;
     int growing = 0;
     if (w > 1.0) memcpy(sf, d->sf_warm, sizeof sf);
     else memset(sf, 0, sizeof sf);
-    for (int k = 0; k < m->fp_maxit && !converged && growing < 4; k++, it++) {
+    for (int k = 0; k < m->fp_maxit && !converged && growing < FP_GROWING; k++, it++) {
       friction_map(m, d, q, sf, next);
       double diff, size;
       accel_measures(d, acc0, sf, next, &diff, &size);
@@ -369,6 +378,16 @@ void cs_static_residual(const csModel *m, csData *d, double t, const double *q,
     out[CS_XL + r] = d->Qr[CS_XL + r] - (r == 2 ? m->load_mass * m->gravity : 0);
 }
 
+/* the static equilibrium's Newton iteration: converged when the largest
+ * residual force is below EQ_TOL of the whole weight (truck, crane and
+ * load); the Jacobian by central differences of EQ_STEP (m | rad: the
+ * truncation error goes as its square, the rounding as 1e-16 / EQ_STEP, and
+ * Newton needs the Jacobian only roughly); EQ_MAXIT steps bound a case that
+ * does not converge, which is then refused (CS_ERR_EQUILIBRIUM) */
+#define EQ_TOL 1e-10
+#define EQ_STEP 1e-7
+#define EQ_MAXIT 50
+
 /* the coordinates that the equilibrium solves for: chassis and load */
 static const int EQ_IDX[9] = {0, 1, 2, 3, 4, 5, CS_XL, CS_YL, CS_ZL};
 
@@ -396,14 +415,14 @@ csStatus cs_initial_state(const csModel *m, csData *d, csError *err) {
    * static load through a reference offset (their preload) */
   q[CS_ZL] -= m->load_mass * m->gravity / m->rope_stiff;
   double weight = m->total_mass * m->gravity, res[CS_NQ], rnorm = 0.0;
-  for (int it = 0; it < 50; it++) {
+  for (int it = 0; it < EQ_MAXIT; it++) {
     cs_static_residual(m, d, 0.0, q, res);
     rnorm = 0.0;
     for (int k = 0; k < 9; k++) rnorm = fmax(rnorm, fabs(res[EQ_IDX[k]]));
-    if (rnorm <= 1e-10 * weight) break;
+    if (rnorm <= EQ_TOL * weight) break;
     double J[9][9], b[9], rp[CS_NQ], rm[CS_NQ];
     for (int c = 0; c < 9; c++) {
-      double *qc = &q[EQ_IDX[c]], save = *qc, hstep = 1e-7;
+      double *qc = &q[EQ_IDX[c]], save = *qc, hstep = EQ_STEP;
       *qc = save + hstep;
       cs_static_residual(m, d, 0.0, q, rp);
       *qc = save - hstep;
@@ -418,10 +437,10 @@ csStatus cs_initial_state(const csModel *m, csData *d, csError *err) {
                           "the static stiffness matrix is singular");
     for (int k = 0; k < 9; k++) q[EQ_IDX[k]] += b[k];
   }
-  if (!(rnorm <= 1e-10 * weight))
+  if (!(rnorm <= EQ_TOL * weight))
     return cs_error_set(err, CS_ERR_EQUILIBRIUM, "sim.initial",
-                        "static equilibrium not found: residual %g N after 50 "
-                        "Newton steps", rnorm);
+                        "static equilibrium not found: residual %g N after %d "
+                        "Newton steps", rnorm, EQ_MAXIT);
   /* drive preloads: the static torque that holds each joint in place */
   cs_static_residual(m, d, 0.0, q, res);
   for (int j = 0; j < CS_ND; j++) {
