@@ -582,19 +582,20 @@ static int cmd_columns(int argc, char **argv) {
 /* ---- friction ------------------------------------------------------------------- */
 
 static void friction_summary(const csRig *r, const csRigReport *rep) {
-  printf("  steady state:  largest difference to the Stribeck curve %.3g N (80 velocities)   -> steady.csv\n",
-         rep->steady_worst);
-  printf("  presliding:    force +-0.95 F_s, |x| <= %.3g m, |F| <= %.4g N, loop closure %.3g m   -> presliding.csv\n",
-         rep->pre_xmax, rep->pre_fpeak, rep->pre_closure);
-  printf("  frictional lag, v = 1e-3 (cos wt + 1.5):");
+  printf("  steady state:  largest difference to the Stribeck curve %.3g N (%d velocities)   -> steady.csv\n",
+         rep->steady_worst, 2 * CS_RIG_STEADY_N);
+  printf("  presliding:    force +-%g F_s, |x| <= %.3g m, |F| <= %.4g N, loop closure %.3g m   -> presliding.csv\n",
+         CS_RIG_PRE_RATIO, rep->pre_xmax, rep->pre_fpeak, rep->pre_closure);
+  printf("  frictional lag, v = %g m/s (cos wt + %g):", CS_RIG_LAG_V0, CS_RIG_LAG_OFFSET);
   for (int k = 0; k < CS_RIG_LAG_N; k++) printf(" w %g: loop width %.3g N;", rep->lag_omega[k], rep->lag_width[k]);
   printf("   -> lag.csv\n");
-  printf("  stick-slip:    k %g N/m pulled at %g m/s for 30 s: %d slips, stuck %.0f %% of the time   -> stickslip.csv\n",
-         r->spring, r->pull_speed, rep->slips, 100 * rep->stick);
+  printf("  stick-slip:    k %g N/m pulled at %g m/s for %g s: %d slips, stuck %.0f %% of the time   -> stickslip.csv\n",
+         r->spring, r->pull_speed, CS_RIG_STICKSLIP_S, rep->slips, 100 * rep->stick);
   printf("  break-away:   ");
   for (int k = 0; k < CS_RIG_BREAK_N; k += 3) printf(" %g N/s: %.4g N;", rep->break_rate[k], rep->break_force[k]);
   printf("   -> breakaway.csv\n");
-  printf("  chirp:         the velocity a sin(...) swept from 0.2 to 5 Hz in 20 s, a from 2 to 100 v_s   -> chirp.csv\n");
+  printf("  chirp:         the velocity a sin(...) swept from %g to %g Hz in %g s, a from %g to %g v_s   -> chirp.csv\n",
+         CS_RIG_CHIRP_F0, CS_RIG_CHIRP_F1, CS_RIG_CHIRP_S, CS_RIG_CHIRP_A0, CS_RIG_CHIRP_A1);
 }
 
 static int cmd_friction(int argc, char **argv) {

@@ -125,7 +125,7 @@ typedef struct { double v0, w; } lag_ctx;
 
 static double lag_velocity(const void *ctx, double t) {
   const lag_ctx *c = ctx;
-  return c->v0 * (cos(c->w * t) + 1.5);
+  return c->v0 * (cos(c->w * t) + CS_RIG_LAG_OFFSET);
 }
 
 csStatus cs_rig_lag(const csRig *r, double v0, double w, int periods,

@@ -44,13 +44,14 @@ static csStatus close_csv(csOut *o, csStatus s, csError *err) {
   return cs_out_commit(o, err);
 }
 
-/* steady state at 80 speeds against the Stribeck curve g(v) sgn v + sigma2 v */
+/* steady state at 2 CS_RIG_STEADY_N speeds against the Stribeck curve
+ * g(v) sgn v + sigma2 v */
 static csStatus steady(const csRig *r, const char *dir, const volatile int *cancel, csRigReport *rep, csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "steady.csv", "v,F_sim,F_stribeck", err);
   if (s != CS_OK) return s;
   rep->steady_worst = 0.0;
-  for (int i = -40; i <= 40 && s == CS_OK; i++) {
+  for (int i = -CS_RIG_STEADY_N; i <= CS_RIG_STEADY_N && s == CS_OK; i++) {
     if (i == 0) continue;
     double v = (i > 0 ? 1 : -1) * r->lugre.v_s * 1e-2 * pow(10.0, abs(i) / 10.0), fs;
     if ((s = cs_rig_steady(r, v, &fs, cancel, err)) != CS_OK) break;
@@ -67,7 +68,7 @@ static csStatus presliding(const csRig *r, const char *dir, int every, const vol
   csStatus s = open_csv(&o, dir, "presliding.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
   rig_writer w = {o.f, 0, 0, cancel};
-  s = cs_rig_presliding(r, 0.95, 2.0, rig_sample, &w, every, &rep->pre_xmax, &rep->pre_closure, &rep->pre_fpeak, err);
+  s = cs_rig_presliding(r, CS_RIG_PRE_RATIO, CS_RIG_PRE_TQ, rig_sample, &w, every, &rep->pre_xmax, &rep->pre_closure, &rep->pre_fpeak, err);
   return close_csv(&o, s, err);
 }
 
@@ -81,7 +82,7 @@ static csStatus lag(const csRig *r, const char *dir, int every, const volatile i
     double area;
     rig_writer w = {o.f, W[k], 1, cancel};
     rep->lag_omega[k] = W[k];
-    s = cs_rig_lag(r, 1e-3, W[k], 3, rig_sample, &w, every / 10 ? every / 10 : 1, &area, &rep->lag_width[k], err);
+    s = cs_rig_lag(r, CS_RIG_LAG_V0, W[k], CS_RIG_LAG_PERIODS, rig_sample, &w, every / 10 ? every / 10 : 1, &area, &rep->lag_width[k], err);
   }
   return close_csv(&o, s, err);
 }
@@ -92,18 +93,20 @@ static csStatus stickslip(const csRig *r, const char *dir, int every, const vola
   csStatus s = open_csv(&o, dir, "stickslip.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
   rig_writer w = {o.f, 0, 0, cancel};
-  s = cs_rig_stickslip(r, 30.0, rig_sample, &w, every, &rep->stick, &rep->slips, err);
+  s = cs_rig_stickslip(r, CS_RIG_STICKSLIP_S, rig_sample, &w, every, &rep->stick, &rep->slips, err);
   return close_csv(&o, s, err);
 }
 
-/* the chirp record: 20 s of the velocity swept from 0.2 to 5 Hz, its
- * amplitude from 2 v_s to 100 v_s */
+/* the chirp record: CS_RIG_CHIRP_S (20 s) of the velocity swept from
+ * CS_RIG_CHIRP_F0 to _F1 (0.2 to 5 Hz), its amplitude from CS_RIG_CHIRP_A0
+ * to _A1 (2 to 100) v_s */
 static csStatus chirp(const csRig *r, const char *dir, int every, const volatile int *cancel, csError *err) {
   csOut o;
   csStatus s = open_csv(&o, dir, "chirp.csv", "t,u,x,v,F,z", err);
   if (s != CS_OK) return s;
   rig_writer w = {o.f, 0, 0, cancel};
-  s = cs_rig_chirp(r, 20.0, 2.0 * r->lugre.v_s, 100.0 * r->lugre.v_s, 0.2, 5.0, rig_sample, &w, every, err);
+  s = cs_rig_chirp(r, CS_RIG_CHIRP_S, CS_RIG_CHIRP_A0 * r->lugre.v_s, CS_RIG_CHIRP_A1 * r->lugre.v_s, CS_RIG_CHIRP_F0,
+                   CS_RIG_CHIRP_F1, rig_sample, &w, every, err);
   return close_csv(&o, s, err);
 }
 
