@@ -42,6 +42,11 @@ typedef struct {
   double wall;                 /* s */
 } csBatchReport;
 
+/* the tables a sweep of st writes, "summary.csv, compare.csv, ..." in buf
+ * (n bytes; 200 hold them all): what cs_batch_run writes, for a summary to
+ * announce; buf returned */
+const char *cs_sweep_tables(const csStudy *st, char *buf, size_t n);
+
 /* run; returns CS_OK when every case ran (some may have failed: see
  * report->failed), CS_ERR_CANCELLED when stopped, or an input/IO error */
 csStatus cs_batch_run(const csStudy *st, const csBatchOptions *opt,

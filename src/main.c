@@ -83,10 +83,16 @@ static void print_error(const csError *e) {
   fprintf(stderr, "cranesim: error: %s\n", buf);
 }
 
-/* the exit status of a failure while writing results */
-static int exit_of(const csError *e) {
+/* the one mapping of a failure to the exit status: an I/O error is 3 (an
+ * output could not be written), an interruption 130, and any other error
+ * `other`: EXIT_BAD_INPUT where nothing ran yet, EXIT_RUN_FAILED after a
+ * run, or EXIT_BY_CODE: 1 for the errors of a run (diverged, friction
+ * loop, tolerance, mass matrix, equilibrium), 2 for the others */
+enum { EXIT_BY_CODE = -1 };
+static int exit_of(const csError *e, int other) {
   if (e->code == CS_ERR_IO) return EXIT_IO;
   if (e->code == CS_ERR_CANCELLED) return EXIT_INTERRUPTED;
+  if (other != EXIT_BY_CODE) return other;
   if (e->code == CS_ERR_DIVERGED || e->code == CS_ERR_FRICTION || e->code == CS_ERR_TOLERANCE ||
       e->code == CS_ERR_NOT_SPD || e->code == CS_ERR_EQUILIBRIUM)
     return EXIT_RUN_FAILED;
@@ -433,7 +439,7 @@ static int simulate(const options *po, csModel *pm) {
     if (opened) cs_results_close(&res, CS_STATE_FAILED, err.msg, NULL, NULL);
     print_error(&err);
     cs_model_release(&m);
-    return exit_of(&err);
+    return exit_of(&err, EXIT_BY_CODE);
   }
   cs_sim_set_sampler(sim, cs_ts_sample, w);
   cs_sim_set_cancel(sim, (const volatile int *)&interrupted);
@@ -466,7 +472,7 @@ static int simulate(const options *po, csModel *pm) {
             dir);
     return EXIT_IO;
   }
-  return st == CS_OK ? 0 : exit_of(&run);
+  return st == CS_OK ? 0 : exit_of(&run, EXIT_BY_CODE);
 }
 
 /* ---- params, metrics, columns --------------------------------------------------- */
@@ -634,7 +640,7 @@ static int cmd_friction(int argc, char **argv) {
   cs_model_release(&m);
   if (s != CS_OK) {
     print_error(&err);
-    return exit_of(&err);
+    return exit_of(&err, EXIT_BY_CODE);
   }
   friction_summary(r, &rep);
   return 0;
@@ -712,7 +718,7 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
   }
 }
 
-static void optim_summary(const csStudy *st, const csOptimReport *rep, int written) {
+static void optim_summary(const csStudy *st, const csOptimReport *rep, int written, int report) {
   int fit = st->kindc == CS_KIND_FIT;
   if (!rep->have_best) { /* nothing to show as a result */
     printf("%s: %d evaluations, every one failed, in %.1f s\n", rep->dir, rep->evals, rep->wall);
@@ -735,14 +741,45 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
   }
   if (fit) fit_summary(st, rep);
   if (written)
-    printf("  written: history.csv, best.csv, optimum.ini%s, report.md\n",
-           fit ? ", fit.csv, fit.md, residuals.csv" : st->nscen > 0 ? ", compare.md, scenarios.csv" : ", compare.md");
+    printf("  written: history.csv, best.csv, optimum.ini%s%s\n",
+           fit ? ", fit.csv, fit.md, residuals.csv" : st->nscen > 0 ? ", compare.md, scenarios.csv" : ", compare.md",
+           report ? ", report.md" : " (the report NOT written: see the error)");
+}
+
+/* the report (report.md, report.html) of dir could not be written after a
+ * run that wrote its tables: say so; the exit status is the run's, or
+ * EXIT_IO (an output could not be written) when the run succeeded */
+static int report_failed(const char *dir, const csError *rerr, int rc) {
+  print_error(rerr);
+  fprintf(stderr, "cranesim: the report of %s is not complete (its tables are); `cranesim report %s` writes it "
+                  "again\n", dir, dir);
+  return rc ? rc : exit_of(rerr, EXIT_IO);
 }
 
 static void optim_notice(void *user, const char *text) {
   progress_state *p = user;
   fprintf(stderr, "%s  note: %s\n", p->tty ? "\r" : "", text);
   fflush(stderr);
+}
+
+/* the summary of an optimisation and its exit status (report.md aside) */
+static int optim_exit(const csStudy *st, const csOptimReport *rep, csStatus s, const csError *err, int report) {
+  if (s != CS_OK && rep->evals == 0) {
+    print_error(err);
+    return exit_of(err, EXIT_BAD_INPUT);
+  }
+  optim_summary(st, rep, s == CS_OK, report);
+  if (!rep->have_best && s != CS_ERR_CANCELLED) return EXIT_RUN_FAILED; /* the summary said why */
+  if (s == CS_ERR_CANCELLED) {
+    printf("  interrupted\n");
+    return EXIT_INTERRUPTED;
+  }
+  if (s != CS_OK) {
+    print_error(err);
+    return exit_of(err, EXIT_RUN_FAILED);
+  }
+  if (st->kindc == CS_KIND_FIT && rep->fit.verdict == CS_FIT_FAILED) return EXIT_RUN_FAILED;
+  return rep->feasible ? 0 : EXIT_RUN_FAILED;
 }
 
 static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
@@ -758,26 +795,12 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
   cs_error_clear(&err);
   csStatus s = cs_optim_run(st, &o, &rep, &err);
   if (ps->tty) fputc('\n', stderr);
-  if (rep.evals > 0) {
-    csError rerr;
-    cs_report_write(rep.dir, &rerr);
-  }
-  if (s != CS_OK && rep.evals == 0) {
-    print_error(&err);
-    return err.code == CS_ERR_IO || err.code == CS_ERR_CANCELLED ? exit_of(&err) : EXIT_BAD_INPUT;
-  }
-  optim_summary(st, &rep, s == CS_OK);
-  if (!rep.have_best && s != CS_ERR_CANCELLED) return EXIT_RUN_FAILED; /* the summary said why */
-  if (s == CS_ERR_CANCELLED) {
-    printf("  interrupted\n");
-    return EXIT_INTERRUPTED;
-  }
-  if (s != CS_OK) {
-    print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_RUN_FAILED;
-  }
-  if (st->kindc == CS_KIND_FIT && rep.fit.verdict == CS_FIT_FAILED) return EXIT_RUN_FAILED;
-  return rep.feasible ? 0 : EXIT_RUN_FAILED;
+  int report = 1;
+  csError rerr;
+  cs_error_clear(&rerr);
+  if (rep.evals > 0) report = cs_report_write(rep.dir, &rerr) == CS_OK;
+  int rc = optim_exit(st, &rep, s, &err, report);
+  return report ? rc : report_failed(rep.dir, &rerr, rc);
 }
 
 static void describe_optim(const csStudy *st) {
@@ -878,7 +901,7 @@ static int cmd_synth(int argc, char **argv) {
   int rows = 0;
   if (cs_synth(&sp, &rows, &err) != CS_OK) {
     print_error(&err);
-    return err.code == CS_ERR_IO && strcmp(err.file, o.file2) == 0 ? EXIT_IO : EXIT_BAD_INPUT;
+    return strcmp(err.file, o.file2) == 0 ? exit_of(&err, EXIT_BAD_INPUT) : EXIT_BAD_INPUT; /* IN.csv is an input */
   }
   printf("%s written\n", o.file2);
   return 0;
@@ -896,7 +919,7 @@ static int cmd_report(int argc, char **argv) {
   cs_error_clear(&err);
   if (cs_report_write(o.file, &err) != CS_OK) {
     print_error(&err);
-    return err.code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    return exit_of(&err, EXIT_BAD_INPUT);
   }
   printf("%s/report.md and report.html written\n", o.file);
   return 0;
@@ -964,31 +987,30 @@ static int cmd_check(int argc, char **argv) {
   return rc;
 }
 
-/* what a sweep did, and its exit status */
+/* what a sweep did, and its exit status; report: 1 report.md written, 0
+ * none (no case done), -1 it could not be written */
 static int sweep_summary(const csStudy *st, const csBatchReport *rep, csStatus s, const csError *err, int report) {
   if (s != CS_OK && s != CS_ERR_CANCELLED && rep->done == 0) {
     print_error(err);
-    return err->code == CS_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    return exit_of(err, EXIT_BAD_INPUT);
   }
   printf("%s: %d of %d cases done (%d failed, %d from an earlier run) in %.1f s on %d thread%s", rep->dir, rep->done,
          rep->total, rep->failed, rep->resumed, rep->wall, rep->threads, rep->threads > 1 ? "s" : "");
   if (rep->ranks > 1) printf(" in each of %d MPI ranks", rep->ranks);
   if (rep->done > rep->resumed && rep->wall > 0) printf(", %.3g cases/s", (rep->done - rep->resumed) / rep->wall);
   printf("\n");
+  char tables[200];
   if (s == CS_OK || s == CS_ERR_CANCELLED) /* after an I/O error the message says what is missing */
-    printf("  tables: %s/summary.csv%s%s%s\n", rep->dir, st->compare_friction ? ", compare.csv, compare.md" : "",
-           st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM ? ", sensitivity.csv, sensitivity.md, stats.csv, stats.md"
-           : st->mode == CS_SWEEP_SOBOL                             ? ", sobol.csv, sobol.md"
-           : st->mode == CS_SWEEP_MORRIS                            ? ", morris.csv, morris.md"
-                                                                    : "",
-           report ? ", report.md" : " (no report.md: no case done)");
+    printf("  tables: %s/%s%s\n", rep->dir, cs_sweep_tables(st, tables, sizeof tables),
+           report > 0 ? ", report.md" : report < 0 ? " (the report NOT written: see the error)"
+                                                   : " (no report.md: no case done)");
   if (s == CS_ERR_CANCELLED) {
     printf("  interrupted: run again with --resume to finish the missing cases\n");
     return EXIT_INTERRUPTED;
   }
   if (s != CS_OK) {
     print_error(err);
-    return err->code == CS_ERR_IO ? EXIT_IO : EXIT_RUN_FAILED;
+    return exit_of(err, EXIT_RUN_FAILED);
   }
   if (rep->failed) {
     printf("  %d case%s failed: see the status and reason columns of summary.csv\n", rep->failed,
@@ -1005,11 +1027,11 @@ static int run_sweep(const csStudy *st, const options *o, progress_state *ps) {
   cs_error_clear(&err);
   csStatus s = cs_batch_run(st, &opt, &rep, &err);
   int report = 0;
-  if (rep.done > 0) {
-    csError rerr;
-    report = cs_report_write(rep.dir, &rerr) == CS_OK;
-  }
-  return sweep_summary(st, &rep, s, &err, report);
+  csError rerr;
+  cs_error_clear(&rerr);
+  if (rep.done > 0) report = cs_report_write(rep.dir, &rerr) == CS_OK ? 1 : -1;
+  int rc = sweep_summary(st, &rep, s, &err, report);
+  return report < 0 ? report_failed(rep.dir, &rerr, rc) : rc;
 }
 
 static int cmd_run(int argc, char **argv) {

@@ -441,13 +441,35 @@ static csStatus write_sensitivity(const csStudy *st, const char *dir, csError *e
 }
 
 
+/* the tables beside summary.csv that a sweep of st writes: the one rule for
+ * cs_tables_write and for what the command line announces */
+enum { T_COMPARE = 1, T_SENSITIVITY = 2, T_STATS = 4, T_SOBOL = 8, T_MORRIS = 16 };
+static int tables_of(const csStudy *st) {
+  int sampled = st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM;
+  return (st->compare_friction ? T_COMPARE : 0) | (sampled && st->npoints >= 3 ? T_SENSITIVITY : 0) |
+         (sampled ? T_STATS : 0) | (st->mode == CS_SWEEP_SOBOL ? T_SOBOL : 0) |
+         (st->mode == CS_SWEEP_MORRIS ? T_MORRIS : 0);
+}
+
+const char *cs_sweep_tables(const csStudy *st, char *buf, size_t n) {
+  static const struct { int bit; const char *names; } T[] = {
+      {T_COMPARE, "compare.csv, compare.md"}, {T_SENSITIVITY, "sensitivity.csv, sensitivity.md"},
+      {T_STATS, "stats.csv, stats.md"},       {T_SOBOL, "sobol.csv, sobol.md"},
+      {T_MORRIS, "morris.csv, morris.md"}};
+  int t = tables_of(st);
+  snprintf(buf, n, "summary.csv");
+  for (size_t k = 0; k < sizeof T / sizeof *T; k++)
+    if (t & T[k].bit) snprintf(buf + strlen(buf), n - strlen(buf), ", %s", T[k].names);
+  return buf;
+}
+
 csStatus cs_tables_write(const csStudy *st, const char *dir, int *done, int *failed, csError *err) {
+  int t = tables_of(st);
   csStatus s = write_summary(st, dir, done, failed, err);
-  if (s == CS_OK && st->compare_friction) s = write_compare(st, dir, err);
-  if (s == CS_OK && (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM) && st->npoints >= 3)
-    s = write_sensitivity(st, dir, err);
-  if (s == CS_OK && (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM)) s = cs_tables_stats(st, dir, err);
-  if (s == CS_OK && st->mode == CS_SWEEP_SOBOL) s = cs_tables_sobol(st, dir, err);
-  if (s == CS_OK && st->mode == CS_SWEEP_MORRIS) s = cs_tables_morris(st, dir, err);
+  if (s == CS_OK && (t & T_COMPARE)) s = write_compare(st, dir, err);
+  if (s == CS_OK && (t & T_SENSITIVITY)) s = write_sensitivity(st, dir, err);
+  if (s == CS_OK && (t & T_STATS)) s = cs_tables_stats(st, dir, err);
+  if (s == CS_OK && (t & T_SOBOL)) s = cs_tables_sobol(st, dir, err);
+  if (s == CS_OK && (t & T_MORRIS)) s = cs_tables_morris(st, dir, err);
   return s;
 }

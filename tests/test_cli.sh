@@ -112,6 +112,14 @@ expect 0 "12 of 12 cases done \(0 failed" -- "$exe" run tests/data/studies/grid.
 for f in study.ini manifest.ini summary.csv; do [ -s "$tmp/grid/$f" ] && ok || bad "run: $f missing"; done
 [ "$(wc -l < "$tmp/grid/summary.csv")" -eq 13 ] && ok || bad "summary rows"
 expect 2 "exists: --resume continues it" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid"
+# a report that cannot be written (report.md.tmp leads nowhere) is said, exit 3, the tables kept
+ln -s /nonexistent/cs_test/x "$tmp/grid/report.md.tmp"
+expect 3 "report.md: cannot write it" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --resume
+rm -f "$tmp/grid/report.md.tmp"
+# the tables announced are those written: a sampled sweep of 2 points has no sensitivity.csv (3 at least)
+sed 's/^samples = 10/samples = 2/' tests/data/studies/lhs.ini > "$tmp/lhs2.ini"
+expect 1 "tables: .*/summary.csv, compare.csv, compare.md, stats.csv, stats.md, report.md$" -- "$exe" run "$tmp/lhs2.ini" --out "$tmp/lhs2"
+[ -s "$tmp/lhs2/stats.csv" ] && [ ! -e "$tmp/lhs2/sensitivity.csv" ] && ok || bad "lhs of 2 points: stats.csv without sensitivity.csv"
 expect 1 "3 cases failed" -- "$exe" run tests/data/studies/batch.ini --out "$tmp/batch"
 expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$tmp/ref"
 "$exe" run tests/data/studies/interrupt.ini --out "$tmp/int" --threads 1 > "$tmp/int.log" 2>&1 &
