@@ -174,7 +174,7 @@ expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squ
 # (on a fast machine the signal comes during the search, on a slow one before its first evaluation: both say
 # interrupted, exit 130, and neither blames a Jacobian)
 out=$(timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
-[ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted" <<<"$out" &&
+[ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted|error: interrupted after 0 evaluations" <<<"$out" &&
   ! grep -q "the Jacobian at the end point could not be taken" <<<"$out" && ok ||
   bad "an interrupted fit (exit $rc) did not say so, or blamed a Jacobian: $out"
 # starts = auto (a least-squares fit's default): a first start that fits to the noise is enough; one that does
