@@ -160,6 +160,7 @@ ifneq ($(if $(T),$(filter mpi,$(T_NAME)),all),)
 MPI_EXE  = build/omp-mpi/cranesim
 endif
 ifneq ($(if $(T),$(filter fuzz,$(T_NAME)),all),)
+WITH_FUZZ = 1
 FUZZ_RUN = $(FUZZ_DIR)
 endif
 endif
@@ -167,7 +168,7 @@ test: $(TEST_DEPS_OK) $(TEST_RUN) $(BUILD)/cranesim
 ifneq ($(MPI_EXE),)
 	@$(MAKE) --no-print-directory MPI=1 $(MPI_EXE)
 endif
-ifneq ($(FUZZ_RUN),)
+ifneq ($(WITH_FUZZ),)
 	@$(MAKE) --no-print-directory $(FUZZERS) > /dev/null
 endif
 	@./tests/run_tests.sh $(BUILD)/tests $(BUILD)/cranesim "$(MPI_EXE)" "$(FUZZ_RUN)" "$(T)"
