@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cs_math.h"
+
 #define OFF(f) offsetof(csModel, f)
 #define INF HUGE_VAL
 #define REAL(n, u, f, lo, hi, fl, d) \
@@ -314,7 +316,7 @@ void cs_param_text_si(const csParamInfo *p, double v, char *buf, int size) {
 
 void cs_param_text(const csParamInfo *p, double v, char *buf, int size) {
   if (p->type == CS_PARAM_ENUM || p->type == CS_PARAM_INT) cs_param_text_si(p, v, buf, size);
-  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / 3.14159265358979323846);
+  else if (strcmp(p->unit, "rad") == 0) snprintf(buf, (size_t)size, "%.4g deg", v * 180.0 / CS_PI);
   else if (strcmp(p->unit, "-") == 0) snprintf(buf, (size_t)size, "%.4g", v);
   else snprintf(buf, (size_t)size, "%.4g %s", v, p->unit);
 }
@@ -370,7 +372,7 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
     unit[n - 1] = '\0';
   if (unit[0]) {
     if (strcmp(p->unit, "rad") == 0 && strcmp(unit, "deg") == 0)
-      v *= 3.14159265358979323846 / 180.0;
+      v *= CS_PI / 180.0;
     else if (strcmp(unit, p->unit) != 0)
       return cs_error_set(err, CS_ERR_PARSE, p->name,
                           "'%s': unit '%s' is not accepted (the unit is %s%s)",
@@ -380,7 +382,7 @@ static csStatus parse_number(const csParamInfo *p, const char *text, double *out
   if (!isfinite(v))
     return cs_error_set(err, CS_ERR_PARSE, p->name, "'%s' is not finite", text);
   /* a bare angle beyond a full turn is almost surely meant in degrees */
-  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * 3.14159265358979323846)
+  if (!unit[0] && strcmp(p->unit, "rad") == 0 && fabs(v) > 2 * CS_PI)
     return cs_error_set(err, CS_ERR_PARSE, p->name,
                         "'%s' has no unit and would be %g rad, more than a full turn: did you mean %g deg? "
                         "(write the unit: '%g deg' or '%g rad')", text, v, v, v, v);
@@ -418,11 +420,13 @@ csStatus cs_param_set(csModel *m, const char *name, const char *value,
   return cs_param_set_value(m, p, v, err);
 }
 
-static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
+unsigned long long cs_fnv1a(unsigned long long h, const void *p, size_t n) {
   const unsigned char *b = p;
-  for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 1099511628211ULL;
+  for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * CS_FNV_PRIME;
   return h;
 }
+
+unsigned long long cs_fnv1a_word(unsigned long long h, unsigned long long w) { return (h ^ w) * CS_FNV_PRIME; }
 
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
   /* the shapers' keys count only when a drive has one: a model without
@@ -435,12 +439,12 @@ unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
     if ((p->flags & CS_SHAPER_KEY) && !shaped) continue;
     if (p->type == CS_PARAM_FILE) {
       const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
-      h = fnv(h, &pr->ntable, sizeof pr->ntable);
-      if (pr->ntable > 0) h = fnv(h, pr->table, sizeof(double) * 3 * (size_t)pr->ntable);
+      h = cs_fnv1a(h, &pr->ntable, sizeof pr->ntable);
+      if (pr->ntable > 0) h = cs_fnv1a(h, pr->table, sizeof(double) * 3 * (size_t)pr->ntable);
       continue;
     }
     size_t size = p->type == CS_PARAM_REAL ? sizeof(double) : sizeof(int);
-    for (int k = 0; k < p->count; k++) h = fnv(h, (const char *)m + p->offset + (size_t)k * p->stride, size);
+    for (int k = 0; k < p->count; k++) h = cs_fnv1a(h, (const char *)m + p->offset + (size_t)k * p->stride, size);
   }
   return h;
 }

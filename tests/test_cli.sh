@@ -82,10 +82,15 @@ n=$("$exe" params | wc -l)
 [ "$("$exe" columns | wc -l)" -eq "$(head -n1 "$tmp/run/timeseries.csv" | tr ',' '\n' | wc -l)" ] && ok || bad "columns list against the time-series header"
 
 # friction rig writes its CSV files
-expect 0 "stick-slip" -- "$exe" friction --out "$tmp/fr"
+# (the summary, whose last line is the chirp's, says what the files hold)
+expect 0 "chirp: .* swept from 0\.2 to 5 Hz in 20 s, a from 2 to 100 v_s" -- "$exe" friction --out "$tmp/fr"
 for f in steady presliding lag stickslip breakaway; do
   [ -s "$tmp/fr/$f.csv" ] && ok || bad "friction: $f.csv missing"
 done
+# the chirp record is 20 s at 1 kHz: 20001 samples from t = 0 to t = 20 s
+awk -F, 'NR == 1 { next } NR == 2 { first = $1 } { n++; last = $1 } END { exit !(n == 20001 && first == 0 && last == 20) }' \
+  "$tmp/fr/chirp.csv" && ok ||
+  bad "friction: chirp.csv is not 20 s at 1 kHz: $(($(wc -l < "$tmp/fr/chirp.csv") - 1)) samples, the last $(tail -n 1 "$tmp/fr/chirp.csv")"
 # a rising Stribeck curve (F_s < F_c) is a curve: accepted (a fit's search may cross it)
 expect 0 "F_s 0.5 N" -- "$exe" friction --set rig.fs=0.5 --out "$tmp/rising"
 awk -F, 'NR > 1 && $1 > 0 { if (n++ && $2 <= last) bad = 1; last = $2 } END { exit bad || n < 10 }' "$tmp/rising/steady.csv" &&
@@ -107,6 +112,14 @@ expect 0 "12 of 12 cases done \(0 failed" -- "$exe" run tests/data/studies/grid.
 for f in study.ini manifest.ini summary.csv; do [ -s "$tmp/grid/$f" ] && ok || bad "run: $f missing"; done
 [ "$(wc -l < "$tmp/grid/summary.csv")" -eq 13 ] && ok || bad "summary rows"
 expect 2 "exists: --resume continues it" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid"
+# a report that cannot be written (report.md.tmp leads nowhere) is said, exit 3, the tables kept
+ln -s /nonexistent/cs_test/x "$tmp/grid/report.md.tmp"
+expect 3 "report.md: cannot write it" -- "$exe" run tests/data/studies/grid.ini --out "$tmp/grid" --resume
+rm -f "$tmp/grid/report.md.tmp"
+# the tables announced are those written: a sampled sweep of 2 points has no sensitivity.csv (3 at least)
+sed 's/^samples = 10/samples = 2/' tests/data/studies/lhs.ini > "$tmp/lhs2.ini"
+expect 1 "tables: .*/summary.csv, compare.csv, compare.md, stats.csv, stats.md, report.md$" -- "$exe" run "$tmp/lhs2.ini" --out "$tmp/lhs2"
+[ -s "$tmp/lhs2/stats.csv" ] && [ ! -e "$tmp/lhs2/sensitivity.csv" ] && ok || bad "lhs of 2 points: stats.csv without sensitivity.csv"
 expect 1 "3 cases failed" -- "$exe" run tests/data/studies/batch.ini --out "$tmp/batch"
 expect 0 "8 of 8 cases done" -- "$exe" run tests/data/studies/interrupt.ini --out "$tmp/ref"
 "$exe" run tests/data/studies/interrupt.ini --out "$tmp/int" --threads 1 > "$tmp/int.log" 2>&1 &

@@ -5,6 +5,7 @@
 
 #include "check.h"
 #include "cs_friction.h"
+#include "cs_math.h"
 #include "cs_params.h"
 
 int main(void) {
@@ -47,7 +48,7 @@ int main(void) {
   CHECK(cs_param_set(&m, "rope.length", "4.5", &err) == CS_OK && m.rope_l0 == 4.5, "rope.length");
   CHECK(cs_param_set(&m, "rope.length", " 5 m ", &err) == CS_OK && m.rope_l0 == 5, "value with its unit");
   CHECK(cs_param_set(&m, "column.alpha", "75 deg", &err) == CS_OK &&
-        fabs(m.alpha2 - 75 * 3.14159265358979323846 / 180) < 1e-15, "degrees for a rad parameter");
+        fabs(m.alpha2 - 75 * CS_PI / 180) < 1e-15, "degrees for a rad parameter");
   CHECK(cs_param_set(&m, "friction", "off", &err) == CS_OK && m.friction == 0, "enum off");
   CHECK(cs_param_set(&m, "sim.initial", "unloaded", &err) == CS_OK && m.initial == CS_INIT_UNLOADED, "enum");
   CHECK(cs_param_set(&m, "friction.fp_maxit", "20", &err) == CS_OK && m.fp_maxit == 20, "int");
@@ -101,5 +102,13 @@ int main(void) {
   cs_model_default(&m);
   cs_param_set(&m, "drive5.delta", "2.5", &err);
   CHECK(cs_model_finalize(&m, &err) == CS_ERR_INVALID, "telescope beyond its guide");
+  /* the one hash is FNV-1a: the published 64-bit vectors ("" and "a",
+   * "foobar" from FNV's offset basis) */
+  CHECK(cs_fnv1a(14695981039346656037ULL, "", 0) == 14695981039346656037ULL, "FNV-1a of nothing");
+  CHECK(cs_fnv1a(14695981039346656037ULL, "a", 1) == 0xaf63dc4c8601ec8cULL, "FNV-1a of 'a': %016llx",
+        cs_fnv1a(14695981039346656037ULL, "a", 1));
+  CHECK(cs_fnv1a(14695981039346656037ULL, "foobar", 6) == 0x85944171f73967e8ULL, "FNV-1a of 'foobar': %016llx",
+        cs_fnv1a(14695981039346656037ULL, "foobar", 6));
+  CHECK(cs_fnv1a_word(7, 0x61) == cs_fnv1a(7, "a", 1), "a word below 256 hashes as its byte");
   return check_done("test_params");
 }
