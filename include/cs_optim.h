@@ -42,6 +42,10 @@ enum {
   CS_FIT_NOT_CONVERGED,      /* values, but no standard errors: verdict_text says why and what to do */
   CS_FIT_FAILED              /* no result: every evaluation failed, or the best point is worse than the start */
 };
+/* converged also when the Gauss-Newton step left is above 0.25 standard
+ * errors but at most this many and the objective does not decrease along
+ * it (csFitReport.flat): the simulation's accuracy, inside the errors */
+#define CS_FIT_FLAT_STEP 1.0
 
 /* what a fit found besides the values */
 typedef struct {

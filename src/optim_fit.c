@@ -446,7 +446,13 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
                      "model fails, or tighten sim.rtol / rig.rtol", fr->jac_why[0] ? fr->jac_why : "a simulation failed");
     return;
   }
-  if (!fr->converged) {
+  /* a step within the standard errors along which the objective does not
+   * decrease (halved three times): the end point is as close to the
+   * minimum as the simulation's accuracy lets the search go, and closer
+   * than the data can tell apart (a step of s standard errors lowers the
+   * objective by about s^2 units of the noise, less than one here) */
+  int within = !fr->converged && fr->flat && fr->step <= CS_FIT_FLAT_STEP;
+  if (!fr->converged && !within) {
     snprintf(t, n, "NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors; no "
                    "standard errors are given: %s",
              fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
@@ -470,7 +476,9 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
     return;
   }
   fr->verdict = CS_FIT_CONVERGED;
-  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors; s^2 = %.3g%s", fr->step,
+  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors%s; s^2 = %.3g%s", fr->step,
+                     within ? " and the objective does not decrease along it (the simulation's accuracy, within the "
+                              "standard errors)" : "",
                      fr->s2, rep->tol_coarse ? " (but at a tolerance too coarse for its differences: see the note "
                                                "before the search)" : "");
   coloured_channels(st, fr, t + len, n - (size_t)len);

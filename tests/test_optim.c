@@ -18,6 +18,7 @@
 #include "cs_rig.h"
 #include "cs_rng.h"
 #include "cs_sim.h"
+#include "optim_impl.h"
 
 static char root[] = "/tmp/cs_test_optimXXXXXX";
 
@@ -380,6 +381,33 @@ int main(void) {
   expect_bad("tests/data/optim/bad_horizons_range.ini", CS_ERR_BOUNDS, 10, "optimize.horizons");
   expect_bad("tests/data/optim/bad_horizons_text.ini", CS_ERR_PARSE, 10, "optimize.horizons");
   expect_bad("tests/data/optim/bad_horizons_nlopt.ini", CS_ERR_INVALID, 0, "optimize.horizons");
+
+  /* 7. the verdict at a point the simulation's accuracy cannot improve: a
+   * Gauss-Newton step within the standard errors along which the objective
+   * does not decrease is converged; a larger one, or one not yet tried, is not */
+  {
+    static csStudy vst;
+    static csOptimReport vr;
+    static csRecord vrec;
+    snprintf(vrec.name, sizeof vrec.name, "spring");
+    vrec.role = CS_ROLE_FIT;
+    vst.record = &vrec, vst.nrecords = 1;
+    struct { int flat; double step, s2; int verdict; } cases[] = {
+        {1, 0.48, 1.0, CS_FIT_CONVERGED},       {1, CS_FIT_FLAT_STEP * 1.5, 1.0, CS_FIT_NOT_CONVERGED},
+        {0, 0.48, 1.0, CS_FIT_NOT_CONVERGED},   {1, 0.48, 5.0, CS_FIT_NOT_CONVERGED}};
+    for (int k = 0; k < (int)(sizeof cases / sizeof cases[0]); k++) {
+      memset(&vr, 0, sizeof vr);
+      vr.have_best = 1, vr.f_start = INFINITY, vr.f_best = 1.0;
+      vr.fit.have_jacobian = 1, vr.fit.dof = 100, vr.fit.step_var = -1;
+      vr.fit.converged = cases[k].step <= 0.25, vr.fit.flat = cases[k].flat;
+      vr.fit.step = cases[k].step, vr.fit.s2 = cases[k].s2;
+      vr.fit.ok[0] = 1, vr.fit.chi2[0] = cases[k].s2;
+      cs_fit_verdict(&vst, &vr, NULL);
+      CHECK(vr.fit.verdict == cases[k].verdict, "verdict case %d (flat %d, step %g SE, s^2 %g): %s", k, cases[k].flat,
+            cases[k].step, cases[k].s2, vr.fit.verdict_text);
+    }
+    CHECK(strstr(vr.fit.verdict_text, "NOT converged") != NULL, "a misfit is not converged: %s", vr.fit.verdict_text);
+  }
 
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);
