@@ -45,6 +45,12 @@
 #define INV_SHOOT_FAILED 1e8
 /* the scale of a cycle's force extremes in their residuals, relative */
 #define INV_FEATURE_REL 1e-4
+/* the profile over v_s of a spring pull (vs_profile): points per decade,
+ * decades either side of the curve's estimate, the features' iterations */
+#define INV_GRID_VS 3
+#define INV_GRID_VS_SPAN 1.0
+#define INV_GRID_ITER 4
+#define INV_GRID_GOLDEN 4
 #define INV_KERNEL_SIGMAS 3.0
 /* sliding: |v| above this fraction of the record's largest speed */
 #define INV_SLIDE 0.01
@@ -507,6 +513,7 @@ typedef struct {
   /* the fit's work */
   int fit[6], np, idx[6], rows;
   int features;                /* 1: residuals of umax and umin, not of the samples */
+  int maxiter;                 /* the fit's iterations (0: INV_SHOOT_ITER) */
 
   double theta[6], lo[6], hi[6];
   csRigSim *sim;
@@ -687,11 +694,10 @@ static int shoot_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
   return GSL_SUCCESS;
 }
 
-/* the cycles fitted: theta in and out as cs_inv_dynamic's; *rms the RMS
- * residual in noise units; 0, or -1 (no cycle, no decrease, no memory) */
-static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const double hi[6], double theta[6],
-                     double *rms) {
-  gsl_set_error_handler_off();
+/* the work of a fit or an evaluation at theta: 0, or -1 (no cycle, too few
+ * samples, no memory) */
+static int shoot_setup(shoot_list *L, const int fit[6], const double lo[6], const double hi[6], const double theta[6]) {
+  shoot_reset(L);
   if (L->n == 0) return -1;
   /* at most INV_SHOOT_SEGMENTS cycles, evenly taken */
   if (L->n > INV_SHOOT_SEGMENTS) {
@@ -721,6 +727,41 @@ static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const 
   L->out = malloc(sizeof *L->out * (size_t)L->nout);
   L->sim = cs_rig_sim_create();
   if (!L->out || !L->sim || L->np == 0 || L->rows < (L->features ? 1 : 4) * L->np) return -1;
+  return 0;
+}
+
+/* the search coordinates of theta's fitted parameters into p */
+static void shoot_coords(const shoot_list *L, const double theta[6], gsl_vector *p) {
+  for (int j = 0; j < L->np; j++) {
+    int q = L->idx[j];
+    gsl_vector_set(p, (size_t)j, q == 2 ? theta[q] : log(theta[q]));
+  }
+}
+
+/* the mean squared residual of the cycles' samples (noise units) at theta;
+ * inf when it cannot be formed */
+static double shoot_cost(shoot_list *L, const double lo[6], const double hi[6], const double theta[6]) {
+  const int all[6] = {1, 1, 1, 1, 1, 1};
+  L->features = 0;
+  if (shoot_setup(L, all, lo, hi, theta) != 0) return INFINITY;
+  gsl_vector *p = gsl_vector_alloc((size_t)L->np), *r = gsl_vector_alloc((size_t)L->rows);
+  double ss = INFINITY;
+  if (p && r) {
+    shoot_coords(L, theta, p);
+    shoot_f(p, L, r);
+    gsl_blas_ddot(r, r, &ss);
+    ss /= (double)L->rows;
+  }
+  gsl_vector_free(p), gsl_vector_free(r);
+  return isfinite(ss) ? ss : INFINITY;
+}
+
+/* the cycles fitted: theta in and out as cs_inv_dynamic's; *rms the RMS
+ * residual in noise units; 0, or -1 (no cycle, no decrease, no memory) */
+static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const double hi[6], double theta[6],
+                     double *rms) {
+  gsl_set_error_handler_off();
+  if (shoot_setup(L, fit, lo, hi, theta) != 0) return -1;
   gsl_vector *p = gsl_vector_alloc((size_t)L->np);
   gsl_multifit_nlinear_fdf fdf = {.f = shoot_f, .df = shoot_df, .fvv = NULL, .n = (size_t)L->rows,
                                   .p = (size_t)L->np, .params = L};
@@ -733,15 +774,13 @@ static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const 
     gsl_vector_free(p);
     return -1;
   }
-  for (int j = 0; j < L->np; j++) {
-    int q = L->idx[j];
-    gsl_vector_set(p, (size_t)j, q == 2 ? theta[q] : log(theta[q]));
-  }
+  shoot_coords(L, theta, p);
   int info = 0, status = gsl_multifit_nlinear_init(p, &fdf, w);
   double f0 = NAN, f1 = NAN;
   if (status == GSL_SUCCESS) {
     gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f0);
-    status = gsl_multifit_nlinear_driver(INV_SHOOT_ITER, 1e-8, 1e-8, 1e-10, NULL, NULL, &info, w);
+    status = gsl_multifit_nlinear_driver(L->maxiter > 0 ? (size_t)L->maxiter : INV_SHOOT_ITER, 1e-8, 1e-8, 1e-10,
+                                         NULL, NULL, &info, w);
     gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f1);
   }
   int ok = (status == GSL_SUCCESS || status == GSL_EMAXITER) && isfinite(f1) && f1 < f0;
@@ -858,6 +897,71 @@ static int var_index(const csStudy *st, const char *name) {
 
 static double clamp_to(const csVariable *v, double x) { return fmin(fmax(x, v->lo), v->hi); }
 
+/* one point of the profile: F_c and F_s of t solved from the features
+ * (from t's own, else from theta's), the cycles' cost there (inf: none) */
+static double profile_point(shoot_list *L, const int fitf[6], const double lo[6], const double hi[6],
+                            const double theta[6], double t[6]) {
+  double r;
+  L->features = 1;
+  int ok = shoot_fit(L, fitf, lo, hi, t, &r) == 0;
+  L->features = 0;
+  if (!ok) t[3] = theta[3], t[4] = theta[4];
+  return ok ? shoot_cost(L, lo, hi, t) : INFINITY;
+}
+
+/* a spring pull's v_s, which the curve gives poorly when the slips cross
+ * the Stribeck region fast.  Along the valley of (F_s, v_s) that keeps each
+ * cycle's breakaway and re-stick, the whole record's objective has minima
+ * far narrower than the estimates' errors (measured: F_s 0.03 % off the
+ * truth ends at 55 times the noise), so the shooting needs a start near
+ * the truth in v_s: a profile over v_s (INV_GRID_VS points per decade,
+ * INV_GRID_VS_SPAN decades either side of the estimate, then
+ * INV_GRID_GOLDEN golden sections about the best), F_c and F_s
+ * solved from the features at each point (so that every point's slips
+ * come when the data's do), the cycles' samples compared; theta (the
+ * features' point) becomes the best point when it is better.  The points
+ * tried, 0: none. */
+static int vs_profile(shoot_list *L, const int fitf[6], const double lo[6], const double hi[6], double theta[6]) {
+  if (!(lo[5] > 0) || !(hi[5] > lo[5])) return 0;
+  double av = fmax(lo[5], theta[5] * pow(10.0, -INV_GRID_VS_SPAN));
+  double bv = fmin(hi[5], theta[5] * pow(10.0, INV_GRID_VS_SPAN));
+  int nv = bv > av ? (int)ceil(log10(bv / av) * INV_GRID_VS) + 1 : 1;
+  if (nv <= 1) return 0;
+  double best = shoot_cost(L, lo, hi, theta), top[6], t[6];
+  memcpy(top, theta, sizeof top);
+  memcpy(t, theta, sizeof t);
+  L->maxiter = INV_GRID_ITER;
+  int kbest = -1, tried = 0;
+  for (int k = 0; k < nv; k++) { /* F_c and F_s warm along the profile */
+    t[5] = av * pow(bv / av, (double)k / (nv - 1));
+    double c = profile_point(L, fitf, lo, hi, theta, t);
+    tried++;
+    if (c < best) best = c, kbest = k, memcpy(top, t, sizeof top);
+  }
+  /* golden sections in log v_s between the best point's neighbours */
+  if (kbest >= 0) {
+    const double gr = 0.5 * (sqrt(5.0) - 1.0);
+    double step = log(bv / av) / (nv - 1), a = log(top[5]) - (kbest > 0 ? step : 0),
+           b = log(top[5]) + (kbest < nv - 1 ? step : 0), base[6];
+    memcpy(base, top, sizeof base);
+    for (int it = 0; it < INV_GRID_GOLDEN && b - a > 1e-3; it++) {
+      double x1 = b - gr * (b - a), x2 = a + gr * (b - a), t1[6], t2[6];
+      memcpy(t1, base, sizeof t1), memcpy(t2, base, sizeof t2);
+      t1[5] = exp(x1), t2[5] = exp(x2);
+      double c1 = profile_point(L, fitf, lo, hi, theta, t1), c2 = profile_point(L, fitf, lo, hi, theta, t2);
+      tried += 2;
+      if (c1 < best) best = c1, memcpy(top, t1, sizeof top);
+      if (c2 < best) best = c2, memcpy(top, t2, sizeof top);
+      if (c1 < c2) b = x2;
+      else a = x1;
+    }
+  }
+  L->maxiter = 0;
+  shoot_reset(L);
+  memcpy(theta, top, sizeof top);
+  return tried;
+}
+
 /* the curve's estimate in x refined: the whole law along imposed motion
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
  * appended to note (len of it so far); the note's new length */
@@ -899,16 +1003,36 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
   /* a spring pull's cycles: F_c and F_s first from the spring force's
    * extremes in each cycle (breakaway, and where the slip stops), which
    * do not depend on when the slips happen; then every sample */
-  int springs = shoot->n > 0, fit1[6] = {0};
-  for (int g = 0; g < shoot->n; g++) springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot->seg[g].umin);
+  /* the whole stick-slip cycles of spring pulls (a breakaway and a
+   * re-stick in each): a slip that pauses splits a cycle in parts without
+   * a re-stick, which are left out (before, one such part left the
+   * features out for the whole record) */
+  int springs = shoot->n > 0, whole = 0, fit1[6] = {0};
+  for (int g = 0; g < shoot->n; g++) {
+    springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING;
+    whole += isfinite(shoot->seg[g].umax) && isfinite(shoot->seg[g].umin);
+  }
+  springs &= whole > 0;
+  if (springs && whole < shoot->n) {
+    int m = 0;
+    for (int g = 0; g < shoot->n; g++)
+      if (isfinite(shoot->seg[g].umax) && isfinite(shoot->seg[g].umin)) shoot->seg[m++] = shoot->seg[g];
+    shoot->n = m;
+  }
   fit1[3] = fit[3], fit1[4] = fit[4];
+  int grid = 0;
   if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
     shoot->features = 1;
     double r1;
     if (shoot_fit(shoot, fit1, lo, hi, th1, &r1) != 0) memcpy(th1, th, sizeof th);
     shoot_reset(shoot);
     shoot->features = 0;
+    /* v_s profiled where nothing better gives it: imposed motion's law does */
+    grid = fit[5] && !dyn ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
   }
+  if (grid && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
+                            "breakaways and re-sticks at each, the cycles' samples compared): rig.vs %.4g", grid, th1[5]);
   int shot = (have_curve || have_stiff) && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fit, lo, hi, th1, &rms) == 0;
   if (shot) {
     memcpy(th, th1, sizeof th);

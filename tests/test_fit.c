@@ -506,8 +506,58 @@ static void kinds_table(void) {
   CHECK(cs_record_kind(CS_REC_NKINDS) == NULL && strcmp(cs_record_kind_name(-1), "?") == 0, "no kind beyond the table");
 }
 
+/* 7. a spring pull's start from its data: where the slips cross the
+ * Stribeck region fast the curve's v_s is poor, and along the valley of
+ * (F_s, v_s) that keeps every breakaway and re-stick the output error has
+ * minima far narrower than that error; the profile over v_s (F_c and F_s
+ * from the features at each point) brings v_s closer to the truth than
+ * the curve's, and the start says so */
+static void spring_start(void) {
+  csRig r = truth();
+  r.lugre.sigma0 = 1.2e5, r.lugre.sigma1 = 250, r.lugre.sigma2 = 0.5;
+  r.lugre.mu_k = 1.1, r.lugre.mu_s = 2.0, r.lugre.v_s = 8e-4;
+  r.mass = 0.8, r.spring = 40, r.pull_speed = 0.03;
+  int n = 20001;
+  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
+  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
+  csRigSim *s = cs_rig_sim_create();
+  csError err;
+  CHECK(cs_rig_run(s, &r, &d, o, &err) == CS_OK, "the spring pull's truth: %s", err.msg);
+  char path[600];
+  snprintf(path, sizeof path, "%s/pull.csv", root);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "t,x\n");
+  unsigned long long rng = 11;
+  for (int k = 0; k < n; k++) fprintf(f, "%.12g,%.12g\n", t[k], o[k][CS_RIG_X] + 1e-7 * cs_rng_gauss(&rng));
+  fclose(f);
+  cs_rig_sim_free(s);
+  free(t), free(o);
+  write_file("pull.ini", "[study]\nname = pull\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = pull.csv\n"
+                         "channels = x\nrig.mass = 0.8\nrig.spring = 40\nrig.pull_speed = 0.03\n[variables]\n"
+                         "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
+                         "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n");
+  csStudy *st = load("pull.ini");
+  double x[CS_MAX_VARS], xc[CS_MAX_VARS];
+  char note[4000];
+  CHECK(st && cs_fit_data_start(st, x, xc, note, sizeof note, &err) == CS_OK, "the spring pull's start: %s", err.msg);
+  if (st) {
+    double e_curve = fabs(log(xc[5] / r.lugre.v_s)), e_start = fabs(log(x[5] / r.lugre.v_s));
+    NOTE("spring pull's v_s: truth %g, the curve's %g, the start's %g; F_s %g (truth %g)", r.lugre.v_s, xc[5], x[5],
+         x[4], r.lugre.mu_s);
+    CHECK(strstr(note, "a profile of") != NULL, "the start profiles v_s: %s", note);
+    /* measured: the curve's v_s 5.5e-4, the start's 1.18e-3 without the
+     * profile (further than the curve's), 1.0e-3 with it */
+    CHECK(e_start < 0.75 * e_curve, "v_s nearer the truth than the curve's (%g, %g, truth %g)", x[5], xc[5],
+          r.lugre.v_s);
+    CHECK(fabs(x[4] / r.lugre.mu_s - 1) < 0.025 && fabs(x[3] / r.lugre.mu_k - 1) < 0.01, "F_s %g, F_c %g", x[4], x[3]);
+    cs_study_free(st);
+  }
+}
+
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
+  spring_start();
   rig_kinds();
   crane_kind();
   several_records();
