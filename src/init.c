@@ -1003,22 +1003,8 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
   /* a spring pull's cycles: F_c and F_s first from the spring force's
    * extremes in each cycle (breakaway, and where the slip stops), which
    * do not depend on when the slips happen; then every sample */
-  /* the whole stick-slip cycles of spring pulls (a breakaway and a
-   * re-stick in each): a slip that pauses splits a cycle in parts without
-   * a re-stick, which are left out (before, one such part left the
-   * features out for the whole record) */
-  int springs = shoot->n > 0, whole = 0, fit1[6] = {0};
-  for (int g = 0; g < shoot->n; g++) {
-    springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING;
-    whole += isfinite(shoot->seg[g].umax) && isfinite(shoot->seg[g].umin);
-  }
-  springs &= whole > 0;
-  if (springs && whole < shoot->n) {
-    int m = 0;
-    for (int g = 0; g < shoot->n; g++)
-      if (isfinite(shoot->seg[g].umax) && isfinite(shoot->seg[g].umin)) shoot->seg[m++] = shoot->seg[g];
-    shoot->n = m;
-  }
+  int springs = shoot->n > 0, fit1[6] = {0};
+  for (int g = 0; g < shoot->n; g++) springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot->seg[g].umin);
   fit1[3] = fit[3], fit1[4] = fit[4];
   int grid = 0;
   if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
