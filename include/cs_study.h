@@ -32,7 +32,20 @@
 enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16 };
 #define CS_HORIZON_DEFAULT 0.3
 
-typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT } csStudyKind;
+typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT, CS_KIND_COUNT } csStudyKind;
+
+/* the study kinds: one row each (study.c's table); adding a kind is a row
+ * there and its run function in main.c's table */
+typedef struct {
+  const char *name;          /* [study] kind = name; a results folder's kind */
+  int optimises;             /* 1: [variables] searched by optim.c (tune,
+                                fit); 0: cases run by batch.c (sweep) */
+  int fits;                  /* 1: [data] records, residuals (fit) */
+  int scenarios;             /* 1: [scenarios] allowed (tune) */
+} csStudyKindInfo;
+
+/* the row of kind k (NULL outside the table) */
+const csStudyKindInfo *cs_study_kind(csStudyKind k);
 
 /* a free variable of a tune or fit: [variables] NAME = start, lo, hi[, log] */
 typedef struct {
@@ -121,8 +134,7 @@ typedef struct {
 typedef struct {
   char file[256];            /* the study file */
   char name[64];             /* [study] name: results/<name> */
-  char kind[16];             /* "sweep", "tune" or "fit" */
-  int kindc;                 /* csStudyKind */
+  csStudyKind kind;          /* [study] kind (its name: cs_study_kind()) */
   char description[256];
   char model_file[300];      /* resolved path, "" for the embedded crane */
   int compare_friction;      /* compare = friction */

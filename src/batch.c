@@ -192,7 +192,7 @@ static csStatus prepare(const csStudy *st, const csBatchOptions *opt, csBatchRep
   const char *dir = rep->dir;
   char path[1100];
   /* new, resumed (locked before it is read) or overwritten: cs_results_open */
-  csResultsSpec spec = {"sweep", st->name, opt->resume, opt->overwrite, BATCH_RESERVE};
+  csResultsSpec spec = {cs_study_kind(CS_KIND_SWEEP)->name, st->name, opt->resume, opt->overwrite, BATCH_RESERVE};
   csStatus s = cs_results_open(res, dir, &spec, err); /* a second writer stops here */
   if (s != CS_OK) return s;
   if (opt->resume) s = check_resume(st, dir, err);

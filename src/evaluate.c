@@ -39,11 +39,11 @@ int cs_eval_init(csEvaluator *e, const csStudy *st, const csFitNoise *noise, con
   e->cancel = cancel;
   e->scenario = -1;
   e->threads = 1;
-  if (st->kindc == CS_KIND_TUNE && st->nscen > 0) {
+  if (st->kind == CS_KIND_TUNE && st->nscen > 0) {
     e->scen_metric = malloc(sizeof(double) * (size_t)st->nscen * CS_METRIC_COUNT);
     return e->scen_metric != NULL;
   }
-  if (st->kindc != CS_KIND_FIT) return 1;
+  if (st->kind != CS_KIND_FIT) return 1;
   e->fit = cs_fit_work_create(st, noise, cancel);
   return e->fit != NULL;
 }
@@ -56,7 +56,7 @@ static void free_slots(csEvaluator *e) {
 
 void cs_eval_set_threads(csEvaluator *e, int threads, int ranks) {
   free_slots(e);
-  e->threads = threads > 1 && e->st->kindc == CS_KIND_TUNE && e->st->nscen > 1 ? threads : 1;
+  e->threads = threads > 1 && e->st->kind == CS_KIND_TUNE && e->st->nscen > 1 ? threads : 1;
   e->ranks = ranks && cs_mpi_size() > 1;
   if (e->threads > 1 && !(e->slot = calloc((size_t)e->threads, sizeof *e->slot))) e->threads = 1;
 }
@@ -256,11 +256,11 @@ void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const 
   cs_error_clear(&err);
   memset(o, 0, sizeof *o);
   csStatus s = CS_OK;
-  if (st->kindc == CS_KIND_FIT && !plain) {
+  if (st->kind == CS_KIND_FIT && !plain) {
     s = fit_objective(e, x, o, &err);
-  } else if (st->kindc == CS_KIND_TUNE && st->nscen > 0 && !plain) {
+  } else if (st->kind == CS_KIND_TUNE && st->nscen > 0 && !plain) {
     s = tune_scenarios(e, x, o, &err);
-  } else if ((s = st->kindc == CS_KIND_TUNE && e->scenario >= 0 ? cs_study_scenario_model(st, e->scenario, x, &e->m, &err)
+  } else if ((s = st->kind == CS_KIND_TUNE && e->scenario >= 0 ? cs_study_scenario_model(st, e->scenario, x, &e->m, &err)
                                                                  : cs_study_point_model(st, x, &e->m, &err)) == CS_OK) {
     s = simulate(e, o, ts_path, &err);
     if (s == CS_OK && !plain) s = tune_objective(st, o, &err);

@@ -719,7 +719,7 @@ static void fit_summary(const csStudy *st, const csOptimReport *rep) {
 }
 
 static void optim_summary(const csStudy *st, const csOptimReport *rep, int written, int report) {
-  int fit = st->kindc == CS_KIND_FIT;
+  int fit = st->kind == CS_KIND_FIT;
   if (!rep->have_best) { /* nothing to show as a result */
     printf("%s: %d evaluations, every one failed, in %.1f s\n", rep->dir, rep->evals, rep->wall);
     if (fit) fit_summary(st, rep);
@@ -778,7 +778,7 @@ static int optim_exit(const csStudy *st, const csOptimReport *rep, csStatus s, c
     print_error(err);
     return exit_of(err, EXIT_RUN_FAILED);
   }
-  if (st->kindc == CS_KIND_FIT && rep->fit.verdict == CS_FIT_FAILED) return EXIT_RUN_FAILED;
+  if (st->kind == CS_KIND_FIT && rep->fit.verdict == CS_FIT_FAILED) return EXIT_RUN_FAILED;
   return rep->feasible ? 0 : EXIT_RUN_FAILED;
 }
 
@@ -804,7 +804,7 @@ static int run_optim(const csStudy *st, const options *oa, progress_state *ps) {
 }
 
 static void describe_optim(const csStudy *st) {
-  printf("study %s (%s): %d variable%s, %s", st->name, st->kind, st->nvars, st->nvars > 1 ? "s" : "",
+  printf("study %s (%s): %d variable%s, %s", st->name, cs_study_kind(st->kind)->name, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
   if (st->opt.lsq)
@@ -844,7 +844,7 @@ static void describe_optim(const csStudy *st) {
     printf("\n");
     if (rec->note[0]) printf("    note: %s\n", rec->note);
   }
-  if (st->kindc == CS_KIND_FIT) {
+  if (st->kind == CS_KIND_FIT) {
     double x[CS_MAX_VARS];
     char note[600];
     csError e;
@@ -858,11 +858,11 @@ static void describe_optim(const csStudy *st) {
 }
 
 static void describe_study(const csStudy *st) {
-  if (st->kindc != CS_KIND_SWEEP) {
+  if (cs_study_kind(st->kind)->optimises) {
     describe_optim(st);
     return;
   }
-  printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, st->kind, cs_sweep_mode_name(st->mode),
+  printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, cs_study_kind(st->kind)->name, cs_sweep_mode_name(st->mode),
          st->npoints, st->npoints > 1 ? "s" : "", st->nvariants, st->nvariants > 1 ? "s" : "", cs_study_cases(st),
          cs_study_cases(st) > 1 ? "s" : "");
   for (int a = 0; a < st->naxes; a++) {
@@ -968,8 +968,8 @@ static int study_output(const csStudy *st, double limit, int say) {
   bytes_text(bytes, a, sizeof a);
   bytes_text(limit, b, sizeof b);
   if (say) printf("  output: about %s (%s; --max-output %s)\n", a, what, b);
-  const char *fix = st->kindc == CS_KIND_SWEEP && st->timeseries ? "timeseries = none, fewer cases or a larger sim.output_dt"
-                    : st->kindc == CS_KIND_SWEEP                 ? "fewer cases"
+  const char *fix = st->kind == CS_KIND_SWEEP && st->timeseries ? "timeseries = none, fewer cases or a larger sim.output_dt"
+                    : st->kind == CS_KIND_SWEEP                 ? "fewer cases"
                                                                  : "a smaller optimize.maxeval or fewer starts";
   return output_too_large(bytes, what, limit, fix);
 }
@@ -1057,11 +1057,11 @@ static int cmd_run(int argc, char **argv) {
   progress_state ps = {isatty(2), 0, 0.0};
   if ((rc = study_output(st, o.max_output, 0))) {
     /* said */
-  } else if (st->kindc != CS_KIND_SWEEP && o.resume) {
+  } else if (cs_study_kind(st->kind)->optimises && o.resume) {
     fprintf(stderr, "cranesim: error: --resume is for sweeps\n");
     rc = EXIT_BAD_INPUT;
   } else {
-    rc = st->kindc != CS_KIND_SWEEP ? run_optim(st, &o, &ps) : run_sweep(st, &o, &ps);
+    rc = cs_study_kind(st->kind)->optimises ? run_optim(st, &o, &ps) : run_sweep(st, &o, &ps);
   }
   cs_study_free(st);
   return rc;

@@ -246,8 +246,8 @@ csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, char *
   note[0] = '\0';
   for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars);
-  int want = st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
-  for (int r = 0; r < st->nrecords && st->kindc == CS_KIND_FIT && st->opt.init == CS_INIT_AUTO; r++) {
+  int want = st->kind == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
+  for (int r = 0; r < st->nrecords && st->kind == CS_KIND_FIT && st->opt.init == CS_INIT_AUTO; r++) {
     const csRecord *rec = &st->record[r];
     want |= rec->role == CS_ROLE_FIT && rec->kind != CS_REC_CRANE;
   }
@@ -472,7 +472,7 @@ static csStatus prepare_folder(const csStudy *st, const csOptimOptions *opt, csO
   csStatus s = CS_OK;
   if (cs_mpi_rank() == 0) {
     /* new, or this study's own (rewritten), or --overwrite */
-    csResultsSpec spec = {st->kind, st->name, 0, opt->overwrite, OPTIM_RESERVE};
+    csResultsSpec spec = {cs_study_kind(st->kind)->name, st->name, 0, opt->overwrite, OPTIM_RESERVE};
     s = cs_results_open(res, rep->dir, &spec, err);
     if (s == CS_OK && (s = cs_write_optim_manifest(res, st, rep, CS_OK, NULL, 0, err)) != CS_OK)
       cs_results_release(res);
@@ -570,7 +570,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
     if (cs_mpi_rank() > 0) memset(rep, 0, sizeof *rep);
     return cs_mpi_rank() > 0 && s == CS_ERR_CANCELLED ? CS_OK : s;
   }
-  int K = st->opt.starts, fit = st->kindc == CS_KIND_FIT;
+  int K = st->opt.starts, fit = st->kind == CS_KIND_FIT;
   rep->threads = cs_thread_count(opt->threads);
   double (*u0)[CS_MAX_VARS] = malloc(sizeof *u0 * (size_t)K);
   int *perm = malloc(sizeof(int) * (size_t)K);

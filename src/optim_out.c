@@ -151,7 +151,7 @@ csStatus cs_write_optimum(const csStudy *st, const double *x, const char *dir, c
     FILE *f = o.f;
     cs_model_default(def);
     fprintf(f, "; the optimum of %s (kind = %s), written by cranesim: every parameter\n"
-               "; that differs from the embedded default crane.\n", st->file, st->kind);
+               "; that differs from the embedded default crane.\n", st->file, cs_study_kind(st->kind)->name);
     for (int k = 0; k < cs_param_count(); k++) {
       const csParamInfo *p = cs_param_at(k);
       if (p->count > 1 || p->type == CS_PARAM_FILE || strchr(p->name, '.')) continue;
@@ -452,7 +452,7 @@ csStatus cs_write_optim_manifest(csResults *res, const csStudy *st, const csOpti
   if (s != CS_OK && why) cs_error_format(why, reason, sizeof reason);
   if (rep->have_best && st->ncons > 0) cs_manifest_set(&mf, "feasible", "%s", rep->feasible ? "yes" : "no");
   if (rep->history[0]) cs_manifest_set(&mf, "history", "%s", rep->history);
-  if (st->kindc == CS_KIND_FIT && s != CS_ERR_CANCELLED)
+  if (st->kind == CS_KIND_FIT && s != CS_ERR_CANCELLED)
     cs_manifest_set(&mf, "verdict", "%s", rep->have_best ? cs_fit_verdict_word(rep->fit.verdict) : "failed");
   return cs_results_close(res, state, reason, &mf, err);
 }

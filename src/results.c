@@ -333,7 +333,7 @@ double cs_estimate_simulate(const csModel *m, char *what, size_t n) {
 
 double cs_estimate_study(const csStudy *st, char *what, size_t n) {
   if (what && n) what[0] = '\0';
-  if (st->kindc == CS_KIND_SWEEP) {
+  if (st->kind == CS_KIND_SWEEP) {
     int cases = cs_study_cases(st);
     double row = (st->naxes + CS_METRIC_COUNT) * VALUE_BYTES + 200, ts = 0, rows = 0;
     int per_case = 0; /* the rows differ from case to case only when a sim.* setting is swept */
@@ -361,7 +361,7 @@ double cs_estimate_study(const csStudy *st, char *what, size_t n) {
   double hist = evals * ((st->nvars + st->ncons + 4) * VALUE_BYTES + 40);
   double samples = 0;
   for (int r = 0; r < st->nrecords; r++) samples += (double)st->record[r].nrows * st->record[r].nch;
-  double res = samples * 90.0, ts = st->kindc == CS_KIND_TUNE ? 2 * ts_rows(st->base) * CS_TS_COUNT * VALUE_BYTES : 0;
+  double res = samples * 90.0, ts = st->kind == CS_KIND_TUNE ? 2 * ts_rows(st->base) * CS_TS_COUNT * VALUE_BYTES : 0;
   if (what) {
     if (ts >= hist && ts >= res)
       snprintf(what, n, "start_timeseries.csv and best_timeseries.csv: %.4g rows each", ts_rows(st->base));

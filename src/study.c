@@ -15,6 +15,18 @@
 #include "cs_rng.h"
 #include "cs_sensitivity.h"
 
+
+/* ---- the study kinds --------------------------------------------------------------- */
+
+static const csStudyKindInfo KINDS[] = {
+    [CS_KIND_SWEEP] = {"sweep", 0, 0, 0},
+    [CS_KIND_TUNE] = {"tune", 1, 0, 1},
+    [CS_KIND_FIT] = {"fit", 1, 1, 0},
+};
+_Static_assert(sizeof KINDS / sizeof KINDS[0] == CS_KIND_COUNT, "one row per study kind");
+
+const csStudyKindInfo *cs_study_kind(csStudyKind k) { return k >= 0 && k < CS_KIND_COUNT ? &KINDS[k] : NULL; }
+
 /* ---- helpers shared by the study readers --------------------------------- */
 
 csStatus cs_study_fail(csError *err, const csStudy *st, int line, const char *key,
@@ -487,7 +499,7 @@ static csStatus parse_scenarios(csStudy *st, const csIni *ini, csError *err) {
   for (int i = 0; i < ini->n; i++) {
     const csIniEntry *e = &ini->e[i];
     if (strcmp(e->section, "scenarios") != 0) continue;
-    if (st->kindc != CS_KIND_TUNE)
+    if (!cs_study_kind(st->kind)->scenarios)
       return cs_study_fail(err, st, e->line, "scenarios", CS_ERR_INVALID, "[scenarios] is for kind = tune");
     if (!line) line = e->line;
     csStatus s;
@@ -699,12 +711,10 @@ static csStatus parse_study_key(csStudy *st, const csIniEntry *e, int *have_name
     snprintf(st->name, sizeof st->name, "%.63s", v);
     *have_name = 1;
   } else if (strcmp(e->key, "kind") == 0) {
-    static const char *const kinds[] = {"sweep", "tune", "fit"};
     int k = 0;
-    while (k < 3 && strcmp(kinds[k], v) != 0) k++;
-    if (k == 3) return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "unknown kind: sweep, tune or fit");
-    st->kindc = k;
-    snprintf(st->kind, sizeof st->kind, "%s", kinds[k]);
+    while (k < CS_KIND_COUNT && strcmp(KINDS[k].name, v) != 0) k++;
+    if (k == CS_KIND_COUNT) return cs_study_fail(err, st, e->line, full, CS_ERR_PARSE, "unknown kind: sweep, tune or fit");
+    st->kind = (csStudyKind)k;
   } else if (strcmp(e->key, "description") == 0) {
     snprintf(st->description, sizeof st->description, "%s", v);
   } else if (strcmp(e->key, "model") == 0) {
@@ -751,9 +761,9 @@ static int is_model_section(const char *section) {
 static csStatus check_sections(csStudy *st, const csIni *ini, csError *err) {
   for (int i = 0; i < ini->n; i++) {
     const csIniEntry *e = &ini->e[i];
-    if (st->kindc != CS_KIND_SWEEP && strcmp(e->section, "sweep") == 0)
+    if (cs_study_kind(st->kind)->optimises && strcmp(e->section, "sweep") == 0)
       return cs_study_fail(err, st, e->line, "sweep", CS_ERR_INVALID, "a tune or fit has no [sweep]");
-    if (st->kindc == CS_KIND_SWEEP && is_optim_section(e->section))
+    if (st->kind == CS_KIND_SWEEP && is_optim_section(e->section))
       return cs_study_fail(err, st, e->line, e->section, CS_ERR_INVALID, "this section belongs to kind = tune or fit");
   }
   return CS_OK;
@@ -764,7 +774,7 @@ static csStatus check_sections(csStudy *st, const csIni *ini, csError *err) {
 static csStatus check_models(const csStudy *st, csError *err) {
   csModel m;
   csStatus s = CS_OK;
-  if (st->kindc != CS_KIND_SWEEP) {
+  if (cs_study_kind(st->kind)->optimises) {
     double x[CS_MAX_VARS];
     for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
     s = cs_study_point_model(st, x, &m, err);
@@ -823,11 +833,11 @@ static csStatus parse_all(csStudy *st, const csIni *ini, csError *err) {
   /* the base model: the model file, then the study's own sections */
   if (s == CS_OK && st->model_file[0]) s = cs_config_load(st->base, st->model_file, err);
   if (s == CS_OK) s = cs_config_apply(st->base, ini, is_model_section, err);
-  if (s == CS_OK && st->kindc != CS_KIND_SWEEP && st->compare_friction)
+  if (s == CS_OK && cs_study_kind(st->kind)->optimises && st->compare_friction)
     s = cs_study_fail(err, st, 0, "study.compare", CS_ERR_INVALID, "compare = friction is for sweeps");
-  if (s == CS_OK && st->kindc != CS_KIND_SWEEP) s = cs_study_parse_optim(st, ini, err);
-  if (s == CS_OK && st->kindc == CS_KIND_FIT) s = cs_study_parse_data(st, ini, err);
-  if (s == CS_OK && st->kindc == CS_KIND_FIT) default_horizons(st);
+  if (s == CS_OK && cs_study_kind(st->kind)->optimises) s = cs_study_parse_optim(st, ini, err);
+  if (s == CS_OK && cs_study_kind(st->kind)->fits) s = cs_study_parse_data(st, ini, err);
+  if (s == CS_OK && cs_study_kind(st->kind)->fits) default_horizons(st);
   if (s == CS_OK) s = check_sections(st, ini, err);
   if (s == CS_OK) s = parse_scenarios(st, ini, err);
   int sweep_line = 0;
@@ -846,7 +856,7 @@ csStatus cs_study_load(const char *path, csStudy **out, csError *err) {
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
   snprintf(st->file, sizeof st->file, "%s", path);
-  snprintf(st->kind, sizeof st->kind, "sweep");
+  st->kind = CS_KIND_SWEEP;
   st->nvariants = 1;
   cs_model_default(st->base);
   csIni ini;

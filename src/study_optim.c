@@ -139,7 +139,7 @@ static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
     }
     if (s != CS_OK) return s;
   }
-  if (st->kindc == CS_KIND_TUNE && st->nterms == 0)
+  if (st->kind == CS_KIND_TUNE && st->nterms == 0)
     return cs_study_fail(err, st, 0, "objective", CS_ERR_INVALID, "a tune needs [objective] METRIC = weight lines");
   return CS_OK;
 }
@@ -150,7 +150,7 @@ static csStatus parse_objective(csStudy *st, const csIni *ini, csError *err) {
 static csStatus parse_algorithm(csStudy *st, const csIniEntry *e, const char *full, int local, csError *err) {
   const char *name = strncmp(e->value, "NLOPT_", 6) == 0 ? e->value + 6 : e->value;
   if (strcmp(name, "lsq") == 0) {
-    if (local || st->kindc != CS_KIND_FIT)
+    if (local || st->kind != CS_KIND_FIT)
       return cs_study_fail(err, st, e->line, full, CS_ERR_INVALID,
                            "lsq (least squares) is the algorithm of a fit, not a polish or a tune");
     st->opt.lsq = 1;
@@ -281,16 +281,16 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
     if (s != CS_OK) return s;
   }
   if (o->algorithm < 0 && !o->lsq) { /* the defaults: a fit least squares, a tune BOBYQA (COBYLA with constraints) */
-    o->lsq = st->kindc == CS_KIND_FIT && st->ncons == 0;
+    o->lsq = st->kind == CS_KIND_FIT && st->ncons == 0;
     o->algorithm = st->ncons > 0 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
   }
   if (o->lsq && o->algorithm < 0) o->algorithm = NLOPT_LN_BOBYQA;
   if (o->starts_auto == 2 && !o->lsq)
     return cs_study_fail(err, st, 0, "optimize.starts", CS_ERR_INVALID,
                          "starts = auto runs the starts of a least-squares fit one after another: give a number for "
-                         "%s", st->kindc == CS_KIND_FIT ? "an NLopt algorithm" : "a tune");
+                         "%s", st->kind == CS_KIND_FIT ? "an NLopt algorithm" : "a tune");
   /* a least-squares fit's default is auto; elsewhere one start */
-  o->starts_auto = o->starts_auto == 2 || (o->starts_auto == 0 && o->lsq && st->kindc == CS_KIND_FIT);
+  o->starts_auto = o->starts_auto == 2 || (o->starts_auto == 0 && o->lsq && st->kind == CS_KIND_FIT);
   if (o->starts_auto) o->starts = CS_STARTS_AUTO;
   if (o->lsq && o->maxeval < st->nvars + 1) { /* one step is the point and a difference column per variable */
     int line = 0;
@@ -301,7 +301,7 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
                          "(the point and a difference column for each of the %d variables), so at least %d",
                          o->maxeval, st->nvars + 1, st->nvars, st->nvars + 1);
   }
-  if (o->init == CS_INIT_INVERSE && st->kindc != CS_KIND_FIT)
+  if (o->init == CS_INIT_INVERSE && st->kind != CS_KIND_FIT)
     return cs_study_fail(err, st, 0, "optimize.init", CS_ERR_INVALID, "init = inverse is the start of a fit from its data");
   if (o->lsq && st->ncons > 0)
     return cs_study_fail(err, st, 0, "optimize.algorithm", CS_ERR_INVALID, "a fit has no constraints");

@@ -316,7 +316,7 @@ int main(void) {
       CHECK(rs0 > 10 * rs1, "residual sway must fall by a large factor (%g -> %g)", rs0, rs1);
       snprintf(path, sizeof path, "%s/optimum.ini", out);
       csStudy *opt = check_load_study(path);
-      CHECK(opt != NULL && opt->kindc == CS_KIND_SWEEP, "optimum.ini is a ready-to-run study");
+      CHECK(opt != NULL && opt->kind == CS_KIND_SWEEP, "optimum.ini is a ready-to-run study");
       if (opt) {
         CHECK(fabs(opt->base->drive[0].ref.move[1].t0 - check_fitted(st, &r, "drive2.move2.t0")) < 1e-8,
               "optimum.ini holds the optimum");

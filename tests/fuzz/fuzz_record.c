@@ -71,7 +71,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (cs_study_load(path, &st, &err) == CS_OK) {
     char what[300], note[600];
     (void)cs_estimate_study(st, what, sizeof what);
-    if (st->kindc == CS_KIND_FIT) {
+    if (st->kind == CS_KIND_FIT) {
       double x[CS_MAX_VARS];
       (void)cs_fit_data_start(st, x, NULL, note, sizeof note, &err);
     }
