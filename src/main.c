@@ -25,6 +25,7 @@
 #include "cs_rig.h"
 #include "cs_sensitivity.h"
 #include "cs_sim.h"
+#include "cs_simulate.h"
 #include "cs_study.h"
 #include "cs_synth.h"
 #include "cs_sys.h"
@@ -124,7 +125,6 @@ enum { O_SET = 1, O_OUT, O_MARKDOWN, O_INI, O_THREADS, O_RESUME, O_COLUMNS, O_EV
 
 /* the bytes a folder keeps free for its last words (metrics.csv,
  * manifest.ini, report.md: a few 4 KiB blocks) */
-#define SIMULATE_RESERVE ((size_t)16 << 10)
 #define FRICTION_RESERVE ((size_t)8 << 10)
 #define DEFAULT_MAX_OUTPUT 4294967296.0 /* 4 GiB */
 
@@ -255,12 +255,6 @@ static void simulate_dir(const options *o, char *buf, size_t size) {
   cs_results_dir(buf, size, o->out, name);
 }
 
-/* "rk4 dt 1e-05 s" or "cvode rtol 1e-06 atol 1e-08" */
-static void integrator_desc(const csModel *m, char *buf, size_t size) {
-  static const char *const names[] = {"rk4", "dopri5", "cvode"};
-  if (m->integrator == CS_INTEG_RK4) snprintf(buf, size, "rk4 dt %g s", m->dt);
-  else snprintf(buf, size, "%s rtol %g atol %g", names[m->integrator], m->rtol, m->atol);
-}
 
 /* ---- the size of the output ----------------------------------------------------- */
 
@@ -292,29 +286,15 @@ static csRunState run_state(csStatus st, const csError *why, char *reason, size_
   return st == CS_ERR_CANCELLED ? CS_STATE_INTERRUPTED : CS_STATE_FAILED;
 }
 
-/* manifest.ini (the folder closed) and report.md of a simulate folder */
-static csStatus simulate_manifest(csResults *res, const options *o, const csModel *m, const char *integ,
-                                  double wall, csStatus st, const csError *why, csError *err) {
-  csManifest mf = {0};
-  cs_manifest_set(&mf, "model", "%s", o->file ? o->file : "(the embedded default crane)");
-  cs_manifest_set(&mf, "simulated", "%g s, %s", m->duration, integ);
-  cs_manifest_set(&mf, "friction", "%s", m->friction ? "on" : "off");
-  cs_manifest_set(&mf, "output_dt", "%g s", m->output_dt);
-  cs_manifest_set(&mf, "initial", "%s", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
-  cs_manifest_set(&mf, "wall_time_s", "%.3f", wall);
-  char reason[700];
-  csRunState state = run_state(st, why, reason, sizeof reason);
-  csStatus s = cs_results_close(res, state, reason, &mf, err);
-  return s == CS_OK ? cs_report_write(res->dir, err) : s;
-}
-
-static void simulate_summary(const char *dir, const csSim *sim, csStatus st, double wall, const char *integ,
-                             int written) {
-  const csMetrics *mt = cs_sim_metrics(sim);
+static void simulate_summary(const char *dir, const csSimulateReport *rep) {
+  const csMetrics *mt = &rep->metrics;
+  csStatus st = rep->run;
+  double wall = rep->wall;
+  int written = rep->files == CS_OK;
   printf("cranesim simulate: %s, %g s simulated in %.2f s wall (%.3g s per "
          "simulated second), %s, %ld steps, %ld right-hand sides\n",
          st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "INTERRUPTED" : "FAILED", mt->t_end, wall,
-         mt->t_end > 0 ? wall / mt->t_end : 0.0, integ, cs_sim_steps(sim), cs_sim_rhs_calls(sim));
+         mt->t_end > 0 ? wall / mt->t_end : 0.0, rep->integ, rep->steps, rep->rhs_calls);
   printf("  max sway            %8.3f deg at t = %.2f s\n", mt->max_sway * RAD2DEG, mt->t_max_sway);
   printf("  peak drive torque   %10.4g %10.4g %10.4g N m (joints 2, 3, 4)\n", mt->tdr_peak[0], mt->tdr_peak[1],
          mt->tdr_peak[2]);
@@ -369,35 +349,6 @@ static void on_sim_progress(void *user, double t, double duration) {
   p->shown = 1;
 }
 
-/* the files of a finished (or failed, or interrupted) run: the time series
- * up to where it stopped, every row valid; the metrics saying how it ended.
- * When the time series cannot be written (a full disk), the folder's
- * reserve is given up so that metrics.csv and manifest.ini can still say
- * that the run failed and why. */
-static csStatus simulate_files(csResults *res, const options *o, const csModel *m, csSim *sim, csTsWriter *w,
-                               const char *integ, double wall, csStatus st, const csError *run, csError *err) {
-  char path[1100];
-  csStatus ws = cs_ts_close(w, 1, err);
-  const csError *why = run;
-  if (ws != CS_OK) {
-    cs_results_free_reserve(res);
-    why = err;
-    st = ws;
-  }
-  csError e2;
-  cs_error_clear(&e2);
-  snprintf(path, sizeof path, "%s/metrics.csv", res->dir);
-  csStatus ms = cs_write_metrics(path, cs_sim_metrics(sim), st == CS_OK ? run : why, &e2);
-  csError me;
-  cs_error_clear(&me);
-  if (ms != CS_OK) me = e2; /* the manifest says why metrics.csv is missing */
-  csStatus cs2 = simulate_manifest(res, o, m, integ, wall, ms != CS_OK && st == CS_OK ? ms : st,
-                                   ms != CS_OK && st == CS_OK ? &me : why, &e2);
-  if (ms == CS_OK) ms = cs2;
-  if (ws == CS_OK && ms != CS_OK) *err = e2, ws = ms;
-  return ws;
-}
-
 static int simulate(const options *po, csModel *pm);
 
 static int cmd_simulate(int argc, char **argv) {
@@ -411,68 +362,54 @@ static int cmd_simulate(int argc, char **argv) {
   return rc;
 }
 
-/* simulate m into its folder (one writer at a time) and print what happened */
+/* the run has started: what it is, and how long an RK4 run will take */
+static void on_sim_started(void *user, const csModel *m, const char *integ) {
+  (void)user;
+  fprintf(stderr, "cranesim: simulating %g s, %s, friction %s, start %s\n", m->duration, integ,
+          m->friction ? "on" : "off", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
+  simulate_estimate(m);
+}
+
+/* simulate m into its folder (cs_simulate_run) and print what happened */
 static int simulate(const options *po, csModel *pm) {
   const options o = *po;
   csModel m;
   cs_model_copy(&m, pm);
-  char dir[1024], path[1100];
+  char dir[1024];
   simulate_dir(&o, dir, sizeof dir);
   csError err;
   cs_error_clear(&err);
-  snprintf(path, sizeof path, "%s/timeseries.csv", dir);
   char what[300];
   double bytes = cs_estimate_simulate(&m, what, sizeof what);
   int rc = output_too_large(bytes, what, o.max_output, "a larger sim.output_dt or a shorter sim.duration");
   if (rc) return rc;
-  csTsWriter *w = NULL;
-  csSim *sim = NULL;
-  csResults res;
   char owner[256];
   model_name(&o, owner, sizeof owner);
-  csResultsSpec spec = {"simulate", owner, 0, o.overwrite, SIMULATE_RESERVE};
-  int opened = 0;
-  if ((opened = cs_results_open(&res, dir, &spec, &err) == CS_OK) == 0 ||
-      cs_results_manifest(&res, CS_STATE_RUNNING, NULL, NULL, &err) != CS_OK || !(w = cs_ts_open(path, &err)) ||
-      !(sim = cs_sim_create(&m))) {
-    if (w) cs_ts_close(w, 0, NULL);
-    if (opened) cs_results_close(&res, CS_STATE_FAILED, err.msg, NULL, NULL);
+  sim_progress prog = {cs_wall_clock(), 0, isatty(2), 0};
+  csSimulateSpec spec = {dir, owner, o.file, o.overwrite, (const volatile int *)&interrupted, on_sim_started,
+                         on_sim_progress, &prog};
+  csSimulateReport rep;
+  if (cs_simulate_run(&m, &spec, &rep, &err) != CS_OK) {
     print_error(&err);
     cs_model_release(&m);
     return exit_of(&err, EXIT_BY_CODE);
   }
-  cs_sim_set_sampler(sim, cs_ts_sample, w);
-  cs_sim_set_cancel(sim, (const volatile int *)&interrupted);
-  sim_progress prog = {cs_wall_clock(), 0, isatty(2), 0};
-  cs_sim_set_progress(sim, on_sim_progress, &prog);
-  char integ[128];
-  integrator_desc(&m, integ, sizeof integ);
-  fprintf(stderr, "cranesim: simulating %g s, %s, friction %s, start %s\n", m.duration, integ,
-          m.friction ? "on" : "off", m.initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
-  simulate_estimate(&m);
-  double t0 = cs_wall_clock();
-  csError run;
-  cs_error_clear(&run);
-  csStatus st = cs_sim_run(sim, &run);
-  double wall = cs_wall_clock() - t0;
   if (prog.shown && prog.tty) fputc('\n', stderr);
-  csError werr;
-  cs_error_clear(&werr);
-  csStatus ws = simulate_files(&res, &o, &m, sim, w, integ, wall, st, &run, &werr);
-  if (st != CS_OK && run.code != CS_ERR_IO) print_error(&run); /* an I/O failure is werr's, below */
-  if (st != CS_OK && ws == CS_OK)
+  csStatus st = rep.run;
+  if (st != CS_OK && rep.run_err.code != CS_ERR_IO) print_error(&rep.run_err); /* an I/O failure is files_err's */
+  if (st != CS_OK && rep.files == CS_OK)
     fprintf(stderr, "cranesim: the run %s (%s); %s/metrics.csv says so, timeseries.csv holds the valid part "
             "up to t = %g s\n", st == CS_ERR_CANCELLED ? "was INTERRUPTED" : "FAILED", cs_status_name(st), dir,
-            cs_sim_metrics(sim)->t_end);
-  simulate_summary(dir, sim, st, wall, integ, ws == CS_OK);
-  cs_sim_free(sim);
-  if (ws != CS_OK) {
-    print_error(&werr);
+            rep.metrics.t_end);
+  simulate_summary(dir, &rep);
+  cs_model_release(&m);
+  if (rep.files != CS_OK) {
+    print_error(&rep.files_err);
     fprintf(stderr, "cranesim: %s holds no time series; metrics.csv and manifest.ini say why where there was room\n",
             dir);
     return EXIT_IO;
   }
-  return st == CS_OK ? 0 : exit_of(&run, EXIT_BY_CODE);
+  return st == CS_OK ? 0 : exit_of(&rep.run_err, EXIT_BY_CODE);
 }
 
 /* ---- params, metrics, columns --------------------------------------------------- */
@@ -882,7 +819,7 @@ static void describe_study(const csStudy *st) {
   }
   if (st->compare_friction) printf("  compare: friction on and off\n");
   char integ[128];
-  integrator_desc(st->base, integ, sizeof integ);
+  cs_integrator_desc(st->base, integ, sizeof integ);
   printf("  model: %s; %g s, %s, time series %s\n", st->model_file[0] ? st->model_file : "the embedded default crane",
          st->base->duration, integ, st->timeseries ? "for every case" : "not kept");
 }
