@@ -55,11 +55,6 @@ csStatus cs_rig_chirp(const csRig *r, double duration, double a0, double a1, dou
 csStatus cs_rig_breakaway(const csRig *r, double rate, double *f_break, const volatile int *cancel,
                           csError *err);
 
-/* the friction force at the times t[0..n-1] when the sliding velocity is
- * imposed, linear between the given v[k]; z starts at 0 at t[0] */
-csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
-                        double *F, csError *err);
-
 /* steady state: the friction force after holding v constant until z
  * settles, to compare with the Stribeck curve g(v) sgn v + sigma2 v.
  * (Both stop with CS_ERR_CANCELLED soon after *cancel becomes non-zero;

@@ -1,8 +1,11 @@
 /* rig.c - the classic LuGre single-mass experiments. */
 #include "cs_rig.h"
+#include "rig_impl.h"
 
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
+#include <string.h>
 
 #include "cs_friction.h"
 #include "cs_integrate.h"
@@ -22,13 +25,9 @@ static void rig_f(const rig_system *s, double t, const double y[3],
                   double dy[3], double *F, double *u) {
   const csRig *r = s->r;
   double v = s->kind == DRIVE_VELOCITY ? s->input(s->ctx, t) : y[1];
-  double zd, f = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v, y[2], &zd);
   double in = s->kind == DRIVE_SPRING ? r->spring * (r->pull_speed * t - y[0])
               : s->kind == DRIVE_FORCE ? s->input(s->ctx, t) : 0.0;
-  dy[0] = v;
-  dy[1] = s->kind == DRIVE_VELOCITY ? 0.0 : (in - f) / r->mass;
-  dy[2] = zd;
-  *F = f;
+  *F = cs_rig_rates(r, s->kind == DRIVE_VELOCITY, v, in, y, dy);
   *u = in;
 }
 
@@ -51,15 +50,28 @@ static void rig_step(const rig_system *s, double t, double h, double y[3],
   cs_rk4(rig_ode, (void *)s, 3, t, h, y, k, yt);
 }
 
-/* the state of a run that has left what the rig can do: not finite, or a
- * bristle beyond twice its bound F_s / sigma0 (RK4 at a step too large for
- * the bristle dynamics does that first) */
-static csStatus check_finite(const csRig *r, const double y[3], double t, csError *err) {
+double cs_rig_rates(const csRig *r, int imposed, double v, double u, const double *y, double *dy) {
+  double zd, f = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v, y[2], &zd);
+  dy[0] = v;
+  dy[1] = imposed ? 0.0 : (u - f) / r->mass;
+  dy[2] = zd;
+  return f;
+}
+
+csStatus cs_rig_check_state(const csRig *r, const double *y, double t, const char *key, csError *err) {
   double bound = 2.0 * cs_lugre_gmax(&r->lugre) / r->lugre.sigma0;
   int bad = 0;
   for (int i = 0; i < 3; i++) bad |= !isfinite(y[i]);
   if (!bad && !(fabs(y[2]) <= bound)) bad = 2;
   if (!bad) return CS_OK;
+  char what[200];
+  if (bad == 2)
+    snprintf(what, sizeof what, "its bristle state z = %.3g m is beyond twice its bound F_s/sigma0 = %.3g m", y[2],
+             bound / 2);
+  else
+    snprintf(what, sizeof what, "a non-finite state");
+  if (strcmp(key, "rig.dt") != 0)
+    return cs_error_set(err, CS_ERR_DIVERGED, key, "the rig diverged at t = %g s: %s", t, what);
   /* the bristle's fastest rate while sliding is sigma0 |v| / F_c, RK4 is
    * stable to a step of about 2.8 over it */
   double vmax = fmax(fabs(y[1]), r->pull_speed), rate = r->lugre.sigma0 * fmax(vmax, r->lugre.v_s) /
@@ -67,8 +79,11 @@ static csStatus check_finite(const csRig *r, const double y[3], double t, csErro
   return cs_error_set(err, CS_ERR_DIVERGED, "rig.dt",
                       "the rig diverged at t = %g s (%s): rig.dt = %g s is too large for its bristle dynamics "
                       "(rig.sigma0 = %g N/m makes them as fast as %.3g 1/s here: RK4 needs rig.dt below about %.2g s)",
-                      t, bad == 2 ? "its bristle state ran beyond twice F_s/sigma0" : "a non-finite state", r->dt,
-                      r->lugre.sigma0, rate, 2.8 / rate);
+                      t, what, r->dt, r->lugre.sigma0, rate, 2.8 / rate);
+}
+
+static csStatus check_finite(const csRig *r, const double y[3], double t, csError *err) {
+  return cs_rig_check_state(r, y, t, "rig.dt", err);
 }
 
 /* ---- presliding ---------------------------------------------------------- */
@@ -279,30 +294,3 @@ csStatus cs_rig_steady(const csRig *r, double v, double *F, const volatile int *
   return isfinite(*F) ? CS_OK : cs_error_set(err, CS_ERR_DIVERGED, "rig.dt", "the steady friction at v = %g m/s is not finite", v);
 }
 
-/* ---- imposed velocity series ------------------------------------------------ */
-
-typedef struct { double t0, t1, v0, v1; } seg_ctx;
-
-static double seg_velocity(const void *ctx, double t) {
-  const seg_ctx *c = ctx;
-  double s = (t - c->t0) / (c->t1 - c->t0);
-  return c->v0 + (c->v1 - c->v0) * s;
-}
-
-csStatus cs_rig_imposed(const csRig *r, int n, const double *t, const double *v,
-                        double *F, csError *err) {
-  double y[3] = {0, 0, 0}, zd;
-  F[0] = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v[0], 0.0, &zd);
-  for (int k = 0; k + 1 < n; k++) {
-    seg_ctx c = {t[k], t[k + 1], v[k], v[k + 1]};
-    rig_system s = {r, DRIVE_VELOCITY, seg_velocity, &c};
-    long steps = (long)ceil((t[k + 1] - t[k]) / r->dt - 1e-9);
-    if (steps < 1) steps = 1;
-    double h = (t[k + 1] - t[k]) / (double)steps;
-    csRigSample smp;
-    for (long i = 0; i < steps; i++) rig_step(&s, t[k] + (double)i * h, h, y, &smp);
-    if (check_finite(r, y, t[k + 1], err)) return CS_ERR_DIVERGED;
-    F[k + 1] = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v[k + 1], y[2], &zd);
-  }
-  return CS_OK;
-}

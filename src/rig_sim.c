@@ -3,6 +3,7 @@
  * driven by a measured force; integrated by CVODE (BDF with a dense 3 x 3
  * Newton matrix, error-controlled) or by RK4, outputs at the samples. */
 #include "cs_rig.h"
+#include "rig_impl.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -121,13 +122,9 @@ static void inputs(csRigSim *s, double t, const double *y, double *u, double *v)
 
 /* dy/dt; the friction force into *F */
 static void rig_rates(csRigSim *s, double t, const double *y, double *dy, double *F, double *u) {
-  const csRig *r = s->r;
-  double v, zd;
+  double v;
   inputs(s, t, y, u, &v);
-  *F = cs_lugre_eval(&r->lugre, CS_SIGMA1_CONSTANT, 1.0, v, y[RZ], &zd);
-  dy[RX] = v;
-  dy[RV] = imposed(s->d) ? 0.0 : (*u - *F) / r->mass;
-  dy[RZ] = zd;
+  *F = cs_rig_rates(s->r, imposed(s->d), v, *u, y, dy);
 }
 
 /* the outputs of the state y at t */
@@ -143,15 +140,7 @@ static void outputs(csRigSim *s, double t, const double *y, double *out) {
 }
 
 static csStatus check_state(const csRig *r, const double *y, double t, const char *key, csError *err) {
-  double bound = 2.0 * cs_lugre_gmax(&r->lugre) / r->lugre.sigma0;
-  for (int i = 0; i < NSTATE; i++)
-    if (!isfinite(y[i]))
-      return cs_error_set(err, CS_ERR_DIVERGED, key, "the rig diverged at t = %g s: a non-finite state", t);
-  if (fabs(y[RZ]) > bound)
-    return cs_error_set(err, CS_ERR_DIVERGED, key,
-                        "the rig diverged at t = %g s: its bristle state z = %.3g m is beyond twice its bound "
-                        "F_s/sigma0 = %.3g m", t, y[RZ], bound / 2);
-  return CS_OK;
+  return cs_rig_check_state(r, y, t, key, err);
 }
 
 /* the next event of a run with the samples before k and the outputs before
