@@ -41,33 +41,13 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   return cs_cvode_code(rc);
 }
 
-/* keep CVODE's messages instead of printing them */
-#if SUNDIALS_VERSION_MAJOR >= 7
-static void cv_error(int line, const char *function, const char *file, const char *msg,
-                     SUNErrCode code, void *user, SUNContext ctx) {
-  csCvode *c = user;
-  (void)line;
-  (void)file;
-  (void)code;
-  (void)ctx;
-  snprintf(c->msg, sizeof c->msg, "%s: %s", function, msg);
-}
-#else
-static void cv_error(int code, const char *module, const char *function,
-                     char *msg, void *user) {
-  csCvode *c = user;
-  (void)code;
-  (void)module;
-  snprintf(c->msg, sizeof c->msg, "%s: %s", function, msg);
-}
-#endif
-
 csCvode *cs_cvode_create(const csModel *m, csData *d) {
   csCvode *c = calloc(1, sizeof *c);
   if (!c) return NULL;
   c->m = m;
   c->d = d;
-  if (SUNContext_Create(CS_SUN_COMM_NULL, &c->ctx) != 0) {
+  c->sunmsg = (csSunMsg){c->msg, sizeof c->msg};
+  if (cs_sun_context(&c->ctx, &c->sunmsg) != 0) {
     free(c);
     return NULL;
   }
@@ -77,10 +57,6 @@ csCvode *cs_cvode_create(const csModel *m, csData *d) {
   c->dky = N_VNew_Serial(CS_NY, c->ctx);
   if (c->y) cs_cvode_vec_ops(c->y); /* CVODE's vectors are clones of y: they inherit them */
   c->mem = CVodeCreate(CV_BDF, c->ctx);
-#if SUNDIALS_VERSION_MAJOR >= 7
-  SUNContext_ClearErrHandlers(c->ctx); /* no printing: the messages go to c->msg */
-  SUNContext_PushErrHandler(c->ctx, cv_error, c);
-#endif
   if (c->y && c->atol) c->J = cs_cvode_matrix(c->ctx);
   if (c->J) c->ls = cs_cvode_solver(c, c->ctx);
   if (!c->y || !c->atol || !c->ewt || !c->dky || !c->mem || !c->J || !c->ls) {
@@ -104,9 +80,7 @@ csStatus cs_cvode_init(csCvode *c, double t0, const double *y0, double t_stop,
   c->J_last_kept = 0;
   c->started = 1;
   c->t_stop = t_stop;
-#if SUNDIALS_VERSION_MAJOR < 7
-  if (flag == CV_SUCCESS) flag = CVodeSetErrHandlerFn(c->mem, cv_error, c);
-#endif
+  if (flag == CV_SUCCESS) flag = cs_sun_cvode_errors(c->mem, &c->sunmsg);
   if (flag == CV_SUCCESS) flag = CVodeSetUserData(c->mem, c);
   if (flag == CV_SUCCESS) flag = CVodeSVtolerances(c->mem, c->m->rtol, c->atol);
   if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(c->mem, c->ls, c->J);

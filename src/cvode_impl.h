@@ -11,18 +11,7 @@
 #include <sundials/sundials_context.h>
 
 #include "cs_cvode.h"
-
-/* SUNDIALS 7 removed sunrealtype, the error-handler setters and the module
- * error codes; 6 is Debian 12's */
-#if SUNDIALS_VERSION_MAJOR >= 7
-#define CS_SUN_COMM_NULL SUN_COMM_NULL
-#define CS_SUN_OK SUN_SUCCESS
-#define CS_SUN_OP_FAIL SUN_ERR_OP_FAIL
-#else
-#define CS_SUN_COMM_NULL NULL
-#define CS_SUN_OK 0
-#define CS_SUN_OP_FAIL SUNMAT_OPERATION_FAIL
-#endif
+#include "sun_impl.h"
 
 /* The crane's Jacobian J = df/dy has a known block form.  qdot is the rate
  * of q, so the rows of q are [0 I 0]; a bristle rate depends on its own
@@ -95,6 +84,7 @@ struct csCvode {
   int started;        /* CVodeInit done */
   double t_stop;      /* s, end of the run */
   char msg[256];      /* CVODE's last error message */
+  csSunMsg sunmsg;    /* where SUNDIALS puts it: msg */
   int rec_rc;         /* its cs_rhs() code */
   long nrec;          /* recoverable right-hand side failures since the last step */
   char rec_msg[600];  /* what the last of them was (cs_rhs_describe) */

@@ -4,6 +4,7 @@
  * Newton matrix, error-controlled) or by RK4, outputs at the samples. */
 #include "cs_rig.h"
 #include "rig_impl.h"
+#include "sun_impl.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -19,11 +20,6 @@
 #include "cs_friction.h"
 #include "cs_integrate.h"
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-#define RIG_COMM_NULL SUN_COMM_NULL
-#else
-#define RIG_COMM_NULL NULL
-#endif
 
 /* the state y = (x, v, z); v is an input (not a state) when imposed */
 enum { RX, RV, RZ, NSTATE };
@@ -42,6 +38,7 @@ struct csRigSim {
   int nvbuf;
   int k;                     /* the sample interval last used */
   char msg[256];             /* CVODE's last error message */
+  csSunMsg sunmsg;           /* where SUNDIALS puts it: msg */
   const volatile int *cancel;/* non-zero: stop at the next sample */
 };
 
@@ -203,27 +200,11 @@ static int cv_f(sunrealtype t, N_Vector yv, N_Vector dyv, void *user) {
   return 0;
 }
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-static void cv_err(int line, const char *fn, const char *file, const char *msg, SUNErrCode code, void *user,
-                   SUNContext ctx) {
-  (void)line, (void)file, (void)code, (void)ctx;
-  snprintf(((csRigSim *)user)->msg, sizeof ((csRigSim *)user)->msg, "%s: %s", fn, msg);
-}
-#else
-static void cv_err(int code, const char *module, const char *fn, char *msg, void *user) {
-  (void)code, (void)module;
-  snprintf(((csRigSim *)user)->msg, sizeof ((csRigSim *)user)->msg, "%s: %s", fn, msg);
-}
-#endif
-
 /* CVODE's memory, made the first time */
 static int cv_create(csRigSim *s) {
   if (s->mem) return 0;
-  if (SUNContext_Create(RIG_COMM_NULL, &s->ctx) != 0) return -1;
-#if SUNDIALS_VERSION_MAJOR >= 7
-  SUNContext_ClearErrHandlers(s->ctx);
-  SUNContext_PushErrHandler(s->ctx, cv_err, s);
-#endif
+  s->sunmsg = (csSunMsg){s->msg, sizeof s->msg};
+  if (cs_sun_context(&s->ctx, &s->sunmsg) != 0) return -1;
   s->y = N_VNew_Serial(NSTATE, s->ctx);
   s->atol = N_VNew_Serial(NSTATE, s->ctx);
   s->A = s->y ? SUNDenseMatrix(NSTATE, NSTATE, s->ctx) : NULL;
@@ -233,9 +214,7 @@ static int cv_create(csRigSim *s) {
   N_VConst(0.0, s->y);
   int f = CVodeInit(s->mem, cv_f, 0.0, s->y);
   if (f == CV_SUCCESS) f = CVodeSetLinearSolver(s->mem, s->ls, s->A);
-#if SUNDIALS_VERSION_MAJOR < 7
-  if (f == CV_SUCCESS) f = CVodeSetErrHandlerFn(s->mem, cv_err, s);
-#endif
+  if (f == CV_SUCCESS) f = cs_sun_cvode_errors(s->mem, &s->sunmsg);
   return f == CV_SUCCESS ? 0 : -1;
 }
 
