@@ -7,6 +7,8 @@
 #ifndef CS_METRICS_H
 #define CS_METRICS_H
 
+#include <math.h>
+
 #include "cs_data.h"
 
 /* one peak's time and width: the first time of the largest |signal| and the
@@ -59,6 +61,7 @@ typedef struct {
                                polygon (< 0: the load moment exceeds the
                                restoring moment about that edge) */
   double sway_limit;        /* rad, metrics.sway_limit of the model */
+  double residual_window;   /* s, metrics.residual_window of the model */
   int nhull;                /* the support polygon (chassis x, y), counter- */
   double hull[CS_NS][2];    /* clockwise */
   csPeak pk[CS_NPEAK];      /* time and width of the peaks */
@@ -75,6 +78,15 @@ void cs_metrics_init(csMetrics *mt, const csModel *m);
 void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
                        double w);
 
+
+/* v, a metric of the residual window after the last drive stops; NaN
+ * (does not apply) when the run ended before the window did: a shorter
+ * window would score a motion that ends later as better */
+static inline double cs_metrics_in_window(const csMetrics *mt, double v) {
+  double e = mt->t_drive_end + mt->residual_window;
+  return mt->t_end >= e - 1e-9 * fmax(1.0, fabs(e)) ? v : NAN;
+}
+
 /* The scalar metrics, in the order of metrics.csv, summary.csv and the
  * README's table: X(name, unit, kind, description, value), where kind
  * says how a change of it is read (REL: relative and absolute, ABS: only
@@ -89,13 +101,13 @@ void cs_metrics_update(csMetrics *mt, const csModel *m, const csData *d,
   X(max_sway, "rad", HREL, "largest rope angle from the vertical", mt->max_sway)                   \
   X(t_max_sway, "s", ABS, "time of the largest sway", mt->t_max_sway)                             \
   X(residual_sway, "rad", HREL, "largest sway within metrics.residual_window after the last drive stops", \
-    mt->residual_sway)                                                                       \
+    cs_metrics_in_window(mt, mt->residual_sway))                                             \
   X(residual_sway_radial, "rad", REL, "largest residual sway in the boom's vertical plane (out and in: the slew's centrifugal part)", \
-    mt->residual_radial)                                                                     \
+    cs_metrics_in_window(mt, mt->residual_radial))                                           \
   X(residual_sway_tangential, "rad", REL, "largest residual sway across the boom's vertical plane (sideways: what a slew excites directly)", \
-    mt->residual_tangential)                                                                 \
+    cs_metrics_in_window(mt, mt->residual_tangential))                                       \
   X(settling_time, "s", HABS, "time after the last drive stops until the sway stays below metrics.settle_threshold", \
-    fmax(0.0, mt->t_last_above - mt->t_drive_end))                                           \
+    mt->t_end >= mt->t_drive_end ? fmax(0.0, mt->t_last_above - mt->t_drive_end) : NAN)      \
   X(settled, "-", MARK, "1 if the sway was below the threshold at the end, else 0",                \
     mt->t_last_above < mt->t_end ? 1.0 : 0.0)                                                \
   X(tdr2_peak, "N m", HREL, "peak |drive torque| of the slew (joint 2)", mt->tdr_peak[0])          \

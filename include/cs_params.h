@@ -43,6 +43,9 @@ const csParamInfo *cs_param_find(const char *name);
 
 /* nearest known name to a misspelt one, or NULL when none is close */
 const char *cs_param_suggest(const char *name);
+/* the one of n names (name_at(0 .. n-1)) nearest to name by edit
+ * distance, NULL when none is within a third of its length (2 at least) */
+const char *cs_nearest_name(const char *name, int n, const char *(*name_at)(int));
 
 /* set from text: a number with an optional unit ("80 deg" for rad
  * parameters, or the parameter's own unit), or an enum choice */

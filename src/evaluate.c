@@ -90,15 +90,34 @@ static csStatus simulate(csEvaluator *e, csOutcome *o, const char *ts_path, csEr
   return simulate_on(&e->m, &e->sim, e->cancel, o, ts_path, err);
 }
 
+/* why the objective is not a number: the first term whose value (m[] the
+ * metrics, or the terms' aggregates agg[] when not NULL) does not apply,
+ * and for a metric of the residual window, that the run ended before it */
+static csStatus not_applying(const csStudy *st, const double *m, const double *agg, double window, csError *err) {
+  for (int k = 0; k < st->nterms; k++) {
+    double v = agg ? agg[k] : m[st->term[k].metric];
+    if (isfinite(v)) continue;
+    const char *name = cs_metric_info(st->term[k].metric)->name;
+    double end = m[CS_METRIC_t_drive_end] + window;
+    if (m[CS_METRIC_t_end] < end && (strncmp(name, "residual_sway", 13) == 0 || strcmp(name, "settling_time") == 0))
+      return cs_error_set(err, CS_ERR_INVALID, "sim.duration",
+                          "%s does not apply: the run ends at %g s, before the residual window does (the drives "
+                          "end at %g s, metrics.residual_window = %g s): sim.duration must be at least %g s here",
+                          name, m[CS_METRIC_t_end], m[CS_METRIC_t_drive_end], window, end);
+    return cs_error_set(err, CS_ERR_INVALID, "", "%s, a metric of the objective, does not apply", name);
+  }
+  return cs_error_set(err, CS_ERR_INVALID, "", "the objective is not a number");
+}
+
 /* the weighted sum of metrics and the scaled constraint values of a tune */
-static csStatus tune_objective(const csStudy *st, csOutcome *o, csError *err) {
+static csStatus tune_objective(const csStudy *st, const csModel *m, csOutcome *o, csError *err) {
   for (int k = 0; k < st->nterms; k++) o->f += st->term[k].weight * o->metric[st->term[k].metric];
   for (int k = 0; k < st->ncons; k++) {
     const csConstraint *c = &st->con[k];
     double v = o->metric[c->metric], scale = fabs(c->limit) > 0 ? fabs(c->limit) : 1.0;
     o->c[k] = (c->upper ? v - c->limit : c->limit - v) / scale;
   }
-  if (!isfinite(o->f)) return cs_error_set(err, CS_ERR_INVALID, "", "a metric of the objective does not apply");
+  if (!isfinite(o->f)) return not_applying(st, o->metric, NULL, m->residual_window, err);
   return CS_OK;
 }
 
@@ -218,10 +237,12 @@ static csStatus tune_scenarios(csEvaluator *e, const double *x, csOutcome *o, cs
     o->metric[i] = cs_aggregate(CS_AGG_MEAN, 0, v, n);
   }
   o->f = 0;
+  double agg[CS_MAX_TERMS];
   for (int t = 0; t < st->nterms; t++) {
     const csTerm *tm = &st->term[t];
     for (int k = 0; k < n; k++) v[k] = e->scen_metric[(size_t)k * CS_METRIC_COUNT + tm->metric];
-    o->f += tm->weight * cs_aggregate(tm->agg, tm->q, v, n);
+    agg[t] = cs_aggregate(tm->agg, tm->q, v, n);
+    o->f += tm->weight * agg[t];
   }
   for (int c = 0; c < st->ncons; c++) {
     const csConstraint *cn = &st->con[c];
@@ -232,8 +253,24 @@ static csStatus tune_scenarios(csEvaluator *e, const double *x, csOutcome *o, cs
     }
     o->c[c] = cs_aggregate(CS_AGG_MAX, 0, v, n);
   }
+  if (!isfinite(o->f)) { /* the first scenario where a term does not apply */
+    int bad = 0;
+    for (int k = 0; k < n && !bad; k++)
+      for (int t = 0; t < st->nterms && !bad; t++)
+        if (!isfinite(e->scen_metric[(size_t)k * CS_METRIC_COUNT + st->term[t].metric])) bad = k + 1;
+    const double *mk = e->scen_metric + (size_t)(bad ? bad - 1 : 0) * CS_METRIC_COUNT;
+    csModel *m = &e->m;
+    if (bad && cs_study_scenario_model(st, bad - 1, x, m, NULL) != CS_OK) m = st->base;
+    s = not_applying(st, mk, bad ? NULL : agg, m->residual_window, err);
+    if (bad && err) {
+      char msg[600];
+      snprintf(msg, sizeof msg, "scenario %d: %s", bad - 1, err->msg);
+      snprintf(err->msg, sizeof err->msg, "%.500s", msg);
+    }
+    free(v);
+    return s;
+  }
   free(v);
-  if (!isfinite(o->f)) return cs_error_set(err, CS_ERR_INVALID, "", "a metric of the objective does not apply");
   return CS_OK;
 }
 
@@ -263,7 +300,7 @@ void cs_eval_at(csEvaluator *e, const double *x, int plain, csOutcome *o, const 
   } else if ((s = st->kind == CS_KIND_TUNE && e->scenario >= 0 ? cs_study_scenario_model(st, e->scenario, x, &e->m, &err)
                                                                  : cs_study_point_model(st, x, &e->m, &err)) == CS_OK) {
     s = simulate(e, o, ts_path, &err);
-    if (s == CS_OK && !plain) s = tune_objective(st, o, &err);
+    if (s == CS_OK && !plain) s = tune_objective(st, &e->m, o, &err);
   }
   o->ok = s == CS_OK;
   if (!o->ok) {

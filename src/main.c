@@ -14,6 +14,7 @@
 
 #include "cs_batch.h"
 #include "cs_config.h"
+#include "cs_drive.h"
 #include "cs_files.h"
 #include "cs_math.h"
 #include "cs_metrics.h"
@@ -911,6 +912,25 @@ static int study_output(const csStudy *st, double limit, int say) {
   return output_too_large(bytes, what, limit, fix);
 }
 
+/* a note when the study's model (a tune's or fit's at the start) ends
+ * before the residual window after its drives does: the residual metrics
+ * would not apply there */
+static void window_note(const csStudy *st) {
+  if (cs_study_kind(st->kind)->fits) return; /* a fit scores residuals, not these metrics */
+  csModel m;
+  double x[CS_MAX_VARS];
+  for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
+  if (cs_study_point_model(st, x, &m, NULL) != CS_OK) return;
+  double end = 0;
+  for (int j = 0; j < CS_ND; j++) end = fmax(end, cs_drive_end(&m.drive[j].ref));
+  end += m.residual_window;
+  if (m.duration < end - 1e-9 * fmax(1.0, end))
+    printf("  note: sim.duration = %g s ends before the residual window after the drives (%g s, metrics.residual_window "
+           "= %g s%s): residual_sway and settling_time do not apply there\n", m.duration, end, m.residual_window,
+           cs_study_kind(st->kind)->optimises ? ", at the start" : "");
+  cs_model_release(&m);
+}
+
 static int cmd_check(int argc, char **argv) {
   static const struct option opts[] = {OPT_MAX_OUTPUT, OPT_END};
   options o;
@@ -922,6 +942,7 @@ static int cmd_check(int argc, char **argv) {
   }
   if ((rc = load_study(o.file, &st))) return rc;
   describe_study(st);
+  window_note(st);
   int bare = list_bare_angles(o.file, 1, 0);
   list_bare_angles(st->model_file, 0, bare);
   rc = study_output(st, o.max_output, 1);

@@ -149,6 +149,7 @@ void cs_metrics_init(csMetrics *mt, const csModel *m) {
   support_hull(mt, m);
   mt->tip_margin = INFINITY;
   mt->sway_limit = m->sway_limit;
+  mt->residual_window = m->residual_window;
   mt->fsz_min = INFINITY;
   mt->target_error = NAN;
   for (int j = 0; j < CS_ND; j++)

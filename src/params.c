@@ -219,20 +219,24 @@ static int edit_distance(const char *a, const char *b) {
   return prev[lb];
 }
 
-const char *cs_param_suggest(const char *name) {
+const char *cs_nearest_name(const char *name, int n, const char *(*name_at)(int)) {
   const char *best = NULL;
   int bd = 1000;
-  for (int i = 0; i < NREG; i++) {
-    int dd = edit_distance(name, REG[i].name);
+  for (int i = 0; i < n; i++) {
+    int dd = edit_distance(name, name_at(i));
     if (dd < bd) {
       bd = dd;
-      best = REG[i].name;
+      best = name_at(i);
     }
   }
   int limit = (int)strlen(name) / 3;
   if (limit < 2) limit = 2;
   return bd <= limit ? best : NULL;
 }
+
+static const char *reg_name(int i) { return REG[i].name; }
+
+const char *cs_param_suggest(const char *name) { return cs_nearest_name(name, NREG, reg_name); }
 
 static void *field(csModel *m, const csParamInfo *p, int k) {
   return (char *)m + p->offset + (size_t)k * p->stride;

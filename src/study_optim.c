@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "cs_metrics.h"
+#include "cs_params.h"
 
 /* ---- [variables] NAME = start, lo, hi[, log] -------------------------------- */
 
@@ -68,11 +69,20 @@ static csStatus parse_variables(csStudy *st, const csIni *ini, csError *err) {
 
 /* ---- [objective] METRIC = weight; [constraints] METRIC = <= | >= LIMIT ------ */
 
+static const char *metric_name_at(int i) { return cs_metric_info(i)->name; }
+
 static csStatus metric_of(csStudy *st, const csIniEntry *e, int *k, csError *err) {
   *k = cs_metric_find(e->key);
   if (*k >= 0) return CS_OK;
-  return cs_study_fail(err, st, e->line, e->key, CS_ERR_UNKNOWN_KEY,
-                       "unknown metric (the metrics of metrics.csv: max_sway, residual_sway, tdr2_peak, ...)");
+  const char *sug = cs_nearest_name(e->key, CS_METRIC_COUNT, metric_name_at);
+  char full[200];
+  cs_ini_name(e, full, sizeof full);
+  if (sug)
+    return cs_study_fail(err, st, e->line, full, CS_ERR_UNKNOWN_KEY, "unknown metric (did you mean '%s'? `cranesim "
+                         "metrics` lists them)", sug);
+  return cs_study_fail(err, st, e->line, full, CS_ERR_UNKNOWN_KEY,
+                       "unknown metric (`cranesim metrics` lists the metrics of metrics.csv: max_sway, residual_sway, "
+                       "tdr2_peak, ...)");
 }
 
 static csStatus parse_constraint(csStudy *st, const csIniEntry *e, int k, csError *err) {

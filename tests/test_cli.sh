@@ -756,6 +756,14 @@ fi
 "$exe" run "$tmp/tune_scf.ini" --threads 2 --out "$tmp/scf2" > /dev/null 2>&1
 grep -q 'scenario 1: CVODE gave up' "$tmp/scf1/history.csv" 2>/dev/null && cmp -s "$tmp/scf1/history.csv" "$tmp/scf2/history.csv" \
   && ok || bad "a failed scenario: not named as scenario 1 the same on 1 and 2 threads"
+# a run that ends inside the residual window: check says so, and every
+# evaluation of a tune scored on residual_sway fails naming sim.duration
+# (not a residual sway of 0 over a window cut short)
+sed -e 's/^duration = 16/duration = 9/' -e 's/^maxeval = 6/maxeval = 2/' "$tmp/tune_sc.ini" > "$tmp/tune_short.ini"
+expect 0 "note: sim.duration = 9 s ends before the residual window after the drives" -- "$exe" check "$tmp/tune_short.ini"
+"$exe" run "$tmp/tune_short.ini" --out "$tmp/tune_short" > /dev/null 2>&1
+grep -q "residual_sway does not apply: the run ends at 9 s, before the residual window does .* sim.duration must be at least" \
+  "$tmp/tune_short/history.csv" 2>/dev/null && ok || bad "a tune whose runs end inside the residual window: no sim.duration reason"
 sed 's/^residual_sway = 1, max/residual_sway = 1, worst/' "$tmp/tune_sc.ini" > "$tmp/tune_sc_bad.ini"
 expect 2 "tune_sc_bad.ini:27: objective.residual_sway: '1, worst': expected weight\[, max \| mean \| quantile\(q\)\]" -- "$exe" check "$tmp/tune_sc_bad.ini"
 

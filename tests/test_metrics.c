@@ -69,6 +69,30 @@ int main(void) {
               fabs(m2.residual_sway - atan2(0.5, 1.2)) < 1e-14,
           "radial %.15g tangential %.15g sway %.15g", m2.residual_radial, m2.residual_tangential, m2.residual_sway);
   }
+  {
+    /* a run that ends inside the residual window (drives end at 0.5 s,
+     * window 0.3 s): the window's metrics do not apply; one that reaches
+     * its end (0.8 s) has them */
+    csMetrics m3;
+    cs_metrics_init(&m3, &m);
+    static csData d3;
+    d3.tip[2] = 5, d3.y[CS_ZL] = 4, d3.y[CS_XL] = 0.01;
+    for (int k = 0; k <= 7; k++) d3.t = 0.1 * k, cs_metrics_update(&m3, &m, &d3, 0.1);
+    CHECK(isnan(cs_metric_value(&m3, cs_metric_find("residual_sway"))) &&
+              isnan(cs_metric_value(&m3, cs_metric_find("residual_sway_radial"))) &&
+              isnan(cs_metric_value(&m3, cs_metric_find("residual_sway_tangential"))),
+          "a run ending at 0.7 s, inside the window to 0.8 s: residual sway %g does not apply",
+          cs_metric_value(&m3, cs_metric_find("residual_sway")));
+    d3.t = 0.8;
+    cs_metrics_update(&m3, &m, &d3, 0.0);
+    CHECK(fabs(cs_metric_value(&m3, cs_metric_find("residual_sway")) - atan2(0.01, 1)) < 1e-15,
+          "reaching the window's end: residual sway %g", cs_metric_value(&m3, cs_metric_find("residual_sway")));
+    csMetrics m4;
+    cs_metrics_init(&m4, &m);
+    d3.t = 0.4;
+    cs_metrics_update(&m4, &m, &d3, 0.0);
+    CHECK(isnan(cs_metric_value(&m4, cs_metric_find("settling_time"))), "ending before the drives: no settling time");
+  }
   /* settling: the last state with sway >= 0.01 after 0.5 s */
   double tl = 0;
   for (int k = 0; k <= 10; k++) if (atan2(fabs(0.05 * sin(k)), 3) >= 0.01) tl = 0.1 * k;

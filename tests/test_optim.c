@@ -359,7 +359,7 @@ int main(void) {
   check_study_bad("tests/data/optim/bad_malformed.ini", "tests/data/optim/malformed.csv", CS_ERR_PARSE, 3, NULL, NULL);
   check_study_bad("tests/data/optim/bad_channel.ini", NULL, CS_ERR_INVALID, 6, "data.channels", NULL);
   check_study_bad("tests/data/optim/bad_constrained.ini", NULL, CS_ERR_INVALID, 0, "optimize.algorithm", NULL);
-  check_study_bad("tests/data/optim/bad_metric.ini", NULL, CS_ERR_UNKNOWN_KEY, 7, "residual_swing", NULL);
+  check_study_bad("tests/data/optim/bad_metric.ini", NULL, CS_ERR_UNKNOWN_KEY, 7, "objective.residual_swing", "did you mean 'residual_sway'");
   check_study_bad("tests/data/optim/bad_noobjective.ini", NULL, CS_ERR_INVALID, 0, "objective", NULL);
   check_study_bad("tests/data/optim/bad_constraint_syntax.ini", NULL, CS_ERR_PARSE, 9, "tdr2_peak", NULL);
   check_study_bad("tests/data/optim/bad_horizons_order.ini", NULL, CS_ERR_INVALID, 10, "optimize.horizons", NULL);

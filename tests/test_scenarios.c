@@ -169,6 +169,8 @@ int main(void) {
                   CS_ERR_INVALID, 26, "scenarios.samples", "for mode = lhs or random");
   expect_bad_text("mode.ini", "[scenarios]\nmode = sobol\nrope.length = 2, 3\n[objective]\nresidual_sway = 1\n",
                   CS_ERR_PARSE, 26, "scenarios.mode", "grid, lhs or random");
+  expect_bad_text("metric.ini", "[objective]\nresidual_swey = 1\n", CS_ERR_UNKNOWN_KEY, 26, "objective.residual_swey",
+                  "did you mean 'residual_sway'?");
   expect_bad_text("unknown.ini", "[scenarios]\nrope.lenght = 2, 3\n[objective]\nresidual_sway = 1\n",
                   CS_ERR_UNKNOWN_KEY, 26, "rope.lenght", "unknown parameter");
   char cmd[400];
