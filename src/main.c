@@ -297,6 +297,14 @@ static void simulate_summary(const char *dir, const csSimulateReport *rep) {
          st == CS_OK ? "ok" : st == CS_ERR_CANCELLED ? "INTERRUPTED" : "FAILED", mt->t_end, wall,
          mt->t_end > 0 ? wall / mt->t_end : 0.0, rep->integ, rep->steps, rep->rhs_calls);
   printf("  max sway            %8.3f deg at t = %.2f s\n", mt->max_sway * RAD2DEG, mt->t_max_sway);
+  double rs = cs_metric_value(mt, CS_METRIC_residual_sway);
+  if (isfinite(rs))
+    printf("  residual sway       %8.3f deg (along the boom %.3f, across %.3f) in the %g s after t = %.2f s\n",
+           rs * RAD2DEG, cs_metric_value(mt, CS_METRIC_residual_sway_radial) * RAD2DEG,
+           cs_metric_value(mt, CS_METRIC_residual_sway_tangential) * RAD2DEG, mt->residual_window, mt->t_drive_end);
+  else
+    printf("  residual sway       does not apply: the run ended before t_drive_end %.2f s + metrics.residual_window "
+           "%g s\n", mt->t_drive_end, mt->residual_window);
   printf("  peak drive torque   %10.4g %10.4g %10.4g N m (joints 2, 3, 4)\n", mt->tdr_peak[0], mt->tdr_peak[1],
          mt->tdr_peak[2]);
   printf("  peak drive force    %10.4g N (telescope)\n", mt->tdr_peak[3]);
@@ -368,6 +376,16 @@ static void on_sim_started(void *user, const csModel *m, const char *integ) {
   (void)user;
   fprintf(stderr, "cranesim: simulating %g s, %s, friction %s, start %s\n", m->duration, integ,
           m->friction ? "on" : "off", m->initial == CS_INIT_EQUILIBRIUM ? "equilibrium" : "unloaded");
+  static const char *const kinds[] = {"none", "zv", "zvd", "ei"};
+  for (int j = 0; j < CS_ND; j++) { /* each shaper as designed: its frequency and impulses */
+    const csShaper *sh = &m->drive[j].ref.shaper;
+    if (sh->nimp < 2) continue;
+    fprintf(stderr, "  drive%d shaped: %s at %.4g Hz%s, impulses", j + 2, kinds[sh->kind],
+            sh->frequency > 0 ? sh->frequency : cs_pendulum_frequency(m),
+            sh->frequency > 0 ? "" : " (the model's pendulum)");
+    for (int i = 0; i < sh->nimp; i++) fprintf(stderr, "%s %.4g at %.4g s", i ? "," : "", sh->imp_a[i], sh->imp_t[i]);
+    fprintf(stderr, "\n");
+  }
   simulate_estimate(m);
 }
 
@@ -679,9 +697,11 @@ static void optim_summary(const csStudy *st, const csOptimReport *rep, int writt
   }
   if (fit) fit_summary(st, rep);
   if (written)
-    printf("  written: history.csv, best.csv, optimum.ini%s%s\n",
-           fit ? ", fit.csv, fit.md, residuals.csv" : st->nscen > 0 ? ", compare.md, scenarios.csv" : ", compare.md",
-           report ? ", report.md" : " (the report NOT written: see the error)");
+    printf("  written: history.csv, best.csv, optimum.ini%s%s%s, manifest.ini\n",
+           fit ? ", fit.csv, fit.md, residuals.csv"
+               : ", compare.csv, compare.md, start_timeseries.csv, best_timeseries.csv",
+           !fit && st->nscen > 0 ? ", scenarios.csv" : "",
+           report ? ", report.md, report.html" : " (the report NOT written: see the error)");
 }
 
 /* the report (report.md, report.html) of dir could not be written after a
