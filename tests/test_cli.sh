@@ -691,7 +691,7 @@ cat > "$tmp/tune_sc.ini" <<'INI'
 name = tune_sc
 kind = tune
 [sim]
-duration = 16
+duration = 22
 rtol = 1e-4
 atol = 1e-5
 output_dt = 0.05
@@ -759,7 +759,7 @@ grep -q 'scenario 1: CVODE gave up' "$tmp/scf1/history.csv" 2>/dev/null && cmp -
 # a run that ends inside the residual window: check says so, and every
 # evaluation of a tune scored on residual_sway fails naming sim.duration
 # (not a residual sway of 0 over a window cut short)
-sed -e 's/^duration = 16/duration = 9/' -e 's/^maxeval = 6/maxeval = 2/' "$tmp/tune_sc.ini" > "$tmp/tune_short.ini"
+sed -e 's/^duration = 22/duration = 9/' -e 's/^maxeval = 6/maxeval = 2/' "$tmp/tune_sc.ini" > "$tmp/tune_short.ini"
 expect 0 "note: sim.duration = 9 s ends before the residual window after the drives" -- "$exe" check "$tmp/tune_short.ini"
 "$exe" run "$tmp/tune_short.ini" --out "$tmp/tune_short" > /dev/null 2>&1
 grep -q "residual_sway does not apply: the run ends at 9 s, before the residual window does .* sim.duration must be at least" \
