@@ -22,8 +22,7 @@ struct csEvalSlot {
   csModel m;
   struct csSim *sim;
   int failed;                /* the lowest failed scenario, or -1 */
-  csStatus status;
-  csError err;
+  csError err;               /* its error */
 };
 
 double cs_var_u(const csVariable *v, double x) { return v->log ? log10(x) : x; }
@@ -188,7 +187,7 @@ static csStatus run_scenarios(csEvaluator *e, const double *x, int *failed, csEr
     csStatus s = sl ? run_scenario(e, k, x, &sl->m, &sl->sim, &ek) : run_scenario(e, k, x, &e->m, &e->sim, &ek);
     st_k[k] = (int)s;
     if (s != CS_OK && why) cs_error_format(&ek, why[k], sizeof why[k]);
-    if (s != CS_OK && sl && (sl->failed < 0 || k < sl->failed)) sl->failed = k, sl->status = s, sl->err = ek;
+    if (s != CS_OK && sl && (sl->failed < 0 || k < sl->failed)) sl->failed = k, sl->err = ek;
     if (s != CS_OK && !sl && *failed < 0) *failed = k, *err = ek; /* one thread: k rises */
   }
   if (ranks > 1) { /* every rank gets every scenario's metrics and status */
