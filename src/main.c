@@ -14,7 +14,6 @@
 
 #include "cs_batch.h"
 #include "cs_config.h"
-#include "cs_drive.h"
 #include "cs_files.h"
 #include "cs_math.h"
 #include "cs_metrics.h"
@@ -941,10 +940,11 @@ static void window_note(const csStudy *st) {
   double x[CS_MAX_VARS];
   for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
   if (cs_study_point_model(st, x, &m, NULL) != CS_OK) return;
-  double end = 0;
-  for (int j = 0; j < CS_ND; j++) end = fmax(end, cs_drive_end(&m.drive[j].ref));
-  end += m.residual_window;
-  if (m.duration < end - 1e-9 * fmax(1.0, end))
+  csMetrics mt; /* a run that reaches sim.duration: does it cover the window? */
+  cs_metrics_init(&mt, &m);
+  mt.t_end = m.duration;
+  double end = mt.t_drive_end + mt.residual_window;
+  if (isnan(cs_metrics_in_window(&mt, 0.0)))
     printf("  note: sim.duration = %g s ends before the residual window after the drives (%g s, metrics.residual_window "
            "= %g s%s): residual_sway and settling_time do not apply there\n", m.duration, end, m.residual_window,
            cs_study_kind(st->kind)->optimises ? ", at the start" : "");
