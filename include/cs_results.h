@@ -9,7 +9,6 @@
 
 #include "cs_files.h"
 #include "cs_metrics.h"
-#include "cs_study.h"
 
 /* the results folder: out when given (--out), else results/<name> */
 void cs_results_dir(char *buf, size_t size, const char *out, const char *name);
@@ -95,7 +94,10 @@ void cs_results_free_reserve(csResults *r);
  * bytes, as measured on the default manoeuvre), and what most of it is
  * (into what, for the message of a refusal) */
 double cs_estimate_simulate(const csModel *m, char *what, size_t n);
-double cs_estimate_study(const csStudy *st, char *what, size_t n);
+/* a time-series value with its comma (480 bytes a row of 38 on the default run) */
+#define CS_VALUE_BYTES 13.0
+/* rows of a run's timeseries.csv */
+double cs_estimate_ts_rows(const csModel *m);
 
 /* the value cells of one comparison row, to CSV and markdown at once:
  * "a,b,diff,rel" and "| a | b | diff | rel |", where diff = a - b and

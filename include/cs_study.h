@@ -210,4 +210,8 @@ csStatus cs_study_record_model(const csStudy *st, int r, const double *x, csMode
 /* a 64-bit fingerprint of everything that determines the cases' results */
 unsigned long long cs_study_fingerprint(const csStudy *s);
 
+/* about what a run of the study will write, in bytes, and what most of it
+ * is (into what, for the message of a refusal) */
+double cs_estimate_study(const csStudy *st, char *what, size_t n);
+
 #endif

@@ -23,6 +23,7 @@
 #include "cs_report.h"
 #include "cs_results.h"
 #include "cs_rig.h"
+#include "cs_rig_experiments.h"
 #include "cs_sensitivity.h"
 #include "cs_sim.h"
 #include "cs_simulate.h"

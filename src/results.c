@@ -315,60 +315,16 @@ void cs_results_release(csResults *r) { cs_lock_release(&r->lock); }
 
 /* ---- the size of a run's output ---------------------------------------------------- */
 
-#define VALUE_BYTES 13.0   /* a time-series value with its comma (480 bytes a row of 38 on the default run) */
-
 /* rows of timeseries.csv: every output_dt (RK4: every whole number of steps) and the end */
-static double ts_rows(const csModel *m) {
+double cs_estimate_ts_rows(const csModel *m) {
   double dt = m->output_dt;
   if (m->integrator == CS_INTEG_RK4 && m->dt > 0) dt = fmax(dt, m->dt);
   return dt > 0 ? floor(m->duration / dt) + 2 : 2;
 }
 
 double cs_estimate_simulate(const csModel *m, char *what, size_t n) {
-  double rows = ts_rows(m);
+  double rows = cs_estimate_ts_rows(m);
   if (what) snprintf(what, n, "timeseries.csv: %.4g rows of %d values (sim.duration %g s / sim.output_dt %g s)", rows,
                      CS_TS_COUNT, m->duration, m->output_dt);
-  return rows * CS_TS_COUNT * VALUE_BYTES + 16384.0; /* the metrics, manifest and report */
-}
-
-double cs_estimate_study(const csStudy *st, char *what, size_t n) {
-  if (what && n) what[0] = '\0';
-  if (st->kind == CS_KIND_SWEEP) {
-    int cases = cs_study_cases(st);
-    double row = (st->naxes + CS_METRIC_COUNT) * VALUE_BYTES + 200, ts = 0, rows = 0;
-    int per_case = 0; /* the rows differ from case to case only when a sim.* setting is swept */
-    for (int a = 0; a < st->naxes; a++) per_case |= strncmp(st->axis[a].param->name, "sim.", 4) == 0;
-    int step = per_case && cases > 10000 ? cases / 10000 : 1; /* a sample of at most 10000 of them */
-    for (int k = 0; st->timeseries && per_case && k < cases; k += step) {
-      csModel m;
-      csError e;
-      if (cs_study_case_model(st, k, &m, &e) != CS_OK) continue;
-      rows += ts_rows(&m) * (k + step <= cases ? step : cases - k);
-      cs_model_release(&m);
-    }
-    if (st->timeseries && !per_case) rows = ts_rows(st->base) * cases;
-    ts = rows * CS_TS_COUNT * VALUE_BYTES;
-    if (what && st->timeseries)
-      snprintf(what, n, "cases/NNNNNN_timeseries.csv: %.4g rows in all over %d cases (timeseries = all)", rows, cases);
-    else if (what)
-      snprintf(what, n, "%d cases and their tables", cases);
-    return ts + 3.0 * cases * row + 65536.0;
-  }
-  /* tune and fit: the history (every evaluation a line), the residuals of
-   * every sample, the start's and the optimum's time series of a tune */
-  int phases = st->opt.lsq ? 1 + st->nvars : st->opt.local >= 0 ? 2 : 1; /* lsq: Jacobian columns too */
-  double evals = (double)st->opt.starts * st->opt.maxeval * phases;
-  double hist = evals * ((st->nvars + st->ncons + 4) * VALUE_BYTES + 40);
-  double samples = 0;
-  for (int r = 0; r < st->nrecords; r++) samples += (double)st->record[r].nrows * st->record[r].nch;
-  double res = samples * 90.0, ts = st->kind == CS_KIND_TUNE ? 2 * ts_rows(st->base) * CS_TS_COUNT * VALUE_BYTES : 0;
-  if (what) {
-    if (ts >= hist && ts >= res)
-      snprintf(what, n, "start_timeseries.csv and best_timeseries.csv: %.4g rows each", ts_rows(st->base));
-    else if (res >= hist)
-      snprintf(what, n, "residuals.csv: %.4g samples", samples);
-    else
-      snprintf(what, n, "history.csv: up to %.4g evaluations", evals);
-  }
-  return hist + res + ts + 65536.0;
+  return rows * CS_TS_COUNT * CS_VALUE_BYTES + 16384.0; /* the metrics, manifest and report */
 }

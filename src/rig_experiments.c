@@ -3,6 +3,7 @@
  * hysteresis, frictional lag, stick-slip and break-away; and a chirp of the
  * velocity, a record to fit. */
 #include "cs_rig.h"
+#include "cs_rig_experiments.h"
 
 #include <math.h>
 #include <stdio.h>
