@@ -20,7 +20,12 @@ WARN     = -Wall -Wextra -Wshadow -Wno-unused-parameter
 # factors) unroll and vectorise, a whole run 15 % faster with the same
 # numbers (no -ffast-math; x86-64-v2 has no FMA to contract into)
 OPT     ?= -O3 -march=x86-64-v2
-CFLAGS  += $(CSTD) $(WARN) $(OPT) -g -Iinclude $(PKG_CFLAGS) -MMD -MP
+# the layers, lowest first (tests/test_layers.sh: none includes a higher
+# one's header); include/cranesim holds the public API, each layer's
+# private headers sit beside its .c files
+LAYERS   = base engine numerics io study fit cli
+INC      = -Iinclude/cranesim $(LAYERS:%=-Isrc/%)
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -g $(INC) $(PKG_CFLAGS) -MMD -MP
 BUILD    = build
 ifeq ($(OPENMP),1)
   CFLAGS  += -fopenmp
@@ -88,7 +93,7 @@ LDLIBS  += $(NUM_LIBS)
 # the commit goes into results manifests; sys.o rebuilds when it changes
 GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
 
-LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c))
+LIB_SRC  = $(filter-out src/cli/main.c,$(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/%.o)
 LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
@@ -123,17 +128,17 @@ $(TEST_DEPS_OK): Makefile | $(DEPS_OK)
 $(BUILD)/%.o: src/%.c | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
--include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d)
+-include $(wildcard $(BUILD)/*/*.d $(BUILD)/tests/*.d)
 
 $(BUILD)/git-$(GIT).stamp:
 	@mkdir -p $(BUILD) && rm -f $(BUILD)/git-*.stamp && touch $@
-$(BUILD)/sys.o: CFLAGS += -DCS_GIT='"$(GIT)"'
-$(BUILD)/sys.o: $(BUILD)/git-$(GIT).stamp
+$(BUILD)/base/sys.o: CFLAGS += -DCS_GIT='"$(GIT)"'
+$(BUILD)/base/sys.o: $(BUILD)/git-$(GIT).stamp
 
 $(LIB): $(LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(BUILD)/cranesim: $(BUILD)/main.o $(LIB)
+$(BUILD)/cranesim: $(BUILD)/cli/main.o $(LIB)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 # ./cranesim is the program of the last plain build (sanitizer builds keep
@@ -144,16 +149,16 @@ ifeq ($(SAN),0)
 endif
 .PHONY: cranesim
 
-# tests may include the internal headers of src/ (the block solver, ...)
+# tests may include the private headers of every layer (the block solver, ...)
 $(BUILD)/tests/%: tests/%.c tests/check.c tests/check.h $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -Itests -Isrc $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) -Itests $< tests/check.c $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 # run every test binary, then the command-line tests and (in the default
 # OpenMP build) the MPI test against the MPI build; one closing line.
 # make test T=NAME runs one test and builds only what it needs: T=friction
 # (or T=test_friction) tests/test_friction.c; T=cli tests/test_cli.sh, and
-# so T=report_html, fresh_make, mpi, fuzz
+# so T=layers, report_html, fresh_make, mpi, fuzz
 T_NAME   = $(patsubst %.c,%,$(patsubst %.sh,%,$(patsubst test_%,%,$(T))))
 TEST_RUN = $(if $(T),$(filter $(BUILD)/tests/test_$(T_NAME),$(TEST_BIN)),$(TEST_BIN))
 ifeq ($(OPENMP)$(SAN)$(MPI),100)
@@ -187,7 +192,7 @@ plots: cranesim
 	./scripts/plot.sh $(RESULTS) ./cranesim
 
 $(BUILD)/bench_integrators: tests/bench_integrators.c $(LIB)
-	$(CC) $(CFLAGS) -Isrc $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+	$(CC) $(CFLAGS) $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
 $(BUILD)/bench_wall: tests/bench_wall.c
 	$(CC) $(CFLAGS) $< -o $@
@@ -223,7 +228,7 @@ bench-ident: cranesim
 #   make fuzz FUZZ_S=600     each for 600 s (make test runs them for 3 s)
 FUZZ_S     ?= 60
 FUZZ_DIR    = build/fuzz
-FUZZ_FLAGS  = -std=c11 -D_POSIX_C_SOURCE=200809L -O1 -g -fno-omit-frame-pointer -Iinclude -Isrc \
+FUZZ_FLAGS  = -std=c11 -D_POSIX_C_SOURCE=200809L -O1 -g -fno-omit-frame-pointer $(INC) \
               $(PKG_CFLAGS) -fsanitize=address,undefined -fno-sanitize-recover=undefined
 FUZZ_OBJ    = $(LIB_SRC:src/%.c=$(FUZZ_DIR)/%.o)
 FUZZERS     = $(patsubst tests/fuzz/%.c,$(FUZZ_DIR)/%,$(wildcard tests/fuzz/fuzz_*.c))
@@ -232,7 +237,7 @@ $(FUZZ_DIR)/%.o: src/%.c | $(DEPS_OK)
 	clang $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	clang $(FUZZ_FLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ) $(filter-out -fopenmp,$(LDLIBS)) -o $@
--include $(wildcard $(FUZZ_DIR)/*.d)
+-include $(wildcard $(FUZZ_DIR)/*/*.d)
 .SECONDARY: $(FUZZ_OBJ)
 fuzz: $(FUZZERS)
 	./scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_S)

@@ -19,7 +19,7 @@ tables are the program's. To regenerate: \`scripts/update_docs.sh\`.
 
 ## Parameters
 
-One registry (\`src/params.c\`) holds every parameter; model files, study
+One registry (\`src/engine/params.c\`) holds every parameter; model files, study
 files, \`--set\`, sweeps, fits and \`cranesim params\` all use it.
 
 $("$exe" params --markdown)
@@ -27,14 +27,14 @@ $("$exe" params --markdown)
 ## Metrics
 
 The rows of \`metrics.csv\` and the metric columns of \`summary.csv\`, in
-order (the list \`CS_METRIC_LIST\` in \`include/cs_metrics.h\`).
+order (the list \`CS_METRIC_LIST\` in \`include/cranesim/cs_metrics.h\`).
 
 $("$exe" metrics --markdown)
 
 ## Time-series columns
 
 The columns of \`timeseries.csv\` (and of every case's time series), in order
-(the list \`CS_TS_LIST\` in \`include/cs_timeseries.h\`); they are also the
+(the list \`CS_TS_LIST\` in \`include/cranesim/cs_timeseries.h\`); they are also the
 channels a crane fit can use.
 
 $("$exe" columns --markdown)

@@ -3,8 +3,8 @@
 # when $3 names an MPI build the MPI test, and when $4 names the fuzz
 # build each harness for 3 s; prints one closing line
 # "N passed, N failed".  With $5 (make test T=NAME) only the test NAME runs:
-# friction or test_friction (tests/test_friction.c), cli, report_html,
-# fresh_make, mpi or fuzz.
+# friction or test_friction (tests/test_friction.c), cli, layers,
+# report_html, fresh_make, mpi or fuzz.
 set -u
 bindir=$1; exe=$2; mpiexe=${3:-}; fuzzdir=${4:-}
 only=${5:-}; only=${only#test_}; only=${only%.c}; only=${only%.sh}
@@ -36,6 +36,8 @@ script() { # name, script, args...
   passed=$((passed + p)); failed=$((failed + f))
 }
 script test_cli "$here/test_cli.sh" "$exe"
+# the layers of src/ and the public headers (scripts/check_layers.sh)
+script test_layers "$here/test_layers.sh"
 # report.html in a headless chromium
 script test_report_html "$here/test_report_html.sh" "$exe"
 # the first make run on a machine without the -dev packages
@@ -44,7 +46,7 @@ script test_fresh_make "$here/test_fresh_make.sh" "$(dirname "$bindir")"
 # the fuzz harnesses keep building and their seeds stay clean (3 s each)
 [ -n "$fuzzdir" ] && script fuzz "$here/../scripts/fuzz.sh" "$fuzzdir" 3
 if [ "$ran" -eq 0 ]; then
-  echo "run_tests.sh: no test named '$only' (T=friction for tests/test_friction.c, T=cli, report_html, fresh_make, mpi, fuzz)" >&2
+  echo "run_tests.sh: no test named '$only' (T=friction for tests/test_friction.c, T=cli, layers, report_html, fresh_make, mpi, fuzz)" >&2
   exit 2
 fi
 echo "$passed passed, $failed failed"

@@ -250,7 +250,7 @@ rigfit people people.csv "noise = 0.01"
 expect 0 "F \(1 missing\)|1 missing" -- "$exe" check "$d/people.ini"
 
 # a setting that a record's kind does not use is refused with file, line and
-# key (the kinds and their settings: one table in src/record.c)
+# key (the kinds and their settings: one table in src/study/record.c)
 printf 't,x,F\n0,0,1\n0.001,1e-6,1\n0.002,2e-6,1\n' > "$d/disp.csv"
 printf 'v,F\n0.001,1.4\n0.01,1.1\n0.1,1.0\n' > "$d/steady.csv"
 printf 't,u,x\n0,0,0\n0.001,0.5,0\n0.002,1,0\n' > "$d/force.csv"

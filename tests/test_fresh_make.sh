@@ -24,7 +24,10 @@ mkdir -p "$copy"
 [ -f "$copy/Makefile" ] && ok || bad "could not copy the tree"
 sub=${build#build/}
 mkdir -p "$copy/build/$sub"
-cp -p "$top/$build"/*.o "$top/$build"/*.d "$top/$build"/libcranesim.a "$copy/build/$sub/" 2>/dev/null
+cp -p "$top/$build"/libcranesim.a "$copy/build/$sub/" 2>/dev/null
+for l in $(sed -n 's/^LAYERS *= *//p' "$top/Makefile"); do  # the objects, one folder a layer
+  [ -d "$top/$build/$l" ] && cp -pr "$top/$build/$l" "$copy/build/$sub/"
+done
 
 # a bare machine: nothing is installed until apt-get install has run
 fake=$tmp/bin; mkdir -p "$fake"

@@ -1,4 +1,4 @@
-/* cs_data.h - everything one simulation changes (the mjData of cranesim).
+/* cs_data.h - everything one simulation changes (the mjData of cranesim; layer: engine).
  *
  * One csData per case and per thread; it is allocated once by
  * cs_data_create() and never reallocated while a simulation steps.  The
