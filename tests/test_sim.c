@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "cs_params.h"
 #include "cs_sim.h"
 
 typedef struct { long n; int finite; double tlast; int stop_at; } counter;
@@ -20,6 +21,24 @@ static int count(void *user, const csModel *m, const csData *d) {
 int main(void) {
   static csModel m;
   csError err;
+
+  /* the integrators' table and sim.integrator's choices name the same
+   * integrators in the same order, and each name sets its own value */
+  {
+    const csParamInfo *p = cs_param_find("sim.integrator");
+    CHECK(p != NULL, "sim.integrator is a parameter");
+    char buf[32];
+    int k = 0;
+    for (; p && cs_param_choice(p, k, buf, sizeof buf); k++) {
+      CHECK(k < CS_INTEG_COUNT && strcmp(buf, cs_integrator_name(k)) == 0,
+            "choice %d of sim.integrator is %s, the table's row %d is %s", k, buf, k, cs_integrator_name(k));
+      cs_model_default(&m);
+      CHECK(cs_param_set(&m, "sim.integrator", buf, &err) == CS_OK && (int)m.integrator == k,
+            "sim.integrator = %s sets integrator %d", buf, k);
+    }
+    CHECK(k == CS_INTEG_COUNT, "%d choices of sim.integrator, %d integrators", k, CS_INTEG_COUNT);
+    CHECK(strcmp(cs_integrator_name(CS_INTEG_COUNT), "?") == 0, "no name past the table");
+  }
 
   /* samples at every output_dt, the last one at the end */
   {

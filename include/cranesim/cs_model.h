@@ -37,7 +37,7 @@ enum { CS_F2A, CS_F2B, CS_F2C, CS_F3A, CS_F3B, CS_F3C,
        CS_F4A, CS_F4B, CS_F4C, CS_F5 };
 
 /* enumerated settings */
-typedef enum { CS_INTEG_RK4 = 0, CS_INTEG_DOPRI5 = 1, CS_INTEG_CVODE = 2 } csIntegrator;
+typedef enum { CS_INTEG_RK4 = 0, CS_INTEG_DOPRI5 = 1, CS_INTEG_CVODE = 2, CS_INTEG_COUNT } csIntegrator;
 typedef enum { CS_INIT_EQUILIBRIUM = 0, CS_INIT_UNLOADED = 1 } csInitial;
 typedef enum { CS_THRUST_UNIFORM = 0, CS_THRUST_PRINTED = 1 } csThrustFace;
 typedef enum { CS_SIGMA1_CONSTANT = 0, CS_SIGMA1_EXPONENTIAL = 1 } csSigma1Law;

@@ -41,6 +41,9 @@ long cs_sim_rhs_calls(const csSim *s);  /* right-hand sides of the last run */
 long cs_sim_steps(const csSim *s);      /* integrator steps of the last run */
 void cs_sim_free(csSim *s);
 
+/* "rk4", "dopri5", "cvode": sim.integrator's name of an integrator ("?" for none) */
+const char *cs_integrator_name(int integrator);
+
 /* check a state against the model's valid range; fills err and returns
  * CS_ERR_DIVERGED when it is out */
 csStatus cs_sim_check_state(const csModel *m, const double *y, double t,

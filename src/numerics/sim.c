@@ -1,6 +1,10 @@
-/* sim.c - the time loop of each integrator (rk4, dopri5, cvode): initial
- * state, steps, checks, metrics and sampling. */
+/* sim.c - the simulation handle (create / set / run / free), the table of
+ * integrators (each one's time loop in its own file: sim_rk4.c,
+ * sim_dopri5.c, sim_cvode.c), and what they share: the initial state, the
+ * checks of the state, the errors, the visit of a step (metrics, samples,
+ * the stop flag) and the samples between steps. */
 #include "cs_sim.h"
+#include "sim_impl.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -12,26 +16,6 @@
 #include "cs_dyn.h"
 #include "cs_friction.h"
 #include "cs_integrate.h"
-
-struct csSim {
-  const csModel *m;   /* shared, read-only */
-  csData *d;          /* this run's state */
-  csMetrics metrics;
-  csSampleFn sampler;
-  void *user;
-  const volatile int *cancel;
-  csProgressTimeFn progress;
-  void *progress_user;
-  int state_only;     /* the sampler reads only d->t and d->y */
-  csCvode *cv;        /* CVODE memory, created by the first cvode run */
-  long rhs_calls;     /* right-hand sides of the last run */
-  long steps;         /* integrator steps of the last run */
-  /* the fastest spring or damper of the model at the start (friction
-   * aside): what an explicit step too large fails on first */
-  double fast_rate;   /* 1/s */
-  char fast_key[48];  /* its parameter */
-  char fast_what[160];/* in words */
-};
 
 csSim *cs_sim_create(const csModel *m) {
   csSim *s = calloc(1, sizeof *s);
@@ -78,10 +62,10 @@ void cs_sim_free(csSim *s) {
 
 /* the setting that decides the accuracy of the integrator in use */
 static const char *step_key(const csModel *m) {
-  return m->integrator == CS_INTEG_RK4 ? "sim.dt" : "sim.rtol";
+  return cs_sim_integrator(m->integrator)->fixed_step ? "sim.dt" : "sim.rtol";
 }
 static double step_value(const csModel *m) {
-  return m->integrator == CS_INTEG_RK4 ? m->dt : m->rtol;
+  return cs_sim_integrator(m->integrator)->fixed_step ? m->dt : m->rtol;
 }
 
 csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
@@ -116,9 +100,9 @@ csStatus cs_sim_check_state(const csModel *m, const double *y, double t,
                             "z = %.3g m, is beyond twice its bound mu_s/sigma0 "
                             "= %.3g m: %s %s = %g is too %s for the bristle "
                             "dynamics", t, cs_face_name(f), z, bound / 2.0,
-                            m->integrator == CS_INTEG_RK4 ? "the step" : "the tolerance",
+                            cs_sim_integrator(m->integrator)->fixed_step ? "the step" : "the tolerance",
                             step_key(m), step_value(m),
-                            m->integrator == CS_INTEG_RK4 ? "large" : "loose");
+                            cs_sim_integrator(m->integrator)->fixed_step ? "large" : "loose");
     }
   return CS_OK;
 }
@@ -167,11 +151,11 @@ static void fastest_element(csSim *s) {
 }
 
 /* RK4 at sim.dt too coarse for the fastest element: the error names it */
-static int step_too_coarse(const csSim *s) {
-  return s->m->integrator == CS_INTEG_RK4 && s->fast_rate * s->m->dt > 2.0;
+int cs_sim_step_too_coarse(const csSim *s) {
+  return s->kind->fixed_step && s->kind->explicit_ && s->fast_rate * s->m->dt > 2.0;
 }
 
-static csStatus coarse_error(const csSim *s, csStatus code, double t, const char *seen, csError *err) {
+csStatus cs_sim_coarse_error(const csSim *s, csStatus code, double t, const char *seen, csError *err) {
   const csModel *m = s->m;
   return cs_error_set(err, code, "sim.dt",
                       "%s at t = %.6g s: the step sim.dt = %g s is too large for %s, a mode of %.3g 1/s (RK4 needs "
@@ -179,15 +163,15 @@ static csStatus coarse_error(const csSim *s, csStatus code, double t, const char
                       seen, t, m->dt, s->fast_what, s->fast_rate, 2.8 / s->fast_rate);
 }
 
-static csStatus rhs_error(const csSim *s, int rc, double t, csError *err) {
+csStatus cs_sim_rhs_error(const csSim *s, int rc, double t, csError *err) {
   const csModel *m = s->m;
   const csData *d = s->d;
   if (rc == CS_RHS_FRICTION) {
-    if (step_too_coarse(s)) return coarse_error(s, CS_ERR_FRICTION, t, "the friction loop did not converge", err);
+    if (cs_sim_step_too_coarse(s)) return cs_sim_coarse_error(s, CS_ERR_FRICTION, t, "the friction loop did not converge", err);
     int fm = 0;
     for (int f = 1; f < CS_NF; f++)
       if (fabs(d->mu[f]) > fabs(d->mu[fm])) fm = f;
-    if (m->integrator == CS_INTEG_RK4)
+    if (s->kind->fixed_step)
       return cs_error_set(err, CS_ERR_FRICTION, "sim.dt",
                           "the friction loop did not converge at t = %.6g s (LuGre state of face %s gives mu = %.3g): the "
                           "step sim.dt = %g s is most likely too large for the bristle dynamics (RK4 with friction "
@@ -197,8 +181,8 @@ static csStatus rhs_error(const csSim *s, int rc, double t, csError *err) {
                         "the friction loop did not converge at t = %.6g s (LuGre state of face %s gives mu = %.3g) "
                         "within friction.fp_maxit = %d iterations", t, cs_face_name(fm), d->mu[fm], m->fp_maxit);
   }
-  if (step_too_coarse(s))
-    return coarse_error(s, CS_ERR_DIVERGED, t, rc == CS_RHS_NOT_SPD ? "diverged" : "diverged (a non-finite acceleration)",
+  if (cs_sim_step_too_coarse(s))
+    return cs_sim_coarse_error(s, CS_ERR_DIVERGED, t, rc == CS_RHS_NOT_SPD ? "diverged" : "diverged (a non-finite acceleration)",
                         err);
   if (rc == CS_RHS_NOT_SPD) {
     csStatus st = cs_sim_check_state(m, d->y, t, err); /* a state gone wild says more than its mass matrix */
@@ -210,7 +194,7 @@ static csStatus rhs_error(const csSim *s, int rc, double t, csError *err) {
 
 /* one visited state (d describes it): metrics with time weight w, the
  * sampler when it is a sample time, the cancel flag */
-static csStatus visit(csSim *s, double w, int sample, long n, csError *err) {
+csStatus cs_sim_visit(csSim *s, double w, int sample, long n, csError *err) {
   cs_metrics_update(&s->metrics, s->m, s->d, w);
   if (sample && s->sampler && s->sampler(s->user, s->m, s->d) != 0)
     return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
@@ -220,41 +204,13 @@ static csStatus visit(csSim *s, double w, int sample, long n, csError *err) {
   return CS_OK;
 }
 
-/* the paper's fixed-step RK4: each pass computes f(t, y) first (its data
- * describe the state at t), then samples and accumulates, then finishes the
- * step; metrics weigh each state with the step that follows it */
-static csStatus run_rk4(csSim *s, csError *err) {
-  const csModel *m = s->m;
-  csData *d = s->d;
-  csStatus st;
-  long nsteps = lround(m->duration / m->dt);
-  long every = lround(m->output_dt / m->dt);
-  if (every < 1) every = 1;
-  for (long n = 0;; n++) {
-    int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
-    s->rhs_calls++;
-    if (rc != 0) return rhs_error(s, rc, d->t, err);
-    st = visit(s, n < nsteps ? m->dt : 0.0, n % every == 0 || n == nsteps, n, err);
-    if (st != CS_OK) return st;
-    if (n == nsteps) break;
-    rc = cs_rk4_advance(m, d, m->dt);
-    s->rhs_calls += 3;
-    s->steps++;
-    d->t = (double)(n + 1) * m->dt; /* no drift of the clock */
-    if (rc != 0) return rhs_error(s, rc, d->t, err);
-    if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK)
-      return step_too_coarse(s) ? coarse_error(s, st, d->t, "diverged", err) : st;
-  }
-  return CS_OK;
-}
-
 /* time of sample k: k output steps, the last one cut at the duration */
 static double sample_time(const csModel *m, long k) {
   return fmin((double)k * m->output_dt, m->duration);
 }
 
-static csStatus too_many_steps(const csSim *s, csError *err) {
-  if (s->m->integrator == CS_INTEG_DOPRI5 && s->fast_rate > 1e5) /* stability, not accuracy, sets its step */
+csStatus cs_sim_too_many_steps(const csSim *s, csError *err) {
+  if (s->kind->explicit_ && !s->kind->fixed_step && s->fast_rate > 1e5) /* stability, not accuracy, sets its step */
     return cs_error_set(err, CS_ERR_TOLERANCE, "sim.max_steps",
                         "%ld steps reached at t = %.6g s before the end: Dormand-Prince is held to steps below about "
                         "%.2g s by %s, a mode of %.3g 1/s, whatever sim.rtol; sim.integrator = cvode takes it in its "
@@ -269,16 +225,13 @@ static csStatus too_many_steps(const csSim *s, csError *err) {
  * of its last step (dopri5: the continuous extension; cvode: CVODE's
  * polynomial); each overwrites d->y, d->t and, for a full sampler, the
  * right-hand-side data of d */
-static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
-                             csError *err) {
+csStatus cs_sim_samples_upto(csSim *s, double t, long *k, double *t_sampled, csError *err) {
   const csModel *m = s->m;
   csData *d = s->d;
   for (double ts; s->sampler && (ts = sample_time(m, *k)) <= t && ts > *t_sampled; (*k)++) {
     *t_sampled = ts;
-    if (m->integrator == CS_INTEG_DOPRI5)
-      cs_dopri5_dense(d, ts, d->y);
-    else if (cs_cvode_state(s->cv, ts, d->y) != CS_OK)
-      return cs_error_set(err, CS_ERR_ARG, "", "CVODE interpolation failed at t = %g s", ts);
+    csStatus st = s->kind->interpolate(s, ts, d->y, err);
+    if (st != CS_OK) return st;
     d->t = ts;
     if (!s->state_only) {
       /* the friction loop of a sample starts where the integrator's last
@@ -291,7 +244,7 @@ static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
       memcpy(d->sf_warm, warm, sizeof warm);
       d->warm_valid = warm_valid;
       s->rhs_calls++;
-      if (rc != 0) return rhs_error(s, rc, ts, err);
+      if (rc != 0) return cs_sim_rhs_error(s, rc, ts, err);
     }
     if (s->sampler(s->user, m, d) != 0)
       return cs_error_set(err, CS_ERR_IO, "", "the output writer failed");
@@ -303,70 +256,24 @@ static csStatus samples_upto(csSim *s, double t, long *k, double *t_sampled,
   return CS_OK;
 }
 
-/* Dormand-Prince 5(4): metrics at each accepted step (its last stage is the
- * new state's right-hand side), weighed with the step that led there */
-static csStatus run_dopri5(csSim *s, csError *err) {
-  const csModel *m = s->m;
-  csData *d = s->d;
-  double atol[CS_NY], h = m->dt, t_sampled = 0.0;
-  long k = 1;
-  cs_integ_atol(m, atol);
-  int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
-  s->rhs_calls++;
-  if (rc != 0) return rhs_error(s, rc, d->t, err);
-  csStatus st = visit(s, 0.0, 1, 0, err);
-  while (st == CS_OK && d->t < m->duration) {
-    double t_old = d->t;
-    rc = cs_dopri5_advance(m, d, atol, m->duration, &h, &s->rhs_calls);
-    if (rc == CS_STEP_TOO_SMALL)
-      return cs_error_set(err, CS_ERR_TOLERANCE, "sim.rtol",
-                          "the Dormand-Prince step fell below 1e-14 s at t = "
-                          "%.6g s: sim.rtol = %g, sim.atol = %g cannot be met",
-                          d->t, m->rtol, m->atol);
-    if (rc != 0) return rhs_error(s, rc, d->t, err);
-    if (++s->steps > m->max_steps) return too_many_steps(s, err);
-    if ((st = cs_sim_check_state(m, d->y, d->t, err)) != CS_OK) return st;
-    if ((st = visit(s, d->t - t_old, 0, s->steps, err)) != CS_OK) return st;
-    /* samples overwrite d->y; the step's result is still in d->ynew */
-    double t = d->t;
-    st = samples_upto(s, t, &k, &t_sampled, err);
-    memcpy(d->y, d->ynew, sizeof d->y);
-    d->t = t;
-  }
-  return st;
+/* ---- the integrators: one row each, the run in its own file ---------------- */
+
+static const csIntegratorKind INTEGRATORS[] = {
+    [CS_INTEG_RK4] = {.name = "rk4", .title = "RK4", .fixed_step = 1, .explicit_ = 1, .run = cs_run_rk4},
+    [CS_INTEG_DOPRI5] = {.name = "dopri5", .title = "Dormand-Prince 5(4)", .explicit_ = 1, .run = cs_run_dopri5,
+                         .interpolate = cs_interpolate_dopri5},
+    [CS_INTEG_CVODE] = {.name = "cvode", .title = "SUNDIALS CVODE (BDF)", .run = cs_run_cvode,
+                        .interpolate = cs_interpolate_cvode},
+};
+_Static_assert(sizeof INTEGRATORS / sizeof *INTEGRATORS == CS_INTEG_COUNT,
+               "one row of INTEGRATORS for each csIntegrator");
+
+const csIntegratorKind *cs_sim_integrator(int integrator) {
+  return integrator >= 0 && integrator < CS_INTEG_COUNT ? &INTEGRATORS[integrator] : &INTEGRATORS[CS_INTEG_RK4];
 }
 
-/* CVODE: metrics at each internal step, from its last Newton iterate */
-static csStatus run_cvode(csSim *s, csError *err) {
-  const csModel *m = s->m;
-  csData *d = s->d;
-  if (!s->cv && !(s->cv = cs_cvode_create(m, d)))
-    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory for CVODE");
-  csStatus st = cs_cvode_init(s->cv, d->t, d->y, m->duration, err);
-  if (st != CS_OK) return st;
-  int rc = cs_rhs(m, d, d->t, d->y, d->stage[0]);
-  s->rhs_calls++;
-  if (rc != 0) return rhs_error(s, rc, d->t, err);
-  if ((st = visit(s, 0.0, 1, 0, err)) != CS_OK) return st;
-  double *y = d->ynew, t_sampled = 0.0;
-  long k = 1;
-  while (d->t < m->duration) {
-    double t_old = d->t, t;
-    if ((st = cs_cvode_step(s->cv, &t, y, err)) != CS_OK) return st;
-    if (++s->steps > m->max_steps) return too_many_steps(s, err);
-    if ((st = cs_sim_check_state(m, y, t, err)) != CS_OK) return st;
-    /* the right-hand-side data in d are those of CVODE's last Newton
-     * iterate, which is the accepted state to within the iteration's
-     * tolerance (a tenth of the error tolerance): the metrics use them
-     * rather than pay one more right-hand side per step */
-    memcpy(d->y, y, sizeof d->y);
-    d->t = t;
-    if ((st = visit(s, t - t_old, 0, s->steps, err)) != CS_OK) return st;
-    if ((st = samples_upto(s, t, &k, &t_sampled, err)) != CS_OK) return st;
-    memcpy(d->y, y, sizeof d->y);
-    d->t = t;
-  }
-  return CS_OK;
+const char *cs_integrator_name(int integrator) {
+  return integrator >= 0 && integrator < CS_INTEG_COUNT ? INTEGRATORS[integrator].name : "?";
 }
 
 csStatus cs_sim_run(csSim *s, csError *err) {
@@ -376,11 +283,8 @@ csStatus cs_sim_run(csSim *s, csError *err) {
   fastest_element(s);
   cs_metrics_init(&s->metrics, m);
   s->rhs_calls = s->steps = 0;
-  switch (m->integrator) {
-    case CS_INTEG_DOPRI5: st = run_dopri5(s, err); break;
-    case CS_INTEG_CVODE: st = run_cvode(s, err); break;
-    default: st = run_rk4(s, err); break;
-  }
+  s->kind = cs_sim_integrator(m->integrator);
+  st = s->kind->run(s, err);
   if (s->cv) {
     long rhs = 0;
     cs_cvode_stats(s->cv, NULL, &rhs, NULL);

@@ -13,9 +13,8 @@
 #include "cs_timeseries.h"
 
 void cs_integrator_desc(const csModel *m, char *buf, size_t size) {
-  static const char *const names[] = {"rk4", "dopri5", "cvode"};
   if (m->integrator == CS_INTEG_RK4) snprintf(buf, size, "rk4 dt %g s", m->dt);
-  else snprintf(buf, size, "%s rtol %g atol %g", names[m->integrator], m->rtol, m->atol);
+  else snprintf(buf, size, "%s rtol %g atol %g", cs_integrator_name(m->integrator), m->rtol, m->atol);
 }
 
 /* manifest.ini (the folder closed) and report.md of a simulate folder */
