@@ -70,9 +70,12 @@ n=$("$exe" params | wc -l)
 
 # params --ini writes a model file that reads back to the same values, and
 # the shipped template is that file
-"$exe" params --ini --set rope.length=4.25 > "$tmp/full.ini"
-"$exe" params "$tmp/full.ini" > "$tmp/p1.txt" && "$exe" params --set rope.length=4.25 > "$tmp/p2.txt" \
-  && cmp -s "$tmp/p1.txt" "$tmp/p2.txt" && ok || bad "params --ini does not round-trip"
+# (every parameter of the finest level once: a changed value of each kind
+# of friction face, the telescope's pads among them, comes back)
+rt="--set rope.length=4.25 --set lugre.j5.mu_k=0.11 --set lugre.j2B.sigma0=2e5 --set lugre.j4.mu_s=0.17"
+"$exe" params --ini $rt > "$tmp/full.ini"
+"$exe" params "$tmp/full.ini" > "$tmp/p1.txt" && "$exe" params $rt > "$tmp/p2.txt" \
+  && cmp -s "$tmp/p1.txt" "$tmp/p2.txt" && ok || bad "params --ini does not round-trip: $(diff "$tmp/p1.txt" "$tmp/p2.txt" | head -n 4)"
 "$exe" params --ini | cmp -s - studies/models/default_crane.ini && ok \
   || bad "studies/models/default_crane.ini is out of date: regenerate with cranesim params --ini"
 

@@ -13,6 +13,8 @@
 
 #include <stddef.h>
 
+#include <stdio.h>
+
 #include "cs_model.h"
 
 typedef struct {
@@ -61,5 +63,17 @@ csStatus cs_config_load_table(csModel *m, int j, const char *path,
 
 /* apply one "NAME=VALUE" from the command line */
 csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err);
+
+/* the one model-file writer (cranesim params --ini, a tune's or fit's
+ * optimum.ini): each parameter of the registry once, at its finest level
+ * (no groups such as lugre.mu_k, no aliases; drive tables are files and
+ * are not written), the keys without a section first, then a [section] at
+ * each change of prefix, values with their unit (cs_param_format_unit).
+ *   base:     NULL for every parameter; else only those whose value in m
+ *             differs from base's
+ *   describe: each line with its description and unit as a comment
+ *   between:  text written after the keys without a section, before the
+ *             first [section] (a [study] section), or NULL */
+void cs_config_write(FILE *f, const csModel *m, const csModel *base, int describe, const char *between);
 
 #endif

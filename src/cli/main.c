@@ -435,28 +435,9 @@ static int simulate(const options *po, csModel *pm) {
 
 /* a complete model file: every parameter at its value */
 static void params_ini(const csModel *m) {
-  char section[64] = "";
   printf("; cranesim model file: every parameter of the registry with its\n"
          "; current value.  [section] key = value sets section.key.\n");
-  /* keys without a section must come before the first [section] */
-  for (int pass = 0; pass < 2; pass++)
-    for (int i = 0; i < cs_param_count(); i++) {
-      const csParamInfo *p = cs_param_at(i);
-      char val[64], sec[64];
-      const char *dot = strrchr(p->name, '.');
-      int ns = dot ? (int)(dot - p->name) : 0;
-      if ((pass == 0) != (dot == NULL)) continue;
-      if ((p->count > 1 && strncmp(p->name, "lugre.", 6) == 0) || (p->flags & CS_ALIAS)) continue; /* groups */
-      if (strncmp(p->name, "lugre.j", 7) == 0 && ns == 8) continue;       /* per joint */
-      if (p->type == CS_PARAM_FILE) continue;                             /* tables */
-      snprintf(sec, sizeof sec, "%.*s", ns, p->name);
-      if (strcmp(sec, section) != 0) {
-        printf("\n[%s]\n", sec);
-        snprintf(section, sizeof section, "%s", sec);
-      }
-      cs_param_format_unit(m, p, val, sizeof val);
-      printf("%-12s = %-14s ; %s [%s]\n", dot ? dot + 1 : p->name, val, p->desc, p->unit);
-    }
+  cs_config_write(stdout, m, NULL, 1, NULL);
 }
 
 /* a markdown cell: '|' escaped */

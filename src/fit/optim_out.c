@@ -2,6 +2,7 @@
  * the starts' parts), best.csv, optimum.ini, compare.csv and .md, and for a
  * fit residuals.csv, fit.csv and fit.md; its manifest. */
 #include "optim_impl.h"
+#include "cs_config.h"
 
 #include <errno.h>
 #include <math.h>
@@ -152,32 +153,10 @@ csStatus cs_write_optimum(const csStudy *st, const double *x, const char *dir, c
     cs_model_default(def);
     fprintf(f, "; the optimum of %s (kind = %s), written by cranesim: every parameter\n"
                "; that differs from the embedded default crane.\n", st->file, cs_study_kind(st->kind)->name);
-    for (int k = 0; k < cs_param_count(); k++) {
-      const csParamInfo *p = cs_param_at(k);
-      if (p->count > 1 || p->type == CS_PARAM_FILE || strchr(p->name, '.')) continue;
-      if (cs_param_get(m, p) != cs_param_get(def, p)) {
-        char v[64];
-        cs_param_format_unit(m, p, v, sizeof v);
-        fprintf(f, "%s = %s\n", p->name, v);
-      }
-    }
-    fprintf(f, "\n[study]\nname = %s_optimum\nkind = sweep\ndescription = the optimum of %s\n",
-            st->name, st->name);
-    char section[64] = "study";
-    for (int k = 0; k < cs_param_count(); k++) {
-      const csParamInfo *p = cs_param_at(k);
-      const char *dot = strrchr(p->name, '.');
-      if (p->count > 1 || p->type == CS_PARAM_FILE || !dot) continue;
-      if (cs_param_get(m, p) == cs_param_get(def, p)) continue;
-      char sec[64], v[64];
-      snprintf(sec, sizeof sec, "%.*s", (int)(dot - p->name), p->name);
-      if (strcmp(sec, section) != 0) {
-        fprintf(f, "\n[%s]\n", sec);
-        snprintf(section, sizeof section, "%s", sec);
-      }
-      cs_param_format_unit(m, p, v, sizeof v);
-      fprintf(f, "%s = %s\n", dot + 1, v);
-    }
+    char study[600];
+    snprintf(study, sizeof study, "\n[study]\nname = %s_optimum\nkind = sweep\ndescription = the optimum of %s\n",
+             st->name, st->name);
+    cs_config_write(f, m, def, 0, study);
     for (int j = 0; j < CS_ND; j++)
       if (m->drive[j].ref.ntable > 0)
         fprintf(f, "\n; drive%d follows a table in the original study: copy its table line here\n", j + 2);

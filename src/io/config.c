@@ -272,3 +272,29 @@ csStatus cs_config_set_arg(csModel *m, const char *arg, csError *err) {
   return err ? err->code : CS_ERR_PARSE;
 }
 
+/* ---- the model-file writer ------------------------------------------------------ */
+
+void cs_config_write(FILE *f, const csModel *m, const csModel *base, int describe, const char *between) {
+  char section[64] = "";
+  for (int pass = 0; pass < 2; pass++) { /* keys without a section must come before the first [section] */
+    if (pass == 1 && between) fputs(between, f);
+    for (int i = 0; i < cs_param_count(); i++) {
+      const csParamInfo *p = cs_param_at(i);
+      const char *dot = strrchr(p->name, '.');
+      if ((pass == 0) != (dot == NULL)) continue;
+      if (p->count > 1 || (p->flags & CS_ALIAS) || p->type == CS_PARAM_FILE) continue; /* groups, aliases, tables */
+      if (base && cs_param_get(m, p) == cs_param_get(base, p)) continue;
+      char sec[64], val[64];
+      snprintf(sec, sizeof sec, "%.*s", dot ? (int)(dot - p->name) : 0, p->name);
+      if (dot && strcmp(sec, section) != 0) {
+        fprintf(f, "\n[%s]\n", sec);
+        snprintf(section, sizeof section, "%s", sec);
+      }
+      cs_param_format_unit(m, p, val, sizeof val);
+      if (describe)
+        fprintf(f, "%-12s = %-14s ; %s [%s]\n", dot ? dot + 1 : p->name, val, p->desc, p->unit);
+      else
+        fprintf(f, "%s = %s\n", dot ? dot + 1 : p->name, val);
+    }
+  }
+}
