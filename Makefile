@@ -93,8 +93,10 @@ LDLIBS  += $(NUM_LIBS)
 # the commit goes into results manifests; sys.o rebuilds when it changes
 GIT     := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD 2>/dev/null || echo -dirty)
 
-LIB_SRC  = $(filter-out src/cli/main.c,$(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
+# the library: every layer but the command line, which is the program
+LIB_SRC  = $(foreach l,$(filter-out cli,$(LAYERS)),$(wildcard src/$(l)/*.c))
 LIB_OBJ  = $(LIB_SRC:src/%.c=$(BUILD)/%.o)
+CLI_OBJ  = $(patsubst src/%.c,$(BUILD)/%.o,$(wildcard src/cli/*.c))
 LIB      = $(BUILD)/libcranesim.a
 TESTS    = $(patsubst tests/%.c,%,$(filter-out tests/check.c,$(wildcard tests/test_*.c)))
 TEST_BIN = $(TESTS:%=$(BUILD)/tests/%)
@@ -138,7 +140,7 @@ $(BUILD)/base/sys.o: $(BUILD)/git-$(GIT).stamp
 $(LIB): $(LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(BUILD)/cranesim: $(BUILD)/cli/main.o $(LIB)
+$(BUILD)/cranesim: $(CLI_OBJ) $(LIB)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 # ./cranesim is the program of the last plain build (sanitizer builds keep
