@@ -559,16 +559,83 @@ static csTolStudy *choose_tolerance(const csStudy *st, const csOptimOptions *opt
   return tuned;
 }
 
+/* a run that ends before its search: rank 0 writes the manifest with the
+ * reason, another rank removes its scratch folder */
+static csStatus abandon(csResults *res, const csStudy *st, csOptimReport *rep, csStatus s, csError *err, int lead) {
+  if (lead) cs_write_optim_manifest(res, st, rep, s, err, 1, NULL);
+  else cs_mpi_scratch_remove(rep->dir);
+  return s;
+}
+
+/* rank 0 after the starts: no best start is an interruption or a failure
+ * (with the most frequent reason and, for a fit, its verdict) */
+static csStatus judge_starts(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, const csTally *all,
+                             int best, csError *err) {
+  if (best >= 0) return CS_OK;
+  if (opt->cancel && *opt->cancel)
+    return cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted after %d evaluations, none of them done", all->evals);
+  int count;
+  const char *top = cs_tally_top_reason(all, &count);
+  csStatus s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed (%d); the most frequent reason (%d): %.400s",
+                            all->evals, count, top ? top : "none recorded");
+  if (st->kind == CS_KIND_FIT) cs_fit_verdict(st, rep, all);
+  return s;
+}
+
+/* rank 0: history.csv from the starts' parts, merged only when every one
+ * is whole (a history.csv is every evaluation or is not there); what
+ * became of it in rep->history; a missing one is the run's error when it
+ * had none */
+static csStatus history_file(const csStudy *st, csOptimReport *rep, const csTally *all, int parts, int lost,
+                             csStatus s, csError *err) {
+  csError he;
+  cs_error_clear(&he);
+  if (all->hist_failed)
+    cs_error_set(&he, CS_ERR_IO, "", "%d part%s of the history could not be written (the first: %.500s)",
+                 all->hist_failed, all->hist_failed > 1 ? "s" : "", all->hist_why);
+  else if (lost)
+    cs_error_set(&he, CS_ERR_IO, "", "the history of %d start%s on other ranks did not arrive", lost,
+                 lost > 1 ? "s" : "");
+  else
+    cs_history_merge(st, rep->dir, parts, &he);
+  if (he.code == CS_OK) {
+    snprintf(rep->history, sizeof rep->history, "history.csv, every evaluation");
+    return s;
+  }
+  char why[600];
+  cs_error_format(&he, why, sizeof why);
+  snprintf(rep->history, sizeof rep->history, "no history.csv: %.500s; the parts written whole are "
+           "history_startNNN.csv", why);
+  if (s == CS_OK) *err = he, s = CS_ERR_IO;
+  return s;
+}
+
+/* a fit's conclusion on every rank: rank 0's outcome to all (each keeps
+ * its folder name), then the noise, the uncertainty (shared work) and the
+ * files (rank 0) */
+static csStatus fit_conclusion(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works,
+                               csFitNoise *noise, csTally *all, csOptimReport *rep, int *parts, csStatus s,
+                               csError *err) {
+  char dir[sizeof rep->dir];
+  memcpy(dir, rep->dir, sizeof dir);
+  size_t off = 0, len = sizeof *rep;
+  cs_mpi_share_jobs(rep, &off, &len, 1);
+  memcpy(rep->dir, dir, sizeof dir);
+  if (cs_mpi_go(s == CS_OK)) s = cs_fit_conclude(st, opt, works, rep->threads, noise, all, rep, parts, err);
+  return s;
+}
+
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimReport *rep, csError *err) {
   double t_begin = cs_wall_clock();
+  int lead = cs_mpi_rank() == 0; /* rank 0 owns the folder and reports */
   memset(rep, 0, sizeof *rep);
   csResults res;
   memset(&res, 0, sizeof res);
   res.lock.fd = -1;
   csStatus s = prepare_folder(st, opt, rep, &res, err);
   if (s != CS_OK) {
-    if (cs_mpi_rank() > 0) memset(rep, 0, sizeof *rep);
-    return cs_mpi_rank() > 0 && s == CS_ERR_CANCELLED ? CS_OK : s;
+    if (!lead) memset(rep, 0, sizeof *rep);
+    return !lead && s == CS_ERR_CANCELLED ? CS_OK : s;
   }
   int K = st->opt.starts, fit = st->kind == CS_KIND_FIT;
   rep->threads = cs_thread_count(opt->threads);
@@ -578,20 +645,13 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   csFitNoise *noise = malloc(sizeof *noise);
   csFitWork **works = fit && noise ? (cs_fit_noise_init(noise, st), make_works(st, rep->threads, noise, opt->cancel))
                                    : NULL;
-  if (!u0 || !perm || !outs || !noise || (fit && !works)) {
-    free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
+  if (!u0 || !perm || !outs || !noise || (fit && !works))
     s = cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-    if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
-    else cs_mpi_scratch_remove(rep->dir);
-    return s;
-  }
-  start_points(st, K, u0, perm);
-  if (fit && s == CS_OK) s = data_start(st, rep, works, rep->threads, u0[0], err);
+  if (s == CS_OK) start_points(st, K, u0, perm);
+  if (s == CS_OK && fit) s = data_start(st, rep, works, rep->threads, u0[0], err);
   if (s != CS_OK) {
     free(u0), free(perm), free(outs), free(noise), free_works(works, rep->threads);
-    if (cs_mpi_rank() == 0) cs_write_optim_manifest(&res, st, rep, s, err, 1, NULL);
-    else cs_mpi_scratch_remove(rep->dir);
-    return s;
+    return abandon(&res, st, rep, s, err, lead);
   }
   csTolStudy *tuned = fit && st->opt.lsq ? choose_tolerance(st, opt, works, u0[0], rep) : NULL;
   if (tuned) st = cs_tol_study(tuned);
@@ -606,64 +666,25 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   int lost = 0;
   if (cs_mpi_size() > 1 && !st->opt.lsq && !lockstep(st)) /* the starts of the other ranks go to rank 0 */
     lost = cs_mpi_gather_starts(outs, sizeof *outs, K, stochastic(st), rep->dir, "history_start%03d.csv");
-  int best = cs_mpi_rank() == 0 ? conclude_starts(st, outs, rep) : -1, parts = rep->starts_run;
+  int best = lead ? conclude_starts(st, outs, rep) : -1, parts = rep->starts_run;
   int start_evals = rep->evals, local_evals = all.evals;
-  if (cs_mpi_rank() == 0 && best < 0 && opt->cancel && *opt->cancel) {
-    s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted after %d evaluations, none of them done", all.evals);
-  } else if (cs_mpi_rank() == 0 && best < 0) {
-    int count;
-    const char *top = cs_tally_top_reason(&all, &count);
-    s = cs_error_set(err, CS_ERR_INVALID, "", "every evaluation failed (%d); the most frequent reason (%d): %.400s",
-                     all.evals, count, top ? top : "none recorded");
-    if (fit) cs_fit_verdict(st, rep, &all);
-  }
-  if (fit) { /* every rank: the noise, the uncertainty (shared work), the files (rank 0) */
-    char dir[sizeof rep->dir];
-    memcpy(dir, rep->dir, sizeof dir);
-    size_t off = 0, len = sizeof *rep;
-    cs_mpi_share_jobs(rep, &off, &len, 1); /* rank 0's outcome, its folder name kept */
-    memcpy(rep->dir, dir, sizeof dir);
-    if (cs_mpi_go(s == CS_OK)) s = cs_fit_conclude(st, opt, works, rep->threads, noise, &all, rep, &parts, err);
-  } else if (s == CS_OK && cs_mpi_rank() == 0) {
-    s = tune_files(st, opt, rep, err);
-  }
-  if (cs_mpi_rank() == 0) {
-    /* the parts are merged only when every one is whole: a history.csv
-     * is every evaluation or is not there */
-    csError he;
-    cs_error_clear(&he);
-    if (all.hist_failed)
-      cs_error_set(&he, CS_ERR_IO, "", "%d part%s of the history could not be written (the first: %.500s)",
-                   all.hist_failed, all.hist_failed > 1 ? "s" : "", all.hist_why);
-    else if (lost)
-      cs_error_set(&he, CS_ERR_IO, "", "the history of %d start%s on other ranks did not arrive", lost,
-                   lost > 1 ? "s" : "");
-    else
-      cs_history_merge(st, rep->dir, parts, &he);
-    if (he.code == CS_OK) {
-      snprintf(rep->history, sizeof rep->history, "history.csv, every evaluation");
-    } else {
-      char why[600];
-      cs_error_format(&he, why, sizeof why);
-      snprintf(rep->history, sizeof rep->history, "no history.csv: %.500s; the parts written whole are "
-               "history_startNNN.csv", why);
-      if (s == CS_OK) *err = he, s = CS_ERR_IO;
-    }
-  }
+  if (lead) s = judge_starts(st, opt, rep, &all, best, err);
+  if (fit) s = fit_conclusion(st, opt, works, noise, &all, rep, &parts, s, err);
+  else if (s == CS_OK && lead) s = tune_files(st, opt, rep, err);
+  if (lead) s = history_file(st, rep, &all, parts, lost, s, err);
   rep->evals = start_evals + all.evals - local_evals; /* the starts of all ranks, and the conclusion */
   rep->search_evals = start_evals;
   free(u0), free(perm), free(outs), free(noise);
   free_works(works, rep->threads);
-  if (cs_mpi_rank() > 0) { /* done: rank 0 reports */
+  free(tuned);
+  if (!lead) { /* done: rank 0 reports */
     cs_mpi_scratch_remove(rep->dir);
     memset(rep, 0, sizeof *rep);
-    free(tuned);
     return CS_OK;
   }
   rep->wall = cs_wall_clock() - t_begin; /* the start from the data and the tolerance check too */
   if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   csError merr;
   cs_write_optim_manifest(&res, st, rep, s, err, 1, &merr);
-  free(tuned);
   return s;
 }

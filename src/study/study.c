@@ -311,6 +311,59 @@ static int column_of(char **fld, int n, const char *name) {
  * estimate, standard errors and correlations (log variables on a log
  * scale); a fit that did not converge, or whose data do not determine a
  * parameter, is refused with the reason */
+/* the columns of a fit.csv */
+typedef struct { int p, v, s, d, l, verd, first_corr, ncorr; } fit_columns;
+
+/* one row of a fit.csv (fld): parameter k of the fit, drawn as a normal (or
+ * lognormal) axis with its correlations */
+static csStatus read_fit_row(csStudy *st, int line, const char *key, char **fld, const fit_columns *c, int k,
+                             csError *err) {
+  csStatus s = CS_OK;
+  if (strcmp(fld[c->verd], "converged") != 0)
+    return cs_study_fail(err, st, line, key, CS_ERR_INVALID,
+                         "the fit in %s did not converge (verdict: %s): its standard errors do not hold; "
+                         "fit again until it converges", st->from_fit, fld[c->verd]);
+  if (strcmp(fld[c->d], "yes") != 0)
+    return cs_study_fail(err, st, line, key, CS_ERR_INVALID,
+                         "the fit in %s does not determine %s (determined: %s): its data cannot tell its value, "
+                         "so there is no distribution to draw it from", st->from_fit, fld[c->p], fld[c->d]);
+  const csParamInfo *p = cs_param_find(fld[c->p]);
+  char *e1, *e2;
+  double v = strtod(fld[c->v], &e1), se = strtod(fld[c->s], &e2);
+  if (!p || p->type != CS_PARAM_REAL || e1 == fld[c->v] || e2 == fld[c->s] || !(se > 0) || !isfinite(v))
+    return cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: parameter %s has no value with a standard error",
+                         st->from_fit, fld[c->p]);
+  if (st->naxes == CS_MAX_AXES)
+    return cs_study_fail(err, st, line, key, CS_ERR_INVALID, "too many swept parameters (16 at most)");
+  for (int a = 0; a < st->naxes && s == CS_OK; a++)
+    if (st->axis[a].param == p)
+      s = cs_study_fail(err, st, st->axis[a].line, p->name, CS_ERR_PARSE,
+                        "swept twice: from_fit draws it already");
+  if (s != CS_OK) return s;
+  int lg = atoi(fld[c->l]) != 0;
+  if (lg && !(v > 0))
+    return cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: %s is on a log scale but not positive", st->from_fit, p->name);
+  csAxis *ax = &st->axis[st->naxes++];
+  memset(ax, 0, sizeof *ax);
+  ax->param = p;
+  ax->line = line;
+  ax->sampled = 1;
+  ax->fit = 1;
+  ax->log = lg;
+  ax->dist = lg ? CS_DIST_LOGNORMAL : CS_DIST_NORMAL;
+  ax->arg[0] = v;
+  ax->arg[1] = lg ? exp(se / v) : se; /* delta method: sd of log x = se / x */
+  st->fit_mean[k] = lg ? log(v) : v;
+  st->fit_sd[k] = lg ? se / v : se;
+  /* the correlations with every fitted parameter, in the file's order */
+  for (int j = 0; j < c->ncorr && j < CS_MAX_AXES; j++) {
+    char *e3;
+    double r = strtod(fld[c->first_corr + j], &e3);
+    st->fit_corr[k * CS_MAX_AXES + j] = e3 != fld[c->first_corr + j] && fabs(r) <= 1 ? r : NAN;
+  }
+  return CS_OK;
+}
+
 static csStatus read_fit(csStudy *st, int line, csError *err) {
   const char *key = "sweep.from_fit";
   if (!MODES[st->mode].from_fit)
@@ -335,6 +388,7 @@ static csStatus read_fit(csStudy *st, int line, csError *err) {
                          "determined, log, corr_* and verdict): run the fit again",
                          st->from_fit);
   }
+  fit_columns cols = {cp, cv, cs, cd, cl, cverd, first_corr, ncorr};
   int k = 0;
   s = CS_OK;
   while (s == CS_OK && (ln = strtok_r(NULL, "\n", &save))) {
@@ -344,58 +398,8 @@ static csStatus read_fit(csStudy *st, int line, csError *err) {
       s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: a row with %d fields, the header has %d", st->from_fit, nf, nh);
       break;
     }
-    if (strcmp(fld[cverd], "converged") != 0) {
-      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID,
-                        "the fit in %s did not converge (verdict: %s): its standard errors do not hold; "
-                        "fit again until it converges", st->from_fit, fld[cverd]);
-      break;
-    }
-    if (strcmp(fld[cd], "yes") != 0) {
-      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID,
-                        "the fit in %s does not determine %s (determined: %s): its data cannot tell its value, "
-                        "so there is no distribution to draw it from", st->from_fit, fld[cp], fld[cd]);
-      break;
-    }
-    const csParamInfo *p = cs_param_find(fld[cp]);
-    char *e1, *e2;
-    double v = strtod(fld[cv], &e1), se = strtod(fld[cs], &e2);
-    if (!p || p->type != CS_PARAM_REAL || e1 == fld[cv] || e2 == fld[cs] || !(se > 0) || !isfinite(v)) {
-      s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: parameter %s has no value with a standard error",
-                        st->from_fit, fld[cp]);
-      break;
-    }
-    if (st->naxes == CS_MAX_AXES) {
-      s = cs_study_fail(err, st, line, key, CS_ERR_INVALID, "too many swept parameters (16 at most)");
-      break;
-    }
-    for (int a = 0; a < st->naxes && s == CS_OK; a++)
-      if (st->axis[a].param == p)
-        s = cs_study_fail(err, st, st->axis[a].line, p->name, CS_ERR_PARSE,
-                          "swept twice: from_fit draws it already");
+    s = read_fit_row(st, line, key, fld, &cols, k, err);
     if (s != CS_OK) break;
-    int lg = atoi(fld[cl]) != 0;
-    if (lg && !(v > 0)) {
-      s = cs_study_fail(err, st, line, key, CS_ERR_PARSE, "%s: %s is on a log scale but not positive", st->from_fit, p->name);
-      break;
-    }
-    csAxis *ax = &st->axis[st->naxes++];
-    memset(ax, 0, sizeof *ax);
-    ax->param = p;
-    ax->line = line;
-    ax->sampled = 1;
-    ax->fit = 1;
-    ax->log = lg;
-    ax->dist = lg ? CS_DIST_LOGNORMAL : CS_DIST_NORMAL;
-    ax->arg[0] = v;
-    ax->arg[1] = lg ? exp(se / v) : se; /* delta method: sd of log x = se / x */
-    st->fit_mean[k] = lg ? log(v) : v;
-    st->fit_sd[k] = lg ? se / v : se;
-    /* the correlations with every fitted parameter, in the file's order */
-    for (int j = 0; j < ncorr && j < CS_MAX_AXES; j++) {
-      char *e3;
-      double r = strtod(fld[first_corr + j], &e3);
-      st->fit_corr[k * CS_MAX_AXES + j] = e3 != fld[first_corr + j] && fabs(r) <= 1 ? r : NAN;
-    }
     k++;
   }
   free(text);

@@ -233,30 +233,11 @@ static void md_marks(FILE *md, const csCaseVals *c) {
   if (!n) fprintf(md, "–");
 }
 
-static csStatus write_compare(const csStudy *st, const char *dir, csError *err) {
-  csOut oc, om;
-  int np = st->npoints;
-  char *r0 = malloc(ROW_MAX);
-  csCaseVals *c = malloc(sizeof *c * 2 * (size_t)(np > 0 ? np : 1));
-  int *use = malloc(sizeof *use * (size_t)(np > 0 ? np : 1));
-  double *work = malloc(sizeof *work * 2 * (size_t)(np > 0 ? np : 1));
-  if (!r0 || !c || !use || !work) {
-    free(r0), free(c), free(use), free(work);
-    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  }
-  for (int k = 0; k < 2 * np; k++) cs_case_read(dir, st, k, r0, &c[k]);
-  free(r0);
-  csStatus s = cs_out_open2(&oc, &om, dir, "compare.csv", "compare.md", err);
-  if (s != CS_OK) {
-    free(c), free(use), free(work);
-    return s;
-  }
-  FILE *f = oc.f, *md = om.f;
-  /* compare.csv: every point and metric (SI units) */
+/* compare.csv: every point and metric (SI units), with friction and without */
+static void compare_csv(FILE *f, const csStudy *st, const csCaseVals *c, int np) {
   fprintf(f, "point");
   for (int a = 0; a < st->naxes; a++) fprintf(f, ",%s", st->axis[a].param->name);
   fprintf(f, ",metric,unit,with_friction,without_friction,abs_diff,rel_diff,diff_kind\n");
-  int both = 0, inside = 0, marked = 0, failed = 0;
   for (int p = 0; p < np; p++) {
     const csCaseVals *a = &c[2 * p], *b = &c[2 * p + 1];
     if (!a->have || !b->have) continue;
@@ -296,36 +277,11 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
       fprintf(f, ",%s\n", kind == CS_MK_REL ? "rel" : kind == CS_MK_MARK ? "mark" : "abs");
     }
   }
-  for (int p = 0; p < np; p++) {
-    const csCaseVals *a = &c[2 * p], *b = &c[2 * p + 1];
-    int ok = a->have && b->have && a->ok && b->ok;
-    both += ok;
-    use[p] = ok && a->v[CS_METRIC_beyond_model] != 1 && b->v[CS_METRIC_beyond_model] != 1;
-    inside += use[p];
-    failed += (a->have && !a->ok) + (b->have && !b->ok);
-    for (int v = 0; v < 2; v++) marked |= c[2 * p + v].ok && c[2 * p + v].v[CS_METRIC_beyond_model] == 1;
-  }
-  /* compare.md: the answer at a glance */
-  fprintf(md, "# %s: with and without friction\n\n", st->name);
-  if (st->description[0]) fprintf(md, "%s\n\n", st->description);
-  fprintf(md, "%d points, each with and without friction; both cases succeeded at %d. compare.csv holds "
-              "every point and metric (SI units).\n\n## Friction effect\n\n", np, both);
-  if (inside == 0 && both > 0) {
-    for (int p = 0; p < np; p++) use[p] = c[2 * p].ok && c[2 * p + 1].ok;
-    fprintf(md, "Over all %d points where both cases succeeded (every one is beyond the model). ", both);
-  } else {
-    fprintf(md, "Over the %d points where both cases succeeded within the model", inside);
-    if (both > inside) fprintf(md, " (%d beyond the model are left out: see Validity)", both - inside);
-    fprintf(md, ". ");
-  }
-  fprintf(md, "Ranges are min … max over the points; change = with − without friction, relative "
-              "change = change / |without|, for metrics whose relative change means something (the "
-              "others, signed margins and times, get the change alone); angles in degrees.\n\n");
-  effect_table(md, st, c, use, work);
-  if (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM)
-    fprintf(md, "\nOver drawn points the ranges above are the draws' extremes: stats.md gives each effect's median "
-                "with the interval holding 95 %% of the draws.\n");
-  /* validity */
+}
+
+/* compare.md's validity: the marks with and without friction, the points
+ * beyond the model, the failed cases */
+static void compare_validity(FILE *md, const csStudy *st, const csCaseVals *c, int np, int marked, int failed) {
   fprintf(md, "\n## Validity\n\nlifts off: a support force went below 0 (linear supports pull; a "
               "real wheel would leave the ground). beyond the model: the support forces' centre of "
               "pressure left the support polygon (the load moment exceeds the restoring moment: the "
@@ -369,6 +325,59 @@ static csStatus write_compare(const csStudy *st, const char *dir, csError *err) 
       fprintf(md, " |\n");
     }
   }
+}
+
+static csStatus write_compare(const csStudy *st, const char *dir, csError *err) {
+  csOut oc, om;
+  int np = st->npoints;
+  char *r0 = malloc(ROW_MAX);
+  csCaseVals *c = malloc(sizeof *c * 2 * (size_t)(np > 0 ? np : 1));
+  int *use = malloc(sizeof *use * (size_t)(np > 0 ? np : 1));
+  double *work = malloc(sizeof *work * 2 * (size_t)(np > 0 ? np : 1));
+  if (!r0 || !c || !use || !work) {
+    free(r0), free(c), free(use), free(work);
+    return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  }
+  for (int k = 0; k < 2 * np; k++) cs_case_read(dir, st, k, r0, &c[k]);
+  free(r0);
+  csStatus s = cs_out_open2(&oc, &om, dir, "compare.csv", "compare.md", err);
+  if (s != CS_OK) {
+    free(c), free(use), free(work);
+    return s;
+  }
+  FILE *f = oc.f, *md = om.f;
+  compare_csv(f, st, c, np);
+  int both = 0, inside = 0, marked = 0, failed = 0;
+  for (int p = 0; p < np; p++) {
+    const csCaseVals *a = &c[2 * p], *b = &c[2 * p + 1];
+    int ok = a->have && b->have && a->ok && b->ok;
+    both += ok;
+    use[p] = ok && a->v[CS_METRIC_beyond_model] != 1 && b->v[CS_METRIC_beyond_model] != 1;
+    inside += use[p];
+    failed += (a->have && !a->ok) + (b->have && !b->ok);
+    for (int v = 0; v < 2; v++) marked |= c[2 * p + v].ok && c[2 * p + v].v[CS_METRIC_beyond_model] == 1;
+  }
+  /* compare.md: the answer at a glance */
+  fprintf(md, "# %s: with and without friction\n\n", st->name);
+  if (st->description[0]) fprintf(md, "%s\n\n", st->description);
+  fprintf(md, "%d points, each with and without friction; both cases succeeded at %d. compare.csv holds "
+              "every point and metric (SI units).\n\n## Friction effect\n\n", np, both);
+  if (inside == 0 && both > 0) {
+    for (int p = 0; p < np; p++) use[p] = c[2 * p].ok && c[2 * p + 1].ok;
+    fprintf(md, "Over all %d points where both cases succeeded (every one is beyond the model). ", both);
+  } else {
+    fprintf(md, "Over the %d points where both cases succeeded within the model", inside);
+    if (both > inside) fprintf(md, " (%d beyond the model are left out: see Validity)", both - inside);
+    fprintf(md, ". ");
+  }
+  fprintf(md, "Ranges are min … max over the points; change = with − without friction, relative "
+              "change = change / |without|, for metrics whose relative change means something (the "
+              "others, signed margins and times, get the change alone); angles in degrees.\n\n");
+  effect_table(md, st, c, use, work);
+  if (st->mode == CS_SWEEP_LHS || st->mode == CS_SWEEP_RANDOM)
+    fprintf(md, "\nOver drawn points the ranges above are the draws' extremes: stats.md gives each effect's median "
+                "with the interval holding 95 %% of the draws.\n");
+  compare_validity(md, st, c, np, marked, failed);
   int stored = 0;
   for (int k = 0; k < 2 * np; k++) stored += c[k].have;
   if (stored < 2 * np) fprintf(md, "\n%d of %d cases are not run yet.\n", 2 * np - stored, 2 * np);
