@@ -5,7 +5,8 @@
 #     includes a higher one's header, a public header that includes a
 #     private one, a header name used twice, a folder that is no layer, a
 #     loose source file;
-#   - every public header compiles alone from include/cranesim.
+#   - every public header compiles alone from include/cranesim, and
+#     tests/test_api.c uses nothing else of the project.
 set -u
 top=$(cd "$(dirname "$0")/.." && pwd)
 check=$top/scripts/check_layers.sh
@@ -49,7 +50,7 @@ n=0
 for h in "$top"/include/cranesim/*.h; do
   n=$((n + 1))
   if printf '#include "%s"\n' "$(basename "$h")" |
-     ${CC:-cc} -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -fsyntax-only -I"$top/include/cranesim" -x c - 2> "$tmp/cc.err"; then
+     ${CC:-cc} -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -fsyntax-only -I"$top/include/cranesim" -x c - 2> "$tmp/cc.err"; then
     ok
   else
     bad "$(basename "$h") does not compile alone: $(head -n 3 "$tmp/cc.err")"
@@ -61,6 +62,10 @@ for h in "$top"/include/cranesim/cs_*.h; do
   grep -q "#include \"$(basename "$h")\"" "$top/include/cranesim/cranesim.h" && ok ||
     bad "include/cranesim/cranesim.h does not include $(basename "$h")"
 done
+
+# tests/test_api.c embeds cranesim through the public API alone
+inc=$(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$top/tests/test_api.c" | sort | tr '\n' ' ')
+[ "$inc" = "check.h cranesim.h " ] && ok || bad "tests/test_api.c includes $inc(only cranesim.h and check.h)"
 
 echo "test_layers: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

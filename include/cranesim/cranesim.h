@@ -2,7 +2,7 @@
  * program that embeds the engine (a model, a simulation, its metrics) or
  * runs a study (sweep, tune, fit) includes this, or the headers below one
  * by one, with -I include/cranesim, and links build/<variant>/libcranesim.a.
- * Everything else is private to its layer (src/<layer>/*.h). */
+ * Every other header is private to its layer (beside its .c files). */
 #ifndef CRANESIM_H
 #define CRANESIM_H
 
