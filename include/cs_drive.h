@@ -7,7 +7,8 @@
 /* reference and its rate at time t.  Moves: quintic rest-to-rest
  * delta (10 s^3 - 15 s^4 + 6 s^5), s = (t - t0)/duration clamped to [0, 1];
  * trapezoidal velocity: constant acceleration over ramp*duration, cruise,
- * constant deceleration.  Tables: monotone cubic (Fritsch-Carlson)
+ * constant deceleration; the spline move (csSpline) adds to them.  Tables:
+ * monotone cubic (Fritsch-Carlson)
  * interpolation, held constant outside the table. */
 void cs_drive_eval(const csProfile *p, double t, double *q, double *qdot);
 /* with a shaper (p->shaper.nimp > 0) the moves' sum (or the table) is

@@ -101,9 +101,24 @@ typedef struct {
   double imp_a[CS_SHAPER_MAX]; /* -, impulse amplitudes */
 } csShaper;
 
+/* a spline move: the rate is a sum of n uniform cubic B-splines with
+ * weights c[k] >= 0 spread over [t0, t0 + duration] (knot spacing
+ * duration / (n + 3), each basis function inside the interval, so the move
+ * starts and ends at rest with zero acceleration), scaled so that the move
+ * travels delta: rest to rest and monotone, its shape the weights' */
+enum { CS_SPLINE_MAX = 32 };
+typedef struct {
+  int n;                     /* weights used (0: no spline move) */
+  double t0;                 /* s, start */
+  double duration;           /* s */
+  double delta;              /* rad or m, amplitude */
+  double c[CS_SPLINE_MAX];   /* -, weights (only their ratios matter) */
+} csSpline;
+
 typedef struct {
   double q0;                 /* rad or m, reference before the moves */
   csMove move[CS_MAX_MOVES];
+  csSpline spline;           /* added to the moves (shaped with them) */
   csShaper shaper;           /* applied to the moves or the table */
   int ntable;                /* > 0: q_dr from the table, q0 and moves unused */
   const double *table;       /* ntable x 3, row-major: t (s, increasing), q

@@ -21,8 +21,9 @@ typedef enum { CS_PARAM_REAL, CS_PARAM_INT, CS_PARAM_ENUM, CS_PARAM_FILE } csPar
  * a group of fields other entries own (left out of the fingerprint, which
  * they already cover) */
 /* CS_SHAPER_KEY: a drive shaper's setting, in the fingerprint only when a
- * drive has a shaper (cs_param_hash) */
-enum { CS_LO_OPEN = 1, CS_ALIAS = 2, CS_SHAPER_KEY = 4 };
+ * drive has a shaper (cs_param_hash); CS_SPLINE_KEY likewise for a spline
+ * move's settings, only when a drive has one (spline.n > 0) */
+enum { CS_LO_OPEN = 1, CS_ALIAS = 2, CS_SHAPER_KEY = 4, CS_SPLINE_KEY = 8 };
 
 typedef struct {
   const char *name;     /* dotted name, e.g. "rope.stiffness" */

@@ -41,6 +41,43 @@ static void move_eval(const csMove *mv, double t, double *q, double *qd) {
   }
 }
 
+/* the uniform cubic B-spline (support [-2, 2], integral 1) and its integral
+ * from -2 to x */
+static double bspline3(double x) {
+  x = fabs(x);
+  if (x >= 2.0) return 0.0;
+  if (x >= 1.0) return (2.0 - x) * (2.0 - x) * (2.0 - x) / 6.0;
+  return (4.0 - 6.0 * x * x + 3.0 * x * x * x) / 6.0;
+}
+static double bspline3_int(double x) {
+  if (x <= -2.0) return 0.0;
+  if (x >= 2.0) return 1.0;
+  if (x > 0.0) return 1.0 - bspline3_int(-x);
+  if (x <= -1.0) return (x + 2.0) * (x + 2.0) * (x + 2.0) * (x + 2.0) / 24.0;
+  double x2 = x * x; /* -1 < x <= 0: 1/24 + the integral of (4 - 6x^2 - 3x^3)/6 from -1 */
+  return 0.5 + (4.0 * x - 2.0 * x2 * x - 0.75 * x2 * x2) / 6.0;
+}
+
+/* the spline move: rate sum_k c_k B(t/h - (k + 2)), h = duration/(n + 3),
+ * scaled to travel delta */
+static void spline_eval(const csSpline *sp, double t, double *q, double *qd) {
+  *q = *qd = 0.0;
+  if (sp->n <= 0 || sp->delta == 0.0 || t <= sp->t0) return;
+  if (t >= sp->t0 + sp->duration) {
+    *q = sp->delta;
+    return;
+  }
+  double h = sp->duration / (sp->n + 3), x = (t - sp->t0) / h, sc = 0.0, sq = 0.0, sv = 0.0;
+  for (int k = 0; k < sp->n; k++) {
+    sc += sp->c[k];
+    sq += sp->c[k] * bspline3_int(x - (k + 2));
+    sv += sp->c[k] * bspline3(x - (k + 2));
+  }
+  if (!(sc > 0.0)) return; /* refused by cs_model_finalize */
+  *q = sp->delta * sq / sc;
+  *qd = sp->delta * sv / (sc * h);
+}
+
 /* index k with t_k <= t < t_k+1 by bisection */
 static int table_find(const csProfile *p, double t) {
   int lo = 0, hi = p->ntable - 1;
@@ -78,15 +115,17 @@ static void table_eval(const csProfile *p, double t, double *q, double *qdot) {
            (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1) / h;
 }
 
-/* the sum of the moves at t, started from q0 */
+/* the sum of the moves (and the spline move) at t, started from q0 */
 static void moves_eval(const csProfile *p, double q0, double t, double *q, double *qdot) {
-  double sq = q0, sqd = 0.0;
+  double sq = q0, sqd = 0.0, a, b;
   for (int k = 0; k < CS_MAX_MOVES; k++) {
-    double a, b;
     move_eval(&p->move[k], t, &a, &b);
     sq += a;
     sqd += b;
   }
+  spline_eval(&p->spline, t, &a, &b);
+  sq += a;
+  sqd += b;
   *q = sq;
   *qdot = sqd;
 }
@@ -145,6 +184,7 @@ double cs_drive_end(const csProfile *p) {
     if (mv->kind != CS_MOVE_NONE && mv->delta != 0.0)
       e = fmax(e, mv->t0 + fmax(mv->duration, 0.0));
   }
+  if (p->spline.n > 0 && p->spline.delta != 0.0) e = fmax(e, p->spline.t0 + p->spline.duration);
   return e > 0.0 ? e + shift : e;
 }
 

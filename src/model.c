@@ -70,6 +70,8 @@ static void default_drives(csModel *m) {
     for (int k = 1; k < CS_MAX_MOVES; k++)
       r->move[k] = (csMove){CS_MOVE_NONE, 0.0, 0.0, 0.0, 0.25};
     r->shaper = (csShaper){.kind = CS_SHAPER_NONE, .frequency = 0.0, .damping = 0.0, .vtol = 0.05};
+    r->spline = (csSpline){.n = 0, .t0 = 1.0, .duration = 8.0, .delta = 0.0};
+    for (int k = 0; k < CS_SPLINE_MAX; k++) r->spline.c[k] = 1.0;
   }
 
   /* joint geometry */
@@ -191,6 +193,10 @@ static csStatus check_model(const csModel *m, csError *err) {
         if (tz->move[k].delta > 0) zmax += tz->move[k].delta;
         else zmin += tz->move[k].delta;
       }
+    if (tz->spline.n > 0) {
+      if (tz->spline.delta > 0) zmax += tz->spline.delta;
+      else zmin += tz->spline.delta;
+    }
   }
   if (!(zmax < m->l4) || !(zmin > 0.0))
     return cs_error_set(err, CS_ERR_INVALID, "drive5.delta",
@@ -205,6 +211,15 @@ static csStatus check_model(const csModel *m, csError *err) {
                             "drive %d move %d: a trapezoid needs 0 < ramp <= 0.5"
                             " (it is %g)", j + 2, k + 1, mv->ramp);
     }
+  for (int j = 0; j < CS_ND; j++) {
+    const csSpline *sp = &m->drive[j].ref.spline;
+    double sc = 0.0;
+    for (int k = 0; k < sp->n; k++) sc += sp->c[k];
+    if (sp->n > 0 && !(sc > 0.0))
+      return cs_error_set(err, CS_ERR_INVALID, "drive.spline",
+                          "drive%d.spline: the weights spline.c1 ... c%d add up "
+                          "to 0: the spline move has no shape", j + 2, sp->n);
+  }
   double ratio = m->output_dt / m->dt;
   if (m->integrator == CS_INTEG_RK4 &&
       (fabs(ratio - floor(ratio + 0.5)) > 1e-6 * ratio || ratio < 0.5))

@@ -49,6 +49,27 @@
   REAL(s pre "delta", u, drive[i].ref.move[k].delta, -(span), span, 0, "move " num ": amplitude"), \
   REAL(s pre "ramp", "-", drive[i].ref.move[k].ramp, 0, 0.5, CS_LO_OPEN, "move " num ": trapezoid acceleration fraction")
 
+/* the spline move of drive s (driveN.spline.*): its weights c1 ... c32 */
+#define SPLC(s, i, k, num) \
+  {s ".spline.c" num, "-", CS_PARAM_REAL, OFF(drive[i].ref.spline.c[k]), 1, 0, 0, 1e3, CS_SPLINE_KEY, NULL, \
+   "spline move: weight of B-spline " num " of the rate"}
+#define SPLC8(s, i, k0, a, b, c, d, e, f, g, h) \
+  SPLC(s, i, k0, a), SPLC(s, i, k0 + 1, b), SPLC(s, i, k0 + 2, c), SPLC(s, i, k0 + 3, d), \
+  SPLC(s, i, k0 + 4, e), SPLC(s, i, k0 + 5, f), SPLC(s, i, k0 + 6, g), SPLC(s, i, k0 + 7, h)
+#define SPLINE(s, i, u, span) \
+  {s ".spline.n", "-", CS_PARAM_INT, OFF(drive[i].ref.spline.n), 1, 0, 0, CS_SPLINE_MAX, CS_SPLINE_KEY, NULL, \
+   "spline move: B-splines in its rate, the weights spline.c1 ... (0: no spline move)"}, \
+  {s ".spline.t0", "s", CS_PARAM_REAL, OFF(drive[i].ref.spline.t0), 1, 0, 0, 1e5, CS_SPLINE_KEY, NULL, \
+   "spline move: start"}, \
+  {s ".spline.duration", "s", CS_PARAM_REAL, OFF(drive[i].ref.spline.duration), 1, 0, 0, 1e5, CS_SPLINE_KEY | CS_LO_OPEN, NULL, \
+   "spline move: duration"}, \
+  {s ".spline.delta", u, CS_PARAM_REAL, OFF(drive[i].ref.spline.delta), 1, 0, -(span), span, CS_SPLINE_KEY, NULL, \
+   "spline move: amplitude"}, \
+  SPLC8(s, i, 0, "1", "2", "3", "4", "5", "6", "7", "8"), \
+  SPLC8(s, i, 8, "9", "10", "11", "12", "13", "14", "15", "16"), \
+  SPLC8(s, i, 16, "17", "18", "19", "20", "21", "22", "23", "24"), \
+  SPLC8(s, i, 24, "25", "26", "27", "28", "29", "30", "31", "32")
+
 /* one drive; u = unit of the joint coordinate */
 #define DRIVE(s, i, u, us, ud, lo, hi)                                       \
   REAL(s ".stiffness", us, drive[i].stiff, 0, 1e12, 0, "drive stiffness s_dr"), \
@@ -56,6 +77,7 @@
   REAL(s ".q0", u, drive[i].ref.q0, lo, hi, 0, "reference before the moves"), \
   MOVE(s, ".", i, 0, "1", u, hi - lo), MOVE(s, ".move2.", i, 1, "2", u, hi - lo), \
   MOVE(s, ".move3.", i, 2, "3", u, hi - lo), MOVE(s, ".move4.", i, 3, "4", u, hi - lo), \
+  SPLINE(s, i, u, hi - lo), \
   {s ".table", "file", CS_PARAM_FILE, OFF(drive[i].ref), 1, 0, 0, 0, 0, NULL, \
    "'FILE.csv [rad|deg|m]': (t, q) points replacing q0 and the moves"}, \
   {s ".shaper.kind", "-", CS_PARAM_ENUM, OFF(drive[i].ref.shaper.kind), 1, 0, 0, 0, CS_SHAPER_KEY, "none|zv|zvd|ei", \
@@ -434,13 +456,16 @@ unsigned long long cs_fnv1a_word(unsigned long long h, unsigned long long w) { r
 
 unsigned long long cs_param_hash(const csModel *m, unsigned long long h) {
   /* the shapers' keys count only when a drive has one: a model without
-   * shapers keeps the fingerprint it had before they existed */
-  int shaped = 0;
+   * shapers keeps the fingerprint it had before they existed (the spline
+   * moves' keys likewise) */
+  int shaped = 0, splined = 0;
   for (int j = 0; j < CS_ND; j++) shaped |= m->drive[j].ref.shaper.kind != CS_SHAPER_NONE;
+  for (int j = 0; j < CS_ND; j++) splined |= m->drive[j].ref.spline.n > 0;
   for (int i = 0; i < NREG; i++) {
     const csParamInfo *p = &REG[i];
     if (p->flags & CS_ALIAS) continue;
     if ((p->flags & CS_SHAPER_KEY) && !shaped) continue;
+    if ((p->flags & CS_SPLINE_KEY) && !splined) continue;
     if (p->type == CS_PARAM_FILE) {
       const csProfile *pr = (const csProfile *)((const char *)m + p->offset);
       h = cs_fnv1a(h, &pr->ntable, sizeof pr->ntable);

@@ -1,5 +1,5 @@
 /* test_drive.c - driving functions: quintic and trapezoidal moves,
- * sequences, tables with monotone cubic interpolation. */
+ * sequences, spline moves, tables with monotone cubic interpolation. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -105,5 +105,41 @@ int main(void) {
   CHECK(cs_config_load_table(&tm, 0, "/tmp/no_such_table.csv", "rad", &err) == CS_ERR_IO, "missing table");
   remove("/tmp/cs_test_table.csv");
   cs_model_release(&tm);
+
+  /* a spline move: rest to rest over [t0, t0 + duration], travels delta,
+   * monotone for weights >= 0, its rate the derivative, added to a move */
+  csProfile sp;
+  memset(&sp, 0, sizeof sp);
+  sp.q0 = 0.25;
+  sp.spline = (csSpline){.n = 5, .t0 = 2.0, .duration = 8.0, .delta = 1.5, .c = {0.2, 1.0, 0.0, 3.0, 0.7}};
+  cs_drive_eval(&sp, 1.9, &q, &qd);
+  CHECK(q == 0.25 && qd == 0, "spline: held before its start");
+  cs_drive_eval(&sp, 10.0, &q, &qd);
+  CHECK(fabs(q - 1.75) < 1e-15 && qd == 0, "spline: travels delta (%.17g)", q);
+  double before = 0.25, worst_back = 0, edge = 0;
+  for (double t = 2.0; t <= 10.0; t += 0.001) {
+    cs_drive_eval(&sp, t, &q, &qd);
+    worst_back = fmax(worst_back, before - q);
+    before = q;
+  }
+  cs_drive_eval(&sp, 2.0 + 1e-3, &q, &qd);
+  edge = fmax(edge, qd);
+  cs_drive_eval(&sp, 10.0 - 1e-3, &q, &qd);
+  edge = fmax(edge, qd);
+  CHECK(worst_back <= 0 && edge < 1e-8, "spline: monotone (%g back) and at rest at its ends (rate %g)", worst_back, edge);
+  CHECK(rate_error(&sp, 1.5, 10.5) < 1e-7, "spline: rate %g", rate_error(&sp, 1.5, 10.5));
+  /* one weight: the rate is the B-spline itself, its peak 2/3 at the knot,
+   * delta / h there (h = duration / 4) */
+  sp.spline = (csSpline){.n = 1, .t0 = 0.0, .duration = 4.0, .delta = 1.0, .c = {2.0}};
+  sp.q0 = 0.0;
+  cs_drive_eval(&sp, 2.0, &q, &qd);
+  CHECK(fabs(q - 0.5) < 1e-15 && fabs(qd - 2.0 / 3.0) < 1e-15, "spline: one B-spline %g %g", q, qd);
+  sp.move[0] = (csMove){CS_MOVE_QUINTIC, 5.0, 2.0, 0.5, 0.25};
+  cs_drive_eval(&sp, 8.0, &q, &qd);
+  CHECK(fabs(q - 1.5) < 1e-15 && cs_drive_end(&sp) == 7.0, "spline plus a move: %g, ends %g", q, cs_drive_end(&sp));
+  sp.move[0].kind = CS_MOVE_NONE;
+  CHECK(cs_drive_end(&sp) == 4.0, "spline: its end %g", cs_drive_end(&sp));
+  sp.spline.n = 0;
+  CHECK(cs_drive_end(&sp) == 0.0, "no spline: n = 0");
   return check_done("test_drive");
 }
