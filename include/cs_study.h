@@ -29,7 +29,7 @@
 #include "cs_params.h"
 #include "cs_record.h"
 
-enum { CS_MAX_AXES = 16, CS_MAX_VARS = 16, CS_MAX_TERMS = 16 };
+enum { CS_MAX_AXES = 16, CS_MAX_VARS = 40, CS_MAX_TERMS = 16 };
 #define CS_HORIZON_DEFAULT 0.3
 
 typedef enum { CS_KIND_SWEEP, CS_KIND_TUNE, CS_KIND_FIT, CS_KIND_COUNT } csStudyKind;

@@ -58,7 +58,7 @@ static csStatus parse_variables(csStudy *st, const csIni *ini, csError *err) {
   for (int i = 0; i < ini->n; i++) {
     const csIniEntry *e = &ini->e[i];
     if (strcmp(e->section, "variables") != 0) continue;
-    if (st->nvars == CS_MAX_VARS) return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "16 variables at most");
+    if (st->nvars == CS_MAX_VARS) return cs_study_fail(err, st, e->line, e->key, CS_ERR_INVALID, "40 variables at most");
     csStatus s = parse_variable(st, e, &st->var[st->nvars], err);
     if (s != CS_OK) return s;
     st->nvars++;
