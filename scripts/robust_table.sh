@@ -18,7 +18,8 @@
 # 2.5, 3.5, 4.5, 5.5 m x load 525, 850, 1175 kg), the largest slew torque over
 # all of them (the limit is 12 kN m), when the motion ends.  Every run is
 # `cranesim simulate` on the study's own model (its [sim], [drive*] and
-# [metrics]); about 1 min on 2 cores.
+# [metrics]); about 1 min on 2 cores (JOBS=N runs N at a time, default: one
+# per core).
 set -eu
 exe=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 res=${2:-results/tune_slew_robust}
@@ -34,16 +35,19 @@ for L in 2.5 3.5 4.5 5.5; do for M in 525 850 1175; do between="$between $L:$M";
 # the robust optimum's settings, from best.csv
 robust=$(awk -F, 'NR > 1 && $1 != "objective" {printf " --set %s=%s", $1, $4}' "$res/best.csv")
 start=$(awk -F, 'NR > 1 && $1 != "objective" {printf " --set %s=%s", $1, $3}' "$res/best.csv")
+# the baselines drop the study's own slew (its preload move at 0.3 s and its
+# spline move) and start at 1 s
+plain="--set drive2.t0=1 --set drive2.spline.n=0"
 # tune_slew's optimum (scripts/shaper_table.sh): two 45 deg moves
-point="--set drive2.delta=45deg --set drive2.duration=7.356 --set drive2.move2.t0=5.830"
+point="$plain --set drive2.delta=45deg --set drive2.duration=7.356 --set drive2.move2.kind=quintic --set drive2.move2.t0=5.830"
 point="$point --set drive2.move2.duration=7.439 --set drive2.move2.delta=45deg --set drive2.move3.kind=none"
 # the one-move profiles: the study's three moves replaced by one 90 deg move
-one="--set drive2.delta=90deg --set drive2.move2.kind=none --set drive2.move3.kind=none --set drive2.move4.kind=none"
+one="$plain --set drive2.delta=90deg --set drive2.move2.kind=none --set drive2.move3.kind=none --set drive2.move4.kind=none"
 
 # jobs file lines: TAG L M SETTINGS...; results: TAG L M residual torque end
 run_jobs() {
   # shellcheck disable=SC2016
-  xargs -P "$(nproc)" -L 1 sh -c '
+  xargs -P "${JOBS:-$(nproc)}" -L 1 sh -c '
     tag=$1; L=$2; M=$3; shift 3; d=$(mktemp -d)
     if "$0" simulate "$base" --set rope.length=$L --set load.mass=$M "$@" --out "$d/r" > /dev/null 2> "$d/err"; then
       awk -F, -v t="$tag" -v L="$L" -v M="$M" "\$1 == \"residual_sway\" {r = \$2} \$1 == \"tdr2_peak\" {q = \$2}
@@ -97,5 +101,5 @@ for k in zv zvd ei; do
   row "$best" "$K at ${best#*@} Hz (its best design frequency), one 90° move"
 done
 row quintic "one 90° quintic ending at the same time"
-row start "the study's start (three 30° moves together: one 90° quintic of 12 s)"
+row start "the study's start (scripts/slew_spline_design.c's rigid, friction-free design, with the preload)"
 row point "tune_slew's optimum (tuned for rope 3 m, 1000 kg alone)"
