@@ -18,6 +18,9 @@
 #include <math.h>
 #include <nlopt.h>
 #include <stdio.h>
+#ifndef M_PI /* strict C11 has no M_PI */
+#define M_PI 3.14159265358979323846
+#endif
 #include <stdlib.h>
 
 #define G 9.81
