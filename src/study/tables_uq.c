@@ -116,6 +116,41 @@ static void md_percent(FILE *md, double r) {
   else fprintf(md, "%+.2g %%", v);
 }
 
+/* stats.md's friction effect: at each drawn point the change with - without
+ * friction, its median and the interval holding 95 % of the draws */
+static void stats_effect(FILE *md, const csStudy *st, const csCaseVals *c, double *w) {
+  fprintf(md, "## Friction effect\n\nThe change with − without friction at each drawn point: its median and the "
+              "interval holding 95 %% of the draws (2.5 … 97.5 %%), relative to the value without friction where "
+              "a relative change means something.\n\n| metric | effect (95 %%) | absolute change (95 %%) | points |\n"
+              "|---|---|---|---:|\n");
+  for (int i = 0; i < CS_METRIC_COUNT; i++) {
+    const csMetricInfo *in = cs_metric_info(i);
+    if (!(in->kind & CS_MK_HEAD)) continue;
+    int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL;
+    int n = gather(st, c, i, 2, w);
+    csSummary a = summarize(w, n);
+    int nr = rel ? gather(st, c, i, 3, w) : 0;
+    csSummary r = summarize(w, nr);
+    fprintf(md, "| %s | ", in->name);
+    if (nr) {
+      md_percent(md, r.q[1]), fprintf(md, " (95 %%: ");
+      md_percent(md, r.q[0]), fprintf(md, " … ");
+      md_percent(md, r.q[2]), fprintf(md, ")");
+    } else {
+      fprintf(md, "–");
+    }
+    fprintf(md, " | ");
+    if (n) {
+      cs_md_value(md, in->unit, a.q[1], 1), fprintf(md, " %s (95 %%: ", cs_md_unit(in->unit));
+      cs_md_value(md, in->unit, a.q[0], 1), fprintf(md, " … ");
+      cs_md_value(md, in->unit, a.q[2], 1), fprintf(md, ")");
+    } else {
+      fprintf(md, "–");
+    }
+    fprintf(md, " | %d |\n", n);
+  }
+}
+
 csStatus cs_tables_stats(const csStudy *st, const char *dir, csError *err) {
   csCaseVals *c = read_all(st, dir);
   double *w = malloc(sizeof(double) * (size_t)(st->npoints > 0 ? st->npoints : 1));
@@ -176,38 +211,7 @@ csStatus cs_tables_stats(const csStudy *st, const char *dir, csError *err) {
     }
     fprintf(md, "\n");
   }
-  if (st->compare_friction) {
-    fprintf(md, "## Friction effect\n\nThe change with − without friction at each drawn point: its median and the "
-                "interval holding 95 %% of the draws (2.5 … 97.5 %%), relative to the value without friction where "
-                "a relative change means something.\n\n| metric | effect (95 %%) | absolute change (95 %%) | points |\n"
-                "|---|---|---|---:|\n");
-    for (int i = 0; i < CS_METRIC_COUNT; i++) {
-      const csMetricInfo *in = cs_metric_info(i);
-      if (!(in->kind & CS_MK_HEAD)) continue;
-      int rel = (in->kind & ~CS_MK_HEAD) == CS_MK_REL;
-      int n = gather(st, c, i, 2, w);
-      csSummary a = summarize(w, n);
-      int nr = rel ? gather(st, c, i, 3, w) : 0;
-      csSummary r = summarize(w, nr);
-      fprintf(md, "| %s | ", in->name);
-      if (nr) {
-        md_percent(md, r.q[1]), fprintf(md, " (95 %%: ");
-        md_percent(md, r.q[0]), fprintf(md, " … ");
-        md_percent(md, r.q[2]), fprintf(md, ")");
-      } else {
-        fprintf(md, "–");
-      }
-      fprintf(md, " | ");
-      if (n) {
-        cs_md_value(md, in->unit, a.q[1], 1), fprintf(md, " %s (95 %%: ", cs_md_unit(in->unit));
-        cs_md_value(md, in->unit, a.q[0], 1), fprintf(md, " … ");
-        cs_md_value(md, in->unit, a.q[2], 1), fprintf(md, ")");
-      } else {
-        fprintf(md, "–");
-      }
-      fprintf(md, " | %d |\n", n);
-    }
-  }
+  if (st->compare_friction) stats_effect(md, st, c, w);
   md_failed(md, st, c);
   free(c), free(w);
   return cs_out_commit2(&oc, &om, err);
