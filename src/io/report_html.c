@@ -176,6 +176,66 @@ static void full_summary(FILE *o, const char *dir) {
   free(text);
 }
 
+/* where the markdown being converted is: inside a table (and its row), a
+ * paragraph, a list, a code block; the tables so far */
+typedef struct { int in_table, in_para, in_list, in_code, ntable, row; } md_state;
+
+/* one line of report.md as HTML, closing and opening blocks as it needs */
+static void html_line(FILE *o, const char *dir, char *line, md_state *st) {
+  int is_table = line[0] == '|', is_item = strncmp(line, "- ", 2) == 0;
+  if (st->in_code) {
+    if (strncmp(line, "```", 3) == 0) fputs("</pre>\n", o), st->in_code = 0;
+    else esc(o, line, strlen(line)), fputc('\n', o);
+    return;
+  }
+  if (st->in_table && !is_table) fputs("</tbody></table>\n", o), st->in_table = 0;
+  if (st->in_list && !is_item) fputs("</ul>\n", o), st->in_list = 0;
+  if (st->in_para && (!line[0] || is_table || is_item || line[0] == '#' || line[0] == '!'))
+    fputs("</p>\n", o), st->in_para = 0;
+  if (strncmp(line, "```", 3) == 0) {
+    fputs("<pre>", o);
+    st->in_code = 1;
+  } else if (line[0] == '#') {
+    int h = 0;
+    while (line[h] == '#') h++;
+    fprintf(o, "<h%d>", h > 6 ? 6 : h);
+    inline_md(o, line + h + (line[h] == ' '), strlen(line + h));
+    fprintf(o, "</h%d>\n", h > 6 ? 6 : h);
+  } else if (is_table) {
+    if (!st->in_table) {
+      fprintf(o, "<table class=\"sortable\" id=\"table%d\"><thead>", st->ntable++);
+      table_row(o, line, "th");
+      fputs("</thead><tbody>\n", o);
+      st->in_table = 1;
+      st->row = 0;
+    } else if (st->row++ == 0 && strspn(line, "|-: ") == strlen(line)) {
+      /* the alignment st->row */
+    } else {
+      table_row(o, line, "td");
+    }
+  } else if (strncmp(line, "![", 2) == 0) {
+    char *close = strstr(line, "](");
+    char *end = close ? strchr(close, ')') : NULL;
+    if (close && end) {
+      *close = *end = '\0';
+      if (!put_image(o, dir, close + 2, line + 2)) {
+        fputs("<p>(figure missing: ", o);
+        esc(o, close + 2, strlen(close + 2));
+        fputs(")</p>\n", o);
+      }
+    }
+  } else if (is_item) {
+    if (!st->in_list) fputs("<ul>\n", o), st->in_list = 1;
+    fputs("<li>", o);
+    inline_md(o, line + 2, strlen(line + 2));
+    fputs("</li>\n", o);
+  } else if (line[0]) {
+    if (!st->in_para) fputs("<p>", o), st->in_para = 1;
+    else fputc(' ', o);
+    inline_md(o, line, strlen(line));
+  }
+}
+
 csStatus cs_report_html_write(const char *dir, csError *err) {
   char path[1100];
   snprintf(path, sizeof path, "%s/report.md", dir);
@@ -196,70 +256,19 @@ csStatus cs_report_html_write(const char *dir, csError *err) {
   fputs("</title>\n", o);
   fputs(STYLE, o);
   fputs("</head><body>\n", o);
-  int in_table = 0, in_para = 0, in_list = 0, in_code = 0, ntable = 0, row = 0;
+  md_state mst = {0};
   for (char *p = md; *p;) {
     char *e = strchr(p, '\n');
     size_t n = e ? (size_t)(e - p) : strlen(p);
     char line[20000];
     snprintf(line, sizeof line, "%.*s", (int)(n < sizeof line ? n : sizeof line - 1), p);
     p = e ? e + 1 : p + n;
-    int is_table = line[0] == '|', is_item = strncmp(line, "- ", 2) == 0;
-    if (in_code) {
-      if (strncmp(line, "```", 3) == 0) fputs("</pre>\n", o), in_code = 0;
-      else esc(o, line, strlen(line)), fputc('\n', o);
-      continue;
-    }
-    if (in_table && !is_table) fputs("</tbody></table>\n", o), in_table = 0;
-    if (in_list && !is_item) fputs("</ul>\n", o), in_list = 0;
-    if (in_para && (!line[0] || is_table || is_item || line[0] == '#' || line[0] == '!'))
-      fputs("</p>\n", o), in_para = 0;
-    if (strncmp(line, "```", 3) == 0) {
-      fputs("<pre>", o);
-      in_code = 1;
-    } else if (line[0] == '#') {
-      int h = 0;
-      while (line[h] == '#') h++;
-      fprintf(o, "<h%d>", h > 6 ? 6 : h);
-      inline_md(o, line + h + (line[h] == ' '), strlen(line + h));
-      fprintf(o, "</h%d>\n", h > 6 ? 6 : h);
-    } else if (is_table) {
-      if (!in_table) {
-        fprintf(o, "<table class=\"sortable\" id=\"table%d\"><thead>", ntable++);
-        table_row(o, line, "th");
-        fputs("</thead><tbody>\n", o);
-        in_table = 1;
-        row = 0;
-      } else if (row++ == 0 && strspn(line, "|-: ") == strlen(line)) {
-        /* the alignment row */
-      } else {
-        table_row(o, line, "td");
-      }
-    } else if (strncmp(line, "![", 2) == 0) {
-      char *close = strstr(line, "](");
-      char *end = close ? strchr(close, ')') : NULL;
-      if (close && end) {
-        *close = *end = '\0';
-        if (!put_image(o, dir, close + 2, line + 2)) {
-          fputs("<p>(figure missing: ", o);
-          esc(o, close + 2, strlen(close + 2));
-          fputs(")</p>\n", o);
-        }
-      }
-    } else if (is_item) {
-      if (!in_list) fputs("<ul>\n", o), in_list = 1;
-      fputs("<li>", o);
-      inline_md(o, line + 2, strlen(line + 2));
-      fputs("</li>\n", o);
-    } else if (line[0]) {
-      if (!in_para) fputs("<p>", o), in_para = 1;
-      else fputc(' ', o);
-      inline_md(o, line, strlen(line));
-    }
+    html_line(o, dir, line, &mst);
   }
-  if (in_table) fputs("</tbody></table>\n", o);
-  if (in_list) fputs("</ul>\n", o);
-  if (in_para) fputs("</p>\n", o);
-  if (in_code) fputs("</pre>\n", o);
+  if (mst.in_table) fputs("</tbody></table>\n", o);
+  if (mst.in_list) fputs("</ul>\n", o);
+  if (mst.in_para) fputs("</p>\n", o);
+  if (mst.in_code) fputs("</pre>\n", o);
   free(md);
   full_summary(o, dir);
   fputs(SCRIPT, o);
