@@ -3,6 +3,7 @@
 #include "cs_drive.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -215,10 +216,13 @@ static csStatus check_model(const csModel *m, csError *err) {
     const csSpline *sp = &m->drive[j].ref.spline;
     double sc = 0.0;
     for (int k = 0; k < sp->n; k++) sc += sp->c[k];
-    if (sp->n > 0 && !(sc > 0.0))
-      return cs_error_set(err, CS_ERR_INVALID, "drive.spline",
+    if (sp->n > 0 && !(sc > 0.0)) {
+      char key[32]; /* the error names a registry key, as every model error does */
+      snprintf(key, sizeof key, "drive%d.spline.n", j + 2);
+      return cs_error_set(err, CS_ERR_INVALID, key,
                           "drive%d.spline: the weights spline.c1 ... c%d add up "
                           "to 0: the spline move has no shape", j + 2, sp->n);
+    }
   }
   double ratio = m->output_dt / m->dt;
   if (m->integrator == CS_INTEG_RK4 &&
