@@ -27,6 +27,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "cs_friction.h"
 #include "cs_rig.h"
@@ -59,9 +62,16 @@
 /* a stick-slip cycle: its slip reaches this fraction of the largest speed */
 #define INV_BREAK_SLIP 0.25
 /* the curve is fitted to at most this many sliding samples */
-#define INV_CURVE_SAMPLES 3000
+#define INV_CURVE_SAMPLES 1000
 /* the v_s grid: points per decade */
 #define INV_VS_PER_DECADE 12
+/* the law along imposed motion: the velocity's change in one substep of
+ * the bristle state at most this many v_s, at most this many substeps
+ * in a sample interval */
+#define DYN_SUBSTEP_VS 0.2
+#define DYN_SUBSTEPS 16
+/* ... and the iterations of its fine pass (from the coarse pass's end) */
+#define DYN_FINE_ITER 30
 
 /* ---- smoothing and differentiation ------------------------------------------------ */
 
@@ -218,14 +228,38 @@ int cs_inv_add(csInvSamples *s, const double *v, const double *F, const double *
 
 /* ---- the Stribeck curve ---------------------------------------------------------- */
 
-/* the robust fit at one v_s: its residual scale (inf: none), the curve into out */
+/* the robust fit at one v_s: its residual scale (inf: none), the curve
+ * into out; the samples (va, y) shared, the rest one thread's own */
 typedef struct {
   int np, fixed;
-  double fs_fixed, *va;
+  double fs_fixed;
+  const double *va;
+  const gsl_vector *y;
   gsl_matrix *X, *cov;
-  gsl_vector *y, *yy, *c;
+  gsl_vector *yy, *c;
   gsl_multifit_robust_workspace *w;
 } curve_ctx;
+
+static void curve_free(curve_ctx *k) {
+  if (k->X) gsl_matrix_free(k->X);
+  if (k->cov) gsl_matrix_free(k->cov);
+  if (k->yy) gsl_vector_free(k->yy);
+  if (k->c) gsl_vector_free(k->c);
+  if (k->w) gsl_multifit_robust_free(k->w);
+  k->X = k->cov = NULL, k->yy = k->c = NULL, k->w = NULL;
+}
+
+/* F_s free: (F_c, F_s - F_c, sigma2); fixed: (F_c, sigma2) of
+ * F sgn(v) - F_s e = F_c (1 - e) + sigma2 |v|; 0, or -1 (no memory) */
+static int curve_alloc(curve_ctx *k) {
+  size_t P = k->fixed ? 2 : 3;
+  k->X = gsl_matrix_alloc((size_t)k->np, P), k->cov = gsl_matrix_alloc(P, P);
+  k->yy = gsl_vector_alloc((size_t)k->np), k->c = gsl_vector_alloc(P);
+  k->w = gsl_multifit_robust_alloc(gsl_multifit_robust_bisquare, (size_t)k->np, P);
+  if (k->X && k->cov && k->yy && k->c && k->w) return 0;
+  curve_free(k);
+  return -1;
+}
 
 static double curve_at(curve_ctx *k, double vs, double out[4]) {
   for (int i = 0; i < k->np; i++) {
@@ -258,46 +292,66 @@ int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs
   /* at most INV_CURVE_SAMPLES samples, evenly taken (the robust regression
    * is iterated at every v_s tried) */
   int stride = m > INV_CURVE_SAMPLES ? (m + INV_CURVE_SAMPLES - 1) / INV_CURVE_SAMPLES : 1, p = 0;
-  curve_ctx k = {(m + stride - 1) / stride, isfinite(fs_fixed), fs_fixed, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
-  /* F_s free: (F_c, F_s - F_c, sigma2); fixed: (F_c, sigma2) of
-   * F sgn(v) - F_s e = F_c (1 - e) + sigma2 |v| */
-  size_t P = k.fixed ? 2 : 3;
-  k.X = gsl_matrix_alloc((size_t)k.np, P), k.cov = gsl_matrix_alloc(P, P);
-  k.y = gsl_vector_alloc((size_t)k.np), k.yy = gsl_vector_alloc((size_t)k.np), k.c = gsl_vector_alloc(P);
-  k.w = gsl_multifit_robust_alloc(gsl_multifit_robust_bisquare, (size_t)k.np, P);
-  k.va = malloc(sizeof(double) * (size_t)k.np);
-  int status = !k.X || !k.cov || !k.y || !k.yy || !k.c || !k.w || !k.va ? -1 : 0;
+  int np = (m + stride - 1) / stride;
+  gsl_vector *y = gsl_vector_alloc((size_t)np);
+  double *va = malloc(sizeof(double) * (size_t)np);
+  double lv = log(vs_lo), span = log(vs_hi / vs_lo);
+  int G = (int)ceil(span / log(10.0) * INV_VS_PER_DECADE);
+  if (G < 1 || !(span > 0)) G = span > 0 ? 1 : 0;
+  double *fg = malloc(sizeof(double) * (size_t)(G + 1)), (*og)[4] = malloc(sizeof *og * (size_t)(G + 1));
+  int status = !y || !va || !fg || !og ? -1 : 0;
   for (int i = 0, q = 0; !status && i < s->n; i++) {
     if (!(isfinite(s->v[i]) && s->v[i] != 0.0)) continue;
     if (q++ % stride) continue;
-    k.va[p] = fabs(s->v[i]);
-    gsl_vector_set(k.y, (size_t)p, copysign(1.0, s->v[i]) * s->F[i]);
+    va[p] = fabs(s->v[i]);
+    gsl_vector_set(y, (size_t)p, copysign(1.0, s->v[i]) * s->F[i]);
     p++;
   }
-  /* a log grid of v_s, then golden sections between the best point's neighbours */
-  double best = INFINITY, cur[4], lv = log(vs_lo), span = log(vs_hi / vs_lo);
-  int G = (int)ceil(span / log(10.0) * INV_VS_PER_DECADE), gbest = -1;
-  if (G < 1) G = 1;
-  for (int g = 0; !status && g <= G && (span > 0 || g == 0); g++) {
-    double f = curve_at(&k, exp(lv + span * g / G), cur);
-    if (f < best) best = f, gbest = g, memcpy(out, cur, sizeof cur);
+  const curve_ctx shared = {np, isfinite(fs_fixed), fs_fixed, va, y, NULL, NULL, NULL, NULL, NULL};
+  /* a log grid of v_s (its points on the threads, the best the first of
+   * the lowest: the same whatever the thread count) */
+  int failed = 0;
+#pragma omp parallel if (!status && G >= 8)
+  {
+    curve_ctx k = shared;
+    int ok = !status && curve_alloc(&k) == 0;
+#pragma omp for schedule(static)
+    for (int g = 0; g <= G; g++) fg[g] = ok ? curve_at(&k, exp(G > 0 ? lv + span * g / G : lv), og[g]) : INFINITY;
+    if (!ok && !status) {
+#pragma omp atomic write
+      failed = 1;
+    }
+    curve_free(&k);
   }
-  if (!status && gbest >= 0 && span > 0) {
+  if (failed) status = -1;
+  double best = INFINITY, cur[4];
+  int gbest = -1;
+  for (int g = 0; !status && g <= G; g++)
+    if (fg[g] < best) best = fg[g], gbest = g, memcpy(out, og[g], sizeof og[g]);
+  /* then golden sections between the best point's neighbours, each
+   * interior point evaluated once */
+  curve_ctx k = shared;
+  if (!status && gbest >= 0 && span > 0 && curve_alloc(&k) == 0) {
     const double gr = 0.5 * (sqrt(5.0) - 1.0);
     double a = lv + span * (gbest > 0 ? gbest - 1 : 0) / G, b = lv + span * (gbest < G ? gbest + 1 : G) / G;
+    double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1 = NAN, f2 = NAN;
+    int have1 = 0, have2 = 0;
     for (int it = 0; it < 25 && b - a > 1e-4; it++) {
-      double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
-      double f1 = curve_at(&k, exp(x1), cur);
-      if (f1 < best) best = f1, memcpy(out, cur, sizeof cur);
-      double f2 = curve_at(&k, exp(x2), cur);
-      if (f2 < best) best = f2, memcpy(out, cur, sizeof cur);
-      if (f1 < f2) b = x2;
-      else a = x1;
+      if (!have1) {
+        f1 = curve_at(&k, exp(x1), cur);
+        if (f1 < best) best = f1, memcpy(out, cur, sizeof cur);
+      }
+      if (!have2) {
+        f2 = curve_at(&k, exp(x2), cur);
+        if (f2 < best) best = f2, memcpy(out, cur, sizeof cur);
+      }
+      if (f1 < f2) b = x2, x2 = x1, f2 = f1, have2 = 1, x1 = b - gr * (b - a), have1 = 0;
+      else a = x1, x1 = x2, f1 = f2, have1 = 1, x2 = a + gr * (b - a), have2 = 0;
     }
+    curve_free(&k);
   }
-  gsl_matrix_free(k.X), gsl_matrix_free(k.cov), gsl_vector_free(k.y), gsl_vector_free(k.yy), gsl_vector_free(k.c);
-  if (k.w) gsl_multifit_robust_free(k.w);
-  free(k.va);
+  gsl_vector_free(y);
+  free(va), free(fg), free(og);
   return status || !isfinite(best) ? -1 : 0;
 }
 
@@ -406,20 +460,40 @@ int cs_inv_track_add(csInvTracks *k, const double *t, const double *v, const dou
   return 0;
 }
 
-/* theta's search coordinates: logarithms, sigma2 as it is (it may be 0) */
+/* theta's search coordinates: each fitted parameter q in its bounds as
+ * lo + (hi - lo)(1 + sin y)/2, of its logarithm (sigma2 as it is: it may
+ * be 0), so that no step leaves the bounds and none is clamped flat (a
+ * clamped parameter has no slope, and the search stalls at its bound) */
 typedef struct {
   const csInvTracks *k;
   int fit[6], np, idx[6];
   double theta[6], lo[6], hi[6];
+  double *slope;         /* k->n: the imposed velocity's slope at each sample */
+  int fine;              /* substeps (else the interval's mean velocity held) */
 } dyn_ctx;
+
+static int dyn_log(int q) { return q != 2; }
+static double dyn_lo(const dyn_ctx *c, int q) { return dyn_log(q) ? log(c->lo[q]) : c->lo[q]; }
+static double dyn_hi(const dyn_ctx *c, int q) { return dyn_log(q) ? log(c->hi[q]) : c->hi[q]; }
 
 static void dyn_theta(const dyn_ctx *c, const gsl_vector *p, double th[6]) {
   memcpy(th, c->theta, sizeof c->theta);
   for (int j = 0; j < c->np; j++) {
     int q = c->idx[j];
-    double y = gsl_vector_get(p, (size_t)j);
-    th[q] = q == 2 ? y : exp(y);
-    th[q] = fmin(fmax(th[q], c->lo[q]), c->hi[q]);
+    double a = dyn_lo(c, q), b = dyn_hi(c, q), u = a + (b - a) * 0.5 * (1.0 + sin(gsl_vector_get(p, (size_t)j)));
+    th[q] = dyn_log(q) ? exp(u) : u;
+    th[q] = fmin(fmax(th[q], c->lo[q]), c->hi[q]); /* rounding */
+  }
+}
+
+/* theta's fitted parameters into search coordinates, strictly inside */
+static void dyn_coords(const dyn_ctx *c, const double theta[6], gsl_vector *p) {
+  for (int j = 0; j < c->np; j++) {
+    int q = c->idx[j];
+    double a = dyn_lo(c, q), b = dyn_hi(c, q), u = dyn_log(q) ? log(theta[q]) : theta[q];
+    double s = b > a ? (u - a) / (b - a) : 0.5;
+    s = fmin(fmax(s, 1e-6), 1 - 1e-6);
+    gsl_vector_set(p, (size_t)j, asin(2 * s - 1));
   }
 }
 
@@ -440,26 +514,45 @@ static int dyn_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
       double zdot = v - th[0] * fabs(v) * z / g;
       gsl_vector_set(res, (size_t)i, th[0] * z + th[1] * zdot + th[2] * v - k->F[i]);
       if (i + 1 == k->first[r + 1]) break;
-      /* to the next sample with the interval's mean velocity held:
-       * zdot = vm - a z is linear in z, solved exactly */
-      double vm = 0.5 * (v + k->v[i + 1]), h = k->t[i + 1] - k->t[i], a = th[0] * fabs(vm) / stribeck(th, vm);
-      z = a * h > 1e-9 ? vm / a + (z - vm / a) * exp(-a * h) : z + vm * h;
+      /* to the next sample in substeps, each with the velocity held at
+       * its middle (on the cubic the simulation imposes: Hermite, the
+       * slopes central differences): zdot = vm - a z is linear in z,
+       * solved exactly; enough substeps that the velocity changes by at
+       * most DYN_SUBSTEP_VS v_s in each (the Stribeck curve is steep there) */
+      double h = k->t[i + 1] - k->t[i], dv = fabs(k->v[i + 1] - v);
+      int m = c->fine && dv > DYN_SUBSTEP_VS * th[5] ? (int)fmin(ceil(dv / (DYN_SUBSTEP_VS * th[5])), DYN_SUBSTEPS) : 1;
+      double d0 = h * c->slope[i], d1 = h * c->slope[i + 1], v1 = k->v[i + 1];
+      for (int j = 0; j < m; j++) {
+        double al = (j + 0.5) / m, a2 = al * al, a3 = a2 * al;
+        double vm = !c->fine ? 0.5 * (v + v1)
+                             : (2 * a3 - 3 * a2 + 1) * v + (a3 - 2 * a2 + al) * d0 + (-2 * a3 + 3 * a2) * v1 + (a3 - a2) * d1;
+        double a = th[0] * fabs(vm) / stribeck(th, vm), hh = h / m;
+        z = a * hh > 1e-9 ? vm / a + (z - vm / a) * exp(-a * hh) : z + vm * hh;
+      }
     }
   }
   return GSL_SUCCESS;
 }
 
 int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
-                   double *rms) {
+                   int fine, double *rms) {
   gsl_set_error_handler_off();
-  dyn_ctx c = {.k = k};
+  dyn_ctx c = {.k = k, .fine = fine};
   memcpy(c.fit, fit, sizeof c.fit), memcpy(c.theta, theta, sizeof c.theta);
   memcpy(c.lo, lo, sizeof c.lo), memcpy(c.hi, hi, sizeof c.hi);
   for (int q = 0; q < 6; q++) {
     if (!(theta[q] > 0 || (q == 2 && theta[q] >= 0))) return -1;
+    if (dyn_log(q) && !(c.lo[q] > 0)) c.lo[q] = 1e-6 * theta[q]; /* a logarithm's bound */
+    if (!(c.hi[q] >= c.lo[q])) c.hi[q] = c.lo[q];
     if (fit[q]) c.idx[c.np++] = q;
   }
   if (c.np == 0 || k->n < 4 * c.np) return -1;
+  c.slope = malloc(sizeof(double) * (size_t)k->n);
+  for (int r = 0; c.slope && r < k->ntrack; r++) /* central differences, one-sided at a track's ends */
+    for (int i = k->first[r]; i < k->first[r + 1]; i++) {
+      int a = i > k->first[r] ? i - 1 : i, b = i + 1 < k->first[r + 1] ? i + 1 : i;
+      c.slope[i] = a == b || !(k->t[b] > k->t[a]) ? 0.0 : (k->v[b] - k->v[a]) / (k->t[b] - k->t[a]);
+    }
   gsl_vector *p = gsl_vector_alloc((size_t)c.np);
   gsl_multifit_nlinear_fdf fdf = {.f = dyn_f, .df = NULL, .fvv = NULL, .n = (size_t)k->n, .p = (size_t)c.np,
                                   .params = &c};
@@ -467,29 +560,26 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
   par.trs = gsl_multifit_nlinear_trs_lm;
   par.scale = gsl_multifit_nlinear_scale_more;
   gsl_multifit_nlinear_workspace *w =
-      p ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)k->n, (size_t)c.np) : NULL;
+      p && c.slope ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)k->n, (size_t)c.np) : NULL;
   if (!w) {
-    gsl_vector_free(p);
+    gsl_vector_free(p), free(c.slope);
     return -1;
   }
-  for (int j = 0; j < c.np; j++) {
-    int q = c.idx[j];
-    gsl_vector_set(p, (size_t)j, q == 2 ? theta[q] : log(theta[q]));
-  }
+  dyn_coords(&c, theta, p);
   int info = 0, status = gsl_multifit_nlinear_init(p, &fdf, w);
   double f0 = NAN, f1 = NAN;
   if (status == GSL_SUCCESS) {
     gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f0);
-    status = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-12, NULL, NULL, &info, w);
+    status = gsl_multifit_nlinear_driver(fine ? DYN_FINE_ITER : 200, 1e-10, 1e-10, 1e-12, NULL, NULL, &info, w);
     gsl_blas_ddot(gsl_multifit_nlinear_residual(w), gsl_multifit_nlinear_residual(w), &f1);
   }
-  int ok = (status == GSL_SUCCESS || status == GSL_EMAXITER) && isfinite(f1) && f1 < f0;
+  int ok = (status == GSL_SUCCESS || status == GSL_EMAXITER || status == GSL_ENOPROG) && isfinite(f1) && f1 <= f0;
   if (ok) {
     dyn_theta(&c, gsl_multifit_nlinear_position(w), theta);
     *rms = sqrt(f1 / (double)k->n);
   }
   gsl_multifit_nlinear_free(w);
-  gsl_vector_free(p);
+  gsl_vector_free(p), free(c.slope);
   return ok ? 0 : -1;
 }
 
@@ -988,10 +1078,16 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
     memcpy(tg, th, sizeof tg);
     for (int q = 0; q < 6; q++)
       if (fit[q]) tg[q] = st->var[jq[q]].start;
-    int a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, &rms) == 0;
-    int b = cs_inv_dynamic(tracks, fit, lo, hi, tg, &rg) == 0;
+    int a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, 0, &rms) == 0;
+    int b = cs_inv_dynamic(tracks, fit, lo, hi, tg, 0, &rg) == 0;
     if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
     dyn = a || b;
+    /* then the law on the cubic the simulation imposes, in substeps (the
+     * mean velocity held over an interval biases sigma1 and sigma0 where
+     * the velocity crosses the Stribeck region within one sample) */
+    double tf[6], rf;
+    memcpy(tf, th, sizeof tf);
+    if (dyn && cs_inv_dynamic(tracks, fit, lo, hi, tf, 1, &rf) == 0) memcpy(th, tf, sizeof tf), rms = rf;
   }
   if (dyn && len == 0)
     len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,

@@ -62,15 +62,20 @@ void cs_inv_tracks_free(csInvTracks *k);
 
 /* the LuGre law fitted to the tracks by its equation error: the bristle
  * state integrated along the imposed velocity from z = 0 at each track's
- * start (exactly, for the velocity held over each sample interval), the
- * law's force against the measured one.  theta = sigma0, sigma1, sigma2,
- * F_c, F_s, v_s: the start in, the fit out, for those with fit[q] = 1 (the
- * others held); lo/hi bound them.  *rms: the force's RMS residual.  0, or
- * -1 (no samples, no decrease, no memory).  (A simulated mass has no such
- * estimate: the noise of its differentiated velocity, rectified by |v|,
- * relaxes the bristles in every stick phase; its cycles are shot instead.) */
+ * start, the law's force against the measured one.  fine = 0: the
+ * interval's mean velocity held (exact for it: the state is linear);
+ * fine = 1: in substeps on the cubic the rig simulation imposes (Hermite,
+ * central-difference slopes), each with a change of velocity of at most
+ * 0.2 v_s, and at most 30 iterations (a polish of the coarse fit).
+ * theta = sigma0, sigma1, sigma2, F_c, F_s, v_s: the start in, the fit out,
+ * for those with fit[q] = 1 (the others held), searched within lo/hi (a
+ * sine map: no step leaves them, none is clamped flat).  *rms: the force's
+ * RMS residual.  0, or -1 (no samples, a rise, no memory).  (A simulated
+ * mass has no such estimate: the noise of its differentiated velocity,
+ * rectified by |v|, relaxes the bristles in every stick phase; its cycles
+ * are shot instead.) */
 int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
-                   double *rms);
+                   int fine, double *rms);
 
 /* the start of a fit from its rig records: the variables among rig.fc,
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in

@@ -7,6 +7,7 @@
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multifit_nlinear.h>
 #include <float.h>
 #include <math.h>
@@ -19,6 +20,13 @@
 /* the step of a difference quotient: this fraction of the variable's range
  * in the search space */
 #define LSQ_STEP 1e-4
+
+/* the search stops when the Gauss-Newton step left is below this many of
+ * the standard errors its own Jacobian gives (the fit's conclusion then
+ * checks the point with the full uncertainty): closer than that the data
+ * cannot tell the points apart, and each further step costs n + 1
+ * simulations */
+#define LSQ_STOP_SE 0.05
 
 /* a failed simulation (or one whose objective overflows) stands as the
  * residuals whose sum of squares is this many times the objective at the
@@ -161,6 +169,56 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   return GSL_SUCCESS;
 }
 
+/* the Gauss-Newton step at the search's point, in the standard errors its
+ * Jacobian gives: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 = |f|^2 /
+ * (N - n); inf when J^T J is singular (a parameter the data do not see) */
+static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
+  if (N <= n) return INFINITY;
+  const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
+  const gsl_vector *f = gsl_multifit_nlinear_residual(w);
+  gsl_matrix *H = gsl_matrix_alloc((size_t)n, (size_t)n);
+  gsl_vector *g = gsl_vector_alloc((size_t)n), *d = gsl_vector_alloc((size_t)n);
+  double worst = INFINITY, ff;
+  if (H && g && d) {
+    gsl_blas_dsyrk(CblasLower, CblasTrans, 1.0, J, 0.0, H);
+    for (int i = 0; i < n; i++) /* the upper triangle, which the factorisation reads */
+      for (int j = 0; j < i; j++) gsl_matrix_set(H, (size_t)j, (size_t)i, gsl_matrix_get(H, (size_t)i, (size_t)j));
+    gsl_blas_dgemv(CblasTrans, -1.0, J, f, 0.0, g);
+    gsl_blas_ddot(f, f, &ff);
+    if (isfinite(ff) && gsl_linalg_cholesky_decomp1(H) == GSL_SUCCESS && gsl_linalg_cholesky_solve(H, g, d) == GSL_SUCCESS &&
+        gsl_linalg_cholesky_invert(H) == GSL_SUCCESS) {
+      double s2 = ff / (double)(N - n);
+      worst = 0;
+      for (int j = 0; j < n; j++) {
+        double var = s2 * gsl_matrix_get(H, (size_t)j, (size_t)j);
+        worst = var > 0 && isfinite(var) ? fmax(worst, fabs(gsl_vector_get(d, (size_t)j)) / sqrt(var)) : INFINITY;
+      }
+    }
+  }
+  if (H) gsl_matrix_free(H);
+  if (g) gsl_vector_free(g);
+  if (d) gsl_vector_free(d);
+  return worst;
+}
+
+/* GSL's driver loop (its tests: xtol, gtol, ftol) with one more test first:
+ * the Gauss-Newton step left below LSQ_STOP_SE standard errors */
+static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, double gtol, double ftol, int n, int N,
+                 const volatile int *cancel) {
+  int info = 0, status = GSL_CONTINUE, iter = 0;
+  if (step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
+  while (status == GSL_CONTINUE && iter < maxiter) {
+    status = gsl_multifit_nlinear_iterate(w);
+    if (status == GSL_ENOPROG && iter == 0) return GSL_EMAXITER; /* not one step decreases it (as GSL's driver) */
+    if (status != GSL_SUCCESS && status != GSL_ENOPROG) return status;
+    iter++;
+    if (cancel && *cancel) return GSL_EBADFUNC;
+    if (step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS;
+    status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
+  }
+  return status == GSL_SUCCESS ? GSL_SUCCESS : GSL_EMAXITER;
+}
+
 int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   const csStudy *st = l->st;
   lsq_ctx c;
@@ -201,21 +259,22 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
     gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, (size_t)c.N, (size_t)c.n, &c, 0, 0, 0};
     /* maxeval in steps of n + 1 evaluations (the point and its difference
      * columns; a rejected trial costs one more): at least one step */
-    int info = 0, maxiter = l->maxeval / (c.n + 1) > 1 ? l->maxeval / (c.n + 1) : 1;
+    int maxiter = l->maxeval / (c.n + 1) > 1 ? l->maxeval / (c.n + 1) : 1;
     status = gsl_multifit_nlinear_init(p0, &fdf, w);
     if (status == GSL_SUCCESS && !c.ok[0]) status = GSL_EDOM; /* no simulation at the start: nothing to descend from */
-    if (status == GSL_SUCCESS)
-      status = gsl_multifit_nlinear_driver((size_t)maxiter, l->xtol, 1e-10, l->ftol, NULL, NULL, &info, w);
+    if (status == GSL_SUCCESS) status = drive(w, maxiter, l->xtol, 1e-10, l->ftol, c.n, c.N, l->cancel);
     const gsl_vector *p = gsl_multifit_nlinear_position(w);
     const gsl_vector *r = gsl_multifit_nlinear_residual(w);
-    for (int j = 0; j < c.n; j++) u[j] = u_of(&c, j, gsl_vector_get(p, (size_t)j));
+    int moved = 0; /* no step taken: the start as given (u -> p -> u rounds) */
+    for (int j = 0; j < c.n; j++) moved |= gsl_vector_get(p, (size_t)j) != gsl_vector_get(p0, (size_t)j);
+    for (int j = 0; j < c.n && moved; j++) u[j] = u_of(&c, j, gsl_vector_get(p, (size_t)j));
     double ss;
     gsl_blas_ddot(r, r, &ss);
     *f = ss; /* (of the robust residuals in a robust search) */
     l->iterations = (int)gsl_multifit_nlinear_niter(w);
   }
   if (why)
-    snprintf(why, nwhy, "%s", status == GSL_SUCCESS ? "converged by GSL's tests"
+    snprintf(why, nwhy, "%s", status == GSL_SUCCESS ? "converged (the Gauss-Newton step left, or GSL's tests)"
                               : status == GSL_EDOM  ? "the start point does not simulate"
                                                     : gsl_strerror(status));
   if (w) gsl_multifit_nlinear_free(w);

@@ -372,6 +372,12 @@ static csStatus polish(const csStudy *st, csFitWork *const *works, int threads,
 
 /* ---- the verdict ------------------------------------------------------------------ */
 
+/* objectives closer than this (relative) are the same: a search that ends
+ * where it started has its start's objective only to the simulations'
+ * own accuracy (the point round-trips through the search's coordinates,
+ * and an adaptive integrator's steps move with the last bits) */
+#define SAME_OBJECTIVE 1e-8
+
 /* s^2 above this at a stationary point: the residuals are more than 1.4
  * times the noise, which no noise explains; the data do not support the
  * point (a local minimum, or the model cannot follow the data) */
@@ -425,7 +431,7 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
              all ? all->evals : 0, top ? top : "none recorded");
     return;
   }
-  if (isfinite(rep->f_start) && rep->f_start < CS_OPTIM_PENALTY && rep->f_best > rep->f_start * (1 + 1e-12)) {
+  if (isfinite(rep->f_start) && rep->f_start < CS_OPTIM_PENALTY && rep->f_best > rep->f_start * (1 + SAME_OBJECTIVE)) {
     fr->verdict = CS_FIT_FAILED;
     snprintf(t, n, "failed: the best point found (objective %.6g) is worse than the start (%.6g)%s%.400s", rep->f_best,
              rep->f_start, top ? "; the most frequent failure: " : "", top ? top : "");
