@@ -64,6 +64,12 @@ typedef struct { int metric; double weight; int agg; double q; } csTerm;
 typedef struct { int metric; int upper; double limit; int line; } csConstraint;
 
 /* [optimize]: the search */
+/* the defaults of [optimize] xtol_rel and ftol_rel; a least-squares fit
+ * that asks for neither tighter also stops at a Gauss-Newton step of 0.05
+ * standard errors (lsq.c) */
+#define CS_OPT_XTOL_DEFAULT 1e-4
+#define CS_OPT_FTOL_DEFAULT 1e-8
+
 typedef struct {
   int lsq;                   /* 1: least squares (GSL trust-region
                                 Levenberg-Marquardt), the default of a fit */

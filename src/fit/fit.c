@@ -69,6 +69,13 @@ struct csFitWork {
   int col[CS_MAX_CHANNELS];
   double (*out)[CS_RIG_NOUT];/* a rig record's outputs at every window row */
   int nrow_cap;
+  /* each record's last simulated values and the point they are of: a
+   * point evaluated again (the best point's residuals, its files) is not
+   * simulated again; forgotten when the work is bound to a study */
+  double *memo[CS_MAX_RECORDS];
+  size_t memo_cap[CS_MAX_RECORDS];
+  double memo_x[CS_MAX_RECORDS][CS_MAX_VARS];
+  int memo_ok[CS_MAX_RECORDS];
 };
 
 csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise, const volatile int *cancel) {
@@ -87,7 +94,10 @@ csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise, const 
   return w;
 }
 
-void cs_fit_work_bind(csFitWork *w, const csStudy *st) { w->st = st; }
+void cs_fit_work_bind(csFitWork *w, const csStudy *st) {
+  w->st = st; /* (the same study may come back with other tolerances) */
+  memset(w->memo_ok, 0, sizeof w->memo_ok);
+}
 
 void cs_fit_work_free(csFitWork *w) {
   if (!w) return;
@@ -96,6 +106,7 @@ void cs_fit_work_free(csFitWork *w) {
   free(w->ser.t);
   free(w->ser.v);
   free(w->out);
+  for (int r = 0; r < CS_MAX_RECORDS; r++) free(w->memo[r]);
   free(w);
 }
 
@@ -181,9 +192,24 @@ csStatus cs_fit_record(csFitWork *w, int r, const double *x, double *rho, double
   const csRecord *rec = &w->st->record[r];
   csStatus s = cs_study_record_model(w->st, r, x, &w->m, err);
   if (s != CS_OK) return s;
-  double *all = malloc(sizeof(double) * (size_t)rec->nrows * (size_t)rec->nch);
+  size_t nall = (size_t)rec->nrows * (size_t)rec->nch, nx = sizeof(double) * (size_t)w->st->nvars;
+  double *all = malloc(sizeof(double) * (nall ? nall : 1));
   if (!all) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  s = rec->kind == CS_REC_CRANE ? crane_values(w, rec, all, err) : rig_values(w, rec, all, err);
+  if (w->memo_ok[r] && memcmp(w->memo_x[r], x, nx) == 0) { /* this point again: the same simulation */
+    memcpy(all, w->memo[r], sizeof(double) * nall);
+  } else {
+    w->memo_ok[r] = 0;
+    s = rec->kind == CS_REC_CRANE ? crane_values(w, rec, all, err) : rig_values(w, rec, all, err);
+    if (s == CS_OK && w->memo_cap[r] < nall) {
+      double *b = realloc(w->memo[r], sizeof(double) * nall);
+      if (b) w->memo[r] = b, w->memo_cap[r] = nall;
+    }
+    if (s == CS_OK && w->memo_cap[r] >= nall) {
+      memcpy(w->memo[r], all, sizeof(double) * nall);
+      memcpy(w->memo_x[r], x, nx);
+      w->memo_ok[r] = 1;
+    }
+  }
   for (int i = 0, k = 0, j = 0; s == CS_OK && i < rec->nrows; i++)
     for (int c = 0; c < rec->nch; c++, k++) {
       double data = cs_record_value(rec, c, i);

@@ -201,19 +201,21 @@ static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
   return worst;
 }
 
-/* GSL's driver loop (its tests: xtol, gtol, ftol) with one more test first:
- * the Gauss-Newton step left below LSQ_STOP_SE standard errors */
+/* GSL's driver loop (its tests: xtol, gtol, ftol) with one more test first
+ * unless the study asks for tighter tests than the defaults: the
+ * Gauss-Newton step left below LSQ_STOP_SE standard errors */
 static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, double gtol, double ftol, int n, int N,
                  const volatile int *cancel) {
   int info = 0, status = GSL_CONTINUE, iter = 0;
-  if (step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
+  int se_stop = xtol >= CS_OPT_XTOL_DEFAULT && ftol >= CS_OPT_FTOL_DEFAULT;
+  if (se_stop && step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
   while (status == GSL_CONTINUE && iter < maxiter) {
     status = gsl_multifit_nlinear_iterate(w);
     if (status == GSL_ENOPROG && iter == 0) return GSL_EMAXITER; /* not one step decreases it (as GSL's driver) */
     if (status != GSL_SUCCESS && status != GSL_ENOPROG) return status;
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
-    if (step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS;
+    if (se_stop && step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS;
     status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
   }
   return status == GSL_SUCCESS ? GSL_SUCCESS : GSL_EMAXITER;

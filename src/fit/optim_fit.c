@@ -505,15 +505,19 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   cs_fit_residual_report(st, works[0], noise, rep->x_best, rep);
   for (int r = 0; r < st->nrecords; r++)
     for (int c = 0; c < st->record[r].nch; c++) fr->source[r][c] = source[r][c];
-  /* the objective at the start, with the final noise */
-  csEvaluator e;
-  if (!cs_eval_init(&e, st, noise, opt->cancel)) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
-  csOutcome a;
-  cs_eval_at(&e, rep->x_start, 0, &a, NULL);
-  rep->f_start = a.f;
-  cs_eval_at(&e, rep->x_best, 0, &a, NULL);
-  if (a.ok) rep->f_best = a.f;
-  cs_eval_free(&e);
+  /* the objectives at the start and at the best point, with the final
+   * noise (the two on the threads) */
+  int N = cs_fit_size(st), ok2[2];
+  double x2[2][CS_MAX_VARS], *R2 = malloc(sizeof(double) * 2 * (size_t)(N ? N : 1));
+  if (!R2) return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
+  memcpy(x2[0], rep->x_start, sizeof x2[0]), memcpy(x2[1], rep->x_best, sizeof x2[1]);
+  cs_fit_batch(works, threads, 2, (const double (*)[CS_MAX_VARS])x2, R2, ok2, NULL);
+  double f2[2] = {0, 0};
+  for (int p = 0; p < 2; p++)
+    for (int i = 0; ok2[p] && i < N; i++) f2[p] += R2[(size_t)p * N + i] * R2[(size_t)p * N + i];
+  free(R2);
+  rep->f_start = ok2[0] ? f2[0] : CS_OPTIM_PENALTY;
+  if (ok2[1]) rep->f_best = f2[1];
   double ubest[CS_MAX_VARS];
   for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
   /* interrupted: no Jacobian from simulations that stop at once */

@@ -282,8 +282,8 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
   o->algorithm = -1;
   o->local = -1;
   o->maxeval = 200;
-  o->xtol_rel = 1e-4;
-  o->ftol_rel = 1e-8;
+  o->xtol_rel = CS_OPT_XTOL_DEFAULT;
+  o->ftol_rel = CS_OPT_FTOL_DEFAULT;
   o->starts = 1;
   for (int i = 0; i < ini->n; i++) {
     if (strcmp(ini->e[i].section, "optimize") != 0) continue;
