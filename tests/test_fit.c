@@ -539,7 +539,7 @@ static void spring_start(void) {
   csStudy *st = load("pull.ini");
   double x[CS_MAX_VARS], xc[CS_MAX_VARS];
   char note[4000];
-  CHECK(st && cs_fit_data_start(st, x, xc, note, sizeof note, &err) == CS_OK, "the spring pull's start: %s", err.msg);
+  CHECK(st && cs_fit_data_start(st, x, xc, 2, note, sizeof note, &err) == CS_OK, "the spring pull's start: %s", err.msg);
   if (st) {
     double e_curve = fabs(log(xc[5] / r.lugre.v_s)), e_start = fabs(log(x[5] / r.lugre.v_s));
     NOTE("spring pull's v_s: truth %g, the curve's %g, the start's %g; F_s %g (truth %g)", r.lugre.v_s, xc[5], x[5],

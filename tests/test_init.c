@@ -70,12 +70,12 @@ int main(void) {
     memset(&smp, 0, sizeof smp);
     CHECK(cs_inv_add(&smp, v, F, NULL, N) == 0, "adding samples failed");
     double c[4] = {0};
-    CHECK(cs_inv_stribeck(&smp, 1e-5, 1, NAN, c) == 0, "no Stribeck curve from a steady table");
+    CHECK(cs_inv_stribeck(&smp, 1e-5, 1, NAN, 2, c) == 0, "no Stribeck curve from a steady table");
     CHECK(fabs(c[0] / fc - 1) < 1e-4 && fabs(c[1] / fs - 1) < 1e-4 && fabs(c[2] / vs - 1) < 1e-3 &&
               fabs(c[3] / s2 - 1) < 1e-4,
           "steady table: F_c %.6g F_s %.6g v_s %.6g sigma2 %.6g (truth 2.5 3.5 0.003 1.2)", c[0], c[1], c[2], c[3]);
     /* with F_s given, the rest */
-    CHECK(cs_inv_stribeck(&smp, 1e-5, 1, fs, c) == 0 && fabs(c[0] / fc - 1) < 1e-4 && fabs(c[2] / vs - 1) < 1e-3,
+    CHECK(cs_inv_stribeck(&smp, 1e-5, 1, fs, 1, c) == 0 && fabs(c[0] / fc - 1) < 1e-4 && fabs(c[2] / vs - 1) < 1e-3,
           "steady table with F_s given: F_c %.6g v_s %.6g", c[0], c[2]);
     cs_inv_samples_free(&smp);
   }

@@ -120,8 +120,10 @@ typedef struct {
  * where the data give them (init = inverse, or auto with a rig record)
  * the inverse model's estimate, said in note (empty: the given start);
  * x_curve (NULL: not wanted) the estimate before its refinements (the
- * law along imposed motion, the shot cycles), x itself when none ran */
-csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, char *note, size_t n, csError *err);
+ * law along imposed motion, the shot cycles), x itself when none ran;
+ * on `threads` threads (the same estimate on any count) */
+csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t n,
+                           csError *err);
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,
                       csError *err);

@@ -344,7 +344,8 @@ static void describe_optim(const csStudy *st) {
     double x[CS_MAX_VARS];
     char note[600];
     csError e;
-    if (cs_fit_data_start(st, x, NULL, note, sizeof note, &e) == CS_OK && note[0]) printf("  %s\n", note);
+    if (cs_fit_data_start(st, x, NULL, cs_thread_count(0), note, sizeof note, &e) == CS_OK && note[0])
+      printf("  %s\n", note);
   }
   if (st->opt.nhorizons > 0) {
     printf("  horizons: the first");

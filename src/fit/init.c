@@ -284,7 +284,7 @@ static double curve_at(curve_ctx *k, double vs, double out[4]) {
   return stats.sigma;
 }
 
-int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs_fixed, double out[4]) {
+int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs_fixed, int threads, double out[4]) {
   gsl_set_error_handler_off(); /* GSL reports by status codes, never aborts */
   int m = 0;
   for (int i = 0; i < s->n; i++) m += isfinite(s->v[i]) && s->v[i] != 0.0;
@@ -311,7 +311,7 @@ int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs
   /* a log grid of v_s (its points on the threads, the best the first of
    * the lowest: the same whatever the thread count) */
   int failed = 0;
-#pragma omp parallel if (!status && G >= 8)
+#pragma omp parallel num_threads(threads > 1 ? threads : 1) if (!status && G >= 8 && threads > 1)
   {
     curve_ctx k = shared;
     int ok = !status && curve_alloc(&k) == 0;
@@ -1056,7 +1056,7 @@ static int vs_profile(shoot_list *L, const int fitf[6], const double lo[6], cons
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
  * appended to note (len of it so far); the note's new length */
 static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, shoot_list *shoot, int have_curve,
-                     int have_stiff, int records, char *note, size_t nnote, size_t len) {
+                     int have_stiff, int records, int threads, char *note, size_t nnote, size_t len) {
   static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
   const csLuGre *L = &st->base->rig.lugre;
   double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
@@ -1078,8 +1078,14 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
     memcpy(tg, th, sizeof tg);
     for (int q = 0; q < 6; q++)
       if (fit[q]) tg[q] = st->var[jq[q]].start;
-    int a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, 0, &rms) == 0;
-    int b = cs_inv_dynamic(tracks, fit, lo, hi, tg, 0, &rg) == 0;
+    int a = 0, b = 0;
+#pragma omp parallel sections num_threads(threads > 1 ? 2 : 1) if (have_curve && threads > 1)
+    {
+#pragma omp section
+      a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, 0, &rms) == 0;
+#pragma omp section
+      b = cs_inv_dynamic(tracks, fit, lo, hi, tg, 0, &rg) == 0;
+    }
     if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
     dyn = a || b;
     /* then the law on the cubic the simulation imposes, in substeps (the
@@ -1131,7 +1137,8 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
   return len;
 }
 
-csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, char *note, size_t nnote, csError *err) {
+csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t nnote,
+                              csError *err) {
   note[0] = '\0';
   csInvSamples s;
   csInvTracks tracks;
@@ -1159,7 +1166,7 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, cha
   double vs_lo = jv >= 0 ? st->var[jv].lo : st->base->rig.lugre.v_s;
   double vs_hi = jv >= 0 ? st->var[jv].hi : st->base->rig.lugre.v_s;
   int have_curve = records > 0 && (jc >= 0 || js >= 0 || jv >= 0 || j2 >= 0) &&
-                   cs_inv_stribeck(&s, fmax(vs_lo, 1e-9), fmax(vs_hi, 1e-9), have_break ? fs_break : NAN, curve) == 0;
+                   cs_inv_stribeck(&s, fmax(vs_lo, 1e-9), fmax(vs_hi, 1e-9), have_break ? fs_break : NAN, threads, curve) == 0;
   /* what the curve can be trusted for: all of it with a breakaway (F_s) or
    * imposed speeds swept through the Stribeck region; from force records
    * alone F_c and sigma2 only (their slides cross the region too fast),
@@ -1193,7 +1200,7 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, cha
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
   /* then the whole law along the measured motion, from there */
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
-  refine(st, x, &tracks, &shoot, have_curve, have_stiff, records, note, nnote, len);
+  refine(st, x, &tracks, &shoot, have_curve, have_stiff, records, threads, note, nnote, len);
   shoot_free(&shoot);
   cs_inv_tracks_free(&tracks);
   cs_inv_samples_free(&s);

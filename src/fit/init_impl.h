@@ -36,8 +36,9 @@ void cs_inv_samples_free(csInvSamples *s);
 
 /* the steady Stribeck curve fitted to the sliding samples, v_s searched in
  * [vs_lo, vs_hi], F_s given (fs_fixed) or fitted (NAN): out = F_c, F_s,
- * v_s, sigma2; 0, or -1 (too few samples, no curve with positive levels) */
-int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs_fixed, double out[4]);
+ * v_s, sigma2, the grid of v_s on `threads` threads (the same result on
+ * any count); 0, or -1 (too few samples, no curve with positive levels) */
+int cs_inv_stribeck(const csInvSamples *s, double vs_lo, double vs_hi, double fs_fixed, int threads, double out[4]);
 
 /* the breakaway force: the median over the stick-slip cycles (a stick
  * phase to the next of the same record) of their largest |F| (about F_s at
@@ -81,6 +82,7 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
  * x (clamped into their bounds), the others left as given; what was done
  * into note (empty: nothing).  CS_OK, or an error when out of memory. */
-csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, char *note, size_t nnote, csError *err);
+csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t nnote,
+                              csError *err);
 
 #endif
