@@ -126,7 +126,8 @@ void cli_optim_progress(void *user, int evals, int failed, double best, double e
 void cli_optim_summary(const csStudy *st, const csOptimReport *rep, int written, int report);
 int cli_report_failed(const char *dir, const csError *rerr, int rc);
 void cli_optim_notice(void *user, const char *text);
-void cli_describe_study(const csStudy *st);
+/* the study as read; with_start: a fit's start from the data too (check) */
+void cli_describe_study(const csStudy *st, int with_start);
 int cli_list_bare_angles(const char *file, int study, int shown);
 void cli_window_note(const csStudy *st);
 

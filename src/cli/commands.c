@@ -263,7 +263,7 @@ int cli_cmd_check(int argc, char **argv) {
     return EXIT_BAD_INPUT;
   }
   if ((rc = cli_load_study(o.file, &st))) return rc;
-  cli_describe_study(st);
+  cli_describe_study(st, 1);
   cli_window_note(st);
   int bare = cli_list_bare_angles(o.file, 1, 0);
   cli_list_bare_angles(st->model_file, 0, bare);
@@ -333,7 +333,7 @@ int cli_cmd_run(int argc, char **argv) {
     return EXIT_BAD_INPUT;
   }
   if ((rc = cli_load_study(o.file, &st))) return rc;
-  cli_describe_study(st);
+  cli_describe_study(st, 0);
   progress_state ps = {isatty(2), 0, 0.0};
   if ((rc = study_output(st, o.max_output, 0))) {
     /* said */

@@ -299,7 +299,7 @@ void cli_optim_notice(void *user, const char *text) {
   fflush(stderr);
 }
 
-static void describe_optim(const csStudy *st) {
+static void describe_optim(const csStudy *st, int with_start) {
   printf("study %s (%s): %d variable%s, %s", st->name, cs_study_kind(st->kind)->name, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
@@ -340,7 +340,7 @@ static void describe_optim(const csStudy *st) {
     printf("\n");
     if (rec->note[0]) printf("    note: %s\n", rec->note);
   }
-  if (st->kind == CS_KIND_FIT) {
+  if (st->kind == CS_KIND_FIT && with_start) { /* (a run says it in its summary, with its objective) */
     double x[CS_MAX_VARS];
     char note[600];
     csError e;
@@ -354,9 +354,9 @@ static void describe_optim(const csStudy *st) {
   }
 }
 
-void cli_describe_study(const csStudy *st) {
+void cli_describe_study(const csStudy *st, int with_start) {
   if (cs_study_kind(st->kind)->optimises) {
-    describe_optim(st);
+    describe_optim(st, with_start);
     return;
   }
   printf("study %s (%s, %s): %d sweep point%s x %d variant%s = %d case%s\n", st->name, cs_study_kind(st->kind)->name, cs_sweep_mode_name(st->mode),
