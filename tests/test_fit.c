@@ -336,6 +336,41 @@ static void lsq_and_bobyqa(void) {
   CHECK(worst < 0.01, "least squares and BOBYQA reach the same optimum (%.3g standard errors apart)", worst);
 }
 
+/* least squares started at their own optimum stop after one Jacobian
+ * (n + 1 evaluations: the Gauss-Newton step left is below 0.05 standard
+ * errors), say converged, and stay there (GSL's tests alone take more) */
+static void stop_at_optimum(void) {
+  const char *base = "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\nnoise = 0.005\n";
+  char text[1200];
+  snprintf(text, sizeof text, "%s[variables]\nrig.sigma2 = 1.0, 0, 5\nrig.fc = 0.7, 0.1, 3\nrig.fs = 1.1, 0.1, 3\n"
+           "rig.vs = 4e-3, 1e-4, 1e-1, log\n[optimize]\ninit = given\n", base);
+  write_file("stop_a.ini", text);
+  csStudy *st = load("stop_a.ini");
+  csOptimReport a, b;
+  if (!st || !fit(st, "o_stop_a", &a)) {
+    cs_study_free(st);
+    return;
+  }
+  CHECK(a.search_evals > 5, "the search from the given start took %d evaluations", a.search_evals);
+  snprintf(text, sizeof text, "%s[variables]\nrig.sigma2 = %.17g, 0, 5\nrig.fc = %.17g, 0.1, 3\nrig.fs = %.17g, 0.1, 3\n"
+           "rig.vs = %.17g, 1e-4, 1e-1, log\n[optimize]\ninit = given\n", base, a.x_best[0], a.x_best[1],
+           a.x_best[2], a.x_best[3]);
+  write_file("stop_b.ini", text);
+  csStudy *st2 = load("stop_b.ini");
+  if (st2 && fit(st2, "o_stop_b", &b)) {
+    double worst = 0;
+    for (int j = 0; j < 4; j++) worst = fmax(worst, fabs(b.x_best[j] - a.x_best[j]) / a.fit.std[j]);
+    CHECK(b.search_evals == 5, "from its optimum the search took %d evaluations, not 5 (one Jacobian)",
+          b.search_evals);
+    CHECK(b.fit.verdict == CS_FIT_CONVERGED && worst < 0.05, "from its optimum: verdict %d, %.3g standard errors away",
+          (int)b.fit.verdict, worst);
+    NOTE("least squares from the given start: %d evaluations in the search; from its optimum: %d, %.2g SE away",
+         a.search_evals, b.search_evals, worst);
+  }
+  cs_study_free(st2);
+  cs_study_free(st);
+}
+
 /* 5. the spring-pulled mass: CVODE reproduces the classic experiment's
  * stick-slip period (RK4 at 1e-5 s), and the rig's CVODE against RK4 */
 static int on_sample(void *user, const csRigSample *s) {
@@ -561,6 +596,7 @@ int main(void) {
   crane_kind();
   several_records();
   lsq_and_bobyqa();
+  stop_at_optimum();
   spring_period();
   inertia();
   kinds_table();
