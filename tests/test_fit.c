@@ -200,6 +200,30 @@ static void crane_kind(void) {
     CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "crane record recovers mu_k, mu_s: %g %g", mk, ms);
   }
   cs_study_free(st);
+  /* the same at the default tolerance (sim.rtol 1e-5, not the study's):
+   * the fit tightens it before the search, and everything after the search
+   * (the files, the manifest) reads the tightened study, which lives until
+   * the end of the run (it was freed before the manifest was written) */
+  write_file("fit_slew_t.ini", "[study]\nname = slew_t\nkind = fit\nmodel = slew_model.ini\n"
+                               "[sim]\nintegrator = cvode\n"
+                               "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
+                               "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n");
+  st = load("fit_slew_t.ini");
+  if (st && fit(st, "o_slew_t", &r)) {
+    double mk = check_fitted(st, &r, "lugre.j2.mu_k"), ms = check_fitted(st, &r, "lugre.j2.mu_s");
+    CHECK(strstr(r.tol_note, "sim.rtol 1e-05 -> ") != NULL, "the default tolerance was not tightened: '%s'", r.tol_note);
+    CHECK(fabs(mk / 0.10 - 1) < 0.005 && fabs(ms / 0.15 - 1) < 0.005, "at the tightened tolerance: %g %g", mk, ms);
+    char man[700];
+    snprintf(man, sizeof man, "%s/o_slew_t/manifest.ini", root);
+    FILE *f = fopen(man, "r");
+    char line[400];
+    int status = 0;
+    while (f && fgets(line, sizeof line, f)) status |= strncmp(line, "state = complete", 16) == 0;
+    if (f) fclose(f);
+    CHECK(status, "%s does not say state = complete", man);
+    NOTE("crane record at the default tolerance: %s; %d evaluations, %.1f s", r.tol_note, r.evals, r.wall);
+  }
+  cs_study_free(st);
   /* the same in two stages: the first 40 % of the record, then all of it */
   write_file("fit_slew_h.ini", "[study]\nname = slew_h\nkind = fit\nmodel = slew_model.ini\n"
                                "[sim]\nintegrator = cvode\nrtol = 1e-7\natol = 1e-8\n"

@@ -677,8 +677,8 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   rep->search_evals = start_evals;
   free(u0), free(perm), free(outs), free(noise);
   free_works(works, rep->threads);
-  free(tuned);
   if (!lead) { /* done: rank 0 reports */
+    free(tuned);
     cs_mpi_scratch_remove(rep->dir);
     memset(rep, 0, sizeof *rep);
     return CS_OK;
@@ -687,5 +687,6 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   if (s == CS_OK && opt->cancel && *opt->cancel) s = cs_error_set(err, CS_ERR_CANCELLED, "", "interrupted");
   csError merr;
   cs_write_optim_manifest(&res, st, rep, s, err, 1, &merr);
+  free(tuned); /* st may be the tuned study: freed only once nothing reads it */
   return s;
 }
