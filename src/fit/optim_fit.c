@@ -523,6 +523,9 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   /* interrupted: no Jacobian from simulations that stop at once */
   rep->interrupted = opt->cancel && *opt->cancel;
   csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, rep, ubest, err);
+  /* a signal during the polish stops its simulations: interrupted, not a
+   * Jacobian that failed */
+  if (!rep->interrupted && opt->cancel && *opt->cancel) rep->interrupted = 1, s = CS_OK, cs_error_clear(err);
   if (rep->interrupted) fr->have_jacobian = 0;
   if (cs_mpi_rank() > 0) return CS_OK;
   if (s != CS_OK) { /* no standard errors, but the values stand */
