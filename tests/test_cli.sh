@@ -174,10 +174,10 @@ sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels
 expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squares fit: .* the fit needs rig.rtol <= 0.0001" -- \
   "$exe" run "$tmp/tol.ini" --out "$tmp/tol"
 # a fit stopped by a signal says so in its verdict, and takes no Jacobian from simulations that stop at once
-# (on a fast machine the signal comes during the search, on a slow one before its first evaluation: both say
+# (the signal at 2 s: the whole fit takes about 4 s here; on a fast machine it comes during the search, on a slow one before its first evaluation: both say
 # interrupted, exit 130, and neither blames a Jacobian; on a loaded one before any evaluation is done:
 # "error: interrupted after 0 evaluations")
-out=$(timeout --preserve-status -s INT 4 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
+out=$(timeout --preserve-status -s INT 2 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
 [ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted|error: interrupted after [0-9]+ evaluations" <<<"$out" &&
   ! grep -q "the Jacobian at the end point could not be taken" <<<"$out" && ok ||
   bad "an interrupted fit (exit $rc) did not say so, or blamed a Jacobian: $out"
