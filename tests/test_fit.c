@@ -169,6 +169,11 @@ static void rig_kinds(void) {
   free(t), free(v), free(x), free(u), free(ts);
 }
 
+/* the slew's record and the two variables fitted, common to its studies */
+#define SLEW_FIT                                                                                  \
+  "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"                        \
+  "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n"
+
 /* 2. a crane record: mu_k, mu_s of the slew bearing from psi2 and tdr2 of a
  * slew made by RK4 at 1e-5 s, fitted with CVODE */
 static void crane_kind(void) {
@@ -189,8 +194,7 @@ static void crane_kind(void) {
   cs_sim_free(sim);
   write_file("fit_slew.ini", "[study]\nname = slew\nkind = fit\nmodel = slew_model.ini\n"
                              "[sim]\nintegrator = cvode\nrtol = 1e-7\natol = 1e-8\n"
-                             "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
-                             "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n");
+                             SLEW_FIT);
   csStudy *st = load("fit_slew.ini");
   csOptimReport r;
   if (st && fit(st, "o_slew", &r)) {
@@ -206,8 +210,7 @@ static void crane_kind(void) {
    * the end of the run (it was freed before the manifest was written) */
   write_file("fit_slew_t.ini", "[study]\nname = slew_t\nkind = fit\nmodel = slew_model.ini\n"
                                "[sim]\nintegrator = cvode\n"
-                               "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
-                               "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n");
+                               SLEW_FIT);
   st = load("fit_slew_t.ini");
   if (st && fit(st, "o_slew_t", &r)) {
     double mk = check_fitted(st, &r, "lugre.j2.mu_k"), ms = check_fitted(st, &r, "lugre.j2.mu_s");
@@ -227,8 +230,7 @@ static void crane_kind(void) {
   /* the same in two stages: the first 40 % of the record, then all of it */
   write_file("fit_slew_h.ini", "[study]\nname = slew_h\nkind = fit\nmodel = slew_model.ini\n"
                                "[sim]\nintegrator = cvode\nrtol = 1e-7\natol = 1e-8\n"
-                               "[data]\nfile = slew_ts.csv\nchannels = psi2, tdr2\nnoise = 1e-5, 20\n"
-                               "[variables]\nlugre.j2.mu_k = 0.12, 0.05, 0.3\nlugre.j2.mu_s = 0.18, 0.05, 0.4\n"
+                               SLEW_FIT
                                "[optimize]\nhorizons = 0.4, 1\n");
   st = load("fit_slew_h.ini");
   if (st && fit(st, "o_slew_h", &r)) {
