@@ -109,6 +109,7 @@ typedef struct {
   char tol_note[600];           /* the integrator's tolerance chosen for the
                                    differences, or why the study's is too coarse */
   int tol_coarse;               /* the study's tolerance is too coarse for them */
+  int tol_pinned;               /* the study sets its tolerances: the fit keeps them */
   int fail_count;               /* evaluations that failed with the most frequent reason */
   char fail_reason[300];        /* that reason (one example of it) */
   char history[700];            /* what the history is: "history.csv" or why

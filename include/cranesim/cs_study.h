@@ -69,13 +69,16 @@ typedef struct { int metric; int upper; double limit; int line; } csConstraint;
  * standard errors (lsq.c) */
 #define CS_OPT_XTOL_DEFAULT 1e-4
 #define CS_OPT_FTOL_DEFAULT 1e-8
+/* the default maxeval of a least-squares fit: this many steps of n + 1 */
+#define CS_LSQ_STEPS 150
 
 typedef struct {
   int lsq;                   /* 1: least squares (GSL trust-region
                                 Levenberg-Marquardt), the default of a fit */
   int algorithm;             /* nlopt_algorithm, when not lsq */
   int local;                 /* polish after a global algorithm, -1: none */
-  int maxeval;               /* per start (and per phase) */
+  int maxeval;               /* per start (and per phase); default 200, least
+                                squares CS_LSQ_STEPS (n + 1) */
   double maxtime;            /* s per start, 0: no limit */
   double xtol_rel, ftol_rel;
   int starts;                /* local searches from several starts, in parallel;

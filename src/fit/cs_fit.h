@@ -32,6 +32,22 @@ int cs_fit_offset(const csStudy *st, int r);
 /* sqrt(weight_r / n_r): record r's scale in the fit vector */
 double cs_fit_scale(const csStudy *st, int r);
 
+/* how far apart two fit vectors of st are in units of the noise: the root
+ * of the sum of squared differences of the unscaled residuals (a step of
+ * one standard error along a parameter alone moves about 1) */
+double cs_fit_change(const csStudy *st, const double *R1, const double *R0);
+
+/* a difference quotient's step (its own, for each variable): when a
+ * column moves the residuals by more than CS_FIT_DIFF_MAX noise units
+ * (cs_fit_change) the step is a secant over that many standard errors,
+ * not a slope (a spring pull's x at 1e-7 m sees F_c to 1e-7 relative:
+ * 1e-4 of the range is 7000 of its standard errors, across the slips'
+ * timing), so it shrinks to move them by CS_FIT_DIFF_TARGET, never below
+ * CS_FIT_DIFF_FLOOR of the range (where the integrator's error shows) */
+#define CS_FIT_DIFF_MAX 30000.0
+#define CS_FIT_DIFF_TARGET 3000.0
+#define CS_FIT_DIFF_FLOOR 1e-9
+
 typedef struct csFitWork csFitWork;
 csFitWork *cs_fit_work_create(const csStudy *st, const csFitNoise *noise,
                               const volatile int *cancel);

@@ -48,6 +48,20 @@ double cs_fit_scale(const csStudy *st, int r) {
   return sqrt(rec->weight / rec->nres);
 }
 
+double cs_fit_change(const csStudy *st, const double *R1, const double *R0) {
+  double ss = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    int off = cs_fit_offset(st, r);
+    double a = cs_fit_scale(st, r);
+    if (off < 0 || !(a > 0)) continue;
+    for (int k = off; k < off + st->record[r].nres; k++) {
+      double d = (R1[k] - R0[k]) / a;
+      ss += d * d;
+    }
+  }
+  return sqrt(ss);
+}
+
 /* ---- one thread's work ---------------------------------------------------------- */
 
 /* a simulated time series of a crane record's channels */

@@ -666,15 +666,20 @@ static int shoot_add(shoot_list *L, const csRecord *rec, const double *t, const 
   double vmax = 0;
   for (int i = 0; i < m; i++) vmax = fmax(vmax, fabs(v[i]));
   if (!(vmax > 0)) return 0;
-  double prev = NAN;
+  double prev = NAN, fastest = 0;
   int a = -1;
   for (int i = 0; i <= m; i++) {
     int stuck = i < m && fabs(v[i]) < INV_STICK * vmax;
+    if (i < m) fastest = fmax(fastest, fabs(v[i]));
     if (stuck && a < 0) a = i;
     if (stuck || a < 0) continue;
     int mid = (a + i - 1) / 2, len = i - a;
     a = -1;
     if (len < INV_SHOOT_MIN_STICK) continue;
+    /* a stick phase that the noise split (no slip since the last one's
+     * middle) goes on: the cycle runs to the next one */
+    if (isfinite(prev) && fastest < INV_BREAK_SLIP * vmax) continue;
+    fastest = 0;
     if (isfinite(prev)) {
       if (L->n == L->cap) {
         int cap = L->cap ? 2 * L->cap : 16;
@@ -915,7 +920,7 @@ static int channel_samples(const csRecord *rec, int c, double *t, double *y) {
 
 /* one record's friction samples into s: 1 when it gave some, 0 when its
  * kind or channels give none, -1 when out of memory */
-static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr, shoot_list *sh) {
+static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr, csInvTracks *mtr, shoot_list *sh) {
   const csRecordKindInfo *ki = cs_record_kind(rec->kind);
   if (!ki || rec->kind == CS_REC_CRANE || rec->role != CS_ROLE_FIT) return 0;
   const csRig *rig = &rec->model->rig;
@@ -972,6 +977,15 @@ static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr,
      * breakaway: a force record's mass creeps along the Stribeck curve's
      * falling branch and breaks away below F_s */
     got = !fail && m >= 8 && cs_inv_add(s, v, F, pull ? x : NULL, m) == 0;
+    /* a spring pull's measured motion, for the law along it (a candidate:
+     * where the slips are slow, k/m and not a force step, the smoothed
+     * acceleration gives the friction force; where the bristles are stiff
+     * the noise of the differentiated velocity biases it); the ends, where
+     * the smoothing is one-sided, left out */
+    int e0 = 0, e1 = m;
+    while (pull && e0 < m && t[e0] < t[0] + INV_KERNEL_SIGMAS * INV_SMOOTH_S) e0++;
+    while (pull && e1 > e0 && t[e1 - 1] > t[m - 1] - INV_KERNEL_SIGMAS * INV_SMOOTH_S) e1--;
+    if (got && pull && e1 - e0 >= 8 && cs_inv_track_add(mtr, t + e0, v + e0, F + e0, e1 - e0) != 0) fail = 1;
     /* the cycles, each simulated from its measured start */
     if (got && shoot_add(sh, rec, t, x, v, F, m) != 0) fail = 1;
   }
@@ -1055,7 +1069,8 @@ static int vs_profile(shoot_list *L, const int fitf[6], const double lo[6], cons
 /* the curve's estimate in x refined: the whole law along imposed motion
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
  * appended to note (len of it so far); the note's new length */
-static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, shoot_list *shoot, int have_curve,
+static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, const csInvTracks *mtracks,
+                     shoot_list *shoot, int have_curve,
                      int have_stiff, int records, int threads, char *note, size_t nnote, size_t len) {
   static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
   const csLuGre *L = &st->base->rig.lugre;
@@ -1068,8 +1083,9 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
     if (fit[q]) th[q] = x[jq[q]], lo[q] = st->var[jq[q]].lo, hi[q] = st->var[jq[q]].hi;
     else lo[q] = hi[q] = th[q];
   }
-  /* imposed motion: the law along it (an equation error, no simulation);
-   * a simulated mass: its cycles shot from their measured starts */
+  /* imposed motion and a spring pull's measured motion: the law along it
+   * (an equation error, no simulation); a simulated mass: its cycles shot
+   * from their measured starts */
   /* from the curve's estimate and from the given start, the better kept
    * (milliseconds each; a poor curve can lead the first into a local minimum) */
   int dyn = 0;
@@ -1100,6 +1116,24 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
                             records > 1 ? "s" : "");
   if (dyn && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; the law along the imposed motion (RMS %.3g N)", rms);
+  /* a spring pull's measured motion: the law along it, kept when its
+   * cycles, shot, follow the data better than from what there is so far */
+  int measured = 0;
+  if (nfit > 0 && mtracks->ntrack > 0 && shoot->n > 0 && (have_curve || have_stiff || dyn)) {
+    double tm[6], rm, rf;
+    memcpy(tm, th, sizeof tm);
+    measured = cs_inv_dynamic(mtracks, fit, lo, hi, tm, 0, &rm) == 0;
+    if (measured && cs_inv_dynamic(mtracks, fit, lo, hi, tm, 1, &rf) == 0) rm = rf;
+    double c0 = measured ? shoot_cost(shoot, lo, hi, th) : INFINITY, c1 = measured ? shoot_cost(shoot, lo, hi, tm) : INFINITY;
+    shoot_reset(shoot);
+    measured = measured && c1 < c0;
+    if (measured) {
+      memcpy(th, tm, sizeof tm);
+      if (len < nnote)
+        len += (size_t)snprintf(note + len, nnote - len, "; the law along the measured motion (RMS %.3g N; its cycles "
+                                "shot %.3g noise against %.3g before)", rm, sqrt(c1), sqrt(c0));
+    }
+  }
   double th1[6];
   memcpy(th1, th, sizeof th);
   /* a spring pull's cycles: F_c and F_s first from the spring force's
@@ -1116,7 +1150,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
     shoot_reset(shoot);
     shoot->features = 0;
     /* v_s profiled where nothing better gives it: imposed motion's law does */
-    grid = fit[5] && !dyn ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
+    grid = fit[5] && !dyn && !measured ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
   }
   if (grid && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
@@ -1128,8 +1162,8 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, sh
       len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
                               dyn ? ", then" : ";", shoot->n, rms);
   }
-  if ((dyn || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
-  for (int q = 0; q < 6 && (dyn || shot); q++)
+  if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
+  for (int q = 0; q < 6 && (dyn || measured || shot); q++)
     if (fit[q]) {
       x[jq[q]] = clamp_to(&st->var[jq[q]], th[q]);
       if (len < nnote) len += (size_t)snprintf(note + len, nnote - len, " %s %.4g", names[q], x[jq[q]]);
@@ -1141,19 +1175,21 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int
                               csError *err) {
   note[0] = '\0';
   csInvSamples s;
-  csInvTracks tracks;
+  csInvTracks tracks, mtracks;
   shoot_list shoot;
   memset(&s, 0, sizeof s);
   memset(&tracks, 0, sizeof tracks);
+  memset(&mtracks, 0, sizeof mtracks);
   memset(&shoot, 0, sizeof shoot);
   int records = 0, imposed = 0;
   for (int r = 0; r < st->nrecords; r++) {
-    int g = record_samples(&st->record[r], &s, &tracks, &shoot);
+    int g = record_samples(&st->record[r], &s, &tracks, &mtracks, &shoot);
     int k = st->record[r].kind;
     imposed += g > 0 && (k == CS_REC_RIG_STEADY || k == CS_REC_RIG_VELOCITY || k == CS_REC_RIG_DISPLACEMENT);
     if (g < 0) {
       cs_inv_samples_free(&s);
       cs_inv_tracks_free(&tracks);
+      cs_inv_tracks_free(&mtracks);
       shoot_free(&shoot);
       return cs_error_set(err, CS_ERR_NOMEM, "optimize.init", "out of memory");
     }
@@ -1200,9 +1236,10 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
   /* then the whole law along the measured motion, from there */
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
-  refine(st, x, &tracks, &shoot, have_curve, have_stiff, records, threads, note, nnote, len);
+  refine(st, x, &tracks, &mtracks, &shoot, have_curve, have_stiff, records, threads, note, nnote, len);
   shoot_free(&shoot);
   cs_inv_tracks_free(&tracks);
+  cs_inv_tracks_free(&mtracks);
   cs_inv_samples_free(&s);
   return CS_OK;
 }

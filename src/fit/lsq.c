@@ -20,6 +20,10 @@
 /* the step of a difference quotient: this fraction of the variable's range
  * in the search space */
 #define LSQ_STEP 1e-4
+/* batches of one Jacobian's columns at most: the first, then those whose
+ * point failed (the other side) or moved the residuals too far (a smaller
+ * step, CS_FIT_DIFF_MAX) */
+#define LSQ_DIFF_PASSES 4
 
 /* the search stops when the Gauss-Newton step left is below this many of
  * the standard errors its own Jacobian gives (the fit's conclusion then
@@ -48,6 +52,7 @@ typedef struct {
   int *ok;
   char (*why)[300];
   double f_start;              /* the objective at the search's start (inf: not yet) */
+  double step[CS_MAX_VARS];    /* each variable's difference step in u (gsl_df) */
 } lsq_ctx;
 
 /* u from p, and du/dp */
@@ -120,49 +125,61 @@ static const double *base_residuals(lsq_ctx *c, const gsl_vector *pv) {
 }
 
 /* the Jacobian d R / d p: forward differences in u (backward at the upper
- * end of the range), the n columns as one batch; a column whose point
- * fails is taken on the other side (a second batch of those columns), and
- * is zero only when both sides fail */
+ * end of the range), the n columns as one batch, each with its variable's
+ * own step (c->step: CS_FIT_DIFF_MAX); a column whose point fails is taken
+ * on the other side, and one that moves the residuals too far again with
+ * a smaller step (further batches of those columns only); a column is
+ * zero only when both sides fail */
 static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   lsq_ctx *c = data;
   if (cancelled(c->l)) return GSL_EBADFUNC;
   const double *R0 = base_residuals(c, pv);
   if (!R0) return GSL_ENOMEM;
   double u0[CS_MAX_VARS], h[CS_MAX_VARS], (*u)[CS_MAX_VARS] = malloc(sizeof *u * (size_t)c->n);
-  if (!u) return GSL_ENOMEM;
-  for (int j = 0; j < c->n; j++) u0[j] = u_of(c, j, gsl_vector_get(pv, (size_t)j));
-  for (int j = 0; j < c->n; j++) {
-    memcpy(u[j], u0, sizeof u0);
-    h[j] = LSQ_STEP * (c->hi[j] - c->lo[j]);
-    if (u0[j] + h[j] > c->hi[j]) h[j] = -h[j];
-    u[j][j] = u0[j] + h[j];
-  }
   double *R0c = malloc(sizeof(double) * (size_t)c->N);
-  if (R0c) memcpy(R0c, R0, sizeof(double) * (size_t)c->N); /* the batch reuses the buffers */
+  if (!u || !R0c) {
+    free(u), free(R0c);
+    return GSL_ENOMEM;
+  }
+  memcpy(R0c, R0, sizeof(double) * (size_t)c->N); /* the batches reuse the buffers */
+  int col[CS_MAX_VARS], flipped[CS_MAX_VARS] = {0}, m = c->n;
+  for (int j = 0; j < c->n; j++) {
+    u0[j] = u_of(c, j, gsl_vector_get(pv, (size_t)j));
+    h[j] = u0[j] + c->step[j] > c->hi[j] ? -c->step[j] : c->step[j];
+    col[j] = j;
+  }
   int phase = c->l->phase == CS_PHASE_HORIZON ? CS_PHASE_HORIZON : CS_PHASE_JACOBIAN;
-  int col[CS_MAX_VARS], nretry = 0;
-  evaluate(c, c->n, (const double (*)[CS_MAX_VARS])u, phase);
-  for (int pass = 0; pass < 2 && R0c; pass++) {
-    int m = pass == 0 ? c->n : nretry, again = 0;
+  for (int pass = 0; m > 0 && pass < LSQ_DIFF_PASSES; pass++) {
     for (int k = 0; k < m; k++) {
-      int j = pass == 0 ? k : col[k];
+      memcpy(u[k], u0, sizeof u0);
+      u[k][col[k]] = u0[col[k]] + h[col[k]];
+    }
+    evaluate(c, m, (const double (*)[CS_MAX_VARS])u, phase);
+    int again = 0;
+    for (int k = 0; k < m; k++) {
+      int j = col[k];
       const double *Rj = c->R + (size_t)k * (size_t)c->N;
-      double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];
-      if (!c->ok[k] && pass == 0) { /* the other side, in the second batch */
+      double range = c->hi[j] - c->lo[j], floor = CS_FIT_DIFF_FLOOR * range;
+      double moved = c->ok[k] ? cs_fit_change(c->l->st, Rj, R0c) : 0;
+      int last = pass + 1 == LSQ_DIFF_PASSES;
+      if (!c->ok[k] && !flipped[j] && !last) { /* the other side */
+        flipped[j] = 1, h[j] = -h[j];
         col[again++] = j;
         continue;
       }
+      if (c->ok[k] && moved > CS_FIT_DIFF_MAX && fabs(h[j]) > floor && !last) { /* a secant: a smaller step */
+        c->step[j] = fmax(fabs(h[j]) * CS_FIT_DIFF_TARGET / moved, floor);
+        h[j] = copysign(c->step[j], h[j]);
+        col[again++] = j;
+        continue;
+      }
+      /* a column that moves the residuals little: a larger step next time
+       * (at most the default), further from the integrator's error */
+      if (c->ok[k] && moved < 0.1 * CS_FIT_DIFF_TARGET) c->step[j] = fmin(10 * c->step[j], LSQ_STEP * range);
+      double s = du_dp(c, j, gsl_vector_get(pv, (size_t)j)) / h[j];
       for (int i = 0; i < c->N; i++) gsl_matrix_set(J, (size_t)i, (size_t)j, c->ok[k] ? (Rj[i] - R0c[i]) * s : 0.0);
     }
-    if (pass > 0 || again == 0) break;
-    nretry = again;
-    for (int k = 0; k < nretry; k++) {
-      int j = col[k];
-      memcpy(u[k], u0, sizeof u0);
-      h[j] = -h[j];
-      u[k][j] = u0[j] + h[j];
-    }
-    evaluate(c, nretry, (const double (*)[CS_MAX_VARS])u, phase);
+    m = again;
   }
   free(R0c);
   free(u);
@@ -233,6 +250,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   for (int j = 0; j < c.n; j++) {
     c.lo[j] = cs_var_u(&st->var[j], st->var[j].lo);
     c.hi[j] = cs_var_u(&st->var[j], st->var[j].hi);
+    c.step[j] = LSQ_STEP * (c.hi[j] - c.lo[j]);
   }
   c.last_R = malloc(sizeof(double) * (size_t)c.N);
   c.pts = malloc(sizeof *c.pts * (size_t)c.n);

@@ -640,6 +640,7 @@ csStatus cs_optim_run(const csStudy *st, const csOptimOptions *opt, csOptimRepor
   }
   int K = st->opt.starts, fit = st->kind == CS_KIND_FIT;
   rep->threads = cs_thread_count(opt->threads);
+  rep->tol_pinned = fit && cs_fit_tolerance_pinned(st);
   double (*u0)[CS_MAX_VARS] = malloc(sizeof *u0 * (size_t)K);
   int *perm = malloc(sizeof(int) * (size_t)K);
   csStartOutcome *outs = calloc((size_t)K, sizeof *outs);

@@ -175,26 +175,42 @@ static void tol_scaled(csTolStudy *h, const csStudy *st, double f) {
   }
 }
 
-/* the largest relative change of a forward-difference column at x between
- * the tolerances of a and of b (inf when a point fails) */
+/* the forward-difference points at x0 with each variable's step h (in u;
+ * backward at the upper end) into x (n + 1 rows: x0 first) */
+static void diff_points(const csStudy *st, const double *x0, const double *h, double (*x)[CS_MAX_VARS]) {
+  for (int p = 0; p <= st->nvars; p++)
+    for (int j = 0; j < st->nvars; j++) {
+      const csVariable *v = &st->var[j];
+      double u = cs_var_u(v, x0[j]), d = u + h[j] > cs_var_u(v, v->hi) ? -h[j] : h[j];
+      x[p][j] = cs_var_x(v, p == j + 1 ? u + d : u);
+    }
+}
+
+/* the largest relative change of a forward-difference column at x0 between
+ * the tolerances of a and of b (inf when a point fails), each column with
+ * the step the search takes (TOL_STEP of the range, or smaller where that
+ * moves the residuals by more than CS_FIT_DIFF_MAX noise units) */
 static double column_change(const csStudy *a, const csStudy *b, csFitWork *const *works, int threads,
                             const double *x0) {
   int n = a->nvars, N = cs_fit_size(a), P = n + 1;
-  double (*x)[CS_MAX_VARS] = malloc(sizeof *x * (size_t)P);
+  double (*x)[CS_MAX_VARS] = malloc(sizeof *x * (size_t)P), h[CS_MAX_VARS];
   double *R[2] = {malloc(sizeof(double) * (size_t)N * P), malloc(sizeof(double) * (size_t)N * P)};
   int *ok = malloc(sizeof(int) * (size_t)P * 2), good = x && R[0] && R[1] && ok;
-  for (int p = 0; good && p < P; p++)
-    for (int j = 0; j < n; j++) {
-      const csVariable *v = &a->var[j];
-      double u = cs_var_u(v, x0[j]), h = TOL_STEP * (cs_var_u(v, v->hi) - cs_var_u(v, v->lo));
-      if (u + h > cs_var_u(v, v->hi)) h = -h;
-      x[p][j] = cs_var_x(v, p == j + 1 ? u + h : u);
-    }
+  for (int j = 0; j < n; j++) h[j] = TOL_STEP * (cs_var_u(&a->var[j], a->var[j].hi) - cs_var_u(&a->var[j], a->var[j].lo));
   for (int k = 0; good && k < 2; k++) {
     const csStudy *s = k ? b : a;
     for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], s);
-    cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R[k], ok + k * P, NULL);
-    for (int p = 0; p < P; p++) good = good && ok[k * P + p];
+    for (int pass = 0; good && pass < (k ? 1 : 2); pass++) {
+      diff_points(a, x0, h, x);
+      cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R[k], ok + k * P, NULL);
+      for (int p = 0; p < P; p++) good = good && ok[k * P + p];
+      int shrunk = 0; /* the search's own steps (lsq.c) */
+      for (int j = 0; good && k == 0 && pass == 0 && j < n; j++) {
+        double moved = cs_fit_change(a, R[0] + (size_t)(j + 1) * N, R[0]);
+        if (moved > CS_FIT_DIFF_MAX) h[j] *= CS_FIT_DIFF_TARGET / moved, shrunk = 1;
+      }
+      if (!shrunk) break;
+    }
   }
   for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], a);
   double worst = good ? 0 : INFINITY;
@@ -222,6 +238,68 @@ static int pinned(const csStudy *st, int crane) {
   return 0;
 }
 
+/* the rig tolerance record r's data ask for: TOL_PER_NOISE of its finest
+ * channel's noise over that channel's range (x measured to 1e-7 m over
+ * 0.4 m asks for 2.5e-12: the Gauss-Newton steps there are standard errors
+ * of 1e-7 of F_c, and the integrator's error must stay well below them);
+ * inf when the record does not integrate the rig */
+#define TOL_PER_NOISE 1e-5
+static double rig_tolerance_needed(const csRecord *rec) {
+  double need = INFINITY;
+  if (rec->role != CS_ROLE_FIT || rec->kind == CS_REC_CRANE || rec->kind == CS_REC_RIG_STEADY ||
+      rec->model->rig.integrator != CS_RIG_CVODE)
+    return need;
+  for (int c = 0; c < rec->nch; c++) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < rec->nrows; i++) {
+      double y = cs_record_value(rec, c, i);
+      if (isfinite(y)) lo = fmin(lo, y), hi = fmax(hi, y);
+    }
+    double e = rec->ch[c].noise > 0 ? rec->ch[c].noise : cs_record_noise_estimate(rec, c);
+    if (e > 0 && isfinite(e) && hi > lo) need = fmin(need, TOL_PER_NOISE * e / (hi - lo));
+  }
+  return need;
+}
+
+/* a rig study whose records' data ask for finer tolerances than they have
+ * (rig_tolerance_needed): the copy with each such record at the power of
+ * ten below what it asks (not below TOL_FLOOR; the works bound to it), or
+ * NULL with a note when the study sets its own; NULL and no note when the
+ * records' tolerances will do */
+#define TOL_FLOOR 1e-14
+static csTolStudy *noise_tolerance(const csStudy *st, csFitWork *const *works, int threads, char *note, size_t nnote) {
+  double tol[CS_MAX_RECORDS], now = NAN, to = NAN, need_min = INFINITY;
+  int any = 0;
+  for (int r = 0; r < st->nrecords; r++) {
+    double need = rig_tolerance_needed(&st->record[r]), cur = st->record[r].model->rig.rtol;
+    tol[r] = cur;
+    if (!(need < cur)) continue;
+    double t = fmax(pow(10.0, floor(log10(need))), TOL_FLOOR);
+    if (!(t < cur)) continue;
+    tol[r] = t, any = 1;
+    if (!(need >= need_min)) need_min = need, now = cur, to = t;
+  }
+  if (!any) return NULL;
+  if (pinned(st, 0)) {
+    snprintf(note, nnote, "rig.rtol = %g, set by the study, is coarse for these data: their finest channel's noise "
+                          "over its range asks for %.2g (%g of it), or the search's steps measure the integrator; it "
+                          "goes on at %g", now, need_min, TOL_PER_NOISE, now);
+    return NULL;
+  }
+  csTolStudy *h = malloc(sizeof *h);
+  if (!h) return NULL;
+  tol_scaled(h, st, 1.0);
+  for (int r = 0; r < st->nrecords; r++) {
+    double f = tol[r] / st->record[r].model->rig.rtol;
+    h->model[r].rig.rtol *= f, h->model[r].rig.atol *= f;
+  }
+  snprintf(note, nnote, "rig.rtol %g -> %g%s: the finest channel's noise over its range asks for %.2g (%g of it), or "
+                        "the search's steps measure the integrator", now, to,
+           st->nrecords > 1 ? " where the records ask for it" : "", need_min, TOL_PER_NOISE);
+  for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
+  return h;
+}
+
 csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int threads, const double *x0, char *note,
                              size_t nnote) {
   note[0] = '\0';
@@ -235,6 +313,10 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
     else
       rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator == CS_RIG_CVODE &&
              rec->model->rig.rtol > TOL_CHECKED;
+  }
+  if (!crane) {
+    csTolStudy *n = noise_tolerance(st, works, threads, note, nnote);
+    if (n || note[0]) return n;
   }
   if (!crane && !rig) return NULL; /* fixed steps, or closed forms: nothing to choose */
   csTolStudy *h = malloc(sizeof *h), *tight = malloc(sizeof *tight);
@@ -278,6 +360,31 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
                         "columns changed by more than %.0f %% at a tighter tolerance)%s", key, tol0, tol0 * f, tol0,
            100 * TOL_NOISE, change > TOL_NOISE ? "; still not settled at the tightest tried" : "");
   for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
+  return h;
+}
+
+int cs_fit_tolerance_pinned(const csStudy *st) { return pinned(st, 1) || pinned(st, 0); }
+
+/* the tolerances of a fit that ended flat (no decrease along a Gauss-Newton
+ * step of more than CS_FIT_FLAT_STEP standard errors: the simulations'
+ * error, not the data, stops it) tightened TOL_TIGHTEN-fold for the polish,
+ * unless one would go below TOL_FLOOR; the copy of st with them (the works
+ * bound to it; free() it after the fit), or NULL */
+static csTolStudy *tighten_flat(const csStudy *st, csFitWork *const *works, int threads, csOptimReport *rep) {
+  for (int r = 0; r < st->nrecords; r++) {
+    const csModel *m = st->record[r].model;
+    if (st->record[r].role != CS_ROLE_FIT) continue;
+    double tol = st->record[r].kind == CS_REC_CRANE ? m->rtol : m->rig.rtol;
+    if (tol / TOL_TIGHTEN < TOL_FLOOR) return NULL;
+  }
+  csTolStudy *h = malloc(sizeof *h);
+  if (!h) return NULL;
+  tol_scaled(h, st, 1.0 / TOL_TIGHTEN);
+  for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
+  size_t len = strlen(rep->tol_note);
+  snprintf(rep->tol_note + len, sizeof rep->tol_note - len,
+           "%sthe final Gauss-Newton step did not lower the objective (the simulations' error), so the standard errors "
+           "and the last steps are at %g times tighter tolerances", len ? "; " : "", TOL_TIGHTEN);
   return h;
 }
 
@@ -523,11 +630,21 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   /* interrupted: no Jacobian from simulations that stop at once */
   rep->interrupted = opt->cancel && *opt->cancel;
   csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, rep, ubest, err);
+  csTolStudy *tighter = NULL;
+  if (s == CS_OK && !rep->interrupted && !(opt->cancel && *opt->cancel) && !fr->converged && fr->flat &&
+      fr->step > CS_FIT_FLAT_STEP && !rep->tol_pinned && (tighter = tighten_flat(st, works, threads, rep))) {
+    st = cs_tol_study(tighter);
+    fr->flat = 0;
+    s = polish(st, works, threads, opt, rep, ubest, err);
+  }
   /* a signal during the polish stops its simulations: interrupted, not a
    * Jacobian that failed */
   if (!rep->interrupted && opt->cancel && *opt->cancel) rep->interrupted = 1, s = CS_OK, cs_error_clear(err);
   if (rep->interrupted) fr->have_jacobian = 0;
-  if (cs_mpi_rank() > 0) return CS_OK;
+  if (cs_mpi_rank() > 0) {
+    free(tighter);
+    return CS_OK;
+  }
   if (s != CS_OK) { /* no standard errors, but the values stand */
     fr->have_jacobian = 0;
     cs_error_format(err, fr->jac_why, sizeof fr->jac_why);
@@ -538,5 +655,6 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   s = cs_write_best(st, rep, rep->dir, err);
   if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
   if (s == CS_OK) s = cs_write_fit(st, works[0], rep->x_best, rep, rep->dir, err);
+  free(tighter);
   return s;
 }

@@ -167,6 +167,9 @@ typedef struct csTolStudy csTolStudy;
 csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int threads, const double *x0, char *note,
                              size_t nnote);
 static inline const csStudy *cs_tol_study(const csTolStudy *t) { return (const csStudy *)t; }
+/* whether the study sets a fit record's tolerance itself (sim.rtol or
+ * rig.rtol off their defaults): then the fit never changes it */
+int cs_fit_tolerance_pinned(const csStudy *st);
 
 /* one least-squares search from u (overwritten by the best point, *f its
  * objective), logged with phase; returns GSL's status */

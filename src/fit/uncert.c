@@ -29,6 +29,7 @@
 #include "cs_linalg.h"
 
 #define UNC_STEP 1e-4      /* central differences: this fraction of the range */
+#define UNC_PASSES 4       /* batches of the Jacobian's columns at most (CS_FIT_DIFF_MAX) */
 #define UNC_UNSEEN 0.5     /* relative standard error of an undetermined direction */
 #define UNC_CONVERGED 0.25 /* a Gauss-Newton step below this many standard errors */
 #define UNC_COLOURED 0.5   /* a channel whose lag-1 autocorrelation is above this: mostly model error */
@@ -80,50 +81,73 @@ static double rel_scale(const csVariable *v, double u) {
 }
 
 /* the fit vector at ubest (R0) and the Jacobian dR/d(relative change)
- * (N x n, row-major) by central differences in the search space */
+ * (N x n, row-major) by central differences in the search space, each
+ * variable's step UNC_STEP of its range or, for a column that moves the
+ * residuals by more than CS_FIT_DIFF_MAX noise units (a secant, not a
+ * slope), smaller until it moves them by about CS_FIT_DIFF_TARGET (further
+ * batches of those columns; never below CS_FIT_DIFF_FLOOR of the range) */
 static csStatus jacobian(const csStudy *st, csFitWork *const *works, int threads, const double *ubest, double *R0,
                          double *J, csError *err) {
   int n = st->nvars, N = cs_fit_size(st), P = 2 * n + 1;
   double (*x)[CS_MAX_VARS] = malloc(sizeof *x * (size_t)P), *R = malloc(sizeof(double) * (size_t)P * (size_t)N);
-  double up[CS_MAX_VARS], um[CS_MAX_VARS];
-  int *ok = malloc(sizeof(int) * (size_t)P);
+  double up[CS_MAX_VARS], um[CS_MAX_VARS], h[CS_MAX_VARS];
+  int *ok = malloc(sizeof(int) * (size_t)P), col[CS_MAX_VARS], m = n;
   char (*why)[300] = malloc(sizeof *why * (size_t)P);
   if (!x || !R || !ok || !why) {
     free(x), free(R), free(ok), free(why);
     return cs_error_set(err, CS_ERR_NOMEM, "", "out of memory");
   }
-  for (int p = 0; p < P; p++)
-    for (int j = 0; j < n; j++) x[p][j] = cs_var_x(&st->var[j], ubest[j]);
   for (int j = 0; j < n; j++) {
     const csVariable *v = &st->var[j];
-    double lo = cs_var_u(v, v->lo), hi = cs_var_u(v, v->hi), h = UNC_STEP * (hi - lo);
-    up[j] = fmin(ubest[j] + h, hi);
-    um[j] = fmax(ubest[j] - h, lo);
-    x[1 + 2 * j][j] = cs_var_x(v, up[j]);
-    x[2 + 2 * j][j] = cs_var_x(v, um[j]);
+    h[j] = UNC_STEP * (cs_var_u(v, v->hi) - cs_var_u(v, v->lo));
+    col[j] = j;
   }
-  cs_fit_batch(works, threads, P, (const double (*)[CS_MAX_VARS])x, R, ok, why);
   csStatus s = CS_OK;
-  if (!ok[0]) s = cs_error_set(err, CS_ERR_INVALID, "", "the optimum itself no longer simulates: %.400s", why[0]);
-  /* a side that fails leaves a one-sided difference from the optimum; both
-   * sides failing leave no column */
-  for (int j = 0; j < n && s == CS_OK; j++)
-    if (!ok[1 + 2 * j] && !ok[2 + 2 * j])
-      s = cs_error_set(err, CS_ERR_INVALID, st->var[j].param->name,
-                       "the Jacobian at the optimum failed on both sides of %s: %.400s", st->var[j].param->name,
-                       why[1 + 2 * j]);
-  if (s == CS_OK) {
-    memcpy(R0, R, sizeof(double) * (size_t)N);
-    for (int j = 0; j < n; j++) {
+  for (int pass = 0; m > 0 && s == CS_OK && pass < UNC_PASSES; pass++) {
+    int c0 = pass == 0, Q = c0 + 2 * m; /* the optimum itself in the first batch */
+    for (int p = 0; p < Q; p++)
+      for (int j = 0; j < n; j++) x[p][j] = cs_var_x(&st->var[j], ubest[j]);
+    for (int k = 0; k < m; k++) {
+      int j = col[k];
       const csVariable *v = &st->var[j];
+      up[j] = fmin(ubest[j] + h[j], cs_var_u(v, v->hi));
+      um[j] = fmax(ubest[j] - h[j], cs_var_u(v, v->lo));
+      x[c0 + 2 * k][j] = cs_var_x(v, up[j]);
+      x[c0 + 2 * k + 1][j] = cs_var_x(v, um[j]);
+    }
+    cs_fit_batch(works, threads, Q, (const double (*)[CS_MAX_VARS])x, R, ok, why);
+    if (c0 && !ok[0]) {
+      s = cs_error_set(err, CS_ERR_INVALID, "", "the optimum itself no longer simulates: %.400s", why[0]);
+      break;
+    }
+    if (c0) memcpy(R0, R, sizeof(double) * (size_t)N);
+    int again = 0;
+    for (int k = 0; k < m && s == CS_OK; k++) {
+      int j = col[k];
+      const csVariable *v = &st->var[j];
+      const double *Rp = R + (size_t)(c0 + 2 * k) * N, *Rm = R + (size_t)(c0 + 2 * k + 1) * N;
+      int okp = ok[c0 + 2 * k], okm = ok[c0 + 2 * k + 1];
+      /* a side that fails leaves a one-sided difference from the optimum;
+       * both sides failing leave no column */
+      if (!okp && !okm) {
+        s = cs_error_set(err, CS_ERR_INVALID, v->param->name, "the Jacobian at the optimum failed on both sides of %s: %.400s",
+                         v->param->name, why[c0 + 2 * k]);
+        break;
+      }
+      double a = up[j], b = um[j];
+      if (!okp) Rp = R0, a = ubest[j];
+      if (!okm) Rm = R0, b = ubest[j];
+      double moved = cs_fit_change(st, Rp, Rm) * h[j] / (a - b), floor = CS_FIT_DIFF_FLOOR * (cs_var_u(v, v->hi) - cs_var_u(v, v->lo));
+      if (moved > CS_FIT_DIFF_MAX && h[j] > floor && pass + 1 < UNC_PASSES) {
+        h[j] = fmax(h[j] * CS_FIT_DIFF_TARGET / moved, floor);
+        col[again++] = j;
+        continue;
+      }
       /* d u / d (relative change): 1 / ln 10 for a log variable, its scale for a linear one */
       double rel = v->log ? 1.0 / log(10.0) : rel_scale(v, ubest[j]);
-      const double *Rp = R + (size_t)(1 + 2 * j) * N, *Rm = R + (size_t)(2 + 2 * j) * N;
-      double a = up[j], b = um[j];
-      if (!ok[1 + 2 * j]) Rp = R0, a = ubest[j];
-      if (!ok[2 + 2 * j]) Rm = R0, b = ubest[j];
       for (int i = 0; i < N; i++) J[(size_t)i * n + j] = (Rp[i] - Rm[i]) / (a - b) * rel;
     }
+    m = again;
   }
   free(x), free(R), free(ok), free(why);
   return s;

@@ -281,7 +281,7 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
   csOptimSpec *o = &st->opt;
   o->algorithm = -1;
   o->local = -1;
-  o->maxeval = 200;
+  o->maxeval = -1; /* the default below, once the algorithm is known */
   o->xtol_rel = CS_OPT_XTOL_DEFAULT;
   o->ftol_rel = CS_OPT_FTOL_DEFAULT;
   o->starts = 1;
@@ -302,6 +302,9 @@ static csStatus parse_optimize(csStudy *st, const csIni *ini, csError *err) {
   /* a least-squares fit's default is auto; elsewhere one start */
   o->starts_auto = o->starts_auto == 2 || (o->starts_auto == 0 && o->lsq && st->kind == CS_KIND_FIT);
   if (o->starts_auto) o->starts = CS_STARTS_AUTO;
+  /* least squares: CS_LSQ_STEPS steps of n + 1 evaluations (a spring pull
+   * from its data start needs about 110); NLopt 200 evaluations */
+  if (o->maxeval < 0) o->maxeval = o->lsq ? CS_LSQ_STEPS * (st->nvars + 1) : 200;
   if (o->lsq && o->maxeval < st->nvars + 1) { /* one step is the point and a difference column per variable */
     int line = 0;
     for (int i = 0; i < ini->n; i++)
