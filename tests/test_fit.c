@@ -566,12 +566,20 @@ static void kinds_table(void) {
   CHECK(cs_record_kind(CS_REC_NKINDS) == NULL && strcmp(cs_record_kind_name(-1), "?") == 0, "no kind beyond the table");
 }
 
+/* the spring pull of 7 and 8 from the classic generic start */
+static const char PULL_STUDY[] =
+    "[study]\nname = pull\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = pull.csv\n"
+    "channels = x\nrig.mass = 0.8\nrig.spring = 40\nrig.pull_speed = 0.03\n[variables]\n"
+    "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
+    "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n";
+
 /* 7. a spring pull's start from its data: where the slips cross the
  * Stribeck region fast the curve's v_s is poor, and along the valley of
  * (F_s, v_s) that keeps every breakaway and re-stick the output error has
- * minima far narrower than that error; the profile over v_s (F_c and F_s
- * from the features at each point) brings v_s closer to the truth than
- * the curve's, and the start says so */
+ * minima far narrower than that error; the law along the measured motion
+ * (when its cycles, shot, follow the data better) or else the profile over
+ * v_s (F_c and F_s from the features at each point) brings v_s closer to
+ * the truth than the curve's, and the start says which */
 static void spring_start(void) {
   csRig r = truth();
   r.lugre.sigma0 = 1.2e5, r.lugre.sigma1 = 250, r.lugre.sigma2 = 0.5;
@@ -593,10 +601,7 @@ static void spring_start(void) {
   fclose(f);
   cs_rig_sim_free(s);
   free(t), free(o);
-  write_file("pull.ini", "[study]\nname = pull\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = pull.csv\n"
-                         "channels = x\nrig.mass = 0.8\nrig.spring = 40\nrig.pull_speed = 0.03\n[variables]\n"
-                         "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
-                         "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n");
+  write_file("pull.ini", PULL_STUDY);
   csStudy *st = load("pull.ini");
   double x[CS_MAX_VARS], xc[CS_MAX_VARS];
   char note[4000];
@@ -605,9 +610,11 @@ static void spring_start(void) {
     double e_curve = fabs(log(xc[5] / r.lugre.v_s)), e_start = fabs(log(x[5] / r.lugre.v_s));
     NOTE("spring pull's v_s: truth %g, the curve's %g, the start's %g; F_s %g (truth %g)", r.lugre.v_s, xc[5], x[5],
          x[4], r.lugre.mu_s);
-    CHECK(strstr(note, "a profile of") != NULL, "the start profiles v_s: %s", note);
+    CHECK(strstr(note, "a profile of") != NULL || strstr(note, "the law along the measured motion") != NULL,
+          "the start profiles v_s, or takes it from the law along the measured motion: %s", note);
     /* measured: the curve's v_s 5.5e-4, the start's 1.18e-3 without the
-     * profile (further than the curve's), 1.0e-3 with it */
+     * profile (further than the curve's), 1.0e-3 with it, 7.07e-4 from the
+     * law along the measured motion (its cycles shot: 1.51 noise) */
     CHECK(e_start < 0.75 * e_curve, "v_s nearer the truth than the curve's (%g, %g, truth %g)", x[5], xc[5],
           r.lugre.v_s);
     CHECK(fabs(x[4] / r.lugre.mu_s - 1) < 0.025 && fabs(x[3] / r.lugre.mu_k - 1) < 0.01, "F_s %g, F_c %g", x[4], x[3]);
@@ -615,9 +622,47 @@ static void spring_start(void) {
   }
 }
 
+/* 8. the same pull fitted from the classic generic start: x at 1e-7 m
+ * determines F_c and F_s to about 1e-7 of their values, so the fit must
+ * choose a tolerance finer than the rig's default (the noise over the
+ * range asks for it), take difference steps of standard errors rather
+ * than of 1e-4 of the range, not stop at GSL's tests (relative to the
+ * values) with many standard errors left, and, where it stops short of
+ * the truth, say NOT converged */
+static void spring_fit(void) {
+  char text[2000];
+  snprintf(text, sizeof text, "%s[optimize]\nstarts = 1\nhorizons = 1\nmaxeval = 280\n", PULL_STUDY);
+  write_file("pull1.ini", text);
+  csStudy *st = load("pull1.ini");
+  csOptimReport r;
+  if (!st || !fit(st, "o_pull", &r)) {
+    cs_study_free(st);
+    return;
+  }
+  CHECK(strstr(r.tol_note, "rig.rtol 1e-10 -> 1e-12") != NULL, "the pull's tolerance from its noise: %s", r.tol_note);
+  double fc = r.x_best[3], fs = r.x_best[4], fs0 = r.x_start[4];
+  /* measured (40 steps, one stage): F_s from +0.76 % at the data's start
+   * to +0.64 %; GSL's tests (relative to the values) had stopped the
+   * search after one step, 81 standard errors short, F_s unmoved; with
+   * 150 steps and the horizon stage it reaches +0.11 % (not converged) */
+  CHECK(fabs(fc / 1.1 - 1) < 1e-4, "the pull's F_c %.8g (1.1)", fc);
+  CHECK(fabs(fs - 2.0) < 0.9 * fabs(fs0 - 2.0), "the pull's F_s %.8g from %.8g (2.0): the search went on", fs, fs0);
+  if (r.fit.verdict == CS_FIT_CONVERGED)
+    CHECK(fabs(fc - 1.1) < 4 * r.fit.std[3] && fabs(fs - 2.0) < 4 * r.fit.std[4],
+          "the pull's F_c, F_s within 4 standard errors (%.3g, %.3g; %.3g, %.3g)", fc - 1.1, r.fit.std[3], fs - 2.0,
+          r.fit.std[4]);
+  else /* where it stops short of the truth it must say so */
+    CHECK(r.fit.verdict == CS_FIT_NOT_CONVERGED && strstr(r.fit.verdict_text, "NOT converged") != NULL,
+          "the pull's verdict: %s", r.fit.verdict_text);
+  NOTE("spring pull from the generic start: F_c %+.2g, F_s %+.2g relative, %s; %d evaluations, %.1f s", fc / 1.1 - 1,
+       fs / 2.0 - 1, r.fit.verdict == CS_FIT_CONVERGED ? "converged" : "NOT converged", r.evals, r.wall);
+  cs_study_free(st);
+}
+
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   spring_start();
+  spring_fit();
   rig_kinds();
   crane_kind();
   several_records();

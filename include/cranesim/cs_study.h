@@ -69,8 +69,13 @@ typedef struct { int metric; int upper; double limit; int line; } csConstraint;
  * standard errors (lsq.c) */
 #define CS_OPT_XTOL_DEFAULT 1e-4
 #define CS_OPT_FTOL_DEFAULT 1e-8
-/* the default maxeval of a least-squares fit: this many steps of n + 1 */
+/* the default maxeval of a least-squares fit: this many steps of n + 1;
+ * a horizon stage before the whole records and a start after the first at
+ * most CS_LSQ_SHORT_STEPS (cs_lsq_stage_maxeval: a horizon stage only
+ * brings the search near, and a spring pull's first 30 % crawled through
+ * all 150 steps before a whole-record search of 3) */
 #define CS_LSQ_STEPS 150
+#define CS_LSQ_SHORT_STEPS 28
 
 typedef struct {
   int lsq;                   /* 1: least squares (GSL trust-region
@@ -79,6 +84,7 @@ typedef struct {
   int local;                 /* polish after a global algorithm, -1: none */
   int maxeval;               /* per start (and per phase); default 200, least
                                 squares CS_LSQ_STEPS (n + 1) */
+  int maxeval_given;         /* the study sets maxeval */
   double maxtime;            /* s per start, 0: no limit */
   double xtol_rel, ftol_rel;
   int starts;                /* local searches from several starts, in parallel;
@@ -222,5 +228,16 @@ unsigned long long cs_study_fingerprint(const csStudy *s);
 /* about what a run of the study will write, in bytes, and what most of it
  * is (into what, for the message of a refusal) */
 double cs_estimate_study(const csStudy *st, char *what, size_t n);
+
+/* a least-squares stage's evaluations at most: maxeval, but, unless the
+ * study gives maxeval, CS_LSQ_SHORT_STEPS steps of n + 1 in a horizon
+ * stage before the whole records (last 0) and in every start after the
+ * first (start > 0: the data's start, or the given one, gets the long
+ * search; a Latin hypercube point from far off rarely converges, and
+ * starts = auto would spend 8 long searches on a record none of them fits) */
+static inline int cs_lsq_stage_maxeval(const csStudy *st, int last, int start) {
+  int h = CS_LSQ_SHORT_STEPS * (st->nvars + 1);
+  return st->opt.maxeval_given || (last && start == 0) || st->opt.maxeval < h ? st->opt.maxeval : h;
+}
 
 #endif

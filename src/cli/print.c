@@ -303,9 +303,13 @@ static void describe_optim(const csStudy *st, int with_start) {
   printf("study %s (%s): %d variable%s, %s", st->name, cs_study_kind(st->kind)->name, st->nvars, st->nvars > 1 ? "s" : "",
          st->opt.lsq ? "least squares" : nlopt_algorithm_to_string((nlopt_algorithm)st->opt.algorithm));
   if (st->opt.local >= 0) printf(" then %s", nlopt_algorithm_to_string((nlopt_algorithm)st->opt.local));
-  if (st->opt.lsq)
-    printf(", at most %d steps of %d evaluations per start and stage (maxeval %d), ", st->opt.maxeval / (st->nvars + 1),
+  if (st->opt.lsq) {
+    printf(", at most %d steps of %d evaluations per start and stage (maxeval %d", st->opt.maxeval / (st->nvars + 1),
            st->nvars + 1, st->opt.maxeval);
+    if (cs_lsq_stage_maxeval(st, 0, 1) < st->opt.maxeval)
+      printf("; %d in a horizon stage and in a start after the first", cs_lsq_stage_maxeval(st, 0, 1) / (st->nvars + 1));
+    printf("), ");
+  }
   if (st->opt.lsq && st->opt.starts_auto)
     printf("starts = auto (until two agree, at most %d)\n", st->opt.starts);
   else if (st->opt.lsq)

@@ -188,7 +188,9 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
 
 /* the Gauss-Newton step at the search's point, in the standard errors its
  * Jacobian gives: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 = |f|^2 /
- * (N - n); inf when J^T J is singular (a parameter the data do not see) */
+ * (N - n); J^T J scaled by its diagonal first (the step in standard errors
+ * does not change, the rounding does: a spring pull's columns are 1e7
+ * apart); inf when J^T J is singular (a parameter the data do not see) */
 static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
   if (N <= n) return INFINITY;
   const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
@@ -198,12 +200,24 @@ static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
   double worst = INFINITY, ff;
   if (H && g && d) {
     gsl_blas_dsyrk(CblasLower, CblasTrans, 1.0, J, 0.0, H);
-    for (int i = 0; i < n; i++) /* the upper triangle, which the factorisation reads */
-      for (int j = 0; j < i; j++) gsl_matrix_set(H, (size_t)j, (size_t)i, gsl_matrix_get(H, (size_t)i, (size_t)j));
     gsl_blas_dgemv(CblasTrans, -1.0, J, f, 0.0, g);
+    double D[CS_MAX_VARS];
+    int zero = 0;
+    for (int i = 0; i < n; i++) {
+      D[i] = sqrt(gsl_matrix_get(H, (size_t)i, (size_t)i));
+      zero |= !(D[i] > 0);
+    }
+    for (int i = 0; i < n && !zero; i++) { /* both triangles (the factorisation reads the upper), scaled */
+      gsl_vector_set(g, (size_t)i, gsl_vector_get(g, (size_t)i) / D[i]);
+      for (int j = 0; j <= i; j++) {
+        double v = gsl_matrix_get(H, (size_t)i, (size_t)j) / (D[i] * D[j]);
+        gsl_matrix_set(H, (size_t)i, (size_t)j, v);
+        gsl_matrix_set(H, (size_t)j, (size_t)i, v);
+      }
+    }
     gsl_blas_ddot(f, f, &ff);
-    if (isfinite(ff) && gsl_linalg_cholesky_decomp1(H) == GSL_SUCCESS && gsl_linalg_cholesky_solve(H, g, d) == GSL_SUCCESS &&
-        gsl_linalg_cholesky_invert(H) == GSL_SUCCESS) {
+    if (!zero && isfinite(ff) && gsl_linalg_cholesky_decomp1(H) == GSL_SUCCESS &&
+        gsl_linalg_cholesky_solve(H, g, d) == GSL_SUCCESS && gsl_linalg_cholesky_invert(H) == GSL_SUCCESS) {
       double s2 = ff / (double)(N - n);
       worst = 0;
       for (int j = 0; j < n; j++) {
@@ -232,8 +246,14 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
     if (status != GSL_SUCCESS && status != GSL_ENOPROG) return status;
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
-    if (se_stop && step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS;
+    double se = se_stop ? step_in_se(w, n, N) : INFINITY;
+    if (se < LSQ_STOP_SE) return GSL_SUCCESS;
     status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
+    /* GSL's tests are relative to the values (xtol 1e-4 of them): a record
+     * that determines F_c to 1e-7 of its value passes them with tens of
+     * standard errors left; with the standard-error test on, they stop
+     * the search only within CS_FIT_FLAT_STEP of them */
+    if (status == GSL_SUCCESS && se_stop && se > CS_FIT_FLAT_STEP && isfinite(se)) status = GSL_CONTINUE;
   }
   return status == GSL_SUCCESS ? GSL_SUCCESS : GSL_EMAXITER;
 }

@@ -123,8 +123,10 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
     horizon_cut(h, st, st->opt.horizon[k]);
     for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
     l.phase = CS_PHASE_HORIZON;
+    l.maxeval = cs_lsq_stage_maxeval(st, 0, lg->start);
     lsq_stage(&h->st, &l, robust, u, f);
   }
+  l.maxeval = cs_lsq_stage_maxeval(st, 1, lg->start);
   for (int t = 0; h && t < threads; t++) cs_fit_work_bind(works[t], st);
   /* the whole records from the better of the horizons' end and the given
    * start: a short span can lead where the whole records follow worse */
@@ -280,10 +282,11 @@ static csTolStudy *noise_tolerance(const csStudy *st, csFitWork *const *works, i
     if (!(need >= need_min)) need_min = need, now = cur, to = t;
   }
   if (!any) return NULL;
-  if (pinned(st, 0)) {
-    snprintf(note, nnote, "rig.rtol = %g, set by the study, is coarse for these data: their finest channel's noise "
-                          "over its range asks for %.2g (%g of it), or the search's steps measure the integrator; it "
-                          "goes on at %g", now, need_min, TOL_PER_NOISE, now);
+  if (pinned(st, 0)) { /* said unless the columns' check says more */
+    if (note[0] == '\0')
+      snprintf(note, nnote, "rig.rtol = %g, set by the study, is coarse for these data: their finest channel's noise "
+                            "over its range asks for %.2g (%g of it), or the search's steps measure the integrator; "
+                            "it goes on at %g", now, need_min, TOL_PER_NOISE, now);
     return NULL;
   }
   csTolStudy *h = malloc(sizeof *h);
@@ -314,11 +317,14 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
       rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator == CS_RIG_CVODE &&
              rec->model->rig.rtol > TOL_CHECKED;
   }
-  if (!crane) {
+  if (!crane && !pinned(st, 0)) {
     csTolStudy *n = noise_tolerance(st, works, threads, note, nnote);
-    if (n || note[0]) return n;
+    if (n) return n;
   }
-  if (!crane && !rig) return NULL; /* fixed steps, or closed forms: nothing to choose */
+  if (!crane && !rig) { /* fixed steps, or closed forms: nothing to choose, but a pinned tolerance the noise finds coarse */
+    noise_tolerance(st, works, threads, note, nnote);
+    return NULL;
+  }
   csTolStudy *h = malloc(sizeof *h), *tight = malloc(sizeof *tight);
   if (!h || !tight) {
     free(h), free(tight);
@@ -354,6 +360,7 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
   }
   if (f == 1.0) {
     free(h);
+    if (!crane) noise_tolerance(st, works, threads, note, nnote); /* pinned: what the noise asks for */
     return NULL;
   }
   snprintf(note, nnote, "%s %g -> %g: the finite differences of the simulations at %g measured the integrator (their "

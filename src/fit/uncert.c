@@ -271,7 +271,9 @@ static csStatus serial_terms(const csStudy *st, const double *J, const double *R
 
 typedef struct {
   int n;
-  double V[CS_MAX_VARS * CS_MAX_VARS], lam[CS_MAX_VARS]; /* eigenvectors (columns) and values of H */
+  double V[CS_MAX_VARS * CS_MAX_VARS], lam[CS_MAX_VARS]; /* the directions (columns, unit length in the
+                                                            variables) of the eigenvectors of H scaled by
+                                                            its diagonal, and their eigenvalues */
   int seen[CS_MAX_VARS];                                 /* direction k is determined */
   double Hp[CS_MAX_VARS * CS_MAX_VARS];                  /* H^+ over the determined directions */
   double C[CS_MAX_VARS * CS_MAX_VARS];                   /* the covariance, relative */
@@ -296,28 +298,39 @@ static void sandwich(const decomposition *d, const double *A, double *C) {
     }
 }
 
-/* S: the serial terms (NULL: none, white residuals) */
+/* S: the serial terms (NULL: none, white residuals).  H is decomposed
+ * scaled by its diagonal (D^-1 H D^-1, D = sqrt(diag H)): a spring pull
+ * determines F_c to 1e-7 of its value and sigma1 to 1e-3, eigenvalues
+ * 1e15 apart, and unscaled the small ones fell below the cut that keeps
+ * rounding out of H^+ */
 static void decompose(const double *H, const double *M, const double *S, double s2, int n, decomposition *d) {
-  double A[CS_MAX_VARS * CS_MAX_VARS];
-  memcpy(A, H, sizeof(double) * (size_t)n * n);
+  double A[CS_MAX_VARS * CS_MAX_VARS], D[CS_MAX_VARS], Vs[CS_MAX_VARS * CS_MAX_VARS];
+  for (int p = 0; p < n; p++) D[p] = H[p * n + p] > 0 ? sqrt(H[p * n + p]) : 1.0;
+  for (int p = 0; p < n; p++)
+    for (int q = 0; q < n; q++) A[p * n + q] = H[p * n + q] / (D[p] * D[q]);
   d->n = n;
-  cs_sym_eigen(n, A, d->V, d->lam);
+  cs_sym_eigen(n, A, Vs, d->lam);
   double lmax = 0;
   for (int k = 0; k < n; k++) lmax = fmax(lmax, d->lam[k]);
   for (int k = 0; k < n; k++) {
-    /* the standard error along direction k: s sqrt(v^T M v) / lambda */
-    double vm = 0;
+    /* the standard error along direction k (scaled): s sqrt(v^T M_s v) /
+     * lambda; a move of it is D^-1 v in the variables (relative), whose
+     * length decides whether the data see the direction */
+    double vm = 0, len = 0;
     for (int p = 0; p < n; p++)
-      for (int q = 0; q < n; q++) vm += d->V[p * n + k] * M[p * n + q] * d->V[q * n + k];
+      for (int q = 0; q < n; q++) vm += Vs[p * n + k] * M[p * n + q] / (D[p] * D[q]) * Vs[q * n + k];
+    for (int p = 0; p < n; p++) len += Vs[p * n + k] * Vs[p * n + k] / (D[p] * D[p]);
+    len = sqrt(len);
     double sd = d->lam[k] > 1e-12 * lmax && d->lam[k] > 0 ? sqrt(s2 * fmax(vm, 0)) / d->lam[k] : INFINITY;
-    d->seen[k] = sd <= UNC_UNSEEN;
+    d->seen[k] = sd * len <= UNC_UNSEEN;
+    for (int p = 0; p < n; p++) d->V[p * n + k] = len > 0 ? Vs[p * n + k] / D[p] / len : Vs[p * n + k];
   }
   for (int p = 0; p < n; p++)
     for (int q = 0; q < n; q++) {
       double v = 0;
       for (int k = 0; k < n; k++)
-        if (d->seen[k]) v += d->V[p * n + k] * d->V[q * n + k] / d->lam[k];
-      d->Hp[p * n + q] = v;
+        if (d->seen[k]) v += Vs[p * n + k] * Vs[q * n + k] / d->lam[k];
+      d->Hp[p * n + q] = v / (D[p] * D[q]);
     }
   double W[CS_MAX_VARS * CS_MAX_VARS], B[CS_MAX_VARS * CS_MAX_VARS], Cw[CS_MAX_VARS * CS_MAX_VARS];
   for (int k = 0; k < n * n; k++) W[k] = s2 * M[k];

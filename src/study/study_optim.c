@@ -229,7 +229,7 @@ static csStatus parse_optimize_key(csStudy *st, const csIniEntry *e, csError *er
     csStatus s = cs_study_number(st, e, &v, err);
     if (s == CS_OK && !(v >= 1 && v <= 1e7 && v == floor(v)))
       s = cs_study_fail(err, st, e->line, full, CS_ERR_BOUNDS, "a whole number from 1 to 1e7");
-    if (s == CS_OK && strcmp(k, "maxeval") == 0) o->maxeval = (int)v;
+    if (s == CS_OK && strcmp(k, "maxeval") == 0) o->maxeval = (int)v, o->maxeval_given = 1;
     else if (s == CS_OK) o->starts = (int)v, o->starts_auto = -1; /* -1: a number given */
     return s;
   }
