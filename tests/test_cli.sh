@@ -173,6 +173,15 @@ sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels
   -e 's/^maxeval = 400/maxeval = 14/' -e 's/^starts = 2/starts = 1/' studies/fit_rig.ini > "$tmp/tol.ini"
 expect 0 "note: rig.rtol = 0.01, set by the study, is too coarse for a least-squares fit: .* the fit needs rig.rtol <= 0.0001" -- \
   "$exe" run "$tmp/tol.ini" --out "$tmp/tol"
+# data finer than the rig's default tolerance: the fit takes the one their noise asks for (1e-5 of the finest
+# channel's noise over its range), or says that a pinned one is coarse
+sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels = F\nnoise = 1e-7/' \
+  -e 's/^maxeval = 400/maxeval = 14/' -e 's/^starts = 2/starts = 1/' studies/fit_rig.ini > "$tmp/tol_noise.ini"
+expect 0 "note: rig.rtol 1e-10 -> 1e-13: the finest channel's noise over its range asks for" -- \
+  "$exe" run "$tmp/tol_noise.ini" --out "$tmp/tol_noise"
+sed -e 's/^noise = 1e-7/noise = 1e-7\nrig.rtol = 1e-11/' "$tmp/tol_noise.ini" > "$tmp/tol_noise_pin.ini"
+expect 0 "note: rig.rtol = 1e-11, set by the study, is coarse for these data: .* asks for [0-9.]+e-1[34]" -- \
+  "$exe" run "$tmp/tol_noise_pin.ini" --out "$tmp/tol_noise_pin"
 # a fit stopped by a signal says so in its verdict, and takes no Jacobian from simulations that stop at once
 # (the signal at 2 s: the whole fit takes about 4 s here; on a fast machine it comes during the search, on a slow one before its first evaluation: both say
 # interrupted, exit 130, and neither blames a Jacobian; on a loaded one before any evaluation is done:
