@@ -395,6 +395,13 @@ static csTolStudy *tighten_flat(const csStudy *st, csFitWork *const *works, int 
   return h;
 }
 
+/* tighten_flat's copy freed, the works bound to st again first */
+static void release_tighter(csTolStudy *t, const csStudy *st, csFitWork *const *works, int threads) {
+  if (!t) return;
+  for (int k = 0; k < threads; k++) cs_fit_work_bind(works[k], st);
+  free(t);
+}
+
 /* ---- the noise from the residuals ------------------------------------------------- */
 
 /* channels whose noise came from the data get the noise their residuals
@@ -638,6 +645,7 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   rep->interrupted = opt->cancel && *opt->cancel;
   csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, rep, ubest, err);
   csTolStudy *tighter = NULL;
+  const csStudy *st0 = st; /* the works go back to it before the tighter copy is freed */
   if (s == CS_OK && !rep->interrupted && !(opt->cancel && *opt->cancel) && !fr->converged && fr->flat &&
       fr->step > CS_FIT_FLAT_STEP && !rep->tol_pinned && (tighter = tighten_flat(st, works, threads, rep))) {
     st = cs_tol_study(tighter);
@@ -649,7 +657,7 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   if (!rep->interrupted && opt->cancel && *opt->cancel) rep->interrupted = 1, s = CS_OK, cs_error_clear(err);
   if (rep->interrupted) fr->have_jacobian = 0;
   if (cs_mpi_rank() > 0) {
-    free(tighter);
+    release_tighter(tighter, st0, works, threads);
     return CS_OK;
   }
   if (s != CS_OK) { /* no standard errors, but the values stand */
@@ -662,6 +670,6 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   s = cs_write_best(st, rep, rep->dir, err);
   if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);
   if (s == CS_OK) s = cs_write_fit(st, works[0], rep->x_best, rep, rep->dir, err);
-  free(tighter);
+  release_tighter(tighter, st0, works, threads);
   return s;
 }
