@@ -282,11 +282,10 @@ static csTolStudy *noise_tolerance(const csStudy *st, csFitWork *const *works, i
     if (!(need >= need_min)) need_min = need, now = cur, to = t;
   }
   if (!any) return NULL;
-  if (pinned(st, 0)) { /* said unless the columns' check says more */
-    if (note[0] == '\0')
-      snprintf(note, nnote, "rig.rtol = %g, set by the study, is coarse for these data: their finest channel's noise "
-                            "over its range asks for %.2g (%g of it), or the search's steps measure the integrator; "
-                            "it goes on at %g", now, need_min, TOL_PER_NOISE, now);
+  if (pinned(st, 0)) { /* said (the columns' check may say more in its place) */
+    snprintf(note, nnote, "rig.rtol = %g, set by the study, is coarse for these data: their finest channel's noise "
+                          "over its range asks for %.2g (%g of it), or the search's steps measure the integrator; it "
+                          "goes on at %g", now, need_min, TOL_PER_NOISE, now);
     return NULL;
   }
   csTolStudy *h = malloc(sizeof *h);
@@ -317,14 +316,11 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
       rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator == CS_RIG_CVODE &&
              rec->model->rig.rtol > TOL_CHECKED;
   }
-  if (!crane && !pinned(st, 0)) {
-    csTolStudy *n = noise_tolerance(st, works, threads, note, nnote);
-    if (n) return n;
-  }
-  if (!crane && !rig) { /* fixed steps, or closed forms: nothing to choose, but a pinned tolerance the noise finds coarse */
-    noise_tolerance(st, works, threads, note, nnote);
-    return NULL;
-  }
+  /* the tolerance the noise asks for (a pinned one it finds coarse: a note,
+   * which the columns' check below replaces when it finds more) */
+  csTolStudy *n = crane ? NULL : noise_tolerance(st, works, threads, note, nnote);
+  if (n) return n;
+  if (!crane && !rig) return NULL; /* fixed steps, or closed forms: nothing to choose */
   csTolStudy *h = malloc(sizeof *h), *tight = malloc(sizeof *tight);
   if (!h || !tight) {
     free(h), free(tight);
@@ -360,7 +356,6 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
   }
   if (f == 1.0) {
     free(h);
-    if (!crane) noise_tolerance(st, works, threads, note, nnote); /* pinned: what the noise asks for */
     return NULL;
   }
   snprintf(note, nnote, "%s %g -> %g: the finite differences of the simulations at %g measured the integrator (their "
