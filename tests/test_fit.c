@@ -618,6 +618,19 @@ static void spring_start(void) {
     CHECK(e_start < 0.75 * e_curve, "v_s nearer the truth than the curve's (%g, %g, truth %g)", x[5], xc[5],
           r.lugre.v_s);
     CHECK(fabs(x[4] / r.lugre.mu_s - 1) < 0.025 && fabs(x[3] / r.lugre.mu_k - 1) < 0.01, "F_s %g, F_c %g", x[4], x[3]);
+    /* the cycles shot from their measured starts, then with the start
+     * states fitted too: free, they follow the data closer (a measured
+     * start state is a smoothed estimate a few noise units off) */
+    const char *a = strstr(note, "cycles shot from their measured starts (RMS "),
+               *b = strstr(note, "then with their start states fitted too (RMS ");
+    double rms_measured = a ? atof(a + strlen("cycles shot from their measured starts (RMS ")) : NAN,
+           rms_free = b ? atof(b + strlen("then with their start states fitted too (RMS ")) : NAN;
+    NOTE("spring pull's cycles: RMS %g noise from the measured starts, %g with the start states free", rms_measured,
+         rms_free);
+    /* (the states are freed only when the measured starts leave more than
+     * 1.5 noise: init.c's INV_FREE_ABOVE) */
+    CHECK(b ? rms_free < rms_measured : rms_measured <= 1.5,
+          "the cycles with their start states free follow the data closer: %s", note);
     cs_study_free(st);
   }
 }

@@ -46,12 +46,25 @@
 #define INV_SHOOT_STEP 1e-4
 #define INV_SHOOT_ITER 40
 #define INV_SHOOT_FAILED 1e8
+/* the cycles with their start states free: the integrator's tolerances
+ * (rig.atol this times x's noise), the states' difference step in noise
+ * units */
+#define INV_FREE_RTOL 1e-12
+#define INV_FREE_ATOL 1e-7
+#define INV_FREE_STEP 0.1
+/* ... taken when the cycles from their measured starts are further from
+ * the data than this (RMS, noise units): nearer, nothing is left to gain */
+#define INV_FREE_ABOVE 1.5
+/* ... and at most this many iterations (each n + 3 cycles simulations) */
+#define INV_FREE_ITER 20
+/* the cycles' simulations on at most this many threads */
+#define INV_SHOOT_SLOTS 8
 /* the scale of a cycle's force extremes in their residuals, relative */
 #define INV_FEATURE_REL 1e-4
 /* the profile over v_s of a spring pull (vs_profile): points per decade,
  * decades either side of the curve's estimate, the features' iterations */
 #define INV_GRID_VS 3
-#define INV_GRID_VS_SPAN 1.0
+#define INV_GRID_VS_SPAN 2.0
 #define INV_GRID_ITER 4
 #define INV_GRID_GOLDEN 4
 #define INV_KERNEL_SIGMAS 3.0
@@ -604,25 +617,45 @@ typedef struct {
   int fit[6], np, idx[6], rows;
   int features;                /* 1: residuals of umax and umin, not of the samples */
   int maxiter;                 /* the fit's iterations (0: INV_SHOOT_ITER) */
+  int free_states;             /* 1: each cycle's start state (x, v, z) is fitted
+                                  too, 3 more search coordinates a cycle, in
+                                  units of scale[] (from the measured one) */
+  double scale[3];             /* x, v, z: one noise unit of x's effect */
+  size_t *row0;                /* per cycle: its first residual */
 
   double theta[6], lo[6], hi[6];
-  csRigSim *sim;
-  double (*out)[CS_RIG_NOUT];
+  int threads;                 /* the cycles simulated on this many (at most INV_SHOOT_SLOTS) */
+  int nslot;
+  csRigSim *sim[INV_SHOOT_SLOTS];
+  double (*out[INV_SHOOT_SLOTS])[CS_RIG_NOUT];
   int nout;
   double *noise;               /* per segment and channel: its noise */
 } shoot_list;
 
 /* the work of a fit freed, the cycles kept */
 static void shoot_reset(shoot_list *L) {
-  free(L->out), free(L->noise);
-  if (L->sim) cs_rig_sim_free(L->sim);
-  L->out = NULL, L->noise = NULL, L->sim = NULL;
+  free(L->noise), free(L->row0);
+  for (int k = 0; k < INV_SHOOT_SLOTS; k++) {
+    free(L->out[k]);
+    if (L->sim[k]) cs_rig_sim_free(L->sim[k]);
+    L->out[k] = NULL, L->sim[k] = NULL;
+  }
+  L->noise = NULL, L->row0 = NULL, L->nslot = 0;
 }
 
 static void shoot_free(shoot_list *L) {
-  free(L->seg), free(L->out), free(L->noise);
-  if (L->sim) cs_rig_sim_free(L->sim);
+  shoot_reset(L);
+  free(L->seg);
   memset(L, 0, sizeof *L);
+}
+
+/* the slot (simulation and outputs) of the calling thread */
+static int shoot_slot(void) {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
 }
 
 /* the first row at or after t (rows increasing) */
@@ -720,50 +753,68 @@ static void shoot_theta(const shoot_list *L, const gsl_vector *p, double th[6]) 
   }
 }
 
-/* the residuals (simulated - measured) / noise of every cycle at theta; a
- * cycle that does not simulate stands as residuals of INV_SHOOT_FAILED */
+/* cycle g's residuals (simulated - measured) / noise at theta (its start
+ * state offset by p's coordinates for it when they are free) into res
+ * from row r; a cycle that does not simulate stands as residuals of
+ * INV_SHOOT_FAILED; the row after its last */
+static size_t shoot_one(shoot_list *L, int g, const double th[6], const gsl_vector *p, gsl_vector *res, size_t r,
+                        int slot) {
+  const shoot_seg *sg = &L->seg[g];
+  const csRecord *rec = sg->rec;
+  csRig rig = rec->model->rig;
+  rig.lugre.sigma0 = th[0], rig.lugre.sigma1 = th[1], rig.lugre.sigma2 = th[2];
+  rig.lugre.mu_k = th[3], rig.lugre.mu_s = th[4], rig.lugre.v_s = th[5];
+  rig.integrator = CS_RIG_CVODE;
+  double d[3] = {0, 0, 0};
+  if (L->free_states) {
+    /* the start states are fitted to the noise: the integrator's error
+     * stays well below it (rates with |v| in them need the absolute
+     * tolerance as much as the relative one) */
+    rig.rtol = fmin(rig.rtol, INV_FREE_RTOL);
+    rig.atol = fmin(rig.atol, INV_FREE_ATOL * L->scale[0]);
+    for (int k = 0; k < 3; k++) d[k] = gsl_vector_get(p, (size_t)(L->np + 3 * g + k)) * L->scale[k];
+  } else
+    rig.rtol = fmax(rig.rtol, INV_SHOOT_RTOL);
+  double zmax = 0.999 * cs_lugre_gmax(&rig.lugre) / th[0];
+  double z0 = (sg->F0 - (th[1] + th[2]) * sg->v0) / th[0] + d[2];
+  int nr = sg->i1 - sg->i0, forced = rec->kind == CS_REC_RIG_FORCE;
+  csRigDrive dr = {.experiment = forced ? CS_RIG_FORCED : CS_RIG_PULLED,
+                   .n = forced ? sg->k1 - sg->k0 + 1 : nr,
+                   .t = forced ? rec->tdrive + sg->k0 : rec->t + sg->i0,
+                   .in = forced ? rec->drive + sg->k0 : NULL,
+                   .nout = forced ? nr : 0,
+                   .tout = forced ? rec->t + sg->i0 : NULL,
+                   .from_state = 1,
+                   .y0 = {sg->x0 + d[0], sg->v0 + d[1], fmin(fmax(z0, -zmax), zmax)}};
+  csError err;
+  double (*out)[CS_RIG_NOUT] = L->out[slot];
+  int ok = cs_rig_run(L->sim[slot], &rig, &dr, out, &err) == CS_OK;
+  if (L->features) {
+    double umax = NAN, umin = NAN, su = INV_FEATURE_REL * fabs(sg->umax);
+    if (ok) cycle_extremes(rec, sg->i0, sg->i1, out, &umax, &umin);
+    double e1 = (umax - sg->umax) / su, e2 = (umin - sg->umin) / su;
+    gsl_vector_set(res, r++, ok && isfinite(e1) ? e1 : INV_SHOOT_FAILED);
+    gsl_vector_set(res, r++, ok && isfinite(e2) ? e2 : INV_SHOOT_FAILED);
+    return r;
+  }
+  for (int i = 0; i < nr; i++)
+    for (int c = 0; c < rec->nch; c++) {
+      double y = cs_record_value(rec, c, sg->i0 + i);
+      if (isnan(y)) continue;
+      double e = ok ? (out[i][rec->ch[c].sim] - y) / L->noise[(size_t)g * CS_MAX_CHANNELS + c] : INV_SHOOT_FAILED;
+      gsl_vector_set(res, r++, isfinite(e) ? e : INV_SHOOT_FAILED);
+    }
+  return r;
+}
+
+/* the residuals of every cycle at theta (shoot_one), the cycles on the
+ * slots' threads (each writes its own rows) */
 static int shoot_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
   shoot_list *L = ctx;
   double th[6];
   shoot_theta(L, p, th);
-  size_t r = 0;
-  for (int g = 0; g < L->n; g++) {
-    const shoot_seg *sg = &L->seg[g];
-    const csRecord *rec = sg->rec;
-    csRig rig = rec->model->rig;
-    rig.lugre.sigma0 = th[0], rig.lugre.sigma1 = th[1], rig.lugre.sigma2 = th[2];
-    rig.lugre.mu_k = th[3], rig.lugre.mu_s = th[4], rig.lugre.v_s = th[5];
-    rig.integrator = CS_RIG_CVODE;
-    rig.rtol = fmax(rig.rtol, INV_SHOOT_RTOL);
-    double zmax = 0.999 * cs_lugre_gmax(&rig.lugre) / th[0];
-    double z0 = (sg->F0 - (th[1] + th[2]) * sg->v0) / th[0];
-    int nr = sg->i1 - sg->i0, forced = rec->kind == CS_REC_RIG_FORCE;
-    csRigDrive d = {.experiment = forced ? CS_RIG_FORCED : CS_RIG_PULLED,
-                    .n = forced ? sg->k1 - sg->k0 + 1 : nr,
-                    .t = forced ? rec->tdrive + sg->k0 : rec->t + sg->i0,
-                    .in = forced ? rec->drive + sg->k0 : NULL,
-                    .nout = forced ? nr : 0,
-                    .tout = forced ? rec->t + sg->i0 : NULL,
-                    .from_state = 1,
-                    .y0 = {sg->x0, sg->v0, fmin(fmax(z0, -zmax), zmax)}};
-    csError err;
-    int ok = cs_rig_run(L->sim, &rig, &d, L->out, &err) == CS_OK;
-    if (L->features) {
-      double umax = NAN, umin = NAN, su = INV_FEATURE_REL * fabs(sg->umax);
-      if (ok) cycle_extremes(rec, sg->i0, sg->i1, L->out, &umax, &umin);
-      double e1 = (umax - sg->umax) / su, e2 = (umin - sg->umin) / su;
-      gsl_vector_set(res, r++, ok && isfinite(e1) ? e1 : INV_SHOOT_FAILED);
-      gsl_vector_set(res, r++, ok && isfinite(e2) ? e2 : INV_SHOOT_FAILED);
-      continue;
-    }
-    for (int i = 0; i < nr; i++)
-      for (int c = 0; c < rec->nch; c++) {
-        double y = cs_record_value(rec, c, sg->i0 + i);
-        if (isnan(y)) continue;
-        double e = ok ? (L->out[i][rec->ch[c].sim] - y) / L->noise[(size_t)g * CS_MAX_CHANNELS + c] : INV_SHOOT_FAILED;
-        gsl_vector_set(res, r++, isfinite(e) ? e : INV_SHOOT_FAILED);
-      }
-  }
+#pragma omp parallel for num_threads(L->nslot) schedule(dynamic) if (L->nslot > 1)
+  for (int g = 0; g < L->n; g++) shoot_one(L, g, th, p, res, L->row0[g], shoot_slot());
   return GSL_SUCCESS;
 }
 
@@ -772,21 +823,42 @@ static int shoot_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
 static int shoot_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
   shoot_list *L = ctx;
   size_t N = J->size1;
-  gsl_vector *f0 = gsl_vector_alloc(N), *f1 = gsl_vector_alloc(N), *q = gsl_vector_alloc(p->size);
-  if (!f0 || !f1 || !q) {
-    gsl_vector_free(f0), gsl_vector_free(f1), gsl_vector_free(q);
-    return GSL_ENOMEM;
+  int P = (int)p->size, bad = 0;
+  gsl_vector *f0 = gsl_vector_alloc(N), *f1[INV_SHOOT_SLOTS] = {0}, *q[INV_SHOOT_SLOTS] = {0};
+  bad |= !f0;
+  for (int k = 0; k < L->nslot; k++) {
+    f1[k] = gsl_vector_alloc(N), q[k] = gsl_vector_alloc(p->size);
+    bad |= !f1[k] || !q[k];
   }
-  shoot_f(p, L, f0);
-  for (size_t j = 0; j < p->size; j++) {
-    gsl_vector_memcpy(q, p);
-    double h = L->idx[j] == 2 ? INV_SHOOT_STEP * fmax(fabs(gsl_vector_get(p, j)), 1e-3 * L->hi[2]) : INV_SHOOT_STEP;
-    gsl_vector_set(q, j, gsl_vector_get(p, j) + h);
-    shoot_f(q, L, f1);
-    for (size_t i = 0; i < N; i++) gsl_matrix_set(J, i, j, (gsl_vector_get(f1, i) - gsl_vector_get(f0, i)) / h);
+  if (!bad) {
+    shoot_f(p, L, f0);
+    double th[6];
+    shoot_theta(L, p, th);
+    for (int j = 0; j < L->np; j++) { /* every cycle moves (their simulations on the slots) */
+      gsl_vector_memcpy(q[0], p);
+      double h = L->idx[j] == 2 ? INV_SHOOT_STEP * fmax(fabs(gsl_vector_get(p, (size_t)j)), 1e-3 * L->hi[2])
+                                : INV_SHOOT_STEP;
+      gsl_vector_set(q[0], (size_t)j, gsl_vector_get(p, (size_t)j) + h);
+      shoot_f(q[0], L, f1[0]);
+      for (size_t i = 0; i < N; i++)
+        gsl_matrix_set(J, i, (size_t)j, (gsl_vector_get(f1[0], i) - gsl_vector_get(f0, i)) / h);
+    }
+    /* a cycle's start state moves that cycle alone: one simulation a column */
+#pragma omp parallel for num_threads(L->nslot) schedule(dynamic) if (L->nslot > 1)
+    for (int j = L->np; j < P; j++) {
+      int k = shoot_slot(), g = (j - L->np) / 3;
+      size_t a = L->row0[g], b = g + 1 < L->n ? L->row0[g + 1] : N;
+      gsl_vector_memcpy(q[k], p);
+      gsl_vector_set(q[k], (size_t)j, gsl_vector_get(p, (size_t)j) + INV_FREE_STEP);
+      shoot_one(L, g, th, q[k], f1[k], a, k);
+      for (size_t i = 0; i < N; i++)
+        gsl_matrix_set(J, i, (size_t)j,
+                       i >= a && i < b ? (gsl_vector_get(f1[k], i) - gsl_vector_get(f0, i)) / INV_FREE_STEP : 0.0);
+    }
   }
-  gsl_vector_free(f0), gsl_vector_free(f1), gsl_vector_free(q);
-  return GSL_SUCCESS;
+  gsl_vector_free(f0);
+  for (int k = 0; k < L->nslot; k++) gsl_vector_free(f1[k]), gsl_vector_free(q[k]);
+  return bad ? GSL_ENOMEM : GSL_SUCCESS;
 }
 
 /* the work of a fit or an evaluation at theta: 0, or -1 (no cycle, too few
@@ -808,9 +880,11 @@ static int shoot_setup(shoot_list *L, const int fit[6], const double lo[6], cons
   }
   L->rows = 0, L->nout = 0;
   L->noise = malloc(sizeof(double) * (size_t)L->n * CS_MAX_CHANNELS);
-  if (!L->noise) return -1;
+  L->row0 = malloc(sizeof(size_t) * (size_t)L->n);
+  if (!L->noise || !L->row0) return -1;
   for (int g = 0; g < L->n; g++) {
     const shoot_seg *sg = &L->seg[g];
+    L->row0[g] = (size_t)(L->features ? 2 * g : L->rows);
     for (int c = 0; c < sg->rec->nch; c++) {
       double e = sg->rec->ch[c].noise > 0 ? sg->rec->ch[c].noise : cs_record_noise_estimate(sg->rec, c);
       L->noise[(size_t)g * CS_MAX_CHANNELS + c] = e > 0 && isfinite(e) ? e : 1.0;
@@ -819,9 +893,25 @@ static int shoot_setup(shoot_list *L, const int fit[6], const double lo[6], cons
     if (sg->i1 - sg->i0 > L->nout) L->nout = sg->i1 - sg->i0;
   }
   if (L->features) L->rows = 2 * L->n;
-  L->out = malloc(sizeof *L->out * (size_t)L->nout);
-  L->sim = cs_rig_sim_create();
-  if (!L->out || !L->sim || L->np == 0 || L->rows < (L->features ? 1 : 4) * L->np) return -1;
+  /* one noise unit of x in each start coordinate: x itself, the bristles'
+   * deflection z (the mass moves by about as much when it is off), and
+   * v over the presliding oscillation's period (sqrt(sigma0 / m)) */
+  double nx = INFINITY, nv = INFINITY;
+  for (int c = 0; c < L->seg[0].rec->nch; c++) {
+    double e = L->noise[c];
+    if (L->seg[0].rec->ch[c].sim == CS_RIG_X) nx = fmin(nx, e);
+    if (L->seg[0].rec->ch[c].sim == CS_RIG_V) nv = fmin(nv, e);
+  }
+  double w = sqrt(theta[0] / L->seg[0].rec->model->rig.mass);
+  if (!isfinite(nx)) nx = isfinite(nv) ? nv / w : 1e-6;
+  L->scale[0] = L->scale[2] = nx, L->scale[1] = isfinite(nv) ? fmin(nv, nx * w) : nx * w;
+  L->nslot = L->threads > 1 ? (L->threads < INV_SHOOT_SLOTS ? L->threads : INV_SHOOT_SLOTS) : 1;
+  for (int k = 0; k < L->nslot; k++) {
+    L->out[k] = malloc(sizeof *L->out[k] * (size_t)L->nout);
+    L->sim[k] = cs_rig_sim_create();
+    if (!L->out[k] || !L->sim[k]) return -1;
+  }
+  if (L->np == 0 || L->rows < (L->features ? 1 : 4) * L->np) return -1;
   return 0;
 }
 
@@ -837,7 +927,7 @@ static void shoot_coords(const shoot_list *L, const double theta[6], gsl_vector 
  * inf when it cannot be formed */
 static double shoot_cost(shoot_list *L, const double lo[6], const double hi[6], const double theta[6]) {
   const int all[6] = {1, 1, 1, 1, 1, 1};
-  L->features = 0;
+  L->features = 0, L->free_states = 0;
   if (shoot_setup(L, all, lo, hi, theta) != 0) return INFINITY;
   gsl_vector *p = gsl_vector_alloc((size_t)L->np), *r = gsl_vector_alloc((size_t)L->rows);
   double ss = INFINITY;
@@ -857,14 +947,16 @@ static int shoot_fit(shoot_list *L, const int fit[6], const double lo[6], const 
                      double *rms) {
   gsl_set_error_handler_off();
   if (shoot_setup(L, fit, lo, hi, theta) != 0) return -1;
-  gsl_vector *p = gsl_vector_alloc((size_t)L->np);
+  size_t P = (size_t)L->np + (L->free_states ? 3 * (size_t)L->n : 0);
+  if (L->rows < (int)P + 4) return -1;
+  gsl_vector *p = gsl_vector_calloc(P);
   gsl_multifit_nlinear_fdf fdf = {.f = shoot_f, .df = shoot_df, .fvv = NULL, .n = (size_t)L->rows,
-                                  .p = (size_t)L->np, .params = L};
+                                  .p = P, .params = L};
   gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
   par.trs = gsl_multifit_nlinear_trs_lm;
   par.scale = gsl_multifit_nlinear_scale_more;
   gsl_multifit_nlinear_workspace *w =
-      p ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)L->rows, (size_t)L->np) : NULL;
+      p ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)L->rows, P) : NULL;
   if (!w) {
     gsl_vector_free(p);
     return -1;
@@ -1074,6 +1166,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
                      int have_stiff, int records, int threads, char *note, size_t nnote, size_t len) {
   static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
   const csLuGre *L = &st->base->rig.lugre;
+  shoot->threads = threads;
   double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
   int fit[6], nfit = 0, jq[6];
   for (int q = 0; q < 6; q++) {
@@ -1150,7 +1243,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
     shoot_reset(shoot);
     shoot->features = 0;
     /* v_s profiled where nothing better gives it: imposed motion's law does */
-    grid = fit[5] && !dyn && !measured ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
+    grid = fit[5] && !dyn ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
   }
   if (grid && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
@@ -1161,6 +1254,24 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
     if (len < nnote)
       len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
                               dyn ? ", then" : ";", shoot->n, rms);
+  }
+  /* then each cycle's start state fitted with the parameters: the
+   * measured one is a smoothed estimate, and an error in it, a few noise
+   * units, biases F_s and v_s by many standard errors (the slips' timing);
+   * free, the cycles reach the noise near the whole record's optimum */
+  if (shot && rms > INV_FREE_ABOVE) {
+    double tf[6], rf;
+    memcpy(tf, th, sizeof tf);
+    shoot->free_states = 1, shoot->maxiter = INV_FREE_ITER;
+    int freed = shoot_fit(shoot, fit, lo, hi, tf, &rf) == 0;
+    shoot->free_states = 0, shoot->maxiter = 0;
+    shoot_reset(shoot);
+    if (freed) {
+      memcpy(th, tf, sizeof th);
+      if (len < nnote)
+        len += (size_t)snprintf(note + len, nnote - len, ", then with their start states fitted too (RMS %.3g noise)",
+                                rf);
+    }
   }
   if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || measured || shot); q++)

@@ -242,8 +242,13 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
   if (se_stop && step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
   while (status == GSL_CONTINUE && iter < maxiter) {
     status = gsl_multifit_nlinear_iterate(w);
-    if (status == GSL_ENOPROG && iter == 0) return GSL_EMAXITER; /* not one step decreases it (as GSL's driver) */
-    if (status != GSL_SUCCESS && status != GSL_ENOPROG) return status;
+    /* no step in the trust region lowers the objective (GSL gives up after
+     * 15 rejected trials, its damping doubled at each): the search has
+     * ended; going on only grows the damping until the steps overflow (on
+     * the suite's spring pulls that spent up to 9 in 10 evaluations at
+     * non-finite points, rejected one by one) */
+    if (status == GSL_ENOPROG) return GSL_EMAXITER;
+    if (status != GSL_SUCCESS) return status;
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
     double se = se_stop ? step_in_se(w, n, N) : INFINITY;

@@ -82,7 +82,7 @@ static void horizon_cut(horizon_study *h, const csStudy *st, double frac) {
       }
       rec->nrows++;
     } while (rec->nrows < full->nrows && (full->t[rec->nrows] <= cut || rec->nres == 0));
-    if (full->kind != CS_REC_CRANE) continue; /* the rig runs the whole record: it is cheap */
+    if (full->kind != CS_REC_CRANE) continue; /* a rig run ends at its last output (rig_sim.c) */
     cs_model_copy(&h->model[r], full->model);
     double end = full->t[rec->nrows - 1] + full->model->output_dt;
     h->model[r].duration = rec->duration = fmin(full->duration, end);

@@ -142,11 +142,13 @@ static csStatus check_state(const csRig *r, const double *y, double t, const cha
 
 /* the next event of a run with the samples before k and the outputs before
  * j taken: its time, whether it is a sample, whether an output (an output
- * at a sample's time is one event); 0 when none is left */
+ * at a sample's time is one event); 0 when none is left: the run ends at
+ * its last output (the samples after it change none; a fit's horizon
+ * stage asks for the first part of a record only) */
 static int next_event(const csRigDrive *d, int k, int j, double *te, int *sample, int *output) {
   int nout = d->nout > 0 ? d->nout : d->n;
   const double *to = d->nout > 0 ? d->tout : d->t;
-  if (k >= d->n && j >= nout) return 0;
+  if (j >= nout) return 0;
   double ts = k < d->n ? d->t[k] : INFINITY, tj = j < nout ? to[j] : INFINITY;
   *te = ts < tj ? ts : tj;
   *sample = ts == *te;
