@@ -430,6 +430,24 @@ static void spring_period(void) {
   double p1 = period(rk + 2, (int)rk[1]), p2 = period(cv + 2, (int)cv[1]);
   NOTE("stick-slip period: RK4 %.5f s (%d slips), CVODE %.5f s (%d slips)", p1, (int)rk[1], p2, (int)cv[1]);
   CHECK((int)rk[1] == (int)cv[1] && fabs(p2 / p1 - 1) < 2e-3, "the same stick-slip period");
+  /* a run ends at its last output (a horizon stage asks for the first part
+   * of a record): the first third alone gives the same outputs, and a
+   * forced run whose input is NaN after its last output still runs */
+  {
+    int n3 = n / 3;
+    double (*o3)[CS_RIG_NOUT] = malloc(sizeof *o3 * (n3 + 10)), *u = malloc(sizeof(double) * n);
+    csRigDrive d3 = {.experiment = CS_RIG_PULLED, .n = n, .t = t, .nout = n3, .tout = t};
+    CHECK(cs_rig_run(s, &m.rig, &d3, o3, &err) == CS_OK, "the pull's first third: %s", err.msg);
+    double worst = 0;
+    for (int k = 0; k < n3; k++) worst = fmax(worst, fabs(o3[k][CS_RIG_X] - o[k][CS_RIG_X]));
+    CHECK(worst <= 1e-12, "the first third as in the whole run (x differs by %.3g m)", worst);
+    for (int k = 0; k < n; k++) u[k] = k < n3 ? 0.5 * sin(1e-3 * k) : NAN;
+    csRigDrive df = {.experiment = CS_RIG_FORCED, .n = n, .t = t, .in = u, .nout = n3 - 1, .tout = t};
+    CHECK(cs_rig_run(s, &m.rig, &df, o3, &err) == CS_OK, "a forced run ends at its last output: %s", err.msg);
+    df.nout = n3 + 10;
+    CHECK(cs_rig_run(s, &m.rig, &df, o3, &err) != CS_OK, "... and one past the NaN input fails");
+    free(o3), free(u);
+  }
   /* CVODE at the default rig.rtol against RK4 at 1e-6 s on an imposed chirp */
   for (int k = 0; k < 10001; k++) t[k] = 1e-3 * k;
   double *v = malloc(sizeof(double) * 10001), (*ref)[CS_RIG_NOUT] = malloc(sizeof *ref * 10001);
