@@ -149,7 +149,7 @@ static int next_event(const csRigDrive *d, int k, int j, double *te, int *sample
   int nout = d->nout > 0 ? d->nout : d->n;
   const double *to = d->nout > 0 ? d->tout : d->t;
   if (j >= nout) return 0;
-  double ts = k < d->n ? d->t[k] : INFINITY, tj = j < nout ? to[j] : INFINITY;
+  double ts = k < d->n ? d->t[k] : INFINITY, tj = to[j];
   *te = ts < tj ? ts : tj;
   *sample = ts == *te;
   *output = tj == *te;
