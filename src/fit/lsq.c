@@ -187,11 +187,15 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
 }
 
 /* the Gauss-Newton step at the search's point, in the standard errors its
- * Jacobian gives: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 = |f|^2 /
- * (N - n); J^T J scaled by its diagonal first (the step in standard errors
- * does not change, the rounding does: a spring pull's columns are 1e7
- * apart); inf when J^T J is singular (a parameter the data do not see) */
-static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
+ * Jacobian gives: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 =
+ * min(|f|^2, W) / (N - n), W the objective of residuals at the noise (the
+ * sum of the records' weights): far from the data the residuals are not
+ * noise, and standard errors from them would call a step of many of the
+ * noise's standard errors small; J^T J scaled by its diagonal first (the
+ * step in standard errors does not change, the rounding does: a spring
+ * pull's columns are 1e7 apart); inf when J^T J is singular (a parameter
+ * the data do not see) */
+static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N, double W) {
   if (N <= n) return INFINITY;
   const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
   const gsl_vector *f = gsl_multifit_nlinear_residual(w);
@@ -218,7 +222,7 @@ static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
     gsl_blas_ddot(f, f, &ff);
     if (!zero && isfinite(ff) && gsl_linalg_cholesky_decomp1(H) == GSL_SUCCESS &&
         gsl_linalg_cholesky_solve(H, g, d) == GSL_SUCCESS && gsl_linalg_cholesky_invert(H) == GSL_SUCCESS) {
-      double s2 = ff / (double)(N - n);
+      double s2 = fmin(ff, W) / (double)(N - n);
       worst = 0;
       for (int j = 0; j < n; j++) {
         double var = s2 * gsl_matrix_get(H, (size_t)j, (size_t)j);
@@ -236,10 +240,10 @@ static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N) {
  * unless the study asks for tighter tests than the defaults: the
  * Gauss-Newton step left below LSQ_STOP_SE standard errors */
 static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, double gtol, double ftol, int n, int N,
-                 const volatile int *cancel) {
+                 double W, const volatile int *cancel) {
   int info = 0, status = GSL_CONTINUE, iter = 0;
   int se_stop = xtol >= CS_OPT_XTOL_DEFAULT && ftol >= CS_OPT_FTOL_DEFAULT;
-  if (se_stop && step_in_se(w, n, N) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
+  if (se_stop && step_in_se(w, n, N, W) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
   while (status == GSL_CONTINUE && iter < maxiter) {
     status = gsl_multifit_nlinear_iterate(w);
     /* no step in the trust region lowers the objective (GSL gives up after
@@ -251,7 +255,7 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
     if (status != GSL_SUCCESS) return status;
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
-    double se = se_stop ? step_in_se(w, n, N) : INFINITY;
+    double se = se_stop ? step_in_se(w, n, N, W) : INFINITY;
     if (se < LSQ_STOP_SE) return GSL_SUCCESS;
     status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
     /* GSL's tests are relative to the values (xtol 1e-4 of them): a record
@@ -307,7 +311,9 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
     int maxiter = l->maxeval / (c.n + 1) > 1 ? l->maxeval / (c.n + 1) : 1;
     status = gsl_multifit_nlinear_init(p0, &fdf, w);
     if (status == GSL_SUCCESS && !c.ok[0]) status = GSL_EDOM; /* no simulation at the start: nothing to descend from */
-    if (status == GSL_SUCCESS) status = drive(w, maxiter, l->xtol, 1e-10, l->ftol, c.n, c.N, l->cancel);
+    double W = 0; /* the objective at the noise: the records' weights */
+    for (int i = 0; i < c.N; i++) W += c.scale[i] * c.scale[i];
+    if (status == GSL_SUCCESS) status = drive(w, maxiter, l->xtol, 1e-10, l->ftol, c.n, c.N, W, l->cancel);
     const gsl_vector *p = gsl_multifit_nlinear_position(w);
     const gsl_vector *r = gsl_multifit_nlinear_residual(w);
     int moved = 0; /* no step taken: the start as given (u -> p -> u rounds) */

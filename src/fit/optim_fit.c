@@ -368,25 +368,27 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
 int cs_fit_tolerance_pinned(const csStudy *st) { return pinned(st, 1) || pinned(st, 0); }
 
 /* the tolerances of a fit that ended flat (no decrease along a Gauss-Newton
- * step of more than CS_FIT_FLAT_STEP standard errors: the simulations'
- * error, not the data, stops it) tightened TOL_TIGHTEN-fold for the polish,
- * unless one would go below TOL_FLOOR; the copy of st with them (the works
- * bound to it; free() it after the fit), or NULL */
+ * step of more than UNC_CONVERGED standard errors: the simulations' error,
+ * not the data, stops it) tightened TOL_TIGHTEN-fold for the polish, or as
+ * far as TOL_FLOOR; the copy of st with them (the works bound to it; free()
+ * it after the fit), or NULL when a record is at TOL_FLOOR already */
 static csTolStudy *tighten_flat(const csStudy *st, csFitWork *const *works, int threads, csOptimReport *rep) {
+  double f = 1.0 / TOL_TIGHTEN;
   for (int r = 0; r < st->nrecords; r++) {
     const csModel *m = st->record[r].model;
     if (st->record[r].role != CS_ROLE_FIT) continue;
     double tol = st->record[r].kind == CS_REC_CRANE ? m->rtol : m->rig.rtol;
-    if (tol / TOL_TIGHTEN < TOL_FLOOR) return NULL;
+    f = fmax(f, TOL_FLOOR / tol);
   }
+  if (!(f < 0.99)) return NULL;
   csTolStudy *h = malloc(sizeof *h);
   if (!h) return NULL;
-  tol_scaled(h, st, 1.0 / TOL_TIGHTEN);
+  tol_scaled(h, st, f);
   for (int t = 0; t < threads; t++) cs_fit_work_bind(works[t], &h->st);
   size_t len = strlen(rep->tol_note);
   snprintf(rep->tol_note + len, sizeof rep->tol_note - len,
            "%sthe final Gauss-Newton step did not lower the objective (the simulations' error), so the standard errors "
-           "and the last steps are at %g times tighter tolerances", len ? "; " : "", TOL_TIGHTEN);
+           "and the last steps are at %.3g times tighter tolerances", len ? "; " : "", 1.0 / f);
   return h;
 }
 
@@ -455,13 +457,65 @@ static double objective_at(const csStudy *st, csFitWork *w, const double *u) {
   return f;
 }
 
+/* a curved step: a narrow valley that bends (a spring pull's slips pin one
+ * combination of F_s, sigma1 and v_s to 1e-11 of its value, and that
+ * combination turns along the valley) rises across a straight
+ * Gauss-Newton step long before the step's end, and the search crawls
+ * along it in steps of a thousandth of its length.  The step's end (or a
+ * half, a quarter of it) is a predictor; a short search from there
+ * (CURVED_STEPS steps of n + 1 evaluations) is the corrector: it falls back
+ * into the valley across its steep walls and keeps its place along it.  On
+ * set (b)'s truth 2, from where the crawl had stopped 12 standard errors
+ * short (sigma1 732.6 against 722.2), two such steps ended 0.3 of one
+ * away.  The corrector's evaluations go to the history (phase polish);
+ * 1 when it found a point below f0 (into u, *f) */
+#define CURVED_STEPS 10
+#define CURVED_TRIES 3
+typedef struct {
+  csOut *hist;        /* the polish's part of the history (rank 0), opened at the first curved step */
+  csStartOutcome out;
+  csLogger lg;
+  lsq_log ctx;
+  int part;
+} curved_log;
+
+static int curved_step(const csStudy *st, csFitWork *const *works, int threads, const csOptimOptions *opt,
+                       curved_log *cl, csTally *all, csOptimReport *rep, int *parts, const double *ubest,
+                       const double *gn, double f0, double *u, double *f) {
+  if (!st->opt.lsq) return 0;
+  if (!cl->lg.st) { /* the history part, once */
+    memset(&cl->out, 0, sizeof cl->out);
+    cl->part = (*parts)++;
+    cl->hist = cs_mpi_rank() == 0 ? cs_history_part_open(st, rep->dir, cl->part, all) : NULL;
+    cl->lg = (csLogger){st, opt, cl->hist, cl->part, CS_PHASE_POLISH, &cl->out, all, 1, 0};
+    cl->ctx.lg = &cl->lg;
+  }
+  cl->lg.st = st; /* (a tighter copy of the study in the second polish) */
+  double a = 1;
+  for (int k = 0; k < CURVED_TRIES && !(opt->cancel && *opt->cancel); k++, a *= 0.5) {
+    for (int j = 0; j < st->nvars; j++) {
+      const csVariable *v = &st->var[j];
+      u[j] = fmin(fmax(ubest[j] + a * gn[j], cs_var_u(v, v->lo)), cs_var_u(v, v->hi));
+    }
+    csLsq l = {st, works, threads, CURVED_STEPS * (st->nvars + 1), st->opt.xtol_rel, st->opt.ftol_rel,
+               CS_PHASE_POLISH, 0, log_point, &cl->ctx, opt->cancel, 0};
+    char why[200];
+    double fs;
+    cs_lsq_search(&l, u, &fs, why, sizeof why);
+    *f = objective_at(st, works[0], u);
+    if (*f < f0) return 1;
+  }
+  return 0;
+}
+
 /* the uncertainty at ubest; while it finds a Gauss-Newton step left (on
  * the central-difference Jacobian, more accurate than the search's), take
- * it when it lowers the objective (halved up to three times), at most
- * POLISH times: the verdict "converged" is then that of the final point */
-#define POLISH 4
-static csStatus polish(const csStudy *st, csFitWork *const *works, int threads,
-                       const csOptimOptions *opt, csOptimReport *rep, double *ubest, csError *err) {
+ * it when it lowers the objective (halved up to three times), else a
+ * curved step (curved_step), at most POLISH times: the verdict "converged"
+ * is then that of the final point */
+#define POLISH 8
+static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, const csOptimOptions *opt,
+                       curved_log *cl, csTally *all, csOptimReport *rep, int *parts, double *ubest, csError *err) {
   csFitReport *fr = &rep->fit;
   csStatus s = cs_uncertainty(st, works, threads, ubest, rep, err);
   double f0 = objective_at(st, works[0], ubest);
@@ -473,8 +527,8 @@ static csStatus polish(const csStudy *st, csFitWork *const *works, int threads,
         u[j] = fmin(fmax(ubest[j] + a * fr->gn[j], cs_var_u(v, v->lo)), cs_var_u(v, v->hi));
         if (j == st->nvars - 1) f = objective_at(st, works[0], u);
       }
-    if (!(f < f0)) { /* no better point along the step: the verdict stands */
-      fr->flat = 1;
+    if (!(f < f0) && !curved_step(st, works, threads, opt, cl, all, rep, parts, ubest, fr->gn, f0, u, &f)) {
+      fr->flat = 1; /* no better point along the step, nor past its bend: the verdict stands */
       break;
     }
     memcpy(ubest, u, sizeof u);
@@ -638,15 +692,18 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
   /* interrupted: no Jacobian from simulations that stop at once */
   rep->interrupted = opt->cancel && *opt->cancel;
-  csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, rep, ubest, err);
+  curved_log cl;
+  memset(&cl, 0, sizeof cl);
+  csStatus s = rep->interrupted ? CS_OK : polish(st, works, threads, opt, &cl, all, rep, parts, ubest, err);
   csTolStudy *tighter = NULL;
   const csStudy *st0 = st; /* the works go back to it before the tighter copy is freed */
   if (s == CS_OK && !rep->interrupted && !(opt->cancel && *opt->cancel) && !fr->converged && fr->flat &&
-      fr->step > CS_FIT_FLAT_STEP && !rep->tol_pinned && (tighter = tighten_flat(st, works, threads, rep))) {
+      !rep->tol_pinned && (tighter = tighten_flat(st, works, threads, rep))) {
     st = cs_tol_study(tighter);
     fr->flat = 0;
-    s = polish(st, works, threads, opt, rep, ubest, err);
+    s = polish(st, works, threads, opt, &cl, all, rep, parts, ubest, err);
   }
+  if (cl.lg.st) cs_history_part_close(cl.hist, all);
   /* a signal during the polish stops its simulations: interrupted, not a
    * Jacobian that failed */
   if (!rep->interrupted && opt->cancel && *opt->cancel) rep->interrupted = 1, s = CS_OK, cs_error_clear(err);
