@@ -53,6 +53,8 @@ typedef struct {
   char (*why)[300];
   double f_start;              /* the objective at the search's start (inf: not yet) */
   double step[CS_MAX_VARS];    /* each variable's difference step in u (gsl_df) */
+  gsl_multifit_nlinear_parameters par; /* GSL's, for a second workspace */
+  int evals;                   /* evaluations so far */
 } lsq_ctx;
 
 /* u from p, and du/dp */
@@ -68,6 +70,7 @@ static void to_x(const lsq_ctx *c, const double *u, double *x) {
 /* the fit vectors at the points u (P of them) into c->R, logged */
 static void evaluate(lsq_ctx *c, int P, const double (*u)[CS_MAX_VARS], int phase) {
   csLsq *l = c->l;
+  c->evals += P;
   for (int k = 0; k < P; k++) to_x(c, u[k], c->pts[k]);
   cs_fit_batch(l->works, l->threads, P, (const double (*)[CS_MAX_VARS])c->pts, c->R, c->ok, c->why);
   for (int k = 0; k < P; k++) {
@@ -186,26 +189,35 @@ static int gsl_df(const gsl_vector *pv, void *data, gsl_matrix *J) {
   return GSL_SUCCESS;
 }
 
-/* the Gauss-Newton step at the search's point, in the standard errors its
- * Jacobian gives: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 =
+/* the Gauss-Newton step at the search's point: in the standard errors its
+ * Jacobian gives (se: max_j |delta_j| / sqrt(s^2 (J^T J)^-1_jj), s^2 =
  * min(|f|^2, W) / (N - n), W the objective of residuals at the noise (the
  * sum of the records' weights): far from the data the residuals are not
  * noise, and standard errors from them would call a step of many of the
- * noise's standard errors small; J^T J scaled by its diagonal first (the
- * step in standard errors does not change, the rounding does: a spring
- * pull's columns are 1e7 apart); inf when J^T J is singular (a parameter
- * the data do not see) */
-static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N, double W) {
-  if (N <= n) return INFINITY;
+ * noise's standard errors small), the step itself (d, in the search's
+ * coordinates p) and D, the columns' norms (a step's length is |D d|);
+ * J^T J scaled by D first (the step in standard errors does not change,
+ * the rounding does: a spring pull's columns are 1e7 apart); se is inf
+ * when J^T J is singular (a parameter the data do not see), and ok 0 when
+ * d could not be taken */
+typedef struct {
+  double se;
+  double d[CS_MAX_VARS], D[CS_MAX_VARS];
+  int ok;
+} gn_step;
+
+static gn_step gauss_newton(gsl_multifit_nlinear_workspace *w, int n, int N, double W) {
+  gn_step out = {INFINITY, {0}, {0}, 0};
+  if (N <= n) return out;
   const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
   const gsl_vector *f = gsl_multifit_nlinear_residual(w);
   gsl_matrix *H = gsl_matrix_alloc((size_t)n, (size_t)n);
   gsl_vector *g = gsl_vector_alloc((size_t)n), *d = gsl_vector_alloc((size_t)n);
-  double worst = INFINITY, ff;
+  double ff;
   if (H && g && d) {
     gsl_blas_dsyrk(CblasLower, CblasTrans, 1.0, J, 0.0, H);
     gsl_blas_dgemv(CblasTrans, -1.0, J, f, 0.0, g);
-    double D[CS_MAX_VARS];
+    double *D = out.D;
     int zero = 0;
     for (int i = 0; i < n; i++) {
       D[i] = sqrt(gsl_matrix_get(H, (size_t)i, (size_t)i));
@@ -223,40 +235,84 @@ static double step_in_se(gsl_multifit_nlinear_workspace *w, int n, int N, double
     if (!zero && isfinite(ff) && gsl_linalg_cholesky_decomp1(H) == GSL_SUCCESS &&
         gsl_linalg_cholesky_solve(H, g, d) == GSL_SUCCESS && gsl_linalg_cholesky_invert(H) == GSL_SUCCESS) {
       double s2 = fmin(ff, W) / (double)(N - n);
-      worst = 0;
+      out.se = 0;
+      out.ok = 1;
       for (int j = 0; j < n; j++) {
-        double var = s2 * gsl_matrix_get(H, (size_t)j, (size_t)j);
-        worst = var > 0 && isfinite(var) ? fmax(worst, fabs(gsl_vector_get(d, (size_t)j)) / sqrt(var)) : INFINITY;
+        double var = s2 * gsl_matrix_get(H, (size_t)j, (size_t)j), y = gsl_vector_get(d, (size_t)j);
+        out.se = var > 0 && isfinite(var) ? fmax(out.se, fabs(y) / sqrt(var)) : INFINITY;
+        out.d[j] = y / D[j];
+        out.ok &= isfinite(out.d[j]);
       }
     }
   }
   if (H) gsl_matrix_free(H);
   if (g) gsl_vector_free(g);
   if (d) gsl_vector_free(d);
-  return worst;
+  return out;
 }
+
+/* |D (a - b)| */
+static double scaled_norm(const gn_step *g, const gsl_vector *a, const double *b, int n) {
+  double s = 0;
+  for (int j = 0; j < n; j++) {
+    double e = g->D[j] * (gsl_vector_get(a, (size_t)j) - (b ? b[j] : 0.0));
+    s += e * e;
+  }
+  return sqrt(s);
+}
+
+/* the search crawls when LSQ_CRAWL_ITERS accepted steps in a row are
+ * shorter than LSQ_CRAWL_RATIO of the Gauss-Newton step at their start:
+ * the trust region holds it to a fraction of the step that its linear
+ * model proposes, because the valley bends away within the step (a spring
+ * pull crawled for 800 evaluations so, a thousandth of the way at a time);
+ * drive then returns LSQ_CRAWLING and the search takes a curved step */
+#define LSQ_CRAWL_RATIO 0.1
+#define LSQ_CRAWL_ITERS 5
+#define LSQ_CRAWLING (-1000)
 
 /* GSL's driver loop (its tests: xtol, gtol, ftol) with one more test first
  * unless the study asks for tighter tests than the defaults: the
- * Gauss-Newton step left below LSQ_STOP_SE standard errors */
+ * Gauss-Newton step left below LSQ_STOP_SE standard errors; with crawl > 0,
+ * LSQ_CRAWLING after that many crawling steps in a row (its Gauss-Newton
+ * step into *gn) */
 static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, double gtol, double ftol, int n, int N,
-                 double W, const volatile int *cancel) {
-  int info = 0, status = GSL_CONTINUE, iter = 0;
+                 double W, int crawl, gn_step *gn, const volatile int *cancel) {
+  int info = 0, status = GSL_CONTINUE, iter = 0, crawled = 0;
   int se_stop = xtol >= CS_OPT_XTOL_DEFAULT && ftol >= CS_OPT_FTOL_DEFAULT;
-  if (se_stop && step_in_se(w, n, N, W) < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
+  gn_step now = gauss_newton(w, n, N, W);
+  if (se_stop && now.se < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
+  double p0[CS_MAX_VARS];
   while (status == GSL_CONTINUE && iter < maxiter) {
+    const gsl_vector *p = gsl_multifit_nlinear_position(w);
+    for (int j = 0; j < n; j++) p0[j] = gsl_vector_get(p, (size_t)j);
+    gn_step before = now;
     status = gsl_multifit_nlinear_iterate(w);
     /* no step in the trust region lowers the objective (GSL gives up after
      * 15 rejected trials, its damping doubled at each): the search has
      * ended; going on only grows the damping until the steps overflow (on
      * the suite's spring pulls that spent up to 9 in 10 evaluations at
      * non-finite points, rejected one by one) */
-    if (status == GSL_ENOPROG) return GSL_EMAXITER;
+    if (status == GSL_ENOPROG) {
+      if (gn) *gn = before;
+      return GSL_EMAXITER;
+    }
     if (status != GSL_SUCCESS) return status;
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
-    double se = se_stop ? step_in_se(w, n, N, W) : INFINITY;
+    now = gauss_newton(w, n, N, W);
+    double se = se_stop ? now.se : INFINITY;
     if (se < LSQ_STOP_SE) return GSL_SUCCESS;
+    if (crawl > 0 && before.ok) {
+      double taken = scaled_norm(&before, gsl_multifit_nlinear_position(w), p0, n);
+      double proposed = 0;
+      for (int j = 0; j < n; j++) proposed += (before.D[j] * before.d[j]) * (before.D[j] * before.d[j]);
+      crawled = taken < LSQ_CRAWL_RATIO * sqrt(proposed) ? crawled + 1 : 0;
+      if (crawled >= crawl && now.ok) {
+        if (gn) *gn = now;
+        return LSQ_CRAWLING;
+      }
+    }
     status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
     /* GSL's tests are relative to the values (xtol 1e-4 of them): a record
      * that determines F_c to 1e-7 of its value passes them with tens of
@@ -264,7 +320,66 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
      * the search only within CS_FIT_FLAT_STEP of them */
     if (status == GSL_SUCCESS && se_stop && se > CS_FIT_FLAT_STEP && isfinite(se)) status = GSL_CONTINUE;
   }
+  if (gn) *gn = now;
   return status == GSL_SUCCESS ? GSL_SUCCESS : GSL_EMAXITER;
+}
+
+/* a curved step from the point of *w along its Gauss-Newton step gn: the
+ * step's end (or a half, a quarter of it) is a predictor, a short search
+ * from there (LSQ_CURVED_STEPS steps) the corrector; 1 when the corrector
+ * ends below the point, *w then its workspace (w2 the old one) */
+#define LSQ_CURVED_STEPS 10
+#define LSQ_CURVED_TRIES 3
+static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_workspace **w2,
+                  gsl_multifit_nlinear_fdf *fdf, const gn_step *gn, double W) {
+  csLsq *l = c->l;
+  double f0, f1;
+  gsl_blas_ddot(gsl_multifit_nlinear_residual(*w), gsl_multifit_nlinear_residual(*w), &f0);
+  gsl_vector *q = gsl_vector_alloc((size_t)c->n);
+  if (!q) return 0;
+  int took = 0;
+  double a = 1;
+  for (int k = 0; k < LSQ_CURVED_TRIES && !took && !cancelled(l); k++, a *= 0.5) {
+    if (c->evals + (LSQ_CURVED_STEPS + 1) * (c->n + 1) > l->maxeval) break;
+    for (int j = 0; j < c->n; j++)
+      gsl_vector_set(q, (size_t)j, gsl_vector_get(gsl_multifit_nlinear_position(*w), (size_t)j) + a * gn->d[j]);
+    if (gsl_multifit_nlinear_init(q, fdf, *w2) != GSL_SUCCESS) continue;
+    int s = drive(*w2, LSQ_CURVED_STEPS, l->xtol, 1e-10, l->ftol, c->n, c->N, W, 0, NULL, l->cancel);
+    if (s == GSL_EBADFUNC) break;
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(*w2), gsl_multifit_nlinear_residual(*w2), &f1);
+    if (f1 < f0) {
+      gsl_multifit_nlinear_workspace *t = *w;
+      *w = *w2, *w2 = t, took = 1;
+    }
+  }
+  gsl_vector_free(q);
+  return took;
+}
+
+/* the search: drive, and where it crawls or stops with no step of its
+ * trust region lowering the objective, a curved step and drive again from
+ * there; a crawl that no curved step shortens goes on, watched for twice
+ * as many steps before the next try */
+static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_fdf *fdf, int maxiter,
+                double W) {
+  csLsq *l = c->l;
+  gsl_multifit_nlinear_workspace *w2 = NULL;
+  int crawl = LSQ_CRAWL_ITERS, status;
+  for (;;) {
+    gn_step gn = {INFINITY, {0}, {0}, 0};
+    int left = (l->maxeval - c->evals) / (c->n + 1);
+    status = drive(*w, left < maxiter ? (left > 1 ? left : 1) : maxiter, l->xtol, 1e-10, l->ftol, c->n, c->N, W,
+                   crawl, &gn, l->cancel);
+    if ((status != LSQ_CRAWLING && status != GSL_EMAXITER) || !gn.ok || cancelled(l)) break;
+    if (c->evals + (LSQ_CURVED_STEPS + 1) * (c->n + 1) > l->maxeval) break; /* no budget left for one */
+    if (!w2) w2 = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &c->par, (size_t)c->N, (size_t)c->n);
+    if (!w2) break;
+    if (curved(c, w, &w2, fdf, &gn, W)) continue;
+    if (status != LSQ_CRAWLING) break; /* stopped, and no curved step lowers it either */
+    crawl *= 2;
+  }
+  if (w2) gsl_multifit_nlinear_free(w2);
+  return status == LSQ_CRAWLING ? GSL_EMAXITER : status;
 }
 
 int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
@@ -295,6 +410,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
   par.trs = gsl_multifit_nlinear_trs_lm;
   par.scale = gsl_multifit_nlinear_scale_more;
   par.solver = gsl_multifit_nlinear_solver_qr;
+  c.par = par;
   gsl_multifit_nlinear_workspace *w =
       c.N >= c.n ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)c.N, (size_t)c.n) : NULL;
   gsl_vector *p0 = gsl_vector_alloc((size_t)c.n);
@@ -313,7 +429,7 @@ int cs_lsq_search(csLsq *l, double *u, double *f, char *why, size_t nwhy) {
     if (status == GSL_SUCCESS && !c.ok[0]) status = GSL_EDOM; /* no simulation at the start: nothing to descend from */
     double W = 0; /* the objective at the noise: the records' weights */
     for (int i = 0; i < c.N; i++) W += c.scale[i] * c.scale[i];
-    if (status == GSL_SUCCESS) status = drive(w, maxiter, l->xtol, 1e-10, l->ftol, c.n, c.N, W, l->cancel);
+    if (status == GSL_SUCCESS) status = walk(&c, &w, &fdf, maxiter, W);
     const gsl_vector *p = gsl_multifit_nlinear_position(w);
     const gsl_vector *r = gsl_multifit_nlinear_residual(w);
     int moved = 0; /* no step taken: the start as given (u -> p -> u rounds) */
