@@ -281,6 +281,7 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
   int info = 0, status = GSL_CONTINUE, iter = 0, crawled = 0;
   int se_stop = xtol >= CS_OPT_XTOL_DEFAULT && ftol >= CS_OPT_FTOL_DEFAULT;
   gn_step now = gauss_newton(w, n, N, W);
+  if (gn) *gn = now;
   if (se_stop && now.se < LSQ_STOP_SE) return GSL_SUCCESS; /* the start is the optimum */
   double p0[CS_MAX_VARS];
   while (status == GSL_CONTINUE && iter < maxiter) {
@@ -301,6 +302,7 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
     iter++;
     if (cancel && *cancel) return GSL_EBADFUNC;
     now = gauss_newton(w, n, N, W);
+    if (gn) *gn = now;
     double se = se_stop ? now.se : INFINITY;
     if (se < LSQ_STOP_SE) return GSL_SUCCESS;
     if (crawl > 0 && before.ok) {
@@ -308,10 +310,7 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
       double proposed = 0;
       for (int j = 0; j < n; j++) proposed += (before.D[j] * before.d[j]) * (before.D[j] * before.d[j]);
       crawled = taken < LSQ_CRAWL_RATIO * sqrt(proposed) ? crawled + 1 : 0;
-      if (crawled >= crawl && now.ok) {
-        if (gn) *gn = now;
-        return LSQ_CRAWLING;
-      }
+      if (crawled >= crawl && now.ok) return LSQ_CRAWLING;
     }
     status = gsl_multifit_nlinear_test(xtol, gtol, ftol, &info, w);
     /* GSL's tests are relative to the values (xtol 1e-4 of them): a record
@@ -320,18 +319,18 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
      * the search only within CS_FIT_FLAT_STEP of them */
     if (status == GSL_SUCCESS && se_stop && se > CS_FIT_FLAT_STEP && isfinite(se)) status = GSL_CONTINUE;
   }
-  if (gn) *gn = now;
   return status == GSL_SUCCESS ? GSL_SUCCESS : GSL_EMAXITER;
 }
 
 /* a curved step from the point of *w along its Gauss-Newton step gn: the
  * step's end (or a half, a quarter of it) is a predictor, a short search
  * from there (LSQ_CURVED_STEPS steps) the corrector; 1 when the corrector
- * ends below the point, *w then its workspace (w2 the old one) */
+ * ends below the point, *w then its workspace (w2 the old one) and *next
+ * the Gauss-Newton step there */
 #define LSQ_CURVED_STEPS 10
 #define LSQ_CURVED_TRIES 3
 static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_workspace **w2,
-                  gsl_multifit_nlinear_fdf *fdf, const gn_step *gn, double W) {
+                  gsl_multifit_nlinear_fdf *fdf, const gn_step *gn, double W, gn_step *next) {
   csLsq *l = c->l;
   double f0, f1;
   gsl_blas_ddot(gsl_multifit_nlinear_residual(*w), gsl_multifit_nlinear_residual(*w), &f0);
@@ -344,8 +343,10 @@ static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_n
     for (int j = 0; j < c->n; j++)
       gsl_vector_set(q, (size_t)j, gsl_vector_get(gsl_multifit_nlinear_position(*w), (size_t)j) + a * gn->d[j]);
     if (gsl_multifit_nlinear_init(q, fdf, *w2) != GSL_SUCCESS) continue;
-    int s = drive(*w2, LSQ_CURVED_STEPS, l->xtol, 1e-10, l->ftol, c->n, c->N, W, 0, NULL, l->cancel);
+    gn_step end = {INFINITY, {0}, {0}, 0};
+    int s = drive(*w2, LSQ_CURVED_STEPS, l->xtol, 1e-10, l->ftol, c->n, c->N, W, 0, &end, l->cancel);
     if (s == GSL_EBADFUNC) break;
+    *next = end;
     gsl_blas_ddot(gsl_multifit_nlinear_residual(*w2), gsl_multifit_nlinear_residual(*w2), &f1);
     if (f1 < f0) {
       gsl_multifit_nlinear_workspace *t = *w;
@@ -359,14 +360,19 @@ static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_n
 /* the search: drive, and where it crawls or stops with no step of its
  * trust region lowering the objective, a curved step and drive again from
  * there; a crawl that no curved step shortens goes on, watched for twice
- * as many steps before the next try */
+ * as many steps before the next try.  (Measured on set (b) truth 2:
+ * curved steps one after another, each from where the last corrector
+ * ended, took 1,401 evaluations and stopped 1.4 standard errors short;
+ * with the search's own steps between them, 689 and converged: the
+ * corrector leaves the point near the valley's floor, not on it, and a
+ * Gauss-Newton step from there is mostly the way back down) */
 static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_fdf *fdf, int maxiter,
                 double W) {
   csLsq *l = c->l;
   gsl_multifit_nlinear_workspace *w2 = NULL;
   int crawl = LSQ_CRAWL_ITERS, status;
   for (;;) {
-    gn_step gn = {INFINITY, {0}, {0}, 0};
+    gn_step gn = {INFINITY, {0}, {0}, 0}, next;
     int left = (l->maxeval - c->evals) / (c->n + 1);
     status = drive(*w, left < maxiter ? (left > 1 ? left : 1) : maxiter, l->xtol, 1e-10, l->ftol, c->n, c->N, W,
                    crawl, &gn, l->cancel);
@@ -374,7 +380,7 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
     if (c->evals + (LSQ_CURVED_STEPS + 1) * (c->n + 1) > l->maxeval) break; /* no budget left for one */
     if (!w2) w2 = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &c->par, (size_t)c->N, (size_t)c->n);
     if (!w2) break;
-    if (curved(c, w, &w2, fdf, &gn, W)) continue;
+    if (curved(c, w, &w2, fdf, &gn, W, &next)) continue;
     if (status != LSQ_CRAWLING) break; /* stopped, and no curved step lowers it either */
     crawl *= 2;
   }
