@@ -380,7 +380,12 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
     if (c->evals + (LSQ_CURVED_STEPS + 1) * (c->n + 1) > l->maxeval) break; /* no budget left for one */
     if (!w2) w2 = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &c->par, (size_t)c->N, (size_t)c->n);
     if (!w2) break;
-    if (curved(c, w, &w2, fdf, &gn, W, &next)) continue;
+    /* a step of at most CS_FIT_FLAT_STEP standard errors lowers the
+     * objective by about one unit of the noise at most: at the optimum of
+     * a record whose objective the integrator rounds, no step of the trust
+     * region lowers it, and no curved step will (fit_rig spent 150
+     * evaluations on three) */
+    if (gn.se > CS_FIT_FLAT_STEP && curved(c, w, &w2, fdf, &gn, W, &next)) continue;
     if (status != LSQ_CRAWLING) break; /* stopped, and no curved step lowers it either */
     crawl *= 2;
   }

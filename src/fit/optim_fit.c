@@ -527,7 +527,10 @@ static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, 
         u[j] = fmin(fmax(ubest[j] + a * fr->gn[j], cs_var_u(v, v->lo)), cs_var_u(v, v->hi));
         if (j == st->nvars - 1) f = objective_at(st, works[0], u);
       }
-    if (!(f < f0) && !curved_step(st, works, threads, opt, cl, all, rep, parts, ubest, fr->gn, f0, u, &f)) {
+    /* (a curved step only where a straight one would lower the objective
+     * by more than about a unit of the noise: lsq.c's walk) */
+    if (!(f < f0) && !(fr->step > CS_FIT_FLAT_STEP &&
+                       curved_step(st, works, threads, opt, cl, all, rep, parts, ubest, fr->gn, f0, u, &f))) {
       fr->flat = 1; /* no better point along the step, nor past its bend: the verdict stands */
       break;
     }
