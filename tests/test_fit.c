@@ -658,8 +658,8 @@ static void spring_start(void) {
  * choose a tolerance finer than the rig's default (the noise over the
  * range asks for it), take difference steps of standard errors rather
  * than of 1e-4 of the range, not stop at GSL's tests (relative to the
- * values) with many standard errors left, and, where it stops short of
- * the truth, say NOT converged */
+ * values) with many standard errors left, and follow the valley of the
+ * slips' timing where it bends (curved steps) to converge */
 static void spring_fit(void) {
   char text[2000];
   snprintf(text, sizeof text, "%s[optimize]\nstarts = 1\nhorizons = 1\nmaxeval = 280\n", PULL_STUDY);
@@ -675,16 +675,20 @@ static void spring_fit(void) {
   /* measured (40 steps, one stage): F_s from +0.76 % at the data's start
    * to +0.64 %; GSL's tests (relative to the values) had stopped the
    * search after one step, 81 standard errors short, F_s unmoved; with
-   * 150 steps and the horizon stage it reaches +0.11 % (not converged) */
+   * 150 steps and the horizon stage it reaches +0.11 % (not converged).
+   * Then the search crawled along the valley of the slips' timing: F_s
+   * +0.64 %, NOT converged, in 298 evaluations; with curved steps (lsq.c's
+   * walk, the polish's curved_step) it converges, F_c +1.5e-6, F_s
+   * -1.7e-5 relative, in 530 evaluations */
   CHECK(fabs(fc / 1.1 - 1) < 1e-4, "the pull's F_c %.8g (1.1)", fc);
   CHECK(fabs(fs - 2.0) < 0.9 * fabs(fs0 - 2.0), "the pull's F_s %.8g from %.8g (2.0): the search went on", fs, fs0);
+  CHECK(r.fit.verdict == CS_FIT_CONVERGED, "the pull converges along its curved valley: %s", r.fit.verdict_text);
   if (r.fit.verdict == CS_FIT_CONVERGED)
     CHECK(fabs(fc - 1.1) < 4 * r.fit.std[3] && fabs(fs - 2.0) < 4 * r.fit.std[4],
           "the pull's F_c, F_s within 4 standard errors (%.3g, %.3g; %.3g, %.3g)", fc - 1.1, r.fit.std[3], fs - 2.0,
           r.fit.std[4]);
-  else /* where it stops short of the truth it must say so */
-    CHECK(r.fit.verdict == CS_FIT_NOT_CONVERGED && strstr(r.fit.verdict_text, "NOT converged") != NULL,
-          "the pull's verdict: %s", r.fit.verdict_text);
+  NOTE("spring pull's standard errors: F_c %.3g (error %.3g), F_s %.3g (error %.3g)", r.fit.std[3], fc - 1.1,
+       r.fit.std[4], fs - 2.0);
   NOTE("spring pull from the generic start: F_c %+.2g, F_s %+.2g relative, %s; %d evaluations, %.1f s", fc / 1.1 - 1,
        fs / 2.0 - 1, r.fit.verdict == CS_FIT_CONVERGED ? "converged" : "NOT converged", r.evals, r.wall);
   cs_study_free(st);
