@@ -255,7 +255,7 @@ static gn_step gauss_newton(gsl_multifit_nlinear_workspace *w, int n, int N, dou
 static double scaled_norm(const gn_step *g, const gsl_vector *a, const double *b, int n) {
   double s = 0;
   for (int j = 0; j < n; j++) {
-    double e = g->D[j] * (gsl_vector_get(a, (size_t)j) - (b ? b[j] : 0.0));
+    double e = g->D[j] * (gsl_vector_get(a, (size_t)j) - b[j]);
     s += e * e;
   }
   return sqrt(s);
@@ -325,12 +325,11 @@ static int drive(gsl_multifit_nlinear_workspace *w, int maxiter, double xtol, do
 /* a curved step from the point of *w along its Gauss-Newton step gn: the
  * step's end (or a half, a quarter of it) is a predictor, a short search
  * from there (LSQ_CURVED_STEPS steps) the corrector; 1 when the corrector
- * ends below the point, *w then its workspace (w2 the old one) and *next
- * the Gauss-Newton step there */
+ * ends below the point, *w then its workspace (w2 the old one) */
 #define LSQ_CURVED_STEPS 10
 #define LSQ_CURVED_TRIES 3
 static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_workspace **w2,
-                  gsl_multifit_nlinear_fdf *fdf, const gn_step *gn, double W, gn_step *next) {
+                  gsl_multifit_nlinear_fdf *fdf, const gn_step *gn, double W) {
   csLsq *l = c->l;
   double f0, f1;
   gsl_blas_ddot(gsl_multifit_nlinear_residual(*w), gsl_multifit_nlinear_residual(*w), &f0);
@@ -343,10 +342,8 @@ static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_n
     for (int j = 0; j < c->n; j++)
       gsl_vector_set(q, (size_t)j, gsl_vector_get(gsl_multifit_nlinear_position(*w), (size_t)j) + a * gn->d[j]);
     if (gsl_multifit_nlinear_init(q, fdf, *w2) != GSL_SUCCESS) continue;
-    gn_step end = {INFINITY, {0}, {0}, 0};
-    int s = drive(*w2, LSQ_CURVED_STEPS, l->xtol, 1e-10, l->ftol, c->n, c->N, W, 0, &end, l->cancel);
+    int s = drive(*w2, LSQ_CURVED_STEPS, l->xtol, 1e-10, l->ftol, c->n, c->N, W, 0, NULL, l->cancel);
     if (s == GSL_EBADFUNC) break;
-    *next = end;
     gsl_blas_ddot(gsl_multifit_nlinear_residual(*w2), gsl_multifit_nlinear_residual(*w2), &f1);
     if (f1 < f0) {
       gsl_multifit_nlinear_workspace *t = *w;
@@ -372,7 +369,7 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
   gsl_multifit_nlinear_workspace *w2 = NULL;
   int crawl = LSQ_CRAWL_ITERS, status;
   for (;;) {
-    gn_step gn = {INFINITY, {0}, {0}, 0}, next;
+    gn_step gn = {INFINITY, {0}, {0}, 0};
     int left = (l->maxeval - c->evals) / (c->n + 1);
     status = drive(*w, left < maxiter ? (left > 1 ? left : 1) : maxiter, l->xtol, 1e-10, l->ftol, c->n, c->N, W,
                    crawl, &gn, l->cancel);
@@ -385,7 +382,7 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
      * a record whose objective the integrator rounds, no step of the trust
      * region lowers it, and no curved step will (fit_rig spent 150
      * evaluations on three) */
-    if (gn.se > CS_FIT_FLAT_STEP && curved(c, w, &w2, fdf, &gn, W, &next)) continue;
+    if (gn.se > CS_FIT_FLAT_STEP && curved(c, w, &w2, fdf, &gn, W)) continue;
     if (status != LSQ_CRAWLING) break; /* stopped, and no curved step lowers it either */
     crawl *= 2;
   }
