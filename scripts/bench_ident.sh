@@ -109,7 +109,7 @@ for s in $(echo "$sets" | grep -o .); do
       [ "$verdict" = converged ] && good=$(grep -c '\*' <<<"$detail" | awk '{ print $1 == 0 }')
     fi
     [ -f "$out/fit.csv" ] || { verdict="rc$rc"; good=0; detail=" $(tail -n 1 "$work/log")"; }
-    evals=$(grep -oE '[0-9]+ evaluations' "$work/log" | head -n 1 | grep -oE '[0-9]+')
+    evals=$(grep -oE '[0-9]+ evaluations \(' "$work/log" | head -n 1 | grep -oE '[0-9]+') # the summary's, not a progress line's
     printf '%-4s %-9s %-9s %6ss %6s %s\n' "$s" "$name" "$verdict" "$dt" "${evals:-?}" "$detail"
     [ "$good" = 1 ] && ok=$((ok + 1))
     tsum=$(awk -v a="$tsum" -v b="$dt" 'BEGIN { print a + b }')

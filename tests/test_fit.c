@@ -623,7 +623,7 @@ static void spring_start(void) {
   csStudy *st = load("pull.ini");
   double x[CS_MAX_VARS], xc[CS_MAX_VARS];
   char note[4000];
-  CHECK(st && cs_fit_data_start(st, x, xc, 2, note, sizeof note, &err) == CS_OK, "the spring pull's start: %s", err.msg);
+  CHECK(st && cs_fit_data_start(st, x, xc, 2, note, sizeof note, NULL, &err) == CS_OK, "the spring pull's start: %s", err.msg);
   if (st) {
     double e_curve = fabs(log(xc[5] / r.lugre.v_s)), e_start = fabs(log(x[5] / r.lugre.v_s));
     NOTE("spring pull's v_s: truth %g, the curve's %g, the start's %g; F_s %g (truth %g)", r.lugre.v_s, xc[5], x[5],
@@ -649,6 +649,54 @@ static void spring_start(void) {
      * 1.5 noise: init.c's INV_FREE_ABOVE) */
     CHECK(b ? rms_free < rms_measured : rms_measured <= 1.5,
           "the cycles with their start states free follow the data closer: %s", note);
+    cs_study_free(st);
+  }
+}
+
+/* 7b. a lightly damped spring pull (damping ratio 0.013 on the bristles):
+ * after each re-stick the mass rings on them for tens of periods, and the
+ * whole record's objective has minima in sigma0 a few per cent apart; the
+ * start takes sigma0 and sigma1 from that ringing in windows that grow
+ * (measured on the independent rig's truths 3 and 5 of set (b): sigma0
+ * within 0.6 %, sigma1 within 2.5 %; before, sigma1 came out 208 and 75
+ * against 11.2, and both fits ended at local minima) */
+static void ringing_start(void) {
+  csRig r = truth();
+  r.lugre.sigma0 = 1e5, r.lugre.sigma1 = 10, r.lugre.sigma2 = 0.3;
+  r.lugre.mu_k = 0.5, r.lugre.mu_s = 0.8, r.lugre.v_s = 2e-3;
+  r.mass = 1.5, r.spring = 10, r.pull_speed = 0.04;
+  int n = 10001;
+  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
+  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
+  csRigSim *s = cs_rig_sim_create();
+  csError err;
+  CHECK(cs_rig_run(s, &r, &d, o, &err) == CS_OK, "the ringing pull's truth: %s", err.msg);
+  char path[600];
+  snprintf(path, sizeof path, "%s/ring.csv", root);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "t,x\n");
+  unsigned long long rng = 5;
+  for (int k = 0; k < n; k++) fprintf(f, "%.12g,%.12g\n", t[k], o[k][CS_RIG_X] + 1e-7 * cs_rng_gauss(&rng));
+  fclose(f);
+  cs_rig_sim_free(s);
+  free(t), free(o);
+  write_file("ring.ini",
+             "[study]\nname = ring\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ring.csv\n"
+             "channels = x\nrig.mass = 1.5\nrig.spring = 10\nrig.pull_speed = 0.04\n[variables]\n"
+             "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
+             "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n");
+  csStudy *st = load("ring.ini");
+  double x[CS_MAX_VARS];
+  char note[4000];
+  int ringing = -1;
+  CHECK(st && cs_fit_data_start(st, x, NULL, 2, note, sizeof note, &ringing, &err) == CS_OK, "the ringing pull's start: %s",
+        err.msg);
+  if (st) {
+    NOTE("ringing pull's start: sigma0 %.5g (truth 1e5), sigma1 %.4g (truth 10), F_s %.5g (truth 0.8)", x[0], x[1], x[4]);
+    CHECK(ringing == 1 && strstr(note, "the ringing after") != NULL, "the start takes the ringing: %s", note);
+    CHECK(fabs(x[0] / 1e5 - 1) < 0.02 && fabs(x[1] / 10 - 1) < 0.1, "sigma0 %g, sigma1 %g from the ringing", x[0], x[1]);
+    CHECK(fabs(x[4] / 0.8 - 1) < 0.01 && fabs(x[3] / 0.5 - 1) < 0.01, "F_s %g, F_c %g", x[4], x[3]);
     cs_study_free(st);
   }
 }
@@ -697,6 +745,7 @@ static void spring_fit(void) {
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   spring_start();
+  ringing_start();
   spring_fit();
   rig_kinds();
   crane_kind();

@@ -105,7 +105,7 @@ typedef struct {
   int nlopt_result;             /* of the best start's last phase */
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */
   int have_init;                /* the first start came from the data (optimize.init) */
-  char init_note[600];          /* what that start is, for the reader */
+  char init_note[1200];          /* what that start is, for the reader */
   char tol_note[600];           /* the integrator's tolerance chosen for the
                                    differences, or why the study's is too coarse */
   int tol_coarse;               /* the study's tolerance is too coarse for them */
@@ -122,9 +122,11 @@ typedef struct {
  * the inverse model's estimate, said in note (empty: the given start);
  * x_curve (NULL: not wanted) the estimate before its refinements (the
  * law along imposed motion, the shot cycles), x itself when none ran;
- * on `threads` threads (the same estimate on any count) */
+ * on `threads` threads (the same estimate on any count); *ringing (NULL:
+ * not wanted) 1 when rig.sigma0 and rig.sigma1 came from the ringing after
+ * a spring pull's re-sticks, else 0 */
 csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t n,
-                           csError *err);
+                           int *ringing, csError *err);
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,
                       csError *err);

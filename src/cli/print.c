@@ -346,9 +346,9 @@ static void describe_optim(const csStudy *st, int with_start) {
   }
   if (st->kind == CS_KIND_FIT && with_start) { /* (a run says it in its summary, with its objective) */
     double x[CS_MAX_VARS];
-    char note[600];
+    char note[1200];
     csError e;
-    if (cs_fit_data_start(st, x, NULL, cs_thread_count(0), note, sizeof note, &e) == CS_OK && note[0])
+    if (cs_fit_data_start(st, x, NULL, cs_thread_count(0), note, sizeof note, NULL, &e) == CS_OK && note[0])
       printf("  %s\n", note);
   }
   if (st->opt.nhorizons > 0) {

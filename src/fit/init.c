@@ -57,6 +57,22 @@
 #define INV_FREE_ABOVE 1.5
 /* ... and at most this many iterations (each n + 3 cycles simulations) */
 #define INV_FREE_ITER 20
+/* the ringing after each re-stick of a spring pull (ring_fit): its end
+ * where |v| passes this fraction of the record's largest speed (a slip
+ * begins), the first window this many presliding periods 2 pi sqrt(m /
+ * sigma0), each next one twice as long, at most this many windows, and at
+ * most this many iterations in each */
+#define INV_RING_END 0.02
+#define INV_RING_PERIODS 2.0
+#define INV_RING_WINDOWS 8
+#define INV_RING_ITER 20
+/* ... and the growth stops at a window whose RMS residual rises by more
+ * than this factor over the last one's, or passes INV_FREE_ABOVE */
+#define INV_RING_RISE 1.1
+/* ... and it is taken only when the first window's damping ratio (sigma1
+ * + sigma2) / (2 sqrt(sigma0 m)) is below this: a ringing of more than
+ * about 3 periods */
+#define INV_RING_ZETA 0.05
 /* the cycles' simulations on at most this many threads */
 #define INV_SHOOT_SLOTS 8
 /* the scale of a cycle's force extremes in their residuals, relative */
@@ -605,6 +621,7 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
 typedef struct {
   const csRecord *rec;
   int i0, i1, k0, k1;
+  int end;                     /* a ringing window's: its stick phase's end row */
   double t0, x0, v0, F0;
   double umax, umin;           /* a spring pull's: the spring force's largest
                                   (at breakaway), its smallest after (NAN: none) */
@@ -740,6 +757,40 @@ static int shoot_add(shoot_list *L, const csRecord *rec, const double *t, const 
       if (g->i1 - g->i0 >= 8 && (rec->kind != CS_REC_RIG_FORCE || g->k1 > g->k0)) L->n++;
     }
     prev = mid;
+  }
+  return 0;
+}
+
+/* a spring pull's re-sticks from its smoothed motion (t, x, v and the
+ * friction force F at m samples): each the start of a ringing window
+ * [i0, end), to the next slip's start */
+static int ring_add(shoot_list *L, const csRecord *rec, const double *t, const double *x, const double *v,
+                    const double *F, int m) {
+  double vmax = 0;
+  for (int i = 0; i < m; i++) vmax = fmax(vmax, fabs(v[i]));
+  if (!(vmax > 0)) return 0;
+  double fastest = 0;
+  for (int i = 1; i < m; i++) {
+    fastest = fmax(fastest, fabs(v[i - 1]));
+    if (!(fabs(v[i]) < INV_STICK * vmax && fastest >= INV_BREAK_SLIP * vmax)) continue;
+    int j = i;
+    while (j < m && fabs(v[j]) < INV_RING_END * vmax) j++;
+    fastest = 0;
+    if (j >= m) break; /* the record ends in it: no slip after to bound it */
+    int i0 = row_at(rec, t[i]), end = row_at(rec, t[j]);
+    if (end - i0 < 8) continue;
+    if (L->n == L->cap) {
+      int cap = L->cap ? 2 * L->cap : 16;
+      shoot_seg *g = realloc(L->seg, sizeof *g * (size_t)cap);
+      if (!g) return -1;
+      L->seg = g, L->cap = cap;
+    }
+    shoot_seg *g = &L->seg[L->n++];
+    memset(g, 0, sizeof *g);
+    g->rec = rec, g->i0 = i0, g->i1 = g->end = end, g->t0 = rec->t[i0];
+    g->x0 = x[i], g->v0 = v[i], g->F0 = F[i];
+    g->umax = g->umin = NAN;
+    i = j;
   }
   return 0;
 }
@@ -1012,7 +1063,8 @@ static int channel_samples(const csRecord *rec, int c, double *t, double *y) {
 
 /* one record's friction samples into s: 1 when it gave some, 0 when its
  * kind or channels give none, -1 when out of memory */
-static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr, csInvTracks *mtr, shoot_list *sh) {
+static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr, csInvTracks *mtr, shoot_list *sh,
+                          shoot_list *ring) {
   const csRecordKindInfo *ki = cs_record_kind(rec->kind);
   if (!ki || rec->kind == CS_REC_CRANE || rec->role != CS_ROLE_FIT) return 0;
   const csRig *rig = &rec->model->rig;
@@ -1080,6 +1132,8 @@ static int record_samples(const csRecord *rec, csInvSamples *s, csInvTracks *tr,
     if (got && pull && e1 - e0 >= 8 && cs_inv_track_add(mtr, t + e0, v + e0, F + e0, e1 - e0) != 0) fail = 1;
     /* the cycles, each simulated from its measured start */
     if (got && shoot_add(sh, rec, t, x, v, F, m) != 0) fail = 1;
+    /* a spring pull's re-sticks, each ringing on the bristles */
+    if (got && pull && ring_add(ring, rec, t, x, v, F, m) != 0) fail = 1;
   }
   free(t), free(y), free(x), free(v), free(a), free(F), free(dv);
   return fail ? -1 : got;
@@ -1158,15 +1212,92 @@ static int vs_profile(shoot_list *L, const int fitf[6], const double lo[6], cons
   return tried;
 }
 
+/* sigma0 and sigma1 from the ringing of the bristles after each re-stick
+ * of a spring pull.  Over the whole record the objective has minima in
+ * sigma0 a few per cent apart (the ringing's phase after tens of periods,
+ * which the creep after a re-stick stretches: its stiffness is sigma0 (1 -
+ * F / F_s) while the mass creeps on, sigma0 (1 + F / F_s) when it swings
+ * back), closer than the presliding stiffness's error, and a cycle from
+ * its measured start has them too.  So the windows grow: INV_RING_PERIODS
+ * presliding periods after each re-stick first, twice as long each next,
+ * each fitted from the last with the start states free, to the next
+ * slip's start or INV_RING_WINDOWS windows, or to a window the law no
+ * longer follows.  F_s is fitted with them (the creep's stiffness above;
+ * held at the breakaway's estimate, 0.2 % off, it biased sigma0 by 3 %,
+ * measured); F_c, v_s and sigma2 stay (the creep is far slower than v_s).
+ * theta's sigma0, sigma1 and F_s out, *rms and *span the last window's;
+ * the windows fitted, 0: none */
+static int ring_fit(shoot_list *R, const int fit[6], const double lo[6], const double hi[6], double theta[6],
+                    double *rms, double *span) {
+  if (R->n == 0 || !(fit[0] || fit[1]) || !(theta[0] > 0)) return 0;
+  int fr[6] = {fit[0], fit[1], 0, 0, fit[4], 0}, done = 0, all = 0;
+  double W = INV_RING_PERIODS * 2.0 * M_PI * sqrt(R->seg[0].rec->model->rig.mass / theta[0]), th[6];
+  memcpy(th, theta, sizeof th);
+  R->free_states = 1, R->maxiter = INV_RING_ITER;
+  for (int w = 0; w < INV_RING_WINDOWS && !all; w++, W *= 2) {
+    all = 1;
+    for (int g = 0; g < R->n; g++) {
+      shoot_seg *sg = &R->seg[g];
+      int i1 = row_at(sg->rec, sg->t0 + W);
+      if (i1 < sg->i0 + 8) i1 = sg->i0 + 8;
+      if (i1 >= sg->end) i1 = sg->end;
+      else all = 0;
+      sg->i1 = i1;
+    }
+    double r = INFINITY, t1[6];
+    memcpy(t1, th, sizeof t1);
+    int okk = 0;
+    if (w == 0 && fr[1] && lo[1] > 0) {
+      /* the first window from each decade of sigma1 too: from a damping
+       * far off the ringing's, the search stops short (a local minimum
+       * with sigma0 at its bound, measured) */
+      int k0 = (int)ceil(log10(lo[1]) - 1e-9), k1 = (int)floor(log10(hi[1]) + 1e-9);
+      for (int k = k0 - 1; k <= k1; k++) {
+        double tk[6], rk;
+        memcpy(tk, th, sizeof tk);
+        if (k >= k0) tk[1] = pow(10.0, k);
+        if (shoot_fit(R, fr, lo, hi, tk, &rk) == 0 && rk < r) r = rk, memcpy(t1, tk, sizeof t1), okk = 1;
+      }
+      /* ... and from the best with sigma0 off by factors of sqrt 2 (the
+       * presliding stiffness can be 2 times off; the window's phase
+       * then slips by most of a period) */
+      double best1 = t1[1];
+      for (int k = -2; fr[0] && k <= 2 && okk; k++) {
+        double tk[6], rk;
+        memcpy(tk, th, sizeof tk);
+        tk[1] = best1, tk[0] = th[0] * pow(M_SQRT2, k);
+        if (k == 0 || !(tk[0] >= lo[0] && tk[0] <= hi[0])) continue;
+        if (shoot_fit(R, fr, lo, hi, tk, &rk) == 0 && rk < r) r = rk, memcpy(t1, tk, sizeof t1);
+      }
+    } else
+      okk = shoot_fit(R, fr, lo, hi, t1, &r) == 0;
+    if (!okk) continue;
+    /* a window the law no longer follows ends the growth: the creep
+     * after the ringing depends on what stays fixed here */
+    if (r > INV_FREE_ABOVE || (done && r > INV_RING_RISE * *rms)) break;
+    /* a short ringing has no minima a few per cent apart, and its sigma0
+     * and sigma1 lead the cycles below elsewhere than the given sigma1
+     * does (measured: suite truth 0, damping ratio 0.26: its search took
+     * 183 evaluations from there, 7 without) */
+    if (!done && (t1[1] + t1[2]) / (2.0 * sqrt(t1[0] * R->seg[0].rec->model->rig.mass)) >= INV_RING_ZETA) break;
+    memcpy(th, t1, sizeof th);
+    done++, *rms = r, *span = W;
+  }
+  R->free_states = 0, R->maxiter = 0;
+  shoot_reset(R);
+  if (done) theta[0] = th[0], theta[1] = th[1], theta[4] = th[4];
+  return done;
+}
+
 /* the curve's estimate in x refined: the whole law along imposed motion
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
  * appended to note (len of it so far); the note's new length */
 static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, const csInvTracks *mtracks,
-                     shoot_list *shoot, int have_curve,
-                     int have_stiff, int records, int threads, char *note, size_t nnote, size_t len) {
+                     shoot_list *shoot, shoot_list *ring, int have_curve,
+                     int have_stiff, int records, int threads, char *note, size_t nnote, size_t len, int *rung_out) {
   static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
   const csLuGre *L = &st->base->rig.lugre;
-  shoot->threads = threads;
+  shoot->threads = threads, ring->threads = threads;
   double th[6] = {L->sigma0, L->sigma1, L->sigma2, L->mu_k, L->mu_s, L->v_s}, lo[6], hi[6], rms = NAN;
   int fit[6], nfit = 0, jq[6];
   for (int q = 0; q < 6; q++) {
@@ -1248,7 +1379,23 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
   if (grid && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
                             "breakaways and re-sticks at each, the cycles' samples compared): rig.vs %.4g", grid, th1[5]);
-  int shot = (have_curve || have_stiff) && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fit, lo, hi, th1, &rms) == 0;
+  /* sigma0 and sigma1 from the ringing after the re-sticks, where
+   * nothing better gives them: imposed motion's law does */
+  double rr = NAN, rw = NAN;
+  int rung = (have_curve || have_stiff) && !dyn && ring_fit(ring, fit, lo, hi, th1, &rr, &rw) > 0;
+  if (rung && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; the ringing after %d re-sticks in windows growing to %.3g s "
+                            "(RMS %.3g noise): rig.sigma0 %.4g rig.sigma1 %.4g", ring->n, rw, rr, th1[0], th1[1]);
+  /* the ringing's sigma0 and sigma1 then stay while the cycles are shot
+   * (each slip, from F_s and v_s not yet right and a start state a few
+   * noise units off, has minima of its own in them; measured: suite
+   * truth 5's sigma0 went from 1.089e5 to 1.034e5 from the measured
+   * starts, to 1.064e5 with sigma1 4.9 with the states free, the truth
+   * 1.086e5 and 11.2) */
+  int fitc[6];
+  memcpy(fitc, fit, sizeof fitc);
+  if (rung) fitc[0] = fitc[1] = 0;
+  int shot = (have_curve || have_stiff) && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fitc, lo, hi, th1, &rms) == 0;
   if (shot) {
     memcpy(th, th1, sizeof th);
     if (len < nnote)
@@ -1263,7 +1410,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
     double tf[6], rf;
     memcpy(tf, th, sizeof tf);
     shoot->free_states = 1, shoot->maxiter = INV_FREE_ITER;
-    int freed = shoot_fit(shoot, fit, lo, hi, tf, &rf) == 0;
+    int freed = shoot_fit(shoot, fitc, lo, hi, tf, &rf) == 0;
     shoot->free_states = 0, shoot->maxiter = 0;
     shoot_reset(shoot);
     if (freed) {
@@ -1273,6 +1420,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
                                 rf);
     }
   }
+  *rung_out = rung && shot;
   if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || measured || shot); q++)
     if (fit[q]) {
@@ -1283,25 +1431,26 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
 }
 
 csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t nnote,
-                              csError *err) {
+                              int *ringing, csError *err) {
   note[0] = '\0';
   csInvSamples s;
   csInvTracks tracks, mtracks;
-  shoot_list shoot;
+  shoot_list shoot, ring;
   memset(&s, 0, sizeof s);
   memset(&tracks, 0, sizeof tracks);
   memset(&mtracks, 0, sizeof mtracks);
   memset(&shoot, 0, sizeof shoot);
+  memset(&ring, 0, sizeof ring);
   int records = 0, imposed = 0;
   for (int r = 0; r < st->nrecords; r++) {
-    int g = record_samples(&st->record[r], &s, &tracks, &mtracks, &shoot);
+    int g = record_samples(&st->record[r], &s, &tracks, &mtracks, &shoot, &ring);
     int k = st->record[r].kind;
     imposed += g > 0 && (k == CS_REC_RIG_STEADY || k == CS_REC_RIG_VELOCITY || k == CS_REC_RIG_DISPLACEMENT);
     if (g < 0) {
       cs_inv_samples_free(&s);
       cs_inv_tracks_free(&tracks);
       cs_inv_tracks_free(&mtracks);
-      shoot_free(&shoot);
+      shoot_free(&shoot), shoot_free(&ring);
       return cs_error_set(err, CS_ERR_NOMEM, "optimize.init", "out of memory");
     }
     records += g;
@@ -1347,8 +1496,10 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
   /* then the whole law along the measured motion, from there */
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
-  refine(st, x, &tracks, &mtracks, &shoot, have_curve, have_stiff, records, threads, note, nnote, len);
-  shoot_free(&shoot);
+  int rung = 0;
+  refine(st, x, &tracks, &mtracks, &shoot, &ring, have_curve, have_stiff, records, threads, note, nnote, len, &rung);
+  if (ringing) *ringing = rung;
+  shoot_free(&shoot), shoot_free(&ring);
   cs_inv_tracks_free(&tracks);
   cs_inv_tracks_free(&mtracks);
   cs_inv_samples_free(&s);

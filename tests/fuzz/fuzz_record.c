@@ -73,7 +73,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     (void)cs_estimate_study(st, what, sizeof what);
     if (st->kind == CS_KIND_FIT) {
       double x[CS_MAX_VARS];
-      (void)cs_fit_data_start(st, x, NULL, 1, note, sizeof note, &err);
+      (void)cs_fit_data_start(st, x, NULL, 1, note, sizeof note, NULL, &err);
     }
     cs_study_free(st);
   }
