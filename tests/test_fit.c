@@ -659,7 +659,11 @@ static void spring_start(void) {
  * start takes sigma0 and sigma1 from that ringing in windows that grow
  * (measured on the independent rig's truths 3 and 5 of set (b): sigma0
  * within 0.6 %, sigma1 within 2.5 %; before, sigma1 came out 208 and 75
- * against 11.2, and both fits ended at local minima) */
+ * against 11.2, and both fits ended at local minima).  Here the
+ * presliding stiffness comes out 4.9e4, half the truth, and the first
+ * window's sigma0 factors find it: measured sigma0 1.0013e5, sigma1
+ * 9.964, F_s 0.8068; the build before had no ringing, and its start was
+ * sigma0 4.8e4, sigma1 200 */
 static void ringing_start(void) {
   csRig r = truth();
   r.lugre.sigma0 = 1e5, r.lugre.sigma1 = 10, r.lugre.sigma2 = 0.3;
