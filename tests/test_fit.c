@@ -591,6 +591,25 @@ static const char PULL_STUDY[] =
     "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
     "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n";
 
+/* a spring pull of rig r sampled every ms for n samples, x with Gaussian
+ * noise of 1e-7 m (seeded), into root/name */
+static void pull_record(const char *name, const csRig *r, int n, unsigned long long seed) {
+  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
+  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
+  csRigSim *s = cs_rig_sim_create();
+  csError err;
+  CHECK(cs_rig_run(s, r, &d, o, &err) == CS_OK, "the truth of %s: %s", name, err.msg);
+  char path[600];
+  snprintf(path, sizeof path, "%s/%s", root, name);
+  FILE *f = fopen(path, "w");
+  fprintf(f, "t,x\n");
+  for (int k = 0; k < n; k++) fprintf(f, "%.12g,%.12g\n", t[k], o[k][CS_RIG_X] + 1e-7 * cs_rng_gauss(&seed));
+  fclose(f);
+  cs_rig_sim_free(s);
+  free(t), free(o);
+}
+
 /* 7. a spring pull's start from its data: where the slips cross the
  * Stribeck region fast the curve's v_s is poor, and along the valley of
  * (F_s, v_s) that keeps every breakaway and re-stick the output error has
@@ -603,22 +622,8 @@ static void spring_start(void) {
   r.lugre.sigma0 = 1.2e5, r.lugre.sigma1 = 250, r.lugre.sigma2 = 0.5;
   r.lugre.mu_k = 1.1, r.lugre.mu_s = 2.0, r.lugre.v_s = 8e-4;
   r.mass = 0.8, r.spring = 40, r.pull_speed = 0.03;
-  int n = 20001;
-  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
-  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
-  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
-  csRigSim *s = cs_rig_sim_create();
+  pull_record("pull.csv", &r, 20001, 11);
   csError err;
-  CHECK(cs_rig_run(s, &r, &d, o, &err) == CS_OK, "the spring pull's truth: %s", err.msg);
-  char path[600];
-  snprintf(path, sizeof path, "%s/pull.csv", root);
-  FILE *f = fopen(path, "w");
-  fprintf(f, "t,x\n");
-  unsigned long long rng = 11;
-  for (int k = 0; k < n; k++) fprintf(f, "%.12g,%.12g\n", t[k], o[k][CS_RIG_X] + 1e-7 * cs_rng_gauss(&rng));
-  fclose(f);
-  cs_rig_sim_free(s);
-  free(t), free(o);
   write_file("pull.ini", PULL_STUDY);
   csStudy *st = load("pull.ini");
   double x[CS_MAX_VARS], xc[CS_MAX_VARS];
@@ -669,22 +674,8 @@ static void ringing_start(void) {
   r.lugre.sigma0 = 1e5, r.lugre.sigma1 = 10, r.lugre.sigma2 = 0.3;
   r.lugre.mu_k = 0.5, r.lugre.mu_s = 0.8, r.lugre.v_s = 2e-3;
   r.mass = 1.5, r.spring = 10, r.pull_speed = 0.04;
-  int n = 10001;
-  double *t = malloc(sizeof(double) * n), (*o)[CS_RIG_NOUT] = malloc(sizeof *o * n);
-  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
-  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
-  csRigSim *s = cs_rig_sim_create();
+  pull_record("ring.csv", &r, 10001, 5);
   csError err;
-  CHECK(cs_rig_run(s, &r, &d, o, &err) == CS_OK, "the ringing pull's truth: %s", err.msg);
-  char path[600];
-  snprintf(path, sizeof path, "%s/ring.csv", root);
-  FILE *f = fopen(path, "w");
-  fprintf(f, "t,x\n");
-  unsigned long long rng = 5;
-  for (int k = 0; k < n; k++) fprintf(f, "%.12g,%.12g\n", t[k], o[k][CS_RIG_X] + 1e-7 * cs_rng_gauss(&rng));
-  fclose(f);
-  cs_rig_sim_free(s);
-  free(t), free(o);
   write_file("ring.ini",
              "[study]\nname = ring\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ring.csv\n"
              "channels = x\nrig.mass = 1.5\nrig.spring = 10\nrig.pull_speed = 0.04\n[variables]\n"

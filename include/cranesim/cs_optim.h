@@ -105,7 +105,7 @@ typedef struct {
   int nlopt_result;             /* of the best start's last phase */
   int have_best;                /* some evaluation succeeded: x_best, f_best hold */
   int have_init;                /* the first start came from the data (optimize.init) */
-  char init_note[1200];          /* what that start is, for the reader */
+  char init_note[1200];         /* what that start is, for the reader */
   char tol_note[600];           /* the integrator's tolerance chosen for the
                                    differences, or why the study's is too coarse */
   int tol_coarse;               /* the study's tolerance is too coarse for them */

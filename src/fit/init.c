@@ -1277,8 +1277,8 @@ static int ring_fit(shoot_list *R, const int fit[6], const double lo[6], const d
     if (r > INV_FREE_ABOVE || (done && r > INV_RING_RISE * *rms)) break;
     /* a short ringing has no minima a few per cent apart, and its sigma0
      * and sigma1 lead the cycles below elsewhere than the given sigma1
-     * does (measured: suite truth 0, damping ratio 0.26: its search took
-     * 183 evaluations from there, 7 without) */
+     * does (measured: suite truth 0, damping ratio 0.26: its cycles with
+     * free start states ended at 141 noise from there, 5.5 without) */
     if (!done && (t1[1] + t1[2]) / (2.0 * sqrt(t1[0] * R->seg[0].rec->model->rig.mass)) >= INV_RING_ZETA) break;
     memcpy(th, t1, sizeof th);
     done++, *rms = r, *span = W;
