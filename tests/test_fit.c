@@ -585,11 +585,12 @@ static void kinds_table(void) {
 }
 
 /* the spring pull of 7 and 8 from the classic generic start */
+#define GENERIC_VARS                                                                             \
+  "[variables]\nrig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n" \
+  "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n"
 static const char PULL_STUDY[] =
     "[study]\nname = pull\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = pull.csv\n"
-    "channels = x\nrig.mass = 0.8\nrig.spring = 40\nrig.pull_speed = 0.03\n[variables]\n"
-    "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
-    "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n";
+    "channels = x\nrig.mass = 0.8\nrig.spring = 40\nrig.pull_speed = 0.03\n" GENERIC_VARS;
 
 /* a spring pull of rig r sampled every ms for n samples, x with Gaussian
  * noise of 1e-7 m (seeded), into root/name */
@@ -678,9 +679,7 @@ static void ringing_start(void) {
   csError err;
   write_file("ring.ini",
              "[study]\nname = ring\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ring.csv\n"
-             "channels = x\nrig.mass = 1.5\nrig.spring = 10\nrig.pull_speed = 0.04\n[variables]\n"
-             "rig.sigma0 = 1e5, 1e3, 1e7, log\nrig.sigma1 = 316, 1, 1e4, log\nrig.sigma2 = 0.4, 0, 10\n"
-             "rig.fc = 1, 0.01, 20\nrig.fs = 1.5, 0.01, 20\nrig.vs = 1e-3, 1e-5, 1, log\n");
+             "channels = x\nrig.mass = 1.5\nrig.spring = 10\nrig.pull_speed = 0.04\n" GENERIC_VARS);
   csStudy *st = load("ring.ini");
   double x[CS_MAX_VARS];
   char note[4000];
