@@ -695,6 +695,41 @@ static void ringing_start(void) {
   }
 }
 
+/* 7c. a pull whose presliding stiffness is far off (3 times low on the
+ * suite's truth 10, whose parameters these are): sigma0 then comes from
+ * the ringing's period after the re-sticks (pooled autocorrelation of the
+ * motion, the bilinear oscillator's period solved for sigma0), and the
+ * ringing's windows from there; before, the start kept the presliding
+ * 2.2e5 and the ringing was not taken */
+static void ringing_period(void) {
+  csRig r = truth();
+  r.lugre.sigma0 = 6.82e5, r.lugre.sigma1 = 15.7, r.lugre.sigma2 = 0.64;
+  r.lugre.mu_k = 2.5, r.lugre.mu_s = 3.75, r.lugre.v_s = 1.47e-3;
+  r.mass = 4.47, r.spring = 45, r.pull_speed = 0.0696;
+  pull_record("ringp.csv", &r, 10001, 7);
+  csError err;
+  write_file("ringp.ini",
+             "[study]\nname = ringp\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ringp.csv\n"
+             "channels = x\nrig.mass = 4.47\nrig.spring = 45\nrig.pull_speed = 0.0696\n" GENERIC_VARS);
+  csStudy *st = load("ringp.ini");
+  double x[CS_MAX_VARS], xc[CS_MAX_VARS];
+  char note[4000];
+  int ringing = -1;
+  CHECK(st && cs_fit_data_start(st, x, xc, 2, note, sizeof note, &ringing, &err) == CS_OK,
+        "the far-off pull's start: %s", err.msg);
+  if (st) {
+    NOTE("far-off pull's start: sigma0 %.5g from the period, %.5g from the ringing (truth 6.82e5), sigma1 %.4g "
+         "(truth 15.7)", xc[0], x[0], x[1]);
+    CHECK(strstr(note, "from the ringing's period") != NULL && fabs(xc[0] / 6.82e5 - 1) < 0.15,
+          "sigma0 %g from the ringing's period: %s", xc[0], note);
+    /* sigma1 loosely: at a damping ratio of 0.005 the windows span a few
+     * of the 30 periods the ringing takes to decay (measured 21.1) */
+    CHECK(ringing == 1 && fabs(x[0] / 6.82e5 - 1) < 0.02 && fabs(log(x[1] / 15.7)) < log(1.5),
+          "the ringing taken from there: sigma0 %g, sigma1 %g", x[0], x[1]);
+    cs_study_free(st);
+  }
+}
+
 /* 8. the same pull fitted from the classic generic start: x at 1e-7 m
  * determines F_c and F_s to about 1e-7 of their values, so the fit must
  * choose a tolerance finer than the rig's default (the noise over the
@@ -740,6 +775,7 @@ int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   spring_start();
   ringing_start();
+  ringing_period();
   spring_fit();
   rig_kinds();
   crane_kind();

@@ -73,6 +73,19 @@
  * + sigma2) / (2 sqrt(sigma0 m)) is below this: a ringing of more than
  * about 3 periods */
 #define INV_RING_ZETA 0.05
+/* the ringing's period from the measured motion (ring_period): the
+ * autocorrelation, pooled over the re-sticks, of the motion less a cubic
+ * over windows of this many periods (the creep is no cubic over longer
+ * ones, measured), the period taken again from its own windows at most
+ * this many times, until it moves by less than a sample; taken when its
+ * autocorrelation peak is at least this */
+#define INV_PERIOD_WINDOW 8.0
+#define INV_PERIOD_ITER 5
+#define INV_PERIOD_PEAK 0.1
+/* ... and when the mean F / F_s at the re-sticks, which its bilinear
+ * correction takes, is below this (the correction grows without bound
+ * towards 1) */
+#define INV_PERIOD_RMAX 0.9
 /* the cycles' simulations on at most this many threads */
 #define INV_SHOOT_SLOTS 8
 /* the scale of a cycle's force extremes in their residuals, relative */
@@ -1212,6 +1225,121 @@ static int vs_profile(shoot_list *L, const int fitf[6], const double lo[6], cons
   return tried;
 }
 
+/* the measured motion of a spring pull at row i (x, or x from the spring
+ * force, or the velocity: the ringing is in each) */
+static double ring_value(const csRecord *rec, int i) {
+  int cx = channel_of(rec, CS_RIG_X), cu = channel_of(rec, CS_RIG_U), cv = channel_of(rec, CS_RIG_V);
+  const csRig *rig = &rec->model->rig;
+  if (cx >= 0) return cs_record_value(rec, cx, i);
+  if (cu >= 0 && rig->spring > 0) return rig->pull_speed * rec->t[i] - cs_record_value(rec, cu, i) / rig->spring;
+  return cv >= 0 ? cs_record_value(rec, cv, i) : NAN;
+}
+
+/* the autocorrelation of the ringing after the re-sticks of the records
+ * sampled every dt (within 0.1 %), windows of w samples from each re-stick
+ * less their cubic, pooled: its first peak after lag 2 (a sample's noise
+ * correlates with nothing, a difference's with its neighbours) at *lag
+ * (samples, a parabola through the peak) and its height *peak; 0, or -1
+ * when there is none */
+static int ring_acf(const shoot_list *R, double dt, int w, double *lag, double *peak) {
+  int nlag = w / 2, got = 0, rc = -1;
+  if (nlag < 8) return -1;
+  double *acc = calloc((size_t)nlag, sizeof *acc), *r = malloc(sizeof(double) * (size_t)w);
+  gsl_matrix *X = gsl_matrix_alloc((size_t)w, 4);
+  gsl_vector *y = gsl_vector_alloc((size_t)w), *c = gsl_vector_alloc(4);
+  gsl_matrix *cov = gsl_matrix_alloc(4, 4);
+  gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc((size_t)w, 4);
+  if (!acc || !r || !X || !y || !c || !cov || !ws) goto out;
+  for (int i = 0; i < w; i++) {
+    double u = 2.0 * i / (w - 1) - 1.0;
+    gsl_matrix_set(X, (size_t)i, 0, 1.0), gsl_matrix_set(X, (size_t)i, 1, u);
+    gsl_matrix_set(X, (size_t)i, 2, u * u), gsl_matrix_set(X, (size_t)i, 3, u * u * u);
+  }
+  for (int g = 0; g < R->n; g++) {
+    const shoot_seg *sg = &R->seg[g];
+    const csRecord *rec = sg->rec;
+    if (sg->i0 + w > sg->end || sg->i0 + w > rec->nrows) continue;
+    double span = rec->t[sg->i0 + w - 1] - rec->t[sg->i0];
+    if (!(fabs(span / ((w - 1) * dt) - 1.0) < 1e-3)) continue;
+    int ok = 1;
+    for (int i = 0; i < w && ok; i++) {
+      double v = ring_value(rec, sg->i0 + i);
+      ok = isfinite(v);
+      gsl_vector_set(y, (size_t)i, v);
+    }
+    double chisq;
+    if (!ok || gsl_multifit_linear(X, y, c, cov, &chisq, ws) != GSL_SUCCESS) continue;
+    for (int i = 0; i < w; i++) {
+      double u = gsl_matrix_get(X, (size_t)i, 1);
+      r[i] = gsl_vector_get(y, (size_t)i) -
+             (gsl_vector_get(c, 0) + u * (gsl_vector_get(c, 1) + u * (gsl_vector_get(c, 2) + u * gsl_vector_get(c, 3))));
+    }
+    for (int L = 0; L < nlag; L++) {
+      double s = 0;
+      for (int i = 0; i + L < w; i++) s += r[i] * r[i + L];
+      acc[L] += s;
+    }
+    got++;
+  }
+  if (!got || !(acc[0] > 0)) goto out;
+  int L = 2;
+  while (L < nlag && acc[L] >= 0) L++;
+  while (L + 1 < nlag && !(acc[L] > 0 && acc[L] > acc[L - 1] && acc[L] >= acc[L + 1])) L++;
+  if (L + 1 >= nlag) goto out;
+  double y0 = acc[L - 1], y1 = acc[L], y2 = acc[L + 1];
+  *lag = L + 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2);
+  *peak = y1 / acc[0];
+  rc = 0;
+out:
+  free(acc), free(r);
+  if (X) gsl_matrix_free(X);
+  if (y) gsl_vector_free(y);
+  if (c) gsl_vector_free(c);
+  if (cov) gsl_matrix_free(cov);
+  if (ws) gsl_multifit_linear_free(ws);
+  return rc;
+}
+
+/* sigma0 from the measured period of the ringing after the re-sticks,
+ * from sigma0's estimate s0 and F_s's fs: the period from windows of
+ * INV_PERIOD_WINDOW periods (the first from s0), taken again from its own
+ * until it holds, and the bilinear oscillator's (stiffness sigma0 (1 -+
+ * r) each half, r = F / F_s at the re-sticks, the mean) period pi sqrt(m
+ * / sigma0) (1 / sqrt(1 - r) + 1 / sqrt(1 + r)) solved for sigma0.
+ * Measured on the first 14 truths of the suite (seed 2026): within 0.91-1.00
+ * of the truth on every one with a damping ratio below 0.05, from windows
+ * begun at 0.5-3 true periods.  *peak the autocorrelation's; 0, or -1
+ * when the ringing gives no period */
+static int ring_period(const shoot_list *R, double s0, double fs, double *sigma0, double *peak) {
+  if (R->n == 0 || !(s0 > 0) || !(fs > 0)) return -1;
+  const csRecord *rec = R->seg[0].rec;
+  if (rec->nrows < 2) return -1;
+  double m = rec->model->rig.mass, dt = (rec->t[rec->nrows - 1] - rec->t[0]) / (rec->nrows - 1);
+  if (!(dt > 0) || !(m > 0)) return -1;
+  double T = 2.0 * M_PI * sqrt(m / s0) / dt, lag = NAN, pk = NAN;
+  int held = 0;
+  for (int it = 0; it < INV_PERIOD_ITER && !held; it++) {
+    double w = INV_PERIOD_WINDOW * T;
+    if (!(w < 1e6) || ring_acf(R, dt, (int)w, &lag, &pk) != 0) return -1;
+    held = fabs(lag - T) < 1.0, T = lag;
+  }
+  if (!held || !(pk >= INV_PERIOD_PEAK) || !(T >= 3.0)) return -1;
+  /* r from the spring force at each re-stick (the friction force there,
+   * F0, has the smoothed deceleration's error in it: truth 5's came out
+   * at F_s, the spring's 0.78 of it) */
+  double r = 0;
+  for (int g = 0; g < R->n; g++) {
+    const shoot_seg *sg = &R->seg[g];
+    const csRig *rig = &sg->rec->model->rig;
+    r += fabs(rig->spring * (rig->pull_speed * sg->t0 - sg->x0)) / fs;
+  }
+  r /= R->n;
+  if (!(r < INV_PERIOD_RMAX)) return -1;
+  double c = 0.5 * (1.0 / sqrt(1.0 - r) + 1.0 / sqrt(1.0 + r));
+  *sigma0 = m * pow(2.0 * M_PI / (T * dt), 2) * c * c, *peak = pk;
+  return 0;
+}
+
 /* sigma0 and sigma1 from the ringing of the bristles after each re-stick
  * of a spring pull.  Over the whole record the objective has minima in
  * sigma0 a few per cent apart (the ringing's phase after tens of periods,
@@ -1489,6 +1617,21 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int
   if (have_stiff) {
     x[j0] = clamp_to(&st->var[j0], sigma0);
     if (len < nnote) len += (size_t)snprintf(note + len, nnote - len, " rig.sigma0 %.4g (presliding)", x[j0]);
+    /* a spring pull's ringing after its re-sticks: sigma0 from its period
+     * where the presliding stiffness is further off than the ringing's
+     * scan reaches (ring_fit, x 0.5-2), so that the v_s profile, the
+     * ringing and the cycles begin near it (measured: suite truth 10's
+     * presliding stiffness 2.15e5, its period's 6.98e5, the truth 6.82e5);
+     * not where imposed motion's law gives sigma0 */
+    double sp;
+    if (tracks.ntrack == 0 && ring.n > 0 &&
+        ring_period(&ring, x[j0], have_curve ? curve[1] : fs_break, &sp, &(double){0}) == 0 &&
+        (sp > 2.0 * x[j0] || sp < 0.5 * x[j0]) && sp >= st->var[j0].lo && sp <= st->var[j0].hi) {
+      x[j0] = sp;
+      if (len < nnote)
+        len += (size_t)snprintf(note + len, nnote - len, ", then %.4g from the ringing's period after %d re-sticks",
+                                sp, ring.n);
+    }
   }
   if (have_break && (have_curve || have_stiff) && len < nnote)
     len += (size_t)snprintf(note + len, nnote - len, "; F_s from the breakaway of the stick-slip cycles");
