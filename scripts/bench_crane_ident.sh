@@ -13,13 +13,15 @@
 # its truth, or within 2.5 standard errors when those exceed 0.8 % (weakly
 # determined: 2.5 SE > 2 %); a fit succeeds when it says converged and
 # all 8 succeed.
-#   bench_crane_ident.sh CRANESIM [--count 5] [--seed 2026] [--threads T] [--keep DIR]
+#   bench_crane_ident.sh CRANESIM [--count 5] [--from 0] [--seed 2026] [--threads T] [--keep DIR]
+# (--from F: truths F to COUNT - 1 only, the same draws)
 set -u
 exe=$(cd "$(dirname "$1")" && pwd)/$(basename "$1"); shift
-count=5; seed=2026; threads=$(nproc); keep=""
+count=5; from=0; seed=2026; threads=$(nproc); keep=""
 while [ $# -gt 0 ]; do
   case $1 in
     --count) count=$2; shift 2 ;;
+    --from) from=$2; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --keep) keep=$2; shift 2 ;;
@@ -35,7 +37,7 @@ noise="--noise psi2=1e-4 --noise psi3=1e-4 --noise psi4=1e-4 --noise z5=1e-4 --n
        --noise tdr4=50 --noise tdr5=20 --noise xl=1e-3 --noise yl=1e-3"
 ok=0; tsum=0; tmax=0
 printf '%-6s %-14s %7s  %s\n' truth verdict time "per parameter: error % (error / SE), * = fails"
-for i in $(seq 0 $((count - 1))); do
+for i in $(seq "$from" $((count - 1))); do
   d=$work/truth_$i
   mkdir -p "$d"
   # the truth: awk's generator seeded by (seed, i)
@@ -90,4 +92,5 @@ for i in $(seq 0 $((count - 1))); do
   tsum=$(awk -v a="$tsum" -v b="$dt" 'BEGIN { print a + b }')
   tmax=$(awk -v a="$tmax" -v b="$dt" 'BEGIN { print (b > a ? b : a) }')
 done
-echo "crane suite: $ok of $count succeed; mean $(awk -v a="$tsum" -v n="$count" 'BEGIN { printf "%.1f", a / n }') s, largest $tmax s ($threads threads)"
+ran=$((count - from))
+echo "crane suite: $ok of $ran succeed; mean $(awk -v a="$tsum" -v n="$ran" 'BEGIN { printf "%.1f", n > 0 ? a / n : 0 }') s, largest $tmax s ($threads threads)"

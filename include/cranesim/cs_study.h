@@ -107,9 +107,9 @@ typedef struct {
 /* starts = auto: at most this many starts; two agree when their objectives
  * differ by less than CS_STARTS_AGREE_F (one unit of the noise-normalised
  * sum of squares: no difference the data can tell) and every variable by
- * less than CS_STARTS_AGREE_U of its range in the search coordinates; the
- * first start alone suffices when it fits to the noise, its objective
- * within CS_STARTS_NOISE_FIT of the records' weights (their mean squared
+ * less than CS_STARTS_AGREE_U of its range in the search coordinates; a
+ * start that fits to the noise ends them, its objective within
+ * CS_STARTS_NOISE_FIT of the records' weights (their mean squared
  * residuals about 1: no start can do better) */
 #define CS_STARTS_AUTO 8
 #define CS_STARTS_AGREE_F 1.0

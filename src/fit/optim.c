@@ -429,9 +429,15 @@ static int starts_enough(const csStudy *st, const csStartOutcome *outs, int k, c
   double w = 0;
   for (int r = 0; r < st->nrecords; r++)
     if (st->record[r].role == CS_ROLE_FIT) w += st->record[r].weight;
-  if (k == 0 && outs[0].have_best && outs[0].best_f <= CS_STARTS_NOISE_FIT * w) {
-    snprintf(note, n, "starts = auto: the first start fits to the noise (objective %.4g, records' weights "
-             "%.4g): no other start can do better", outs[0].best_f, w);
+  /* any start that fits to the noise: the first (no other can do
+   * better), or a later one after the first stopped at a local minimum
+   * (measured: crane suite truth 2 ran 6 starts, 70 minutes, because
+   * only the first was asked) */
+  if (outs[k].have_best && outs[k].best_f <= CS_STARTS_NOISE_FIT * w) {
+    char which[32] = "the first start";
+    if (k > 0) snprintf(which, sizeof which, "start %d", k + 1);
+    snprintf(note, n, "starts = auto: %s fits to the noise (objective %.4g, records' weights %.4g): no other start "
+             "can do better", which, outs[k].best_f, w);
     return 1;
   }
   for (int j = 0; j < k; j++)
