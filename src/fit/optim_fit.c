@@ -512,8 +512,13 @@ static int curved_step(const csStudy *st, csFitWork *const *works, int threads, 
  * the central-difference Jacobian, more accurate than the search's), take
  * it when it lowers the objective (halved up to three times), else a
  * curved step (curved_step), at most POLISH times: the verdict "converged"
- * is then that of the final point */
-#define POLISH 8
+ * is then that of the final point.  48: a spring pull's search ends in
+ * the curved valley of the slips' timing, and each step along it gains
+ * little (measured on the suite's set b: truth 17 at the noise with a
+ * step of 2.6 SE left after 8, converged within 24; truth 14, starts = 1,
+ * at objective 0.81 with F_s 18 SE off after 24, converged after 48, F_s
+ * within 0.8 SE); a fit that converges sooner stops sooner */
+#define POLISH 48
 static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, const csOptimOptions *opt,
                        curved_log *cl, csTally *all, csOptimReport *rep, int *parts, double *ubest, csError *err) {
   csFitReport *fr = &rep->fit;
