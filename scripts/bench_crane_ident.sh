@@ -93,4 +93,4 @@ for i in $(seq "$from" $((count - 1))); do
   tmax=$(awk -v a="$tmax" -v b="$dt" 'BEGIN { print (b > a ? b : a) }')
 done
 ran=$((count - from))
-echo "crane suite: $ok of $ran succeed; mean $(awk -v a="$tsum" -v n="$ran" 'BEGIN { printf "%.1f", n > 0 ? a / n : 0 }') s, largest $tmax s ($threads threads)"
+echo "crane suite: $ok of $ran succeed; mean $(awk -v a="$tsum" -v n="$ran" 'BEGIN { printf "%.1f", (n > 0 ? a / n : 0) }') s, largest $tmax s ($threads threads)"

@@ -115,6 +115,11 @@ typedef struct {
 #define CS_STARTS_AGREE_F 1.0
 #define CS_STARTS_AGREE_U 1e-3
 #define CS_STARTS_NOISE_FIT 1.05
+/* ... and they end when the first CS_STARTS_FAR_N starts after the first
+ * all ended more than CS_STARTS_FAR times above its objective (the
+ * data's basin far narrower than the box the starts are drawn from) */
+#define CS_STARTS_FAR 100.0
+#define CS_STARTS_FAR_N 2
 
 /* optimize.init: the first start of a fit */
 typedef enum {

@@ -446,6 +446,21 @@ static int starts_enough(const csStudy *st, const csStartOutcome *outs, int k, c
                "its range)", j + 1, k + 1, outs[j].best_f, outs[k].best_f, CS_STARTS_AGREE_U);
       return 1;
     }
+  /* the later starts (Latin hypercube points over the bounds) all ended
+   * orders of magnitude above the first: the data's basin is far
+   * narrower than the box they are drawn from, and more of them are
+   * spent in vain (measured: set b truths 6 and 14, 7 such starts of
+   * about 370 evaluations each, none below 1e6, the first at 56 and
+   * 1175) */
+  int far = k >= CS_STARTS_FAR_N && outs[0].have_best;
+  for (int j = 1; far && j <= k; j++) far = !outs[j].have_best || outs[j].best_f > CS_STARTS_FAR * outs[0].best_f;
+  if (far) {
+    snprintf(note, n, "starts = auto: the %d starts after the first all ended more than %g times above its objective "
+             "(%.4g): the data's basin is far narrower than the bounds the starts are drawn from, so no more are "
+             "drawn; the first start's end is reported (narrower bounds or a start closer to the truth would let "
+             "more starts test it)", k, CS_STARTS_FAR, outs[0].best_f);
+    return 1;
+  }
   if (k + 1 == st->opt.starts)
     snprintf(note, n, "starts = auto: no two of %d starts agreed (within %g of the objective and %g of each "
              "variable's range): the best is reported, the search may have missed a better minimum", k + 1,
