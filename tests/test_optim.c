@@ -107,6 +107,45 @@ int main(void) {
     }
   }
 
+  /* 1b. starts = auto's stopping rules on made-up outcomes (the steady
+   * study of 1: one fit record of weight 1): a later start that fits to
+   * the noise ends the starts (the crane suite's truth 2 ran 6 starts when
+   * only the first was asked); two later starts both 100 times above the
+   * first end them (a spring pull's Latin hypercube starts, 1e6-1e10
+   * against the first's 56); one that comes near does not */
+  {
+    csStudy *st = check_load_study(study);
+    if (st) {
+      csStartOutcome o[3];
+      memset(o, 0, sizeof o);
+      for (int k = 0; k < 3; k++) {
+        o[k].have_best = 1;
+        for (int j = 0; j < st->nvars; j++) o[k].best_u[j] = 0.1 * (k + 1) * (j + 1);
+      }
+      char note[600];
+      o[0].best_f = 0.95;
+      CHECK(cs_starts_enough(st, o, 0, note, sizeof note) == 1 && strstr(note, "the first start fits to the noise"),
+            "a first start at the noise ends the starts: %s", note);
+      o[0].best_f = 50, o[1].best_f = 0.9;
+      CHECK(cs_starts_enough(st, o, 1, note, sizeof note) == 1 && strstr(note, "start 2 fits to the noise"),
+            "a second start at the noise ends the starts: %s", note);
+      note[0] = '\0';
+      o[1].best_f = 1e8;
+      CHECK(cs_starts_enough(st, o, 1, note, sizeof note) == 0, "one far start does not end them: %s", note);
+      o[2].best_f = 3e9;
+      CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 1 && strstr(note, "more than 100 times above"),
+            "two far starts end them: %s", note);
+      note[0] = '\0';
+      o[2].best_f = 30;
+      CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 0, "a start near the first does not: %s", note);
+      o[2].best_f = 50.5;
+      memcpy(o[2].best_u, o[0].best_u, sizeof o[2].best_u);
+      CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 1 && strstr(note, "starts 1 and 3 agree"),
+            "two that agree end them: %s", note);
+      cs_study_free(st);
+    }
+  }
+
   /* 2. the rig's stick-slip record (t, v, F): the dynamic parameters too */
   {
     static csModel mr;

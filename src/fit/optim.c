@@ -424,8 +424,8 @@ static int starts_agree(const csStudy *st, const csStartOutcome *a, const csStar
   return 1;
 }
 
-/* starts = auto after start k: 1 to stop, the reason into note */
-static int starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
+/* starts = auto after start k (outs[0..k]): 1 to stop, the reason into note (optim_impl.h) */
+int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
   double w = 0;
   for (int r = 0; r < st->nrecords; r++)
     if (st->record[r].role == CS_ROLE_FIT) w += st->record[r].weight;
@@ -470,7 +470,7 @@ static int starts_enough(const csStudy *st, const csStartOutcome *outs, int k, c
 
 /* least squares: the starts one after another on every rank (the same
  * numbers everywhere), the work of each spread over threads and ranks;
- * starts = auto stops when starts_enough says; *ran: the starts run */
+ * starts = auto stops when cs_starts_enough says; *ran: the starts run */
 static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutcome *outs, csTally *all,
                        const double (*u0)[CS_MAX_VARS], csFitWork *const *works, int threads, const char *dir,
                        int *ran, char *note, size_t nnote) {
@@ -483,7 +483,7 @@ static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutc
     memcpy(u, u0[k], sizeof u);
     outs[k].result = cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
     cs_history_part_close(lg.hist, all);
-    if (st->opt.starts_auto && starts_enough(st, outs, k, note, nnote)) break;
+    if (st->opt.starts_auto && cs_starts_enough(st, outs, k, note, nnote)) break;
   }
 }
 

@@ -57,6 +57,11 @@ typedef struct {
   double best_f, best_viol, best_u[CS_MAX_VARS];
 } csStartOutcome;
 
+/* starts = auto after start k (outs[0..k] have run): 1 when no more are
+ * drawn (a start fits to the noise, two agree, or the two after the
+ * first ended CS_STARTS_FAR times above it), the reason into note */
+int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n);
+
 /* the evaluations of all starts together, for the progress line (changed
  * inside critical(cs_optim_progress) only) */
 #define CS_TALLY_REASONS 16
