@@ -659,6 +659,29 @@ static void spring_start(void) {
   }
 }
 
+/* a 10 s spring pull of rig r (seed) written as NAME.csv and its study
+ * NAME.ini from the generic start; the data start into x (before the
+ * refinements into xc), its note and the ringing flag; the study, or NULL
+ * (said) */
+static csStudy *pull_start(const char *name, const csRig *r, unsigned long long seed, double *x, double *xc,
+                           char *note, size_t nnote, int *ringing) {
+  char csv[64], ini[64], text[1200];
+  snprintf(csv, sizeof csv, "%s.csv", name), snprintf(ini, sizeof ini, "%s.ini", name);
+  pull_record(csv, r, 10001, seed);
+  snprintf(text, sizeof text,
+           "[study]\nname = %s\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = %s\n"
+           "channels = x\nrig.mass = %.12g\nrig.spring = %.12g\nrig.pull_speed = %.12g\n" GENERIC_VARS,
+           name, csv, r->mass, r->spring, r->pull_speed);
+  write_file(ini, text);
+  csStudy *st = load(ini);
+  csError err;
+  *ringing = -1;
+  int ok = st && cs_fit_data_start(st, x, xc, 2, note, nnote, ringing, &err) == CS_OK;
+  CHECK(ok, "the start of %s: %s", name, st ? err.msg : "no study");
+  if (!ok && st) cs_study_free(st), st = NULL;
+  return st;
+}
+
 /* 7b. a lightly damped spring pull (damping ratio 0.013 on the bristles):
  * after each re-stick the mass rings on them for tens of periods, and the
  * whole record's objective has minima in sigma0 a few per cent apart; the
@@ -675,17 +698,10 @@ static void ringing_start(void) {
   r.lugre.sigma0 = 1e5, r.lugre.sigma1 = 10, r.lugre.sigma2 = 0.3;
   r.lugre.mu_k = 0.5, r.lugre.mu_s = 0.8, r.lugre.v_s = 2e-3;
   r.mass = 1.5, r.spring = 10, r.pull_speed = 0.04;
-  pull_record("ring.csv", &r, 10001, 5);
-  csError err;
-  write_file("ring.ini",
-             "[study]\nname = ring\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ring.csv\n"
-             "channels = x\nrig.mass = 1.5\nrig.spring = 10\nrig.pull_speed = 0.04\n" GENERIC_VARS);
-  csStudy *st = load("ring.ini");
   double x[CS_MAX_VARS];
   char note[4000];
-  int ringing = -1;
-  CHECK(st && cs_fit_data_start(st, x, NULL, 2, note, sizeof note, &ringing, &err) == CS_OK, "the ringing pull's start: %s",
-        err.msg);
+  int ringing;
+  csStudy *st = pull_start("ring", &r, 5, x, NULL, note, sizeof note, &ringing);
   if (st) {
     NOTE("ringing pull's start: sigma0 %.5g (truth 1e5), sigma1 %.4g (truth 10), F_s %.5g (truth 0.8)", x[0], x[1], x[4]);
     CHECK(ringing == 1 && strstr(note, "the ringing after") != NULL, "the start takes the ringing: %s", note);
@@ -706,17 +722,10 @@ static void ringing_period(void) {
   r.lugre.sigma0 = 6.82e5, r.lugre.sigma1 = 15.7, r.lugre.sigma2 = 0.64;
   r.lugre.mu_k = 2.5, r.lugre.mu_s = 3.75, r.lugre.v_s = 1.47e-3;
   r.mass = 4.47, r.spring = 45, r.pull_speed = 0.0696;
-  pull_record("ringp.csv", &r, 10001, 7);
-  csError err;
-  write_file("ringp.ini",
-             "[study]\nname = ringp\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = ringp.csv\n"
-             "channels = x\nrig.mass = 4.47\nrig.spring = 45\nrig.pull_speed = 0.0696\n" GENERIC_VARS);
-  csStudy *st = load("ringp.ini");
   double x[CS_MAX_VARS], xc[CS_MAX_VARS];
   char note[4000];
-  int ringing = -1;
-  CHECK(st && cs_fit_data_start(st, x, xc, 2, note, sizeof note, &ringing, &err) == CS_OK,
-        "the far-off pull's start: %s", err.msg);
+  int ringing;
+  csStudy *st = pull_start("ringp", &r, 7, x, xc, note, sizeof note, &ringing);
   if (st) {
     NOTE("far-off pull's start: sigma0 %.5g from the period, %.5g from the ringing (truth 6.82e5), sigma1 %.4g "
          "(truth 15.7)", xc[0], x[0], x[1]);
