@@ -689,10 +689,11 @@ static csStudy *pull_start(const char *name, const csRig *r, unsigned long long 
  * (measured on the independent rig's truths 3 and 5 of set (b): sigma0
  * within 0.6 %, sigma1 within 2.5 %; before, sigma1 came out 208 and 75
  * against 11.2, and both fits ended at local minima).  Here the
- * presliding stiffness comes out 4.9e4, half the truth, and the first
- * window's sigma0 factors find it: measured sigma0 1.0013e5, sigma1
- * 9.964, F_s 0.8068; the build before had no ringing, and its start was
- * sigma0 4.8e4, sigma1 200 */
+ * presliding stiffness comes out 4.9e4, half the truth: the first
+ * window's sigma0 factors found it (sigma0 1.0013e5, sigma1 9.964), and
+ * since the ringing's period gives sigma0 (9.986e4, 2.03 times the
+ * presliding one, so it replaces it) the windows give 9.997e4 and 10.04;
+ * the build before the ringing had sigma0 4.8e4, sigma1 200 */
 static void ringing_start(void) {
   csRig r = truth();
   r.lugre.sigma0 = 1e5, r.lugre.sigma1 = 10, r.lugre.sigma2 = 0.3;
