@@ -740,6 +740,39 @@ static void ringing_period(void) {
   }
 }
 
+/* 7d. a heavily damped pull (damping ratio 0.56; the suite's truth 4,
+ * whose parameters these are): the law along the measured motion follows
+ * the data better by its cycles than the curve's estimate, whose v_s sits
+ * at its bound, but its own sigma2 comes out near 0, and the profile
+ * over v_s from there ends far from the truth; so the curve's estimate
+ * is profiled and shot too, and the one whose cycles end nearer the data
+ * kept (before: v_s 1.6e-4 and F_s +27 % on the suite's 40 s pull) */
+static void damped_start(void) {
+  csRig r = truth();
+  r.lugre.sigma0 = 1.0297e5, r.lugre.sigma1 = 316.4, r.lugre.sigma2 = 0.4576;
+  r.lugre.mu_k = 0.9715, r.lugre.mu_s = 1.8487, r.lugre.v_s = 7.43e-4;
+  r.mass = 0.7729, r.spring = 39.43, r.pull_speed = 0.03014;
+  double x[CS_MAX_VARS], xc[CS_MAX_VARS];
+  char note[4000];
+  int ringing;
+  csStudy *st = pull_start("damped", &r, 9, x, xc, note, sizeof note, &ringing);
+  if (st) {
+    NOTE("damped pull's start: v_s %.4g (the curve's %.4g, truth 7.43e-4), F_s %.5g (truth 1.8487), sigma2 %.4g "
+         "(truth 0.4576)", x[5], xc[5], x[4], x[2]);
+    /* measured: from the curve's, the cycles end 2.63 noise from the
+     * data, from the law's 7.44; v_s 1.075e-3, F_s -2.6 %, F_c -0.01 % */
+    const char *k = strstr(note, "but not kept: from the curve's estimate the cycles end ");
+    double rc = k ? atof(k + strlen("but not kept: from the curve's estimate the cycles end ")) : NAN;
+    const char *l = k ? strstr(k, "from the law's ") : NULL;
+    double rl = l ? atof(l + strlen("from the law's ")) : NAN;
+    CHECK(k && l && rc < rl, "the curve's estimate profiled and shot too, and kept where its cycles end nearer the "
+          "data: %s", note);
+    CHECK(fabs(log(x[5] / 7.43e-4)) < log(2.0) && fabs(x[4] / 1.8487 - 1) < 0.03 && fabs(x[3] / 0.9715 - 1) < 0.01,
+          "v_s %g, F_s %g, F_c %g near the truth: %s", x[5], x[4], x[3], note);
+    cs_study_free(st);
+  }
+}
+
 /* 8. the same pull fitted from the classic generic start: x at 1e-7 m
  * determines F_c and F_s to about 1e-7 of their values, so the fit must
  * choose a tolerance finer than the rig's default (the noise over the
@@ -786,6 +819,7 @@ int main(void) {
   spring_start();
   ringing_start();
   ringing_period();
+  damped_start();
   spring_fit();
   rig_kinds();
   crane_kind();

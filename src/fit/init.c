@@ -1417,6 +1417,88 @@ static int ring_fit(shoot_list *R, const int fit[6], const double lo[6], const d
   return done;
 }
 
+/* a spring pull's cycles from theta: F_c and F_s first from the spring
+ * force's extremes in each cycle (breakaway, and where the slip stops),
+ * which do not depend on when the slips happen; then v_s profiled
+ * (vs_profile) where nothing better gives it (imposed motion's law does:
+ * dyn).  theta in and out; the profile's points (0: none) */
+static int features_profile(shoot_list *shoot, const int fit[6], const double lo[6], const double hi[6], int have_start,
+                            int dyn, double theta[6]) {
+  int springs = shoot->n > 0, fit1[6] = {0};
+  for (int g = 0; g < shoot->n; g++) springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot->seg[g].umin);
+  fit1[3] = fit[3], fit1[4] = fit[4];
+  if (!springs || !(fit1[3] || fit1[4]) || !have_start) return 0;
+  double t0[6], r1;
+  memcpy(t0, theta, sizeof t0);
+  shoot->features = 1;
+  if (shoot_fit(shoot, fit1, lo, hi, theta, &r1) != 0) memcpy(theta, t0, sizeof t0);
+  shoot_reset(shoot);
+  shoot->features = 0;
+  return fit[5] && !dyn ? vs_profile(shoot, fit1, lo, hi, theta) : 0;
+}
+
+/* a spring pull's (or a force record's) cycles from th_in: features and
+ * the v_s profile (features_profile), the ringing (ring_fit), the cycles
+ * shot from their measured starts, then with their start states free;
+ * th_out the end (th_in where the cycles could not be shot), *shot and
+ * *rung whether they were; what was done into note (n); the cycles' last
+ * RMS in noise units (inf: not shot) */
+static double cycles_chain(shoot_list *shoot, shoot_list *ring, const int fit[6], const double lo[6],
+                           const double hi[6], int have_start, int dyn, int nfit, const double th_in[6],
+                           double th_out[6], int *shot, int *rung, char *note, size_t nnote) {
+  double th1[6], rms = NAN;
+  size_t len = 0;
+  memcpy(th1, th_in, sizeof th1);
+  memcpy(th_out, th_in, sizeof th1);
+  int grid = features_profile(shoot, fit, lo, hi, have_start, dyn, th1);
+  if (grid && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
+                            "breakaways and re-sticks at each, the cycles' samples compared): rig.vs %.4g", grid, th1[5]);
+  /* sigma0 and sigma1 from the ringing after the re-sticks, where
+   * nothing better gives them: imposed motion's law does */
+  double rr = NAN, rw = NAN;
+  *rung = have_start && !dyn && ring_fit(ring, fit, lo, hi, th1, &rr, &rw) > 0;
+  if (*rung && len < nnote)
+    len += (size_t)snprintf(note + len, nnote - len, "; the ringing after %d re-sticks in windows growing to %.3g s "
+                            "(RMS %.3g noise): rig.sigma0 %.4g rig.sigma1 %.4g", ring->n, rw, rr, th1[0], th1[1]);
+  /* the ringing's sigma0 and sigma1 then stay while the cycles are shot
+   * (each slip, from F_s and v_s not yet right and a start state a few
+   * noise units off, has minima of its own in them; measured: suite
+   * truth 5's sigma0 went from 1.089e5 to 1.034e5 from the measured
+   * starts, to 1.064e5 with sigma1 4.9 with the states free, the truth
+   * 1.086e5 and 11.2) */
+  int fitc[6];
+  memcpy(fitc, fit, sizeof fitc);
+  if (*rung) fitc[0] = fitc[1] = 0;
+  *shot = have_start && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fitc, lo, hi, th1, &rms) == 0;
+  if (*shot) {
+    memcpy(th_out, th1, sizeof th1);
+    if (len < nnote)
+      len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
+                              dyn ? ", then" : ";", shoot->n, rms);
+  }
+  /* then each cycle's start state fitted with the parameters: the
+   * measured one is a smoothed estimate, and an error in it, a few noise
+   * units, biases F_s and v_s by many standard errors (the slips' timing);
+   * free, the cycles reach the noise near the whole record's optimum */
+  double final = *shot ? rms : INFINITY;
+  if (*shot && rms > INV_FREE_ABOVE) {
+    double tf[6], rf;
+    memcpy(tf, th_out, sizeof tf);
+    shoot->free_states = 1, shoot->maxiter = INV_FREE_ITER;
+    int freed = shoot_fit(shoot, fitc, lo, hi, tf, &rf) == 0;
+    shoot->free_states = 0, shoot->maxiter = 0;
+    shoot_reset(shoot);
+    if (freed) {
+      memcpy(th_out, tf, sizeof tf), final = rf;
+      if (len < nnote)
+        len += (size_t)snprintf(note + len, nnote - len, ", then with their start states fitted too (RMS %.3g noise)",
+                                rf);
+    }
+  }
+  return final;
+}
+
 /* the curve's estimate in x refined: the whole law along imposed motion
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
  * appended to note (len of it so far); the note's new length */
@@ -1471,6 +1553,8 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
   /* a spring pull's measured motion: the law along it, kept when its
    * cycles, shot, follow the data better than from what there is so far */
   int measured = 0;
+  double th_curve[6];
+  memcpy(th_curve, th, sizeof th_curve);
   if (nfit > 0 && mtracks->ntrack > 0 && shoot->n > 0 && (have_curve || have_stiff || dyn)) {
     double tm[6], rm, rf;
     memcpy(tm, th, sizeof tm);
@@ -1486,68 +1570,35 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
                                 "shot %.3g noise against %.3g before)", rm, sqrt(c1), sqrt(c0));
     }
   }
-  double th1[6];
-  memcpy(th1, th, sizeof th);
-  /* a spring pull's cycles: F_c and F_s first from the spring force's
-   * extremes in each cycle (breakaway, and where the slip stops), which
-   * do not depend on when the slips happen; then every sample */
-  int springs = shoot->n > 0, fit1[6] = {0};
-  for (int g = 0; g < shoot->n; g++) springs &= shoot->seg[g].rec->kind == CS_REC_RIG_SPRING && isfinite(shoot->seg[g].umin);
-  fit1[3] = fit[3], fit1[4] = fit[4];
-  int grid = 0;
-  if (springs && (fit1[3] || fit1[4]) && (have_curve || have_stiff)) {
-    shoot->features = 1;
-    double r1;
-    if (shoot_fit(shoot, fit1, lo, hi, th1, &r1) != 0) memcpy(th1, th, sizeof th);
-    shoot_reset(shoot);
-    shoot->features = 0;
-    /* v_s profiled where nothing better gives it: imposed motion's law does */
-    grid = fit[5] && !dyn ? vs_profile(shoot, fit1, lo, hi, th1) : 0;
+  /* the cycles from the law's estimate; where the measured motion's law
+   * was taken over the curve's by their cycles before the profile (the
+   * curve's v_s may be far off, at a bound), from the curve's too, the
+   * one whose cycles end nearer the data kept (measured: suite truth 4,
+   * damping ratio 0.56: from the law's, sigma2 1.7e-6, v_s 1.6e-4 and the
+   * cycles at 49 noise; from the curve's, v_s 8.4e-4 and 1.07 noise, the
+   * truth 7.4e-4) */
+  char *na = malloc(nnote), *nb = measured && !dyn ? malloc(nnote) : NULL;
+  double tha[6], thb[6], ra = INFINITY, rb = INFINITY;
+  int shot = 0, rung = 0, shotb = 0, rungb = 0;
+  if (na) {
+    na[0] = '\0';
+    ra = cycles_chain(shoot, ring, fit, lo, hi, have_curve || have_stiff, dyn, nfit, th, tha, &shot, &rung, na, nnote);
   }
-  if (grid && len < nnote)
-    len += (size_t)snprintf(note + len, nnote - len, "; a profile of %d points over rig.vs (F_c and F_s from the cycles' "
-                            "breakaways and re-sticks at each, the cycles' samples compared): rig.vs %.4g", grid, th1[5]);
-  /* sigma0 and sigma1 from the ringing after the re-sticks, where
-   * nothing better gives them: imposed motion's law does */
-  double rr = NAN, rw = NAN;
-  int rung = (have_curve || have_stiff) && !dyn && ring_fit(ring, fit, lo, hi, th1, &rr, &rw) > 0;
-  if (rung && len < nnote)
-    len += (size_t)snprintf(note + len, nnote - len, "; the ringing after %d re-sticks in windows growing to %.3g s "
-                            "(RMS %.3g noise): rig.sigma0 %.4g rig.sigma1 %.4g", ring->n, rw, rr, th1[0], th1[1]);
-  /* the ringing's sigma0 and sigma1 then stay while the cycles are shot
-   * (each slip, from F_s and v_s not yet right and a start state a few
-   * noise units off, has minima of its own in them; measured: suite
-   * truth 5's sigma0 went from 1.089e5 to 1.034e5 from the measured
-   * starts, to 1.064e5 with sigma1 4.9 with the states free, the truth
-   * 1.086e5 and 11.2) */
-  int fitc[6];
-  memcpy(fitc, fit, sizeof fitc);
-  if (rung) fitc[0] = fitc[1] = 0;
-  int shot = (have_curve || have_stiff) && nfit > 0 && shoot->n > 0 && shoot_fit(shoot, fitc, lo, hi, th1, &rms) == 0;
-  if (shot) {
-    memcpy(th, th1, sizeof th);
+  if (nb) {
+    nb[0] = '\0';
+    rb = cycles_chain(shoot, ring, fit, lo, hi, 1, dyn, nfit, th_curve, thb, &shotb, &rungb, nb, nnote);
+  }
+  int other = nb && shotb && rb < ra;
+  if (other) {
+    memcpy(th, thb, sizeof th), measured = 0, shot = shotb, rung = rungb;
     if (len < nnote)
-      len += (size_t)snprintf(note + len, nnote - len, "%s %d cycles shot from their measured starts (RMS %.3g noise)",
-                              dyn ? ", then" : ";", shoot->n, rms);
-  }
-  /* then each cycle's start state fitted with the parameters: the
-   * measured one is a smoothed estimate, and an error in it, a few noise
-   * units, biases F_s and v_s by many standard errors (the slips' timing);
-   * free, the cycles reach the noise near the whole record's optimum */
-  if (shot && rms > INV_FREE_ABOVE) {
-    double tf[6], rf;
-    memcpy(tf, th, sizeof tf);
-    shoot->free_states = 1, shoot->maxiter = INV_FREE_ITER;
-    int freed = shoot_fit(shoot, fitc, lo, hi, tf, &rf) == 0;
-    shoot->free_states = 0, shoot->maxiter = 0;
-    shoot_reset(shoot);
-    if (freed) {
-      memcpy(th, tf, sizeof th);
-      if (len < nnote)
-        len += (size_t)snprintf(note + len, nnote - len, ", then with their start states fitted too (RMS %.3g noise)",
-                                rf);
-    }
-  }
+      len += (size_t)snprintf(note + len, nnote - len, ", but not kept: from the curve's estimate the cycles end %.3g "
+                              "noise from the data, from the law's %.3g", rb, ra);
+  } else if (na)
+    memcpy(th, tha, sizeof th);
+  const char *seg = other ? nb : na;
+  if (seg && len < nnote) len += (size_t)snprintf(note + len, nnote - len, "%s", seg);
+  free(na), free(nb);
   *rung_out = rung && shot;
   if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || measured || shot); q++)
