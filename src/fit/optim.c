@@ -425,10 +425,16 @@ static int starts_agree(const csStudy *st, const csStartOutcome *a, const csStar
 }
 
 /* starts = auto after start k (outs[0..k]): 1 to stop, the reason into note (optim_impl.h) */
-int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
+/* the objective at the noise: the fitted records' weights */
+static double fit_weight(const csStudy *st) {
   double w = 0;
   for (int r = 0; r < st->nrecords; r++)
     if (st->record[r].role == CS_ROLE_FIT) w += st->record[r].weight;
+  return w;
+}
+
+int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
+  double w = fit_weight(st);
   /* any start that fits to the noise: the first (no other can do
    * better), or a later one after the first stopped at a local minimum
    * (measured: crane suite truth 2 ran 6 starts, 70 minutes, because
@@ -482,6 +488,17 @@ static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutc
     double u[CS_MAX_VARS], f;
     memcpy(u, u0[k], sizeof u);
     outs[k].result = cs_fit_lsq(st, opt, works, threads, &lg, u, &f);
+    /* the first start polished before more are drawn, where it ended
+     * short of the noise (measured: set b truths 4, 6 and 14 each drew two
+     * Latin hypercube starts that ended far above it, and then the polish
+     * of the first start's end reached the noise) */
+    if (st->opt.starts_auto && k == 0 && st->opt.starts > 1 && outs[0].have_best &&
+        !(outs[0].best_f <= CS_STARTS_NOISE_FIT * fit_weight(st)) && !(opt->cancel && *opt->cancel)) {
+      double fp = outs[0].best_f, up[CS_MAX_VARS];
+      memcpy(up, outs[0].best_u, sizeof up);
+      if (cs_fit_polish_start(st, opt, works, threads, &lg, all, up, &fp) && fp < outs[0].best_f)
+        outs[0].best_f = fp, memcpy(outs[0].best_u, up, sizeof up);
+    }
     cs_history_part_close(lg.hist, all);
     if (st->opt.starts_auto && cs_starts_enough(st, outs, k, note, nnote)) break;
   }

@@ -548,6 +548,28 @@ static csStatus polish(const csStudy *st, csFitWork *const *works, int threads, 
   return s;
 }
 
+int cs_fit_polish_start(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
+                        csLogger *lg, csTally *all, double *u, double *f) {
+  csOptimReport *rep = calloc(1, sizeof *rep); /* scratch: the conclusion works out its own */
+  if (!rep) return 0;
+  for (int j = 0; j < st->nvars; j++) rep->x_best[j] = cs_var_x(&st->var[j], u[j]);
+  rep->f_best = *f;
+  curved_log cl;
+  memset(&cl, 0, sizeof cl);
+  cl.hist = lg->hist, cl.part = lg->start;
+  cl.lg = *lg, cl.lg.phase = CS_PHASE_POLISH, cl.lg.out = &cl.out; /* the start's history part, not a new one */
+  cl.ctx.lg = &cl.lg;
+  double ub[CS_MAX_VARS];
+  memcpy(ub, u, sizeof(double) * (size_t)st->nvars);
+  int parts = 0;
+  csError err;
+  polish(st, works, threads, opt, &cl, all, rep, &parts, ub, &err);
+  int moved = rep->f_best < *f;
+  if (moved) memcpy(u, ub, sizeof(double) * (size_t)st->nvars), *f = rep->f_best;
+  free(rep);
+  return moved;
+}
+
 /* ---- the verdict ------------------------------------------------------------------ */
 
 /* objectives closer than this (relative) are the same: a search that ends

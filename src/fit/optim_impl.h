@@ -181,6 +181,16 @@ int cs_fit_tolerance_pinned(const csStudy *st);
 int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads, csLogger *lg,
                double *u, double *f);
 
+/* starts = auto: a start's end (u, *f, in and out) polished as the
+ * conclusion polishes the best point (Gauss-Newton steps on the
+ * central-difference Jacobian, curved steps, at most POLISH), logged to
+ * lg's history part with the polish's phase, before more starts are drawn:
+ * a search that stalls in the curved valley of a spring pull's slips
+ * often ends short of the noise that its polish reaches (measured in
+ * docs/benchmarks.md); 1 when the polish moved it */
+int cs_fit_polish_start(const csStudy *st, const csOptimOptions *opt, csFitWork *const *works, int threads,
+                        csLogger *lg, csTally *all, double *u, double *f);
+
 /* after the starts (every rank, rep shared): the noise of the channels
  * estimated from the data re-estimated from the residuals and the search
  * repeated from the optimum while it changes by more than 30 % (twice at
