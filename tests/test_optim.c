@@ -133,15 +133,65 @@ int main(void) {
       o[1].best_f = 1e8;
       CHECK(cs_starts_enough(st, o, 1, note, sizeof note) == 0, "one far start does not end them: %s", note);
       o[2].best_f = 3e9;
+      CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 0,
+            "two far starts do not end them after a first far from the noise (a local minimum): %s", note);
+      o[0].best_f = 1.5;
       CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 1 && strstr(note, "more than 100 times above"),
-            "two far starts end them: %s", note);
+            "two far starts end them after a first near the noise: %s", note);
       note[0] = '\0';
       o[2].best_f = 30;
       CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 0, "a start near the first does not: %s", note);
-      o[2].best_f = 50.5;
+      o[0].best_f = 50, o[2].best_f = 50.5;
       memcpy(o[2].best_u, o[0].best_u, sizeof o[2].best_u);
       CHECK(cs_starts_enough(st, o, 2, note, sizeof note) == 1 && strstr(note, "starts 1 and 3 agree"),
             "two that agree end them: %s", note);
+      cs_study_free(st);
+    }
+  }
+
+  /* 1c. the first start's end polished before more starts are drawn
+   * (cs_fit_polish_start): from the steady fit's optimum moved by 1 % in
+   * F_s and 5 % in v_s, the polish comes back to it; from the optimum
+   * itself it does not move */
+  {
+    snprintf(study, sizeof study, "%s/fit_steady_lsq.ini", root);
+    check_write_text(study, "[study]\nname = s\nkind = fit\n[data]\ntarget = rig\nfile = steady.csv\nnoise = 0.005\n"
+                      "[variables]\nrig.sigma2 = 1.0, 0, 5\nrig.fc = 0.7, 0.1, 3\nrig.fs = 1.1, 0.1, 3\n"
+                      "rig.vs = 4e-3, 1e-4, 1e-1, log\n");
+    csStudy *st = check_load_study(study);
+    csOptimOptions o = {0};
+    snprintf(out, sizeof out, "%s/o_steady_lsq", root);
+    o.out = out;
+    csOptimReport r;
+    csError err;
+    CHECK(st && cs_optim_run(st, &o, &r, &err) == CS_OK, "steady least squares: %s", err.msg);
+    if (st) {
+      csFitNoise noise;
+      cs_fit_noise_init(&noise, st);
+      csFitWork *w = cs_fit_work_create(st, &noise, NULL);
+      int N = cs_fit_size(st), ks = index_of(st, "rig.fs"), kv = index_of(st, "rig.vs");
+      double *R = malloc(sizeof(double) * (size_t)N), x[CS_MAX_VARS], u[CS_MAX_VARS], f0 = 0;
+      memcpy(x, r.x_best, sizeof x);
+      x[ks] *= 1.01, x[kv] *= 1.05;
+      CHECK(w && R && cs_fit_vector(w, x, R, &err) == CS_OK, "the moved point simulates: %s", err.msg);
+      for (int i = 0; R && i < N; i++) f0 += R[i] * R[i];
+      for (int j = 0; j < st->nvars; j++) u[j] = cs_var_u(&st->var[j], x[j]);
+      csTally all = {.best = INFINITY};
+      csStartOutcome so;
+      memset(&so, 0, sizeof so);
+      csLogger lg = {st, &o, NULL, 0, CS_PHASE_SEARCH, &so, &all, 1, 0};
+      csFitWork *const works[1] = {w};
+      double f = f0;
+      int moved = w && cs_fit_polish_start(st, &o, works, 1, &lg, &all, u, &f);
+      NOTE("polish of a start's end: objective %.6g -> %.6g (the optimum's %.6g); F_s %.6g (the optimum's %.6g)", f0,
+           f, r.f_best, cs_var_x(&st->var[ks], u[ks]), r.x_best[ks]);
+      CHECK(moved && f < f0 && f <= r.f_best + 1.0 && fabs(cs_var_x(&st->var[ks], u[ks]) / r.x_best[ks] - 1) < 1e-3,
+            "the polish comes back to the optimum: %g -> %g (%g)", f0, f, r.f_best);
+      for (int j = 0; j < st->nvars; j++) u[j] = cs_var_u(&st->var[j], r.x_best[j]);
+      f = r.f_best;
+      CHECK(w && cs_fit_polish_start(st, &o, works, 1, &lg, &all, u, &f) == 0, "at the optimum the polish stays");
+      free(R);
+      if (w) cs_fit_work_free(w);
       cs_study_free(st);
     }
   }

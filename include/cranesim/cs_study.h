@@ -117,9 +117,14 @@ typedef struct {
 #define CS_STARTS_NOISE_FIT 1.05
 /* ... and they end when the first CS_STARTS_FAR_N starts after the first
  * all ended more than CS_STARTS_FAR times above its objective (the
- * data's basin far narrower than the box the starts are drawn from) */
+ * data's basin far narrower than the box the starts are drawn from), if
+ * the first ended within CS_STARTS_FAR_FIT of the records' weights (a
+ * first start far from the noise is a local minimum that a later start
+ * may leave: set (c) truth 15, first at 1.4e3 times the noise, two starts
+ * 100 times above it, the fifth at the truth) */
 #define CS_STARTS_FAR 100.0
 #define CS_STARTS_FAR_N 2
+#define CS_STARTS_FAR_FIT 2.0
 
 /* optimize.init: the first start of a fit */
 typedef enum {

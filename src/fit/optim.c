@@ -453,12 +453,14 @@ int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char 
       return 1;
     }
   /* the later starts (Latin hypercube points over the bounds) all ended
-   * orders of magnitude above the first: the data's basin is far
-   * narrower than the box they are drawn from, and more of them are
+   * orders of magnitude above a first near the noise: the data's basin is
+   * far narrower than the box they are drawn from, and more of them are
    * spent in vain (measured: set b truths 6 and 14, 7 such starts of
    * about 370 evaluations each, none below 1e6, the first at 56 and
-   * 1175) */
-  int far = k >= CS_STARTS_FAR_N && outs[0].have_best;
+   * 1175 before its polish, at the noise after it); a first far from the
+   * noise may be a local minimum that a later start leaves (set c truth
+   * 15: its fifth start reached the truth) */
+  int far = k >= CS_STARTS_FAR_N && outs[0].have_best && outs[0].best_f <= CS_STARTS_FAR_FIT * w;
   for (int j = 1; far && j <= k; j++) far = !outs[j].have_best || outs[j].best_f > CS_STARTS_FAR * outs[0].best_f;
   if (far) {
     snprintf(note, n, "starts = auto: the %d starts after the first all ended more than %g times above its objective "
