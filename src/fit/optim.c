@@ -424,7 +424,6 @@ static int starts_agree(const csStudy *st, const csStartOutcome *a, const csStar
   return 1;
 }
 
-/* starts = auto after start k (outs[0..k]): 1 to stop, the reason into note (optim_impl.h) */
 /* the objective at the noise: the fitted records' weights */
 static double fit_weight(const csStudy *st) {
   double w = 0;
@@ -433,6 +432,7 @@ static double fit_weight(const csStudy *st) {
   return w;
 }
 
+/* starts = auto after start k (outs[0..k]): 1 to stop, the reason into note (optim_impl.h) */
 int cs_starts_enough(const csStudy *st, const csStartOutcome *outs, int k, char *note, size_t n) {
   double w = fit_weight(st);
   /* any start that fits to the noise: the first (no other can do
