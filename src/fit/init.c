@@ -1591,9 +1591,12 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
   int other = nb && shotb && rb < ra;
   if (other) {
     memcpy(th, thb, sizeof th), measured = 0, shot = shotb, rung = rungb;
-    if (len < nnote)
+    if (len < nnote && isfinite(ra))
       len += (size_t)snprintf(note + len, nnote - len, ", but not kept: from the curve's estimate the cycles end %.3g "
                               "noise from the data, from the law's %.3g", rb, ra);
+    else if (len < nnote)
+      len += (size_t)snprintf(note + len, nnote - len, ", but not kept: from the curve's estimate the cycles end %.3g "
+                              "noise from the data, from the law's they could not be shot", rb);
   } else if (na)
     memcpy(th, tha, sizeof th);
   const char *seg = other ? nb : na;

@@ -498,7 +498,7 @@ static void lsq_starts(const csStudy *st, const csOptimOptions *opt, csStartOutc
         !(outs[0].best_f <= CS_STARTS_NOISE_FIT * fit_weight(st)) && !(opt->cancel && *opt->cancel)) {
       double fp = outs[0].best_f, up[CS_MAX_VARS];
       memcpy(up, outs[0].best_u, sizeof up);
-      if (cs_fit_polish_start(st, opt, works, threads, &lg, all, up, &fp) && fp < outs[0].best_f)
+      if (cs_fit_polish_start(st, opt, works, threads, &lg, all, up, &fp))
         outs[0].best_f = fp, memcpy(outs[0].best_u, up, sizeof up);
     }
     cs_history_part_close(lg.hist, all);
