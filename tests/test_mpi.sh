@@ -118,13 +118,24 @@ check "bad study under mpirun: rc $rc, $out" '[ $rc -ne 0 ] && grep -q "drive5.d
 # interrupted, not as an I/O error; mpirun ends with 130 (rank 0's), the
 # manifest says interrupted on another rank, no scratch folder is left
 mkdir -p "$tmp/scratch"
-printf '[study]\nname = slow\n[sim]\nintegrator = rk4\nduration = 1\n[sweep]\nload.mass = 500, 600, 700, 800, 900, 1000, 1100, 1200\n' > "$tmp/slow.ini"
+printf '[study]\nname = slow\n[sim]\nintegrator = rk4\nduration = 1\n[sweep]\nload.mass = linspace(500, 1200, 48)\n' > "$tmp/slow.ini"
 TMPDIR=$tmp/scratch mpirun -n 2 "$mpiexe" run "$tmp/slow.ini" --threads 1 --out "$tmp/term" > "$tmp/term.log" 2>&1 & mp=$!
+# rank 1 is found through /proc alone (a clean machine may have no procps,
+# so no pgrep): the process whose environment says rank 1 and whose
+# command line names this run's folder
+rank1() {
+  local d
+  for d in /proc/[0-9]*; do
+    tr '\0' '\n' < "$d/cmdline" 2>/dev/null | grep -qxF -- "$tmp/term" || continue
+    tr '\0' '\n' < "$d/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1' && { echo "${d#/proc/}"; return; }
+  done
+}
 r1=""
-for _ in $(seq 1 100); do
-  for k in $(pgrep -P "$mp"); do tr '\0' '\n' < "/proc/$k/environ" 2>/dev/null | grep -q '^OMPI_COMM_WORLD_RANK=1$' && r1=$k; done
+for _ in $(seq 1 600); do
+  [ -n "$r1" ] || r1=$(rank1)
   [ -n "$r1" ] && [ -n "$(ls "$tmp/term/cases" 2>/dev/null)" ] && break; sleep 0.1
 done
+check "SIGTERM to rank 1: rank 1's process found (in /proc) while cases ran" '[ -n "$r1" ]'
 [ -n "$r1" ] && kill -TERM "$r1"
 wait "$mp"; rc=$?
 check "SIGTERM to rank 1: mpirun exited $rc, expected 130: $(tail -5 "$tmp/term.log")" '[ $rc -eq 130 ]'
@@ -136,7 +147,7 @@ check "SIGTERM to rank 1: no scratch folder left: $(ls "$tmp/scratch")" '[ -z "$
 # says interrupted, but Open MPI 4's mpirun sets its own exit status to 1
 # when it is interrupted, before the ranks' 130 arrive)
 TMPDIR=$tmp/scratch mpirun -n 2 "$mpiexe" run "$tmp/slow.ini" --threads 1 --out "$tmp/int" > "$tmp/int.log" 2>&1 & mp=$!
-for _ in $(seq 1 100); do [ -n "$(ls "$tmp/int/cases" 2>/dev/null)" ] && break; sleep 0.1; done
+for _ in $(seq 1 600); do [ -n "$(ls "$tmp/int/cases" 2>/dev/null)" ] && break; sleep 0.1; done
 kill -INT "$mp"; wait "$mp"; rc=$?
 check "SIGINT to mpirun: exit $rc (130, or Open MPI's own 1): $(tail -3 "$tmp/int.log")" '[ $rc -eq 130 ] || [ $rc -eq 1 ]'
 check "SIGINT to mpirun: the manifest says interrupted" 'grep -q "^state = interrupted" "$tmp/int/manifest.ini"'
