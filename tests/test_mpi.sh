@@ -124,10 +124,10 @@ TMPDIR=$tmp/scratch mpirun -n 2 "$mpiexe" run "$tmp/slow.ini" --threads 1 --out 
 # so no pgrep): the process whose environment says rank 1 and whose
 # command line names this run's folder
 rank1() {
-  local d
-  for d in /proc/[0-9]*; do
-    tr '\0' '\n' < "$d/cmdline" 2>/dev/null | grep -qxF -- "$tmp/term" || continue
-    tr '\0' '\n' < "$d/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1' && { echo "${d#/proc/}"; return; }
+  local f d
+  for f in $(grep -lzx 'OMPI_COMM_WORLD_RANK=1' /proc/[0-9]*/environ 2>/dev/null); do
+    d=${f%/environ}
+    grep -qzxF -- "$tmp/term" "$d/cmdline" 2>/dev/null && { echo "${d#/proc/}"; return; }
   done
 }
 r1=""
