@@ -183,10 +183,13 @@ sed -e 's/^noise = 1e-7/noise = 1e-7\nrig.rtol = 1e-11/' "$tmp/tol_noise.ini" > 
 expect 0 "note: rig.rtol = 1e-11, set by the study, is coarse for these data: .* asks for [0-9.]+e-1[34]" -- \
   "$exe" run "$tmp/tol_noise_pin.ini" --out "$tmp/tol_noise_pin"
 # a fit stopped by a signal says so in its verdict, and takes no Jacobian from simulations that stop at once
-# (the signal at 2 s: the whole fit takes about 4 s here; on a fast machine it comes during the search, on a slow one before its first evaluation: both say
+# (fit_rig_chirp on CVODE's rig, as it was before rk8pd became the default: the fit
+# takes 1.4 s on rk8pd, too fast for the signal to land in the search;
+# the signal at 1 s: the whole fit takes about 3 s here; on a fast machine it comes during the search, on a slow one before its first evaluation: both say
 # interrupted, exit 130, and neither blames a Jacobian; on a loaded one before any evaluation is done:
 # "error: interrupted after 0 evaluations")
-out=$(timeout --preserve-status -s INT 2 "$exe" run studies/fit_rig_chirp.ini --out "$tmp/fit_int" 2>&1); rc=$?
+sed -e "s#^file = data/#file = $PWD/studies/data/#" -e 's/^channels = F/channels = F\nrig.integrator = cvode/' studies/fit_rig_chirp.ini > "$tmp/fit_slow.ini"
+out=$(timeout --preserve-status -s INT 1 "$exe" run "$tmp/fit_slow.ini" --out "$tmp/fit_int" 2>&1); rc=$?
 [ $rc = 130 ] && grep -qE "NOT converged: interrupted before the fit ended|^  interrupted|error: interrupted after [0-9]+ evaluations" <<<"$out" &&
   ! grep -q "the Jacobian at the end point could not be taken" <<<"$out" && ok ||
   bad "an interrupted fit (exit $rc) did not say so, or blamed a Jacobian: $out"
@@ -456,7 +459,7 @@ grep -q "^kind = simulate" "$own/user/manifest.ini" && ok || bad "--overwrite: n
 # interrupted) for every kind, interrupted for every kind
 grep -q "^state = complete" "$tmp/grid/manifest.ini" && grep -q "^state = complete" "$tmp/fit/manifest.ini" && ok || bad "sweep and fit: state = complete"
 grep -q "^state = interrupted" "$e/term/manifest.ini" && ok || bad "simulate interrupted: state"
-expect 130 "interrupted" -- timeout --preserve-status -s INT 2 "$exe" run studies/fit_rig_chirp.ini --out "$own/fit_int"
+expect 130 "interrupted" -- timeout --preserve-status -s INT 1 "$exe" run "$tmp/fit_slow.ini" --out "$own/fit_int"
 grep -q "^state = interrupted" "$own/fit_int/manifest.ini" && grep -q "^kind = fit" "$own/fit_int/manifest.ini" && ok || bad "an interrupted fit's manifest: $(cat "$own/fit_int/manifest.ini")"
 expect 1 "FAILED" -- "$exe" simulate --set sim.integrator=rk4 --set sim.dt=1e-4 --set sim.duration=0.5 --out "$own/fail"
 grep -q "^state = failed" "$own/fail/manifest.ini" && grep -q "^reason = .*sim.dt" "$own/fail/manifest.ini" && ok || bad "a failed simulate: state and reason"

@@ -421,6 +421,7 @@ static void spring_period(void) {
   for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
   csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t, .in = NULL};
   csRigSim *s = cs_rig_sim_create();
+  m.rig.integrator = CS_RIG_CVODE;
   CHECK(cs_rig_run(s, &m.rig, &d, o, &err) == CS_OK, "the pull with CVODE: %s", err.msg);
   double cv[64] = {0};
   for (int k = 0; k < n; k++) {
@@ -464,6 +465,67 @@ static void spring_period(void) {
   CHECK(e < 1e-5, "CVODE within 1e-5 N of RK4 (%.3g)", e);
   cs_rig_sim_free(s);
   free(t), free(o), free(v), free(ref);
+}
+
+/* 5b. the explicit pair (rig.integrator = rk8pd, the default): on the
+ * classic pull it meets its tolerance against a run 1000 times tighter,
+ * as CVODE does, and is its own run (not CVODE's); where a run turns stiff
+ * (an imposed chirp sliding at 1 m/s on sigma0 = 1e7 N/m and F_c = 0.2 N:
+ * z's rate sigma0 |v| / g near 5e7 1/s, an explicit step of 0.1 us) it
+ * hands the run to CVODE, whose outputs it gives bit for bit */
+static void rk8pd_pair(void) {
+  csModel m;
+  cs_model_default(&m);
+  CHECK(m.rig.integrator == CS_RIG_RK8PD, "rk8pd is the rig's default");
+  int n = 30001;
+  double *t = malloc(sizeof(double) * n);
+  double (*o8)[CS_RIG_NOUT] = malloc(sizeof *o8 * n), (*oc)[CS_RIG_NOUT] = malloc(sizeof *oc * n),
+         (*ref)[CS_RIG_NOUT] = malloc(sizeof *ref * n);
+  for (int k = 0; k < n; k++) t[k] = 1e-3 * k;
+  csRigDrive d = {.experiment = CS_RIG_PULLED, .n = n, .t = t};
+  csRigSim *s = cs_rig_sim_create();
+  csError err;
+  csRig r8 = m.rig, rc = m.rig, rf = m.rig;
+  rc.integrator = CS_RIG_CVODE;
+  rf.integrator = CS_RIG_CVODE, rf.rtol = rf.atol = 1e-13;
+  CHECK(cs_rig_run(s, &r8, &d, o8, &err) == CS_OK, "the pull on rk8pd: %s", err.msg);
+  CHECK(cs_rig_run(s, &rc, &d, oc, &err) == CS_OK, "the pull on CVODE: %s", err.msg);
+  CHECK(cs_rig_run(s, &rf, &d, ref, &err) == CS_OK, "the pull on CVODE at 1e-13: %s", err.msg);
+  double e8 = 0, ec = 0, d8c = 0;
+  for (int k = 0; k < n; k++) {
+    e8 = fmax(e8, fabs(o8[k][CS_RIG_X] - ref[k][CS_RIG_X]));
+    ec = fmax(ec, fabs(oc[k][CS_RIG_X] - ref[k][CS_RIG_X]));
+    d8c = fmax(d8c, fabs(o8[k][CS_RIG_X] - oc[k][CS_RIG_X]));
+  }
+  NOTE("30 s pull at rig.rtol %g: largest |x - x(CVODE 1e-13)| rk8pd %.3g m, CVODE %.3g m", m.rig.rtol, e8, ec);
+  CHECK(e8 < 1e-7 && e8 <= 10 * ec, "rk8pd within 1e-7 m of the tight run, and no worse than 10 times CVODE (%.3g, %.3g)",
+        e8, ec);
+  CHECK(d8c > 0, "rk8pd's outputs are its own, not CVODE's");
+  /* stiff: a 1 s chirp at 1 m/s imposed */
+  int nc = 1001;
+  double *v = malloc(sizeof(double) * nc);
+  for (int k = 0; k < nc; k++) v[k] = sin(2 * CS_PI * (2 * t[k] + 3 * t[k] * t[k]));
+  csRigDrive dv = {.experiment = CS_RIG_IMPOSED_V, .n = nc, .t = t, .in = v};
+  r8.lugre.sigma0 = rc.lugre.sigma0 = 1e7;
+  r8.lugre.mu_k = rc.lugre.mu_k = 0.2, r8.lugre.mu_s = rc.lugre.mu_s = 0.3;
+  CHECK(cs_rig_run(s, &r8, &dv, o8, &err) == CS_OK, "the stiff chirp on rk8pd: %s", err.msg);
+  CHECK(cs_rig_run(s, &rc, &dv, oc, &err) == CS_OK, "the stiff chirp on CVODE: %s", err.msg);
+  int same = 1;
+  for (int k = 0; k < nc; k++)
+    for (int c = 0; c < CS_RIG_NOUT; c++) same &= o8[k][c] == oc[k][c];
+  CHECK(same, "a stiff run handed to CVODE gives CVODE's outputs bit for bit");
+  /* the same chirp slow (0.01 m/s) on the classic rig is not stiff: its own */
+  for (int k = 0; k < nc; k++) v[k] *= 0.01;
+  r8 = rc = m.rig;
+  rc.integrator = CS_RIG_CVODE;
+  CHECK(cs_rig_run(s, &r8, &dv, o8, &err) == CS_OK && cs_rig_run(s, &rc, &dv, oc, &err) == CS_OK, "the slow chirp");
+  double dF = 0, Fmax = 0;
+  for (int k = 0; k < nc; k++) dF = fmax(dF, fabs(o8[k][CS_RIG_F] - oc[k][CS_RIG_F])), Fmax = fmax(Fmax, fabs(oc[k][CS_RIG_F]));
+  NOTE("slow chirp: rk8pd and CVODE differ by %.3g N at most (F up to %.3g N)", dF, Fmax);
+  CHECK(dF > 0 && dF < 1e-6 * Fmax, "the slow chirp on rk8pd is its own run and agrees with CVODE to 1e-6 of F (%.3g)",
+        dF);
+  cs_rig_sim_free(s);
+  free(t), free(o8), free(oc), free(ref), free(v);
 }
 
 /* 6. the force measured behind a mass: a velocity (or displacement)
@@ -827,6 +889,7 @@ int main(void) {
   lsq_and_bobyqa();
   stop_at_optimum();
   spring_period();
+  rk8pd_pair();
   inertia();
   kinds_table();
   char cmd[600];

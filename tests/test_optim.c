@@ -482,6 +482,26 @@ int main(void) {
             cases[k].step, cases[k].s2, vr.fit.verdict_text);
     }
     CHECK(strstr(vr.fit.verdict_text, "NOT converged") != NULL, "a misfit is not converged: %s", vr.fit.verdict_text);
+
+    /* a search that ends at its start (a start from the data at the
+     * optimum) has the start's objective only to the simulations'
+     * accuracy: 1.3e-8 above it (set (a) truth 14's chirp, called failed
+     * before) is the same; a point that moved and is 1e-3 worse is failed */
+    vst.nvars = 2;
+    struct { double dx, df; int verdict; } same[] = {
+        {0, 1.3e-8, CS_FIT_CONVERGED}, {1e-16, 5e-7, CS_FIT_CONVERGED}, {1e-3, 1e-3, CS_FIT_FAILED}};
+    for (int k = 0; k < 3; k++) {
+      memset(&vr, 0, sizeof vr);
+      vr.have_best = 1, vr.f_start = 100.0, vr.f_best = 100.0 * (1 + same[k].df);
+      vr.x_start[0] = 14755.77876, vr.x_start[1] = 2.49;
+      vr.x_best[0] = vr.x_start[0] * (1 + same[k].dx), vr.x_best[1] = vr.x_start[1];
+      vr.fit.have_jacobian = 1, vr.fit.dof = 100, vr.fit.step_var = -1;
+      vr.fit.converged = 1, vr.fit.flat = 1, vr.fit.step = 0.03, vr.fit.s2 = 1.0;
+      vr.fit.ok[0] = 1, vr.fit.chi2[0] = 1.0;
+      cs_fit_verdict(&vst, &vr, NULL);
+      CHECK(vr.fit.verdict == same[k].verdict, "a best point %g away, %g above its start: %s", same[k].dx, same[k].df,
+            vr.fit.verdict_text);
+    }
   }
 
   char cmd[600];

@@ -41,7 +41,7 @@ typedef enum { CS_INTEG_RK4 = 0, CS_INTEG_DOPRI5 = 1, CS_INTEG_CVODE = 2, CS_INT
 typedef enum { CS_INIT_EQUILIBRIUM = 0, CS_INIT_UNLOADED = 1 } csInitial;
 typedef enum { CS_THRUST_UNIFORM = 0, CS_THRUST_PRINTED = 1 } csThrustFace;
 typedef enum { CS_SIGMA1_CONSTANT = 0, CS_SIGMA1_EXPONENTIAL = 1 } csSigma1Law;
-typedef enum { CS_RIG_CVODE = 0, CS_RIG_RK4 = 1 } csRigIntegrator;
+typedef enum { CS_RIG_CVODE = 0, CS_RIG_RK4 = 1, CS_RIG_RK8PD = 2 } csRigIntegrator;
 
 /* one rigid link of the chain */
 typedef struct {

@@ -127,7 +127,7 @@ static void default_settings(csModel *m) {
   m->rig.spring = 2.0;
   m->rig.pull_speed = 0.1;
   m->rig.dt = 1e-5;
-  m->rig.integrator = CS_RIG_CVODE;
+  m->rig.integrator = CS_RIG_RK8PD;
   m->rig.rtol = 1e-10;
   m->rig.atol = 1e-10;
 }

@@ -202,9 +202,9 @@ static const csParamInfo REG[] = {
     REAL("rig.spring", "N/m", rig.spring, 0, 1e9, CS_LO_OPEN, "rig: pulling spring of the stick-slip test"),
     REAL("rig.pull_speed", "m/s", rig.pull_speed, 0, 100, CS_LO_OPEN, "rig: speed of the spring's far end"),
     REAL("rig.dt", "s", rig.dt, 0, 1e-2, CS_LO_OPEN, "rig: RK4 step (cranesim friction, and fits with rig.integrator = rk4)"),
-    ENUM("rig.integrator", rig.integrator, "cvode|rk4", "rig: integrator of the fits' rig records: CVODE (BDF, error-controlled) or RK4 at rig.dt"),
-    REAL("rig.rtol", "-", rig.rtol, 0, 1e-2, CS_LO_OPEN, "rig: CVODE relative tolerance"),
-    REAL("rig.atol", "m | m/s", rig.atol, 0, 1, CS_LO_OPEN, "rig: CVODE absolute tolerance of x and v (z: rig.rtol F_s/sigma0)"),
+    ENUM("rig.integrator", rig.integrator, "cvode|rk4|rk8pd", "rig: integrator of the fits' rig records: rk8pd (explicit Prince-Dormand 8(9); CVODE where a run turns stiff), cvode (BDF) or rk4 at rig.dt"),
+    REAL("rig.rtol", "-", rig.rtol, 0, 1e-2, CS_LO_OPEN, "rig: relative tolerance of rk8pd and CVODE"),
+    REAL("rig.atol", "m | m/s", rig.atol, 0, 1, CS_LO_OPEN, "rig: absolute tolerance of rk8pd and CVODE, of x and v (z: rig.rtol F_s/sigma0)"),
 };
 
 enum { NREG = (int)(sizeof REG / sizeof REG[0]) };

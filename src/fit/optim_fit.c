@@ -5,6 +5,7 @@
  * uncertainty, and the files. */
 #include "optim_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -249,7 +250,7 @@ static int pinned(const csStudy *st, int crane) {
 static double rig_tolerance_needed(const csRecord *rec) {
   double need = INFINITY;
   if (rec->role != CS_ROLE_FIT || rec->kind == CS_REC_CRANE || rec->kind == CS_REC_RIG_STEADY ||
-      rec->model->rig.integrator != CS_RIG_CVODE)
+      rec->model->rig.integrator == CS_RIG_RK4)
     return need;
   for (int c = 0; c < rec->nch; c++) {
     double lo = INFINITY, hi = -INFINITY;
@@ -313,7 +314,7 @@ csTolStudy *cs_fit_tolerance(const csStudy *st, csFitWork *const *works, int thr
      * more than the fit (the rig's default, 1e-10, is one) */
     if (rec->kind == CS_REC_CRANE) crane |= rec->model->integrator != CS_INTEG_RK4 && rec->model->rtol > TOL_CHECKED;
     else
-      rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator == CS_RIG_CVODE &&
+      rig |= rec->kind != CS_REC_RIG_STEADY && rec->model->rig.integrator != CS_RIG_RK4 &&
              rec->model->rig.rtol > TOL_CHECKED;
   }
   /* the tolerance the noise asks for (a pinned one it finds coarse: a note,
@@ -575,8 +576,18 @@ int cs_fit_polish_start(const csStudy *st, const csOptimOptions *opt, csFitWork 
 /* objectives closer than this (relative) are the same: a search that ends
  * where it started has its start's objective only to the simulations'
  * own accuracy (the point round-trips through the search's coordinates,
- * and an adaptive integrator's steps move with the last bits) */
-#define SAME_OBJECTIVE 1e-8
+ * and an adaptive integrator's steps move with the last bits: set (a)
+ * truth 14's chirp, whose start from the data is its optimum, came back
+ * 1.3e-8 above it, and was called failed at 1e-8) */
+#define SAME_OBJECTIVE 1e-6
+/* and points closer than this (relative, in every variable) are one */
+#define SAME_POINT 1e-12
+
+static int same_point(const csStudy *st, const csOptimReport *rep) {
+  for (int j = 0; j < st->nvars; j++)
+    if (!(fabs(rep->x_best[j] - rep->x_start[j]) <= SAME_POINT * fmax(fabs(rep->x_start[j]), DBL_MIN))) return 0;
+  return 1;
+}
 
 /* s^2 above this at a stationary point: the residuals are more than 1.4
  * times the noise, which no noise explains; the data do not support the
@@ -631,7 +642,8 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
              all ? all->evals : 0, top ? top : "none recorded");
     return;
   }
-  if (isfinite(rep->f_start) && rep->f_start < CS_OPTIM_PENALTY && rep->f_best > rep->f_start * (1 + SAME_OBJECTIVE)) {
+  if (isfinite(rep->f_start) && rep->f_start < CS_OPTIM_PENALTY && rep->f_best > rep->f_start * (1 + SAME_OBJECTIVE) &&
+      !same_point(st, rep)) {
     fr->verdict = CS_FIT_FAILED;
     snprintf(t, n, "failed: the best point found (objective %.6g) is worse than the start (%.6g)%s%.400s", rep->f_best,
              rep->f_start, top ? "; the most frequent failure: " : "", top ? top : "");

@@ -1,7 +1,9 @@
 /* rig_sim.c - the single-mass rig driven as a measured record (fits): the
  * velocity or displacement imposed, the mass pulled through a spring or
- * driven by a measured force; integrated by CVODE (BDF with a dense 3 x 3
- * Newton matrix, error-controlled) or by RK4, outputs at the samples. */
+ * driven by a measured force; integrated by GSL's explicit Prince-Dormand
+ * 8(9) pair (error-controlled; a run that turns stiff goes to CVODE), by
+ * CVODE (BDF with a dense 3 x 3 Newton matrix, error-controlled) or by
+ * RK4, outputs at the samples. */
 #include "cs_rig.h"
 #include "rig_impl.h"
 #include "sun_impl.h"
@@ -12,6 +14,8 @@
 #include <string.h>
 
 #include <cvode/cvode.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -30,6 +34,8 @@ struct csRigSim {
   N_Vector y, atol;
   SUNMatrix A;
   SUNLinearSolver ls;
+  gsl_odeiv2_step *step;     /* the explicit pair (made by its first run) */
+  gsl_odeiv2_evolve *evolve;
   /* the run in progress */
   const csRig *r;
   const csRigDrive *d;
@@ -49,7 +55,10 @@ static csStatus rig_cancelled(const csRigSim *s, double t, csError *err) {
   return CS_OK;
 }
 
-csRigSim *cs_rig_sim_create(void) { return calloc(1, sizeof(csRigSim)); }
+csRigSim *cs_rig_sim_create(void) {
+  gsl_set_error_handler_off(); /* GSL reports by status codes, never aborts */
+  return calloc(1, sizeof(csRigSim));
+}
 
 void cs_rig_sim_free(csRigSim *s) {
   if (!s) return;
@@ -59,6 +68,8 @@ void cs_rig_sim_free(csRigSim *s) {
   if (s->y) N_VDestroy(s->y);
   if (s->atol) N_VDestroy(s->atol);
   if (s->ctx) SUNContext_Free(&s->ctx);
+  if (s->evolve) gsl_odeiv2_evolve_free(s->evolve);
+  if (s->step) gsl_odeiv2_step_free(s->step);
   free(s->vbuf);
   free(s);
 }
@@ -263,6 +274,74 @@ static csStatus run_cvode(csRigSim *s, double t0, double *y, double (*out)[CS_RI
   return CS_OK;
 }
 
+/* ---- Prince-Dormand 8(9), explicit (GSL) ------------------------------------------ */
+
+/* a run of the pair that takes more than RK8_STIFF_STEPS steps per event
+ * (sample or output) on average, after its first RK8_STIFF_FREE, has turned
+ * stiff (its steps are held by stability, not accuracy): CVODE's BDF then
+ * runs it from the start, which costs less there (an explicit step is
+ * about half a BDF step's work) */
+#define RK8_STIFF_STEPS 10
+#define RK8_STIFF_FREE 1000
+
+static int rk8_f(double t, const double y[], double dy[], void *ctx) {
+  double F, u;
+  rig_rates(ctx, t, y, dy, &F, &u);
+  for (int i = 0; i < NSTATE; i++)
+    if (!isfinite(dy[i])) return GSL_EBADFUNC;
+  return GSL_SUCCESS;
+}
+
+/* CS_OK, CS_ERR_CANCELLED, or CS_ERR_TOLERANCE when the pair gave up (a
+ * failed step, a non-finite rate, a state the rig refuses, or stiffness):
+ * the caller runs CVODE from the start */
+static csStatus run_rk8(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_NOUT], csError *err) {
+  const csRig *r = s->r;
+  const csRigDrive *d = s->d;
+  if (!s->step) s->step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, NSTATE);
+  if (!s->evolve) s->evolve = gsl_odeiv2_evolve_alloc(NSTATE);
+  /* the tolerances of CVODE's run: rtol |y_i| + atol_i, z's atol scaled to
+   * its bound (GSL's test is on the largest component, CVODE's an RMS) */
+  double scale[NSTATE] = {r->atol, r->atol, r->rtol * (cs_lugre_gmax(&r->lugre) > 0 ? cs_lugre_gmax(&r->lugre) / r->lugre.sigma0 : 1.0)};
+  gsl_odeiv2_control *c = gsl_odeiv2_control_scaled_new(1.0, r->rtol, 1.0, 0.0, scale, NSTATE);
+  if (!s->step || !s->evolve || !c) {
+    if (c) gsl_odeiv2_control_free(c);
+    return cs_error_set(err, CS_ERR_NOMEM, "rig.integrator", "out of memory");
+  }
+  gsl_odeiv2_step_reset(s->step);
+  gsl_odeiv2_evolve_reset(s->evolve);
+  gsl_odeiv2_system sys = {rk8_f, NULL, NSTATE, s};
+  double tmax = d->t[d->n - 1], span = tmax - t0;
+  double hmax = span > 0 ? span / 20 : 1.0, h = fmin(1e-6, hmax), t = t0, te;
+  long steps = 0, events = 0;
+  int k = 0, j = 0, sample, output;
+  csStatus st = CS_OK;
+  while (st == CS_OK && next_event(d, k, j, &te, &sample, &output)) {
+    while (t < te) {
+      if (h > hmax) h = hmax;
+      int f = gsl_odeiv2_evolve_apply(s->evolve, c, s->step, &sys, &t, te, &h, y);
+      if (f != GSL_SUCCESS || ++steps > RK8_STIFF_FREE + RK8_STIFF_STEPS * events) {
+        st = cs_error_set(err, CS_ERR_TOLERANCE, "rig.rtol", "the explicit pair gave up at t = %g s", t);
+        break;
+      }
+    }
+    if (st != CS_OK) break;
+    t = te;
+    events++;
+    csError e2;
+    if (check_state(r, y, t, "rig.rtol", &e2) != CS_OK) {
+      st = cs_error_set(err, CS_ERR_TOLERANCE, "rig.rtol", "the explicit pair left the rig's states at t = %g s", t);
+      break;
+    }
+    st = rig_cancelled(s, t, err);
+    if (st != CS_OK) break;
+    if (output) outputs(s, t, y, out[j++]);
+    k += sample;
+  }
+  gsl_odeiv2_control_free(c);
+  return st;
+}
+
 /* ---- a run ---------------------------------------------------------------------------- */
 
 /* the imposed velocity at the samples: given, or from the displacement by
@@ -305,5 +384,14 @@ csStatus cs_rig_run(csRigSim *s, const csRig *r, const csRigDrive *d, double (*o
                           d->tout[j]);
   double y[NSTATE] = {d->experiment == CS_RIG_IMPOSED_X ? d->in[0] : 0.0, 0.0, 0.0};
   if (d->from_state) memcpy(y, d->y0, sizeof y);
-  return r->integrator == CS_RIG_RK4 ? run_rk4(s, t0, y, out, err) : run_cvode(s, t0, y, out, err);
+  if (r->integrator == CS_RIG_RK4) return run_rk4(s, t0, y, out, err);
+  if (r->integrator == CS_RIG_RK8PD) {
+    double y0[NSTATE];
+    memcpy(y0, y, sizeof y0);
+    csStatus st8 = run_rk8(s, t0, y, out, err);
+    if (st8 != CS_ERR_TOLERANCE) return st8;
+    memcpy(y, y0, sizeof y0); /* stiff, or refused: BDF from the start */
+    s->k = 0;
+  }
+  return run_cvode(s, t0, y, out, err);
 }
