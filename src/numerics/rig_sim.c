@@ -36,6 +36,8 @@ struct csRigSim {
   SUNLinearSolver ls;
   gsl_odeiv2_step *step;     /* the explicit pair (made by its first run) */
   gsl_odeiv2_evolve *evolve;
+  gsl_odeiv2_control *control; /* its error test, for the tolerances in ctol */
+  double ctol[NSTATE + 1];
   /* the run in progress */
   const csRig *r;
   const csRigDrive *d;
@@ -69,6 +71,7 @@ void cs_rig_sim_free(csRigSim *s) {
   if (s->atol) N_VDestroy(s->atol);
   if (s->ctx) SUNContext_Free(&s->ctx);
   if (s->evolve) gsl_odeiv2_evolve_free(s->evolve);
+  if (s->control) gsl_odeiv2_control_free(s->control);
   if (s->step) gsl_odeiv2_step_free(s->step);
   free(s->vbuf);
   free(s);
@@ -303,11 +306,17 @@ static csStatus run_rk8(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_
   /* the tolerances of CVODE's run: rtol |y_i| + atol_i, z's atol scaled to
    * its bound (GSL's test is on the largest component, CVODE's an RMS) */
   double scale[NSTATE] = {r->atol, r->atol, r->rtol * (cs_lugre_gmax(&r->lugre) > 0 ? cs_lugre_gmax(&r->lugre) / r->lugre.sigma0 : 1.0)};
-  gsl_odeiv2_control *c = gsl_odeiv2_control_scaled_new(1.0, r->rtol, 1.0, 0.0, scale, NSTATE);
-  if (!s->step || !s->evolve || !c) {
-    if (c) gsl_odeiv2_control_free(c);
-    return cs_error_set(err, CS_ERR_NOMEM, "rig.integrator", "out of memory");
+  if (s->control && (s->ctol[0] != r->rtol || memcmp(s->ctol + 1, scale, sizeof scale) != 0)) {
+    gsl_odeiv2_control_free(s->control); /* made again only when the tolerances change */
+    s->control = NULL;
   }
+  if (!s->control) {
+    s->control = gsl_odeiv2_control_scaled_new(1.0, r->rtol, 1.0, 0.0, scale, NSTATE);
+    s->ctol[0] = r->rtol;
+    memcpy(s->ctol + 1, scale, sizeof scale);
+  }
+  gsl_odeiv2_control *c = s->control;
+  if (!s->step || !s->evolve || !c) return cs_error_set(err, CS_ERR_NOMEM, "rig.integrator", "out of memory");
   gsl_odeiv2_step_reset(s->step);
   gsl_odeiv2_evolve_reset(s->evolve);
   gsl_odeiv2_system sys = {rk8_f, NULL, NSTATE, s};
@@ -338,7 +347,6 @@ static csStatus run_rk8(csRigSim *s, double t0, double *y, double (*out)[CS_RIG_
     if (output) outputs(s, t, y, out[j++]);
     k += sample;
   }
-  gsl_odeiv2_control_free(c);
   return st;
 }
 
