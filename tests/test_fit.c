@@ -831,6 +831,11 @@ static void damped_start(void) {
           "data: %s", note);
     CHECK(fabs(log(x[5] / 7.43e-4)) < log(2.0) && fabs(x[4] / 1.8487 - 1) < 0.03 && fabs(x[3] / 0.9715 - 1) < 0.01,
           "v_s %g, F_s %g, F_c %g near the truth: %s", x[5], x[4], x[3], note);
+    /* no ringing here, but the cycles were shot with sigma1 free: sigma1
+     * is the data's, and the fit's grid over sigma1 (whose objective is
+     * the whole rugged record) is not to replace it */
+    CHECK(ringing == 1 && strstr(note, "the ringing after") == NULL && strstr(note, "cycles shot") != NULL,
+          "sigma1 from the cycles shot with it free (flagged %d): %s", ringing, note);
     cs_study_free(st);
   }
 }

@@ -1602,7 +1602,13 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
   const char *seg = other ? nb : na;
   if (seg && len < nnote) len += (size_t)snprintf(note + len, nnote - len, "%s", seg);
   free(na), free(nb);
-  *rung_out = rung && shot;
+  /* sigma1 from the data: the ringing's, or the cycles' shot with it free
+   * (a grid over the whole record, rugged in sigma1 where the slips' timing
+   * moves, second-guesses neither: on set (b) truth 16, with the cycles'
+   * 49.4 against the truth's 45.2, a grid point of 35.9 came out lower by
+   * chance on a build whose integrator differed in the last digits, and
+   * the fit from there ended NOT converged) */
+  *rung_out = shot && (rung || fit[1]);
   if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || measured || shot); q++)
     if (fit[q]) {

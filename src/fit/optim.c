@@ -319,8 +319,9 @@ static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *con
   csStatus s = cs_fit_data_start(st, x, y, threads, rep->init_note, sizeof rep->init_note, &ringing, err);
   if (s != CS_OK || !rep->init_note[0]) return s;
   int refined = memcmp(x, y, sizeof(double) * (size_t)st->nvars) != 0;
-  /* (the ringing gave sigma1 better than any grid: the grid's objective
-   * is the whole record's, as rugged in sigma1 as in sigma0) */
+  /* (the ringing, or the cycles shot with sigma1 free, gave sigma1 better
+   * than any grid: the grid's objective is the whole record's, as rugged
+   * in sigma1 as in sigma0) */
   if (!ringing) sigma1_scan(st, works, threads, x, rep->init_note, sizeof rep->init_note);
   /* the safest of three: a data start the records follow less well than
    * the given one is not taken (an equation error, or cycles shot from
