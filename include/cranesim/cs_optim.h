@@ -122,11 +122,12 @@ typedef struct {
  * the inverse model's estimate, said in note (empty: the given start);
  * x_curve (NULL: not wanted) the estimate before its refinements (the
  * law along imposed motion, the shot cycles), x itself when none ran;
- * on `threads` threads (the same estimate on any count); *ringing (NULL:
- * not wanted) 1 when rig.sigma0 and rig.sigma1 came from the ringing after
- * a spring pull's re-sticks, else 0 */
+ * on `threads` threads (the same estimate on any count); *sigma1_cycles
+ * (NULL: not wanted) 1 when rig.sigma1 came from the data's cycles (the
+ * ringing after a spring pull's re-sticks, rig.sigma0 with it, or the
+ * cycles shot with rig.sigma1 free), else 0 */
 csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t n,
-                           int *ringing, csError *err);
+                           int *sigma1_cycles, csError *err);
 
 csStatus cs_optim_run(const csStudy *st, const csOptimOptions *o, csOptimReport *rep,
                       csError *err);

@@ -1501,10 +1501,12 @@ static double cycles_chain(shoot_list *shoot, shoot_list *ring, const int fit[6]
 
 /* the curve's estimate in x refined: the whole law along imposed motion
  * (tracks), or a simulated mass's cycles shot (shoot); what was done
- * appended to note (len of it so far); the note's new length */
+ * appended to note (len of it so far); *sigma1_out whether sigma1 came
+ * from the cycles (their ringing, or shot with it free); the note's new
+ * length */
 static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, const csInvTracks *mtracks,
                      shoot_list *shoot, shoot_list *ring, int have_curve,
-                     int have_stiff, int records, int threads, char *note, size_t nnote, size_t len, int *rung_out) {
+                     int have_stiff, int records, int threads, char *note, size_t nnote, size_t len, int *sigma1_out) {
   static const char *names[6] = {"rig.sigma0", "rig.sigma1", "rig.sigma2", "rig.fc", "rig.fs", "rig.vs"};
   const csLuGre *L = &st->base->rig.lugre;
   shoot->threads = threads, ring->threads = threads;
@@ -1608,7 +1610,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
    * 49.4 against the truth's 45.2, a grid point of 35.9 came out lower by
    * chance on a build whose integrator differed in the last digits, and
    * the fit from there ended NOT converged) */
-  *rung_out = shot && (rung || fit[1]);
+  *sigma1_out = shot && (rung || fit[1]);
   if ((dyn || measured || shot) && len < nnote) len += (size_t)snprintf(note + len, nnote - len, ":");
   for (int q = 0; q < 6 && (dyn || measured || shot); q++)
     if (fit[q]) {
@@ -1619,7 +1621,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
 }
 
 csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t nnote,
-                              int *ringing, csError *err) {
+                              int *sigma1_cycles, csError *err) {
   note[0] = '\0';
   csInvSamples s;
   csInvTracks tracks, mtracks;
@@ -1699,9 +1701,10 @@ csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int
     len += (size_t)snprintf(note + len, nnote - len, "; F_s at the given start's ratio to F_c, v_s as given");
   /* then the whole law along the measured motion, from there */
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars); /* before the refinements */
-  int rung = 0;
-  refine(st, x, &tracks, &mtracks, &shoot, &ring, have_curve, have_stiff, records, threads, note, nnote, len, &rung);
-  if (ringing) *ringing = rung;
+  int from_cycles = 0;
+  refine(st, x, &tracks, &mtracks, &shoot, &ring, have_curve, have_stiff, records, threads, note, nnote, len,
+         &from_cycles);
+  if (sigma1_cycles) *sigma1_cycles = from_cycles;
   shoot_free(&shoot), shoot_free(&ring);
   cs_inv_tracks_free(&tracks);
   cs_inv_tracks_free(&mtracks);

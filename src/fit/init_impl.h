@@ -81,10 +81,10 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
 /* the start of a fit from its rig records: the variables among rig.fc,
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
  * x (clamped into their bounds), the others left as given; what was done
- * into note (empty: nothing); *ringing 1 when sigma1 came from the data's
+ * into note (empty: nothing); *sigma1_cycles 1 when sigma1 came from the data's
  * cycles: the ringing after a spring pull's re-sticks (sigma0 with it), or
  * the cycles shot with sigma1 free.  CS_OK, or an error when out of memory. */
 csStatus cs_fit_inverse_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t nnote,
-                              int *ringing, csError *err);
+                              int *sigma1_cycles, csError *err);
 
 #endif

@@ -243,9 +243,9 @@ static void start_points(const csStudy *st, int K, double (*u0)[CS_MAX_VARS], in
 /* a fit's first start from its data (optimize.init, init.c): u0 and
  * rep->x_start; auto takes it when a fit record simulates the rig's mass */
 csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, int threads, char *note, size_t n,
-                           int *ringing, csError *err) {
+                           int *sigma1_cycles, csError *err) {
   note[0] = '\0';
-  if (ringing) *ringing = 0;
+  if (sigma1_cycles) *sigma1_cycles = 0;
   for (int k = 0; k < st->nvars; k++) x[k] = st->var[k].start;
   if (x_curve) memcpy(x_curve, x, sizeof(double) * (size_t)st->nvars);
   int want = st->kind == CS_KIND_FIT && st->opt.init == CS_INIT_INVERSE;
@@ -253,7 +253,7 @@ csStatus cs_fit_data_start(const csStudy *st, double *x, double *x_curve, int th
     const csRecord *rec = &st->record[r];
     want |= rec->role == CS_ROLE_FIT && rec->kind != CS_REC_CRANE;
   }
-  return want ? cs_fit_inverse_start(st, x, x_curve, threads, note, n, ringing, err) : CS_OK;
+  return want ? cs_fit_inverse_start(st, x, x_curve, threads, note, n, sigma1_cycles, err) : CS_OK;
 }
 
 /* the objectives at the given start, at x (the data's) and at y (the
@@ -315,14 +315,14 @@ static void sigma1_scan(const csStudy *st, csFitWork *const *works, int threads,
 static csStatus data_start(const csStudy *st, csOptimReport *rep, csFitWork *const *works, int threads, double *u0,
                            csError *err) {
   double x[CS_MAX_VARS], y[CS_MAX_VARS], f[3];
-  int ringing = 0;
-  csStatus s = cs_fit_data_start(st, x, y, threads, rep->init_note, sizeof rep->init_note, &ringing, err);
+  int sigma1_cycles = 0;
+  csStatus s = cs_fit_data_start(st, x, y, threads, rep->init_note, sizeof rep->init_note, &sigma1_cycles, err);
   if (s != CS_OK || !rep->init_note[0]) return s;
   int refined = memcmp(x, y, sizeof(double) * (size_t)st->nvars) != 0;
   /* (the ringing, or the cycles shot with sigma1 free, gave sigma1 better
    * than any grid: the grid's objective is the whole record's, as rugged
    * in sigma1 as in sigma0) */
-  if (!ringing) sigma1_scan(st, works, threads, x, rep->init_note, sizeof rep->init_note);
+  if (!sigma1_cycles) sigma1_scan(st, works, threads, x, rep->init_note, sizeof rep->init_note);
   /* the safest of three: a data start the records follow less well than
    * the given one is not taken (an equation error, or cycles shot from
    * their own starts, only guess the output error), nor a refinement that
