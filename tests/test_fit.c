@@ -881,6 +881,54 @@ static void spring_fit(void) {
   cs_study_free(st);
 }
 
+/* 7d. the conclusion's polish near a narrow minimum: set (b) truth 14's
+ * rig (damping ratio 1.04) pulled for 30 s, the fit begun where that
+ * truth's search ended (sigma1 -1.2 %, F_s -0.04 %, the rest within
+ * 0.1 %; objective 54): the residuals there are the misfit's (coloured,
+ * above the noise), and the standard errors they give (Newey-West,
+ * scaled by s^2) many times those of the noise.  Measured: with those in
+ * the polish's test of convergence it stopped after two steps at s^2 4.55,
+ * NOT converged, and fit.md gave the record's mean squared residual at the
+ * search's end (49.3); with the noise's, converged at s^2 0.65.  The
+ * records' residuals reported are the end point's */
+static void polish_near(void) {
+  csRig r = truth();
+  const double tr[6] = {14752.52696, 217.3250293, 1.573930936, 2.49017152, 4.733629654, 8.772608333e-4};
+  const double dx[6] = {1 + 8.07e-4, 1 - 1.248e-2, 1 - 2.11e-4, 1 + 9e-6, 1 - 4.04e-4, 1 + 8.4e-4};
+  r.lugre.sigma0 = tr[0], r.lugre.sigma1 = tr[1], r.lugre.sigma2 = tr[2];
+  r.lugre.mu_k = tr[3], r.lugre.mu_s = tr[4], r.lugre.v_s = tr[5];
+  r.mass = 0.7534180261, r.spring = 26.94998468, r.pull_speed = 0.03311546988;
+  pull_record("near.csv", &r, 30001, 14);
+  char text[2000];
+  snprintf(text, sizeof text,
+           "[study]\nname = near\nkind = fit\n[data]\ntarget = rig\ninput = spring\nfile = near.csv\n"
+           "channels = x\nrig.mass = %.12g\nrig.spring = %.12g\nrig.pull_speed = %.12g\n"
+           "[variables]\nrig.sigma0 = %.12g, 1e3, 1e7, log\nrig.sigma1 = %.12g, 1, 1e4, log\n"
+           "rig.sigma2 = %.12g, 0, 10\nrig.fc = %.12g, 0.01, 20\nrig.fs = %.12g, 0.01, 20\n"
+           "rig.vs = %.12g, 1e-5, 1, log\n[optimize]\ninit = given\nstarts = 1\nhorizons = 1\nmaxeval = 7\n",
+           r.mass, r.spring, r.pull_speed, tr[0] * dx[0], tr[1] * dx[1], tr[2] * dx[2], tr[3] * dx[3], tr[4] * dx[4],
+           tr[5] * dx[5]);
+  write_file("near.ini", text);
+  csStudy *st = load("near.ini");
+  csOptimReport o;
+  if (!st || !fit(st, "o_near", &o)) {
+    cs_study_free(st);
+    return;
+  }
+  NOTE("polish near truth 14's minimum: objective %.4g at the start, %.4g at the end, s^2 %.3g; %d evaluations; %s",
+       o.f_start, o.f_best, o.fit.s2, o.evals, o.fit.verdict_text);
+  CHECK(o.f_start > 10, "the start is well above the noise (objective %.4g)", o.f_start);
+  CHECK(o.fit.verdict == CS_FIT_CONVERGED && o.fit.s2 < 1.5, "the polish reaches the minimum: s^2 %.3g, %s", o.fit.s2,
+        o.fit.verdict_text);
+  CHECK(fabs(o.fit.chi2[0] * o.fit.nres / o.fit.dof - o.fit.s2) < 1e-6 * o.fit.s2,
+        "the record's mean squared residual is the end point's (%.6g; s^2 %.6g)", o.fit.chi2[0], o.fit.s2);
+  if (o.fit.verdict == CS_FIT_CONVERGED)
+    for (int j = 3; j < 5; j++)
+      CHECK(fabs(o.x_best[j] - tr[j]) < 3 * o.fit.std[j], "%s %.8g within 3 standard errors of the truth %.8g (%.3g)",
+            st->var[j].param->name, o.x_best[j], tr[j], o.fit.std[j]);
+  cs_study_free(st);
+}
+
 int main(void) {
   CHECK(mkdtemp(root) != NULL, "temp dir");
   spring_start();
@@ -888,6 +936,7 @@ int main(void) {
   ringing_period();
   damped_start();
   spring_fit();
+  polish_near();
   rig_kinds();
   crane_kind();
   several_records();

@@ -671,7 +671,8 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
    * objective by about s^2 units of the noise, less than one here) */
   int within = !fr->converged && fr->flat && fr->step <= CS_FIT_FLAT_STEP;
   if (!fr->converged && !within) {
-    snprintf(t, n, "NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors; no "
+    snprintf(t, n, "NOT converged: a Gauss-Newton step from the end point moves %s by %.3g standard errors (of white "
+                   "noise); no "
                    "standard errors are given: %s",
              fr->step_var >= 0 ? st->var[fr->step_var].param->name : "a parameter", fr->step,
              fr->flat ? "the objective does not decrease along the step, so the simulation is not accurate enough "
@@ -694,7 +695,7 @@ void cs_fit_verdict(const csStudy *st, csOptimReport *rep, const csTally *all) {
     return;
   }
   fr->verdict = CS_FIT_CONVERGED;
-  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors%s; s^2 = %.3g%s", fr->step,
+  int len = snprintf(t, n, "converged: the Gauss-Newton step left is %.2g standard errors (of white noise)%s; s^2 = %.3g%s", fr->step,
                      within ? " and the objective does not decrease along it (the simulation's accuracy, within the "
                               "standard errors)" : "",
                      fr->s2, rep->tol_coarse ? " (but at a tolerance too coarse for its differences: see the note "
@@ -730,8 +731,9 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
   free(R2);
   rep->f_start = ok2[0] ? f2[0] : CS_OPTIM_PENALTY;
   if (ok2[1]) rep->f_best = f2[1];
-  double ubest[CS_MAX_VARS];
+  double ubest[CS_MAX_VARS], x_search[CS_MAX_VARS];
   for (int j = 0; j < st->nvars; j++) ubest[j] = cs_var_u(&st->var[j], rep->x_best[j]);
+  memcpy(x_search, rep->x_best, sizeof x_search);
   /* interrupted: no Jacobian from simulations that stop at once */
   rep->interrupted = opt->cancel && *opt->cancel;
   curved_log cl;
@@ -760,6 +762,10 @@ csStatus cs_fit_conclude(const csStudy *st, const csOptimOptions *opt, csFitWork
     cs_error_clear(err);
     s = CS_OK;
   }
+  /* the records' residuals at the point the polish ended on (they were
+   * taken at the search's end, for the noise) */
+  if (!rep->interrupted && memcmp(x_search, rep->x_best, sizeof x_search) != 0)
+    cs_fit_residual_report(st, works[0], noise, rep->x_best, rep);
   cs_fit_verdict(st, rep, all);
   s = cs_write_best(st, rep, rep->dir, err);
   if (s == CS_OK) s = cs_write_optimum(st, rep->x_best, rep->dir, err);

@@ -298,8 +298,9 @@ static void fit_verdict(FILE *md, const csStudy *st, const csOptimReport *rep) {
     int head = colon ? (int)(colon - t) : (int)strlen(t);
     fprintf(md, "**%.*s**%s\n\n", head, t, colon ? colon : "");
   } else {
-    fprintf(md, "Converged: a Gauss-Newton step from the optimum would move no parameter by more than %.2g of its "
-                "standard error. Standard errors from the Jacobian of the residuals at the optimum (central "
+    fprintf(md, "Converged: a Gauss-Newton step from the optimum would move no parameter by more than %.2g of the "
+                "standard error white noise would give it (s^2 at most 1: a step of s of them lowers the objective by "
+                "about s^2 units of the noise, whatever the residuals' colour). Standard errors from the Jacobian of the residuals at the optimum (central "
                 "differences), s^2 H^+ M H^+ plus the serial terms of each channel (below), with s^2 = %.4g (the mean squared residual per degree of freedom, %d "
                 "residuals, %d parameters: 1 when the residuals are as large as the noise).\n\n",
             fr->step, fr->s2, fr->nres, st->nvars);

@@ -278,6 +278,7 @@ typedef struct {
   double Hp[CS_MAX_VARS * CS_MAX_VARS];                  /* H^+ over the determined directions */
   double C[CS_MAX_VARS * CS_MAX_VARS];                   /* the covariance, relative */
   double se_factor[CS_MAX_VARS];                         /* sqrt(C_jj) over its white-noise value */
+  double Cu[CS_MAX_VARS * CS_MAX_VARS];                  /* the covariance of white noise at s^2 = 1 */
 } decomposition;
 
 /* H^+ A H^+ into C */
@@ -333,6 +334,7 @@ static void decompose(const double *H, const double *M, const double *S, double 
       d->Hp[p * n + q] = v / (D[p] * D[q]);
     }
   double W[CS_MAX_VARS * CS_MAX_VARS], B[CS_MAX_VARS * CS_MAX_VARS], Cw[CS_MAX_VARS * CS_MAX_VARS];
+  sandwich(d, M, d->Cu);
   for (int k = 0; k < n * n; k++) W[k] = s2 * M[k];
   sandwich(d, W, Cw);
   for (int k = 0; k < n * n; k++) B[k] = W[k] + (S ? S[k] : 0.0);
@@ -417,7 +419,15 @@ static void per_parameter(const csStudy *st, const decomposition *d, const doubl
 
 /* the Gauss-Newton step from the optimum, in standard errors: the search
  * has converged when no determined parameter would move by 0.25 of its own
- * (a parameter on a bound that the step pushes outward does not count) */
+ * (a parameter on a bound that the step pushes outward does not count).
+ * The standard errors of this test are those of white noise with s^2 at
+ * most 1, as the search's own test (lsq.c): a step of s of them lowers
+ * the objective by about s^2 units of the noise.  The reported ones (C)
+ * are larger where the residuals are coloured or above the noise, and
+ * near a minimum that is the misfit still left: set (b) truth 14 stopped
+ * at s^2 7.3, 0.2 standard errors from the truth by C (Newey-West factor
+ * 161, lag-1 autocorrelation 0.91), where the objective is 0.63 */
+#define UNC_TEST_S2 1.0
 static void convergence(const csStudy *st, const double *ubest, const decomposition *d, const double *J,
                         const double *R0, int N, csFitReport *fr) {
   int n = d->n;
@@ -432,8 +442,9 @@ static void convergence(const csStudy *st, const double *ubest, const decomposit
   fr->step_var = -1;
   for (int j = 0; j < n; j++) /* relative change -> the search space */
     fr->gn[j] = st->var[j].log ? step[j] / log(10.0) : step[j] * rel_scale(&st->var[j], ubest[j]);
+  double s2 = fmin(fr->s2, UNC_TEST_S2);
   for (int j = 0; j < n; j++) {
-    double se = sqrt(fmax(d->C[j * n + j], 0));
+    double se = sqrt(fmax(s2 * d->Cu[j * n + j], 0));
     if (!fr->determined[j] || !(se > 0)) continue;
     if (fr->at_bound[j]) continue; /* a constrained optimum */
     double r = fabs(step[j]) / se;
