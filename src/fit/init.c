@@ -828,15 +828,13 @@ static size_t shoot_one(shoot_list *L, int g, const double th[6], const gsl_vect
   csRig rig = rec->model->rig;
   rig.lugre.sigma0 = th[0], rig.lugre.sigma1 = th[1], rig.lugre.sigma2 = th[2];
   rig.lugre.mu_k = th[3], rig.lugre.mu_s = th[4], rig.lugre.v_s = th[5];
-  /* with the start states free (the ringing's windows, the cycles' last
-   * fit) at the tight tolerances below, on the explicit pair (CVODE where a
-   * run turns stiff): BDF took 4 steps a millisecond there, and the
-   * ringing's windows 10.7 s of set (b) truth 0's 26.6 s start; on the
-   * pair the start takes 15.0 s (truths 1, 3, 5: 7.7, 8.9, 16.2 s against
-   * 14.3, 16.9, 15.1).  Shot from the measured starts at INV_SHOOT_RTOL
-   * the cycles stay on CVODE: on the pair they ended farther from the
-   * data on truth 5 (3.56 noise against 2.03) */
-  rig.integrator = L->free_states ? CS_RIG_RK8PD : CS_RIG_CVODE;
+  /* on CVODE (BDF) at the tight tolerances below.  The explicit pair is
+   * faster there (set (b) truth 0's start 15.0 s against 26.6 s), but the
+   * cycles' last fit, with their start states free, then ends in another
+   * local minimum on some records: set (c) truth 5's at 4.23 noise, sigma1
+   * 32.1 (CVODE's 1.2 noise, 11.75; the truth 11.2), and that fit ended NOT
+   * converged (sigma0 -6.8 %) where CVODE's converges */
+  rig.integrator = CS_RIG_CVODE;
   double d[3] = {0, 0, 0};
   if (L->free_states) {
     /* the start states are fitted to the noise: the integrator's error

@@ -363,17 +363,29 @@ static int curved(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_n
  * with the search's own steps between them, 689 and converged: the
  * corrector leaves the point near the valley's floor, not on it, and a
  * Gauss-Newton step from there is mostly the way back down) */
+#define LSQ_CURVED_BEFORE_POLISH 1
 static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nlinear_fdf *fdf, int maxiter,
                 double W) {
   csLsq *l = c->l;
   gsl_multifit_nlinear_workspace *w2 = NULL;
-  int crawl = LSQ_CRAWL_ITERS, status;
+  int crawl = LSQ_CRAWL_ITERS, status, curved_steps = 0;
   for (;;) {
     gn_step gn = {INFINITY, {0}, {0}, 0};
     int left = (l->maxeval - c->evals) / (c->n + 1);
     status = drive(*w, left < maxiter ? (left > 1 ? left : 1) : maxiter, l->xtol, 1e-10, l->ftol, c->n, c->N, W,
                    crawl, &gn, l->cancel);
     if ((status != LSQ_CRAWLING && status != GSL_EMAXITER) || !gn.ok || cancelled(l)) break;
+    /* where a polish follows (the first start of starts = auto), a crawl
+     * after LSQ_CURVED_BEFORE_POLISH curved steps ends the search: the
+     * polish's steps, on central differences, go along the valley far
+     * faster than the search's between curved steps (measured on set (b):
+     * truth 6 crawled 150 steps, 1,241 evaluations, from objective 1,307
+     * to 52.7, and the polish then took 190 to reach 0.28; ended here, the
+     * truths 2, 6, 7 and 8 take 449, 381, 371 and 436 evaluations
+     * against 1,288, 1,266, 1,295 and 1,013, the same values.  Ended at
+     * the first crawl, before any curved step, truth 14's polish stopped
+     * at F_s +9.6 %) */
+    if (l->polish_next && status == LSQ_CRAWLING && curved_steps >= LSQ_CURVED_BEFORE_POLISH) break;
     if (c->evals + (LSQ_CURVED_STEPS + 1) * (c->n + 1) > l->maxeval) break; /* no budget left for one */
     if (!w2) w2 = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &c->par, (size_t)c->N, (size_t)c->n);
     if (!w2) break;
@@ -382,7 +394,10 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
      * a record whose objective the integrator rounds, no step of the trust
      * region lowers it, and no curved step will (fit_rig spent 150
      * evaluations on three) */
-    if (gn.se > CS_FIT_FLAT_STEP && curved(c, w, &w2, fdf, &gn, W)) continue;
+    if (gn.se > CS_FIT_FLAT_STEP && curved(c, w, &w2, fdf, &gn, W)) {
+      curved_steps++;
+      continue;
+    }
     if (status != LSQ_CRAWLING) break; /* stopped, and no curved step lowers it either */
     crawl *= 2;
   }

@@ -113,7 +113,7 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
   double u_given[CS_MAX_VARS];
   memcpy(u_given, u, sizeof(double) * (size_t)st->nvars);
   csLsq l = {st, works, threads, st->opt.maxeval, st->opt.xtol_rel, st->opt.ftol_rel, lg->phase, 0,
-             log_point, &ctx, opt->cancel, 0};
+             log_point, &ctx, opt->cancel, 0, 0};
   int nfit = 0;
   for (int r = 0; r < st->nrecords; r++) nfit += st->record[r].role == CS_ROLE_FIT;
   int start = lg->phase == CS_PHASE_SEARCH, robust = nfit > 1 && start;
@@ -137,6 +137,9 @@ int cs_fit_lsq(const csStudy *st, const csOptimOptions *opt, csFitWork *const *w
   }
   free(h);
   l.phase = lg->phase;
+  /* the first start of starts = auto is polished before more are drawn
+   * (optim.c's lsq_starts) */
+  l.polish_next = start && lg->start == 0 && st->opt.starts_auto && st->opt.starts > 1;
   /* the end point is the best point of the search (LM never accepts a worse
    * one); when the horizons ended where the whole records do not simulate,
    * the whole records are searched from the given start instead */
@@ -499,7 +502,7 @@ static int curved_step(const csStudy *st, csFitWork *const *works, int threads, 
       u[j] = fmin(fmax(ubest[j] + a * gn[j], cs_var_u(v, v->lo)), cs_var_u(v, v->hi));
     }
     csLsq l = {st, works, threads, CURVED_STEPS * (st->nvars + 1), st->opt.xtol_rel, st->opt.ftol_rel,
-               CS_PHASE_POLISH, 0, log_point, &cl->ctx, opt->cancel, 0};
+               CS_PHASE_POLISH, 0, log_point, &cl->ctx, opt->cancel, 0, 0};
     char why[200];
     double fs;
     cs_lsq_search(&l, u, &fs, why, sizeof why);

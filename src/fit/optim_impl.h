@@ -151,6 +151,7 @@ typedef struct {
   void *log_ctx;
   const volatile int *cancel;
   int iterations;            /* out: GSL's iterations */
+  int polish_next;           /* 1: a polish follows, so a crawl after a curved step ends the search (lsq.c) */
 } csLsq;
 
 /* one least-squares search from u (the search space, overwritten by the
