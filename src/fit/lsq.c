@@ -381,8 +381,8 @@ static int walk(lsq_ctx *c, gsl_multifit_nlinear_workspace **w, gsl_multifit_nli
      * faster than the search's between curved steps (measured on set (b):
      * truth 6 crawled 150 steps, 1,241 evaluations, from objective 1,307
      * to 52.7, and the polish then took 190 to reach 0.28; ended here, the
-     * truths 2, 6, 7 and 8 take 449, 381, 371 and 436 evaluations
-     * against 1,288, 1,266, 1,295 and 1,013, the same values.  Ended at
+     * truths 2, 6, 7 and 8 take 449, 380, 372 and 437 evaluations
+     * against 1,290, 1,266, 1,296 and 1,052, the same values.  Ended at
      * the first crawl, before any curved step, truth 14's polish stopped
      * at F_s +9.6 %) */
     if (l->polish_next && status == LSQ_CRAWLING && curved_steps >= LSQ_CURVED_BEFORE_POLISH) break;
