@@ -19,6 +19,19 @@ int main(void) {
   CHECK(fabs(cs_lugre_g(p, 0) - 0.15) < 1e-15, "g(0) = mu_s");
   CHECK(fabs(cs_lugre_g(p, 1.0) - 0.10) < 1e-15, "g(large v) = mu_k");
   CHECK(fabs(cs_lugre_g(p, 0.01) - (0.10 + 0.05 / M_E)) < 1e-15, "g(v_s)");
+  /* the curve is the formula to the last bit at every speed, where exp
+   * underflows (|v| / v_s past 27.3) too, and NaN stays NaN */
+  {
+    int same = 1;
+    double worst = 0;
+    for (double r = -40; r <= 40; r += 0.0137) {
+      double v = r * p->v_s, q = v / p->v_s, g = cs_lugre_g(p, v);
+      double f = p->mu_k + (p->mu_s - p->mu_k) * exp(-q * q);
+      if (g != f) same = 0, worst = r;
+    }
+    CHECK(same, "g(v) bit for bit the formula (first difference at |v| / v_s = %g)", worst);
+    CHECK(isnan(cs_lugre_g(p, NAN)), "g(NaN) is NaN");
+  }
 
   /* at the steady bristle state z = g(v) sgn(v) / sigma0: zdot = 0 and mu
    * is the steady curve */

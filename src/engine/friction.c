@@ -3,9 +3,15 @@
 
 #include <math.h>
 
+/* exp(-e), 0 where it is 0 in doubles (e >= 746: below half the least
+ * subnormal) without the library's underflow path, which costs more than
+ * exp itself (measured: 10 % of a spring-pull fit's time, where |v| / v_s
+ * reaches 600 in the slips); NaN stays NaN */
+static inline double exp_neg(double e) { return e >= 746.0 ? 0.0 : exp(-e); }
+
 double cs_lugre_g(const csLuGre *p, double v) {
   double r = v / p->v_s;
-  return p->mu_k + (p->mu_s - p->mu_k) * exp(-r * r);
+  return p->mu_k + (p->mu_s - p->mu_k) * exp_neg(r * r);
 }
 
 double cs_lugre_eval(const csLuGre *p, int sigma1_law, double v_d, double v,
@@ -19,7 +25,7 @@ double cs_lugre_eval(const csLuGre *p, int sigma1_law, double v_d, double v,
   double s1 = p->sigma1;
   if (sigma1_law == CS_SIGMA1_EXPONENTIAL) {
     double r = v / v_d;
-    s1 *= exp(-r * r);
+    s1 *= exp_neg(r * r);
   }
   *zdot = zd;
   return p->sigma0 * z + s1 * zd + p->sigma2 * v;
