@@ -66,6 +66,14 @@
 #define INV_RING_PERIODS 2.0
 #define INV_RING_WINDOWS 8
 #define INV_RING_ITER 20
+/* ... and sigma0 kept within this factor of its start there (the
+ * presliding stiffness or the period's estimate is within 2 of it, and the
+ * scan below steps it by sqrt 2 to that): a search from a damping far off
+ * otherwise walks to a bound, where the bristles' stiff ringing costs most
+ * of the ringing's time and ends far from the data (measured: set (b)
+ * truth 13's sigma1 1e3 start, 7.5 s of the ringing's 11.6 s, to sigma0
+ * 1e7 at 164 noise) */
+#define INV_RING_S0_SPAN 4.0
 /* ... and the growth stops at a window whose RMS residual rises by more
  * than this factor over the last one's, or passes INV_FREE_ABOVE */
 #define INV_RING_RISE 1.1
@@ -1367,6 +1375,11 @@ static int ring_fit(shoot_list *R, const int fit[6], const double lo[6], const d
   int fr[6] = {fit[0], fit[1], 0, 0, fit[4], 0}, done = 0, all = 0;
   double W = INV_RING_PERIODS * 2.0 * M_PI * sqrt(R->seg[0].rec->model->rig.mass / theta[0]), th[6];
   memcpy(th, theta, sizeof th);
+  double lo_r[6], hi_r[6];
+  memcpy(lo_r, lo, sizeof lo_r), memcpy(hi_r, hi, sizeof hi_r);
+  if (fit[0])
+    lo_r[0] = fmax(lo[0], theta[0] / INV_RING_S0_SPAN), hi_r[0] = fmin(hi[0], theta[0] * INV_RING_S0_SPAN);
+  lo = lo_r, hi = hi_r;
   R->free_states = 1, R->maxiter = INV_RING_ITER;
   for (int w = 0; w < INV_RING_WINDOWS && !all; w++, W *= 2) {
     all = 1;
@@ -1585,13 +1598,17 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
    * damping ratio 0.56: from the law's, sigma2 1.7e-6, v_s 1.6e-4 and the
    * cycles at 49 noise; from the curve's, v_s 8.4e-4 and 1.07 noise, the
    * truth 7.4e-4) */
-  char *na = malloc(nnote), *nb = measured && !dyn ? malloc(nnote) : NULL;
+  char *na = malloc(nnote), *nb = NULL;
   double tha[6], thb[6], ra = INFINITY, rb = INFINITY;
   int shot = 0, rung = 0, shotb = 0, rungb = 0;
   if (na) {
     na[0] = '\0';
     ra = cycles_chain(shoot, ring, fit, lo, hi, have_curve || have_stiff, dyn, nfit, th, tha, &shot, &rung, na, nnote);
   }
+  /* not where the law's cycles already end at the noise: nothing is left
+   * to gain (measured: set (b) truths 12, 13, 18 at 0.98, 1.07, 1.00,
+   * the curve's at 0.98, 2.8e5, 16.0) */
+  if (measured && !dyn && !(shot && ra <= INV_FREE_ABOVE)) nb = malloc(nnote);
   if (nb) {
     nb[0] = '\0';
     rb = cycles_chain(shoot, ring, fit, lo, hi, 1, dyn, nfit, th_curve, thb, &shotb, &rungb, nb, nnote);
