@@ -143,10 +143,10 @@ int main(void) {
     double lo[6], hi[6], rms = NAN, worst = 0;
     int fit[6] = {1, 1, 1, 1, 1, 1};
     for (int q = 0; q < 6; q++) lo[q] = truth[q] * 1e-3, hi[q] = truth[q] * 1e3;
-    CHECK(cs_inv_dynamic(&tr, fit, lo, hi, th, 0, &rms) == 0, "the equation error failed");
+    CHECK(cs_inv_dynamic(&tr, fit, lo, hi, th, 0, 2, &rms) == 0, "the equation error failed");
     double coarse = 0;
     for (int q = 0; q < 6; q++) coarse = fmax(coarse, fabs(th[q] / truth[q] - 1));
-    CHECK(cs_inv_dynamic(&tr, fit, lo, hi, th, 1, &rms) == 0, "the equation error in substeps failed");
+    CHECK(cs_inv_dynamic(&tr, fit, lo, hi, th, 1, 2, &rms) == 0, "the equation error in substeps failed");
     for (int q = 0; q < 6; q++) worst = fmax(worst, fabs(th[q] / truth[q] - 1));
     CHECK(worst < 5e-4, "the law along the chirp (substeps): largest relative error %.3g (sigma0 %.6g sigma1 %.6g sigma2 %.6g "
           "F_c %.6g F_s %.6g v_s %.6g)", worst, th[0], th[1], th[2], th[3], th[4], th[5]);
@@ -157,7 +157,7 @@ int main(void) {
     memcpy(th2, truth, sizeof th2);
     th2[3] *= 1.1;
     int fit2[6] = {0, 0, 0, 1, 0, 0};
-    CHECK(cs_inv_dynamic(&tr, fit2, lo, hi, th2, 1, &rms) == 0 && fabs(th2[3] / truth[3] - 1) < 1e-3 &&
+    CHECK(cs_inv_dynamic(&tr, fit2, lo, hi, th2, 1, 1, &rms) == 0 && fabs(th2[3] / truth[3] - 1) < 1e-3 &&
               th2[0] == truth[0] && th2[4] == truth[4],
           "F_c alone: %.6g (truth %.6g), the others held", th2[3], truth[3]);
     cs_inv_tracks_free(&tr);

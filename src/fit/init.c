@@ -520,6 +520,9 @@ typedef struct {
   double theta[6], lo[6], hi[6];
   double *slope;         /* k->n: the imposed velocity's slope at each sample */
   int fine;              /* substeps (else the interval's mean velocity held) */
+  int threads;           /* the Jacobian's columns on this many */
+  double h_df;           /* its difference step (GSL's parameter) */
+  gsl_vector *pf, *ff;   /* the last residuals dyn_f gave (ff) and where (pf) */
 } dyn_ctx;
 
 static int dyn_log(int q) { return q != 2; }
@@ -552,8 +555,7 @@ static double stribeck(const double th[6], double v) {
   return th[3] + (th[4] - th[3]) * exp(-r * r);
 }
 
-static int dyn_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
-  const dyn_ctx *c = ctx;
+static void dyn_res(const dyn_ctx *c, const gsl_vector *p, gsl_vector *res) {
   const csInvTracks *k = c->k;
   double th[6];
   dyn_theta(c, p, th);
@@ -581,13 +583,53 @@ static int dyn_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
       }
     }
   }
+}
+
+/* the residuals at p, kept for the Jacobian there */
+static int dyn_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
+  dyn_ctx *c = ctx;
+  dyn_res(c, p, res);
+  if (c->pf && c->ff) gsl_vector_memcpy(c->pf, p), gsl_vector_memcpy(c->ff, res);
   return GSL_SUCCESS;
 }
 
+/* GSL's forward differences (gsl_multifit_nlinear_df: a step of h_df |p_j|,
+ * h_df where p_j is 0, the difference times the step's inverse), the same
+ * to the bit, with the columns on c->threads: the base point's residuals
+ * are dyn_f's last (GSL asks for the Jacobian where its last trial was
+ * accepted), or taken again */
+static int dyn_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
+  dyn_ctx *c = ctx;
+  size_t n = J->size1, P = p->size;
+  gsl_vector *f0 = gsl_vector_alloc(n);
+  if (!f0) return GSL_ENOMEM;
+  if (c->pf && memcmp(c->pf->data, p->data, sizeof(double) * P) == 0 && p->stride == 1) gsl_vector_memcpy(f0, c->ff);
+  else dyn_res(c, p, f0);
+  int bad = 0;
+#pragma omp parallel for num_threads(c->threads) schedule(static, 1) if (c->threads > 1) reduction(| : bad)
+  for (int j = 0; j < (int)P; j++) {
+    gsl_vector *q = gsl_vector_alloc(P), *fj = gsl_vector_alloc(n);
+    if (!q || !fj) bad = 1;
+    else {
+      gsl_vector_memcpy(q, p);
+      double xj = gsl_vector_get(p, (size_t)j), delta = c->h_df * fabs(xj);
+      if (delta == 0.0) delta = c->h_df;
+      gsl_vector_set(q, (size_t)j, xj + delta);
+      dyn_res(c, q, fj);
+      delta = 1.0 / delta;
+      for (size_t i = 0; i < n; i++) gsl_matrix_set(J, i, (size_t)j, (gsl_vector_get(fj, i) - gsl_vector_get(f0, i)) * delta);
+    }
+    if (q) gsl_vector_free(q);
+    if (fj) gsl_vector_free(fj);
+  }
+  gsl_vector_free(f0);
+  return bad ? GSL_ENOMEM : GSL_SUCCESS;
+}
+
 int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
-                   int fine, double *rms) {
+                   int fine, int threads, double *rms) {
   gsl_set_error_handler_off();
-  dyn_ctx c = {.k = k, .fine = fine};
+  dyn_ctx c = {.k = k, .fine = fine, .threads = threads > 1 ? threads : 1};
   memcpy(c.fit, fit, sizeof c.fit), memcpy(c.theta, theta, sizeof c.theta);
   memcpy(c.lo, lo, sizeof c.lo), memcpy(c.hi, hi, sizeof c.hi);
   for (int q = 0; q < 6; q++) {
@@ -604,15 +646,23 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
       c.slope[i] = a == b || !(k->t[b] > k->t[a]) ? 0.0 : (k->v[b] - k->v[a]) / (k->t[b] - k->t[a]);
     }
   gsl_vector *p = gsl_vector_alloc((size_t)c.np);
-  gsl_multifit_nlinear_fdf fdf = {.f = dyn_f, .df = NULL, .fvv = NULL, .n = (size_t)k->n, .p = (size_t)c.np,
+  c.pf = gsl_vector_alloc((size_t)c.np), c.ff = gsl_vector_alloc((size_t)k->n);
+  if (!c.pf || !c.ff) {
+    if (c.pf) gsl_vector_free(c.pf);
+    if (c.ff) gsl_vector_free(c.ff);
+    c.pf = c.ff = NULL;
+  }
+  gsl_multifit_nlinear_fdf fdf = {.f = dyn_f, .df = dyn_df, .fvv = NULL, .n = (size_t)k->n, .p = (size_t)c.np,
                                   .params = &c};
   gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
   par.trs = gsl_multifit_nlinear_trs_lm;
   par.scale = gsl_multifit_nlinear_scale_more;
+  c.h_df = par.h_df;
   gsl_multifit_nlinear_workspace *w =
       p && c.slope ? gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)k->n, (size_t)c.np) : NULL;
   if (!w) {
     gsl_vector_free(p), free(c.slope);
+    if (c.pf) gsl_vector_free(c.pf), gsl_vector_free(c.ff);
     return -1;
   }
   dyn_coords(&c, theta, p);
@@ -630,6 +680,7 @@ int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], c
   }
   gsl_multifit_nlinear_free(w);
   gsl_vector_free(p), free(c.slope);
+  if (c.pf) gsl_vector_free(c.pf), gsl_vector_free(c.ff);
   return ok ? 0 : -1;
 }
 
@@ -668,11 +719,16 @@ typedef struct {
   double (*out[INV_SHOOT_SLOTS])[CS_RIG_NOUT];
   int nout;
   double *noise;               /* per segment and channel: its noise */
+  gsl_vector *pf, *ff;         /* the last residuals shoot_f gave (ff) and where (pf):
+                                  the Jacobian's base point is GSL's last trial */
 } shoot_list;
 
 /* the work of a fit freed, the cycles kept */
 static void shoot_reset(shoot_list *L) {
   free(L->noise), free(L->row0);
+  if (L->pf) gsl_vector_free(L->pf);
+  if (L->ff) gsl_vector_free(L->ff);
+  L->pf = L->ff = NULL;
   for (int k = 0; k < INV_SHOOT_SLOTS; k++) {
     free(L->out[k]);
     if (L->sim[k]) cs_rig_sim_free(L->sim[k]);
@@ -893,34 +949,68 @@ static int shoot_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
   shoot_theta(L, p, th);
 #pragma omp parallel for num_threads(L->nslot) schedule(dynamic) if (L->nslot > 1)
   for (int g = 0; g < L->n; g++) shoot_one(L, g, th, p, res, L->row0[g], shoot_slot());
+  /* kept for the Jacobian at the same point (no memory: not kept) */
+  if (!L->pf || L->pf->size != p->size || L->ff->size != res->size) {
+    if (L->pf) gsl_vector_free(L->pf);
+    if (L->ff) gsl_vector_free(L->ff);
+    L->pf = gsl_vector_alloc(p->size), L->ff = gsl_vector_alloc(res->size);
+    if (!L->pf || !L->ff) {
+      if (L->pf) gsl_vector_free(L->pf);
+      if (L->ff) gsl_vector_free(L->ff);
+      L->pf = L->ff = NULL;
+      return GSL_SUCCESS;
+    }
+  }
+  gsl_vector_memcpy(L->pf, p), gsl_vector_memcpy(L->ff, res);
   return GSL_SUCCESS;
 }
 
 /* forward differences in the search coordinates, steps the integrator's
- * error cannot swamp */
+ * error cannot swamp.  The base point's residuals are shoot_f's last when
+ * they were taken there (GSL asks for the Jacobian where its last trial
+ * was accepted; the simulations are the same to the bit), and the
+ * parameters' columns run with the base point as one loop over (column,
+ * cycle), so that a record of few cycles keeps every thread busy */
 static int shoot_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
   shoot_list *L = ctx;
   size_t N = J->size1;
-  int P = (int)p->size, bad = 0;
+  int P = (int)p->size, bad = 0, np = L->np;
   gsl_vector *f0 = gsl_vector_alloc(N), *f1[INV_SHOOT_SLOTS] = {0}, *q[INV_SHOOT_SLOTS] = {0};
+  gsl_vector *fc[6] = {0}, *qc[6] = {0};
   bad |= !f0;
   for (int k = 0; k < L->nslot; k++) {
     f1[k] = gsl_vector_alloc(N), q[k] = gsl_vector_alloc(p->size);
     bad |= !f1[k] || !q[k];
   }
+  for (int j = 0; j < np; j++) {
+    fc[j] = gsl_vector_alloc(N), qc[j] = gsl_vector_alloc(p->size);
+    bad |= !fc[j] || !qc[j];
+  }
   if (!bad) {
-    shoot_f(p, L, f0);
-    double th[6];
+    int have0 = L->pf && L->pf->size == p->size && L->ff->size == N &&
+                memcmp(L->pf->data, p->data, sizeof(double) * p->size) == 0 && p->stride == 1 && L->pf->stride == 1;
+    if (have0) gsl_vector_memcpy(f0, L->ff);
+    double th[6], thc[6][6], h[6];
     shoot_theta(L, p, th);
-    for (int j = 0; j < L->np; j++) { /* every cycle moves (their simulations on the slots) */
-      gsl_vector_memcpy(q[0], p);
-      double h = L->idx[j] == 2 ? INV_SHOOT_STEP * fmax(fabs(gsl_vector_get(p, (size_t)j)), 1e-3 * L->hi[2])
-                                : INV_SHOOT_STEP;
-      gsl_vector_set(q[0], (size_t)j, gsl_vector_get(p, (size_t)j) + h);
-      shoot_f(q[0], L, f1[0]);
-      for (size_t i = 0; i < N; i++)
-        gsl_matrix_set(J, i, (size_t)j, (gsl_vector_get(f1[0], i) - gsl_vector_get(f0, i)) / h);
+    for (int j = 0; j < np; j++) {
+      gsl_vector_memcpy(qc[j], p);
+      h[j] = L->idx[j] == 2 ? INV_SHOOT_STEP * fmax(fabs(gsl_vector_get(p, (size_t)j)), 1e-3 * L->hi[2])
+                            : INV_SHOOT_STEP;
+      gsl_vector_set(qc[j], (size_t)j, gsl_vector_get(p, (size_t)j) + h[j]);
+      shoot_theta(L, qc[j], thc[j]);
     }
+    /* task c * n + g: column c's (c = np: the base point's) cycle g; every
+     * cycle moves in a parameter's column */
+    int c0 = have0 ? 0 : -1, ntask = (np - c0) * L->n;
+#pragma omp parallel for num_threads(L->nslot) schedule(dynamic) if (L->nslot > 1)
+    for (int t = 0; t < ntask; t++) {
+      int c = t / L->n + c0, g = t % L->n;
+      if (c < 0) shoot_one(L, g, th, p, f0, L->row0[g], shoot_slot());
+      else shoot_one(L, g, thc[c], qc[c], fc[c], L->row0[g], shoot_slot());
+    }
+    for (int j = 0; j < np; j++)
+      for (size_t i = 0; i < N; i++)
+        gsl_matrix_set(J, i, (size_t)j, (gsl_vector_get(fc[j], i) - gsl_vector_get(f0, i)) / h[j]);
     /* a cycle's start state moves that cycle alone: one simulation a column */
 #pragma omp parallel for num_threads(L->nslot) schedule(dynamic) if (L->nslot > 1)
     for (int j = L->np; j < P; j++) {
@@ -936,6 +1026,7 @@ static int shoot_df(const gsl_vector *p, void *ctx, gsl_matrix *J) {
   }
   gsl_vector_free(f0);
   for (int k = 0; k < L->nslot; k++) gsl_vector_free(f1[k]), gsl_vector_free(q[k]);
+  for (int j = 0; j < np; j++) gsl_vector_free(fc[j]), gsl_vector_free(qc[j]);
   return bad ? GSL_ENOMEM : GSL_SUCCESS;
 }
 
@@ -1553,9 +1644,9 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
 #pragma omp parallel sections num_threads(threads > 1 ? 2 : 1) if (have_curve && threads > 1)
     {
 #pragma omp section
-      a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, 0, &rms) == 0;
+      a = have_curve && cs_inv_dynamic(tracks, fit, lo, hi, th, 0, 1, &rms) == 0;
 #pragma omp section
-      b = cs_inv_dynamic(tracks, fit, lo, hi, tg, 0, &rg) == 0;
+      b = cs_inv_dynamic(tracks, fit, lo, hi, tg, 0, have_curve ? 1 : threads, &rg) == 0;
     }
     if (b && (!a || rg < rms)) memcpy(th, tg, sizeof tg), rms = rg;
     dyn = a || b;
@@ -1564,7 +1655,7 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
      * the velocity crosses the Stribeck region within one sample) */
     double tf[6], rf;
     memcpy(tf, th, sizeof tf);
-    if (dyn && cs_inv_dynamic(tracks, fit, lo, hi, tf, 1, &rf) == 0) memcpy(th, tf, sizeof tf), rms = rf;
+    if (dyn && cs_inv_dynamic(tracks, fit, lo, hi, tf, 1, threads, &rf) == 0) memcpy(th, tf, sizeof tf), rms = rf;
   }
   if (dyn && len == 0)
     len += (size_t)snprintf(note, nnote, "the start from the data (inverse model over %d record%s):", records,
@@ -1579,8 +1670,8 @@ static size_t refine(const csStudy *st, double *x, const csInvTracks *tracks, co
   if (nfit > 0 && mtracks->ntrack > 0 && shoot->n > 0 && (have_curve || have_stiff || dyn)) {
     double tm[6], rm, rf;
     memcpy(tm, th, sizeof tm);
-    measured = cs_inv_dynamic(mtracks, fit, lo, hi, tm, 0, &rm) == 0;
-    if (measured && cs_inv_dynamic(mtracks, fit, lo, hi, tm, 1, &rf) == 0) rm = rf;
+    measured = cs_inv_dynamic(mtracks, fit, lo, hi, tm, 0, threads, &rm) == 0;
+    if (measured && cs_inv_dynamic(mtracks, fit, lo, hi, tm, 1, threads, &rf) == 0) rm = rf;
     double c0 = measured ? shoot_cost(shoot, lo, hi, th) : INFINITY, c1 = measured ? shoot_cost(shoot, lo, hi, tm) : INFINITY;
     shoot_reset(shoot);
     measured = measured && c1 < c0;

@@ -71,12 +71,13 @@ void cs_inv_tracks_free(csInvTracks *k);
  * theta = sigma0, sigma1, sigma2, F_c, F_s, v_s: the start in, the fit out,
  * for those with fit[q] = 1 (the others held), searched within lo/hi (a
  * sine map: no step leaves them, none is clamped flat).  *rms: the force's
- * RMS residual.  0, or -1 (no samples, a rise, no memory).  (A simulated
+ * RMS residual; the Jacobian's columns on threads (the same numbers on
+ * any).  0, or -1 (no samples, a rise, no memory).  (A simulated
  * mass has no such estimate: the noise of its differentiated velocity,
  * rectified by |v|, relaxes the bristles in every stick phase; its cycles
  * are shot instead.) */
 int cs_inv_dynamic(const csInvTracks *k, const int fit[6], const double lo[6], const double hi[6], double theta[6],
-                   int fine, double *rms);
+                   int fine, int threads, double *rms);
 
 /* the start of a fit from its rig records: the variables among rig.fc,
  * rig.fs, rig.vs, rig.sigma2 and rig.sigma0 that the data give are set in
