@@ -199,6 +199,12 @@ grep -q "starts = auto: the first start fits to the noise" "$tmp/v_rise/fit.md" 
 grep -qE "^  starts = auto: starts 1 and [2-8] agree \(objectives" "$tmp/v_s2/report.md" "$tmp/v_s2/fit.md" 2>/dev/null ||
   "$exe" run "$tmp/v_s2.ini" --out "$tmp/v_s2b" 2>&1 | grep -qE "^  starts = auto: starts [1-7] and [2-8] agree" && ok ||
   bad "a fit whose first start does not fit the noise did not draw starts until two agreed"
+# the evaluations counted are those in history.csv, the first start's polish's too (they were left out: a
+# fit said 380 where its history had 1095 rows)
+n_man=$(awk -F' = ' '$1 == "evaluations" { print $2 }' "$tmp/v_s2/manifest.ini")
+n_hist=$(($(wc -l < "$tmp/v_s2/history.csv") - 1))
+[ -n "$n_man" ] && [ "$n_man" = "$n_hist" ] && ok ||
+  bad "v_s2: manifest.ini counts $n_man evaluations, history.csv has $n_hist rows"
 expect 0 "starts = auto \(until two agree, at most 8\)" -- "$exe" check "$tmp/v_rise.ini"
 sed -e 's/^\[variables\]/[optimize]\nstarts = 3\n\n[variables]/' "$tmp/v_rise.ini" > "$tmp/v_three.ini"
 expect 0 "\), 3 starts$" -- "$exe" check "$tmp/v_three.ini"

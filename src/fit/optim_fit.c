@@ -568,6 +568,9 @@ int cs_fit_polish_start(const csStudy *st, const csOptimOptions *opt, csFitWork 
   int parts = 0;
   csError err;
   polish(st, works, threads, opt, &cl, all, rep, &parts, ub, &err);
+  /* its evaluations are the start's (they were left out of the count:
+   * set (b) truth 6 said 380 evaluations, its history 1095 rows) */
+  lg->out->evals += cl.out.evals, lg->out->failed += cl.out.failed;
   int moved = rep->f_best < *f;
   if (moved) memcpy(u, ub, sizeof(double) * (size_t)st->nvars), *f = rep->f_best;
   free(rep);
