@@ -66,14 +66,6 @@
 #define INV_RING_PERIODS 2.0
 #define INV_RING_WINDOWS 8
 #define INV_RING_ITER 20
-/* ... and sigma0 kept within this factor of its start there (the
- * presliding stiffness or the period's estimate is within 2 of it, and the
- * scan below steps it by sqrt 2 to that): a search from a damping far off
- * otherwise walks to a bound, where the bristles' stiff ringing costs most
- * of the ringing's time and ends far from the data (measured: set (b)
- * truth 13's sigma1 1e3 start, 7.5 s of the ringing's 11.6 s, to sigma0
- * 1e7 at 164 noise) */
-#define INV_RING_S0_SPAN 4.0
 /* ... and the growth stops at a window whose RMS residual rises by more
  * than this factor over the last one's, or passes INV_FREE_ABOVE */
 #define INV_RING_RISE 1.1
@@ -1466,11 +1458,6 @@ static int ring_fit(shoot_list *R, const int fit[6], const double lo[6], const d
   int fr[6] = {fit[0], fit[1], 0, 0, fit[4], 0}, done = 0, all = 0;
   double W = INV_RING_PERIODS * 2.0 * M_PI * sqrt(R->seg[0].rec->model->rig.mass / theta[0]), th[6];
   memcpy(th, theta, sizeof th);
-  double lo_r[6], hi_r[6];
-  memcpy(lo_r, lo, sizeof lo_r), memcpy(hi_r, hi, sizeof hi_r);
-  if (fit[0])
-    lo_r[0] = fmax(lo[0], theta[0] / INV_RING_S0_SPAN), hi_r[0] = fmin(hi[0], theta[0] * INV_RING_S0_SPAN);
-  lo = lo_r, hi = hi_r;
   R->free_states = 1, R->maxiter = INV_RING_ITER;
   for (int w = 0; w < INV_RING_WINDOWS && !all; w++, W *= 2) {
     all = 1;
