@@ -715,12 +715,17 @@ typedef struct {
                                   the Jacobian's base point is GSL's last trial */
 } shoot_list;
 
-/* the work of a fit freed, the cycles kept */
-static void shoot_reset(shoot_list *L) {
-  free(L->noise), free(L->row0);
+/* shoot_f's kept residuals dropped */
+static void shoot_forget(shoot_list *L) {
   if (L->pf) gsl_vector_free(L->pf);
   if (L->ff) gsl_vector_free(L->ff);
   L->pf = L->ff = NULL;
+}
+
+/* the work of a fit freed, the cycles kept */
+static void shoot_reset(shoot_list *L) {
+  free(L->noise), free(L->row0);
+  shoot_forget(L);
   for (int k = 0; k < INV_SHOOT_SLOTS; k++) {
     free(L->out[k]);
     if (L->sim[k]) cs_rig_sim_free(L->sim[k]);
@@ -943,17 +948,11 @@ static int shoot_f(const gsl_vector *p, void *ctx, gsl_vector *res) {
   for (int g = 0; g < L->n; g++) shoot_one(L, g, th, p, res, L->row0[g], shoot_slot());
   /* kept for the Jacobian at the same point (no memory: not kept) */
   if (!L->pf || L->pf->size != p->size || L->ff->size != res->size) {
-    if (L->pf) gsl_vector_free(L->pf);
-    if (L->ff) gsl_vector_free(L->ff);
+    shoot_forget(L);
     L->pf = gsl_vector_alloc(p->size), L->ff = gsl_vector_alloc(res->size);
-    if (!L->pf || !L->ff) {
-      if (L->pf) gsl_vector_free(L->pf);
-      if (L->ff) gsl_vector_free(L->ff);
-      L->pf = L->ff = NULL;
-      return GSL_SUCCESS;
-    }
   }
-  gsl_vector_memcpy(L->pf, p), gsl_vector_memcpy(L->ff, res);
+  if (L->pf && L->ff) gsl_vector_memcpy(L->pf, p), gsl_vector_memcpy(L->ff, res);
+  else shoot_forget(L);
   return GSL_SUCCESS;
 }
 
